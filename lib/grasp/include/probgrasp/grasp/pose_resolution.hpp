@@ -1,0 +1,57 @@
+#pragma once
+// Redundancy resolution in the TSDF (thesis 5.3, eq 108-109, THESIS-NOTES note 17).
+//
+// For a contact pair (p1, p2) the TCP sits at their midpoint with y along p1 - p2; the
+// approach z rotates about y through the half circle whose palm side points up:
+// z(k) = cos(phi_k) h + sin(phi_k) (-u), phi_k = k * step for k = 0..round(pi/step), where
+// u is `up` made orthogonal to y and h = y x u (so k = 0 and the last k are horizontal, the
+// middle one straight down). An axis parallel to `up` has no upper half circle: no pose.
+// For each pose, the gripper's volume points (GripperModel::volumePoints at the pre-grasp
+// opening, spacing = voxel size) are mapped into the volume and read at the nearest voxel
+// (eq 18): measured -> mu (normalized), known-free -> +1, unknown or outside the volume ->
+// occupied (value 0, so the pose fails). Eq 108: a pose is collision-free when the minimum
+// is > 0; eq 109: among those, the largest sum wins.
+#include <vector>
+
+#include <Eigen/Geometry>
+
+#include "probgrasp/fusion/volume.hpp"
+#include "probgrasp/grasp/gripper.hpp"
+
+namespace probgrasp::grasp {
+
+struct PoseParams {
+  double angle_step_rad = 0.17453292519943295;   ///< pi/18
+  Eigen::Vector3d up = Eigen::Vector3d::UnitZ();
+  /// Pre-grasp opening: the gripper's maximum opening (default), or the grasp width plus
+  /// 2 * opening_margin_m when `open_to_max` is false (capped at the maximum opening).
+  bool open_to_max = true;
+  double opening_margin_m = 0.01;
+  bool outside_is_occupied = true;   ///< points outside the volume's box count as unknown
+};
+
+struct ResolvedPose {
+  bool found = false;               ///< some pose of the half circle is collision-free
+  Eigen::Isometry3d T_W_tcp = Eigen::Isometry3d::Identity();
+  double min_value = 0;             ///< eq 108 minimum over the volume points (normalized)
+  double sum_value = 0;             ///< eq 109 sum
+  double clearance_m = 0;           ///< min_value * truncation
+  int poses_tested = 0, poses_free = 0;
+  double approach_angle_rad = 0;    ///< phi of the winner
+};
+
+/// Precomputed gripper points for one volume (spacing = its voxel size) and opening.
+struct GripperSamples {
+  std::vector<Eigen::Vector3d> points_tcp;
+  double opening_m = 0;
+};
+GripperSamples sampleGripper(const GripperModel& g, double opening_m, double spacing_m);
+
+/// The winning pose of eq 109 for the pair, or found = false.
+ResolvedPose resolvePose(const fusion::TsdfVolume& vol, const GripperModel& g, const GripperSamples& samples,
+                         const Eigen::Vector3d& p1, const Eigen::Vector3d& p2, const PoseParams& p);
+/// Eq 108 value of one pose: minimum and sum over the samples (for tests and tools).
+void evaluatePose(const fusion::TsdfVolume& vol, const GripperSamples& samples, const Eigen::Isometry3d& T_W_tcp,
+                  const PoseParams& p, double* min_value, double* sum_value);
+
+}  // namespace probgrasp::grasp
