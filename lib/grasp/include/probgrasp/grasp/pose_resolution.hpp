@@ -10,7 +10,9 @@
 // opening, spacing = voxel size) are mapped into the volume and read at the nearest voxel
 // (eq 18): measured -> mu (normalized), known-free -> +1, unknown or outside the volume ->
 // occupied (value 0, so the pose fails). Eq 108: a pose is collision-free when the minimum
-// is > 0; eq 109: among those, the largest sum wins.
+// is > 0; eq 109: among those, the largest sum wins. Beyond the truncation every voxel
+// reads 1, so poses in open space tie exactly: among equal sums the approach closest to
+// straight down (phi = pi/2) wins, then the smaller k.
 #include <vector>
 
 #include <Eigen/Geometry>
@@ -47,6 +49,10 @@ struct GripperSamples {
 };
 GripperSamples sampleGripper(const GripperModel& g, double opening_m, double spacing_m);
 
+/// The candidate TCP frames of the half circle, k = 0..round(pi/step) in order (TCP at the
+/// midpoint, y = unit(p1 - p2), z(k) as above, x = y cross z); empty when the axis is
+/// parallel to `up` or p1 == p2.
+std::vector<Eigen::Isometry3d> approachPoses(const Eigen::Vector3d& p1, const Eigen::Vector3d& p2, const PoseParams& p);
 /// The winning pose of eq 109 for the pair, or found = false.
 ResolvedPose resolvePose(const fusion::TsdfVolume& vol, const GripperModel& g, const GripperSamples& samples,
                          const Eigen::Vector3d& p1, const Eigen::Vector3d& p2, const PoseParams& p);

@@ -1,0 +1,144 @@
+// Redundancy resolution in the TSDF (thesis 5.3, eq 108-109, THESIS-NOTES note 17);
+// the conventions are those of pose_resolution.hpp.
+#include "probgrasp/grasp/pose_resolution.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "probgrasp/core/error.hpp"
+
+namespace probgrasp::grasp {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+// Eq 18 look-up of one voxel: measured -> mu, known-free -> +1, unknown / unallocated /
+// outside -> 0 (occupied: the pose fails, note 17), or +1 outside when the caller says so.
+// Written against the block table directly: this is the planner's innermost loop.
+class VoxelReader {
+ public:
+  VoxelReader(const fusion::TsdfVolume& vol, const PoseParams& p)
+      : vol_(vol), dims_(vol.voxelDims()), outside_(p.outside_is_occupied ? 0.0f : 1.0f) {}
+
+  float value(const Eigen::Vector3d& g) const {  // g = grid coordinates (voxel units)
+    const int i = static_cast<int>(std::floor(g.x())), j = static_cast<int>(std::floor(g.y())),
+              k = static_cast<int>(std::floor(g.z()));
+    if (i < 0 || j < 0 || k < 0 || i >= dims_.x() || j >= dims_.y() || k >= dims_.z()) return outside_;
+    const int bx = i / fusion::kBlockSide, by = j / fusion::kBlockSide, bz = k / fusion::kBlockSide;
+    const int32_t id = vol_.blockId(Eigen::Vector3i(bx, by, bz));
+    if (id < 0) return 0.0f;
+    const int off = fusion::voxelOffset(i - bx * fusion::kBlockSide, j - by * fusion::kBlockSide,
+                                        k - bz * fusion::kBlockSide);
+    const float mu = vol_.channel(id, 0)[off];
+    if (std::isnan(mu)) return 1.0f;
+    return vol_.channel(id, 1)[off] > 0.0f ? mu : 0.0f;
+  }
+
+ private:
+  const fusion::TsdfVolume& vol_;
+  Eigen::Vector3i dims_;
+  float outside_;
+};
+
+// Min and sum over the samples; with `stop_at_collision` it returns as soon as a value is
+// <= 0 (the pose is then rejected by eq 108 and its sum is not needed).
+void poseValues(const fusion::TsdfVolume& vol, const VoxelReader& reader, const GripperSamples& s,
+                const Eigen::Isometry3d& T_W_tcp, bool stop_at_collision, double* min_value, double* sum_value) {
+  // Grid coordinates directly: g = A p + b with A = R / h, b = (t - origin) / h.
+  const double inv_h = 1.0 / vol.voxelSize();
+  const Eigen::Matrix3d A = T_W_tcp.linear() * inv_h;
+  const Eigen::Vector3d b = (T_W_tcp.translation() - vol.origin()) * inv_h;
+  double mn = std::numeric_limits<double>::infinity(), sum = 0.0;
+  for (const Eigen::Vector3d& p : s.points_tcp) {
+    const double v = reader.value(A * p + b);
+    sum += v;
+    if (v < mn) {
+      mn = v;
+      if (stop_at_collision && mn <= 0.0) break;
+    }
+  }
+  *min_value = s.points_tcp.empty() ? 0.0 : mn;
+  *sum_value = sum;
+}
+
+}  // namespace
+
+GripperSamples sampleGripper(const GripperModel& g, double opening_m, double spacing_m) {
+  GripperSamples s;
+  s.opening_m = opening_m;
+  // Fingers first: they reach into the object's neighbourhood and usually cause the
+  // rejection, so the early exit of eq 108 comes sooner. (The order does not change which
+  // poses are free; the sums of free poses are over the same points.)
+  GripperModel fingers = g, palm = g;
+  fingers.boxes.clear();
+  palm.boxes.clear();
+  for (const GripperBox& b : g.boxes) (b.finger != 0 ? fingers : palm).boxes.push_back(b);
+  s.points_tcp = fingers.volumePoints(opening_m, spacing_m);
+  const std::vector<Eigen::Vector3d> rest = palm.volumePoints(opening_m, spacing_m);
+  s.points_tcp.insert(s.points_tcp.end(), rest.begin(), rest.end());
+  return s;
+}
+
+void evaluatePose(const fusion::TsdfVolume& vol, const GripperSamples& samples, const Eigen::Isometry3d& T_W_tcp,
+                  const PoseParams& p, double* min_value, double* sum_value) {
+  const VoxelReader reader(vol, p);
+  poseValues(vol, reader, samples, T_W_tcp, false, min_value, sum_value);
+}
+
+std::vector<Eigen::Isometry3d> approachPoses(const Eigen::Vector3d& p1, const Eigen::Vector3d& p2,
+                                             const PoseParams& p) {
+  if (!(p.angle_step_rad > 0.0) || p.angle_step_rad > kPi) throwUsageError("angle_step_rad", "must be in (0, pi]");
+  std::vector<Eigen::Isometry3d> out;
+  const Eigen::Vector3d axis = p1 - p2;
+  if (!(axis.norm() > 0.0)) return out;
+  const Eigen::Vector3d y = axis.normalized();
+  // `up` made orthogonal to the closing axis; an axis (nearly) parallel to up leaves no
+  // upper half circle to choose from.
+  Eigen::Vector3d u = p.up - p.up.dot(y) * y;
+  if (u.norm() < 1e-6 * std::max(1.0, p.up.norm())) return out;
+  u.normalize();
+  const Eigen::Vector3d h = y.cross(u);
+  const int steps = static_cast<int>(std::lround(kPi / p.angle_step_rad));
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.translation() = 0.5 * (p1 + p2);
+  for (int k = 0; k <= steps; ++k) {
+    const double phi = k * p.angle_step_rad;
+    const Eigen::Vector3d z = std::cos(phi) * h - std::sin(phi) * u;
+    T.linear().col(0) = y.cross(z);
+    T.linear().col(1) = y;
+    T.linear().col(2) = z;
+    out.push_back(T);
+  }
+  return out;
+}
+
+ResolvedPose resolvePose(const fusion::TsdfVolume& vol, const GripperModel& g, const GripperSamples& samples,
+                         const Eigen::Vector3d& p1, const Eigen::Vector3d& p2, const PoseParams& p) {
+  (void)g;  // the samples already hold the gripper at its pre-grasp opening
+  ResolvedPose out;
+  const std::vector<Eigen::Isometry3d> poses = approachPoses(p1, p2, p);
+  const VoxelReader reader(vol, p);
+  for (size_t k = 0; k < poses.size(); ++k) {
+    double mn = 0, sum = 0;
+    poseValues(vol, reader, samples, poses[k], true, &mn, &sum);
+    ++out.poses_tested;
+    if (!(mn > 0.0)) continue;  // eq 108
+    ++out.poses_free;
+    // Eq 109. Beyond the truncation every voxel reads 1, so in open space several poses
+    // tie exactly; among equal sums the approach closest to straight down wins (then the
+    // smaller k), the thesis's Fig 46 choice for an unobstructed object.
+    const double tilt = std::abs(static_cast<double>(k) * p.angle_step_rad - kPi / 2);
+    if (!out.found || sum > out.sum_value || (sum == out.sum_value && tilt < std::abs(out.approach_angle_rad - kPi / 2) - 1e-12)) {
+      out.found = true;
+      out.T_W_tcp = poses[k];
+      out.min_value = mn;
+      out.sum_value = sum;
+      out.approach_angle_rad = static_cast<double>(k) * p.angle_step_rad;
+    }
+  }
+  out.clearance_m = out.min_value * vol.truncation();
+  return out;
+}
+
+}  // namespace probgrasp::grasp
