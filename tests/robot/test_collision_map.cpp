@@ -121,6 +121,48 @@ TEST(CollisionMap, KnnMatchesBruteForceAndFileRoundTrips) {
   }
 }
 
+// The index of the full map is several nanoflann subtrees searched with one shared k-best
+// list; its neighbours must be exactly brute force's, for any number of subtrees, and the
+// sidecar must restore the same subtrees.
+TEST(CollisionMap, PartitionedIndexMatchesBruteForce) {
+  CollisionMap map = buildCollisionMap(panda(), smallParams());
+  ASSERT_GT(map.size(), 600u);
+  const std::string path = std::string(PROBGRASP_TEST_TMP) + "/parts.pgcmap";
+  std::filesystem::create_directories(PROBGRASP_TEST_TMP);
+  probgrasp::Rng rng = probgrasp::makeRng(32, 0);
+  std::vector<std::uint32_t> idx;
+  std::vector<float> dist;
+  for (int parts : {1, 2, 5, 13}) {
+    map.buildIndex(3, parts);
+    ASSERT_EQ(map.indexParts(), parts);
+    saveCollisionMap(map, path);
+    const CollisionMap loaded = loadCollisionMap(path, 3);
+    EXPECT_EQ(loaded.indexParts(), parts);  // from the sidecar, not rebuilt with the default
+    for (int t = 0; t < 40; ++t) {
+      Eigen::VectorXd q(6);
+      // Queries inside and up to 3 steps outside the grid (boxes are then all far).
+      for (int j = 0; j < 6; ++j)
+        q[j] = probgrasp::uniform(rng, map.grid().lower[j] - 3 * map.grid().step,
+                                  map.grid().lower[j] + (map.grid().counts[j] + 2) * map.grid().step);
+      const size_t k = (t % 4 == 0) ? map.size() + 7 : static_cast<size_t>(1 + t * 13);  // also more than the cells
+      std::vector<double> brute;
+      for (size_t i = 0; i < map.size(); ++i) brute.push_back((map.configuration(i) - q).norm());
+      std::sort(brute.begin(), brute.end());
+      const size_t want = std::min(k, map.size());
+      for (const CollisionMap* mp : std::array<const CollisionMap*, 2>{&map, &loaded}) {
+        mp->knn(q, k, idx, dist);
+        ASSERT_EQ(idx.size(), want) << "parts " << parts;
+        std::set<std::uint32_t> unique(idx.begin(), idx.end());
+        EXPECT_EQ(unique.size(), want) << "a cell returned twice";
+        for (size_t i = 0; i < want; ++i) {
+          EXPECT_NEAR(dist[i], brute[i], 1e-5) << "parts " << parts << " rank " << i;
+          EXPECT_NEAR((map.configuration(idx[i]) - q).norm(), brute[i], 1e-5);
+        }
+      }
+    }
+  }
+}
+
 TEST(CollisionMap, CorruptFileIsDataError) {
   const std::string dir = std::string(PROBGRASP_TEST_TMP);
   std::filesystem::create_directories(dir);

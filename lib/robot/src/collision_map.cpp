@@ -1,9 +1,11 @@
 #include "probgrasp/robot/collision_map.hpp"
 
 #include <sys/mman.h>
+#include <sys/resource.h>
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -22,6 +24,7 @@
 namespace probgrasp::robot {
 namespace {
 constexpr char kMagic[] = "PGCMAP1";
+constexpr char kTreeMagic[8] = {'P', 'G', 'C', 'K', 'D', 'T', '2', '\0'};  // sidecar: subtrees
 
 double pointSegmentDistance(const Eigen::Vector3d& c, const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
   const Eigen::Vector3d ab = b - a;
@@ -52,19 +55,89 @@ struct Dataset {
 };
 using Tree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<float, Dataset, float, std::uint32_t>, Dataset,
                                                  kMapDims, std::uint32_t>;
+
+// nanoflann's k-best list, shifting a subtree's local indices by the subtree's first cell so
+// several subtrees fill one shared list (their pruning then uses the global k-th distance).
+class OffsetKnnResult {
+ public:
+  using DistanceType = float;
+  using IndexType = std::uint32_t;
+  explicit OffsetKnnResult(size_t k) : base_(k) {}
+  void init(std::uint32_t* idx, float* dist) { base_.init(idx, dist); }
+  void setOffset(std::uint32_t offset) { offset_ = offset; }
+  bool addPoint(float d, std::uint32_t i) { return base_.addPoint(d, i + offset_); }
+  float worstDist() const { return base_.worstDist(); }
+  bool full() const { return base_.full(); }
+  size_t size() const { return base_.size(); }
+
+ private:
+  nanoflann::KNNResultSet<float, std::uint32_t, size_t> base_;
+  std::uint32_t offset_ = 0;
+};
+
+int defaultParts(size_t n) { return static_cast<int>(std::clamp<size_t>(n / 25000000 + 1, 1, 16)); }
 }  // namespace
 
 struct CollisionMap::Index {
-  Dataset data;
-  std::unique_ptr<Tree> tree;
+  struct Part {
+    size_t offset = 0;
+    Dataset data;
+    std::array<float, kMapDims> lo{}, hi{};  ///< bounding box of the part's cells (grid units)
+    std::unique_ptr<Tree> tree;
+  };
+  std::vector<Part> parts;
   int leaf = 0;
+  void rebase(const std::int8_t* pts) {
+    for (Part& part : parts) part.data.pts = pts + part.offset * kMapDims;
+  }
 };
+
+namespace {
+// Splits [0, n) into `parts` contiguous slices and fills their datasets and bounding boxes.
+std::vector<CollisionMap::Index::Part> sliceParts(const std::int8_t* pts, size_t n, int parts) {
+  std::vector<CollisionMap::Index::Part> out(static_cast<size_t>(parts));
+  for (size_t i = 0; i < out.size(); ++i) {
+    const size_t a = n * i / out.size(), b = n * (i + 1) / out.size();
+    out[i].offset = a;
+    out[i].data = Dataset{pts + a * kMapDims, b - a};
+  }
+  parallelForChunks(out.size(), 1, [&](size_t begin, size_t end) {
+    for (size_t i = begin; i < end; ++i) {
+      auto& part = out[i];
+      part.lo.fill(127);
+      part.hi.fill(-128);
+      for (size_t c = 0; c < part.data.n; ++c)
+        for (int j = 0; j < kMapDims; ++j) {
+          const float v = part.data.pts[c * kMapDims + static_cast<size_t>(j)];
+          part.lo[static_cast<size_t>(j)] = std::min(part.lo[static_cast<size_t>(j)], v);
+          part.hi[static_cast<size_t>(j)] = std::max(part.hi[static_cast<size_t>(j)], v);
+        }
+    }
+  });
+  return out;
+}
+
+std::unique_ptr<Tree> emptyTree(const Dataset& data, int leaf) {
+  // SkipInitialBuildIndex: the constructor would otherwise build (and we build or load next).
+  return std::make_unique<Tree>(
+      kMapDims, data,
+      nanoflann::KDTreeSingleIndexAdaptorParams(static_cast<size_t>(leaf), nanoflann::KDTreeSingleIndexAdaptorFlags::SkipInitialBuildIndex));
+}
+
+double peakRssBytes() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return static_cast<double>(u.ru_maxrss) * 1024.0;
+}
+}  // namespace
 
 nlohmann::json CollisionMapStats::toJson() const {
   return {{"grid_counts", counts},      {"cells", cells},
           {"invalid_cells", invalid_cells}, {"surface_cells", surface_cells},
           {"build_seconds", build_seconds}, {"grid_seconds", grid_seconds},
-          {"index_seconds", index_seconds}, {"grid_bytes", grid_bytes}};
+          {"index_seconds", index_seconds}, {"grid_bytes", grid_bytes},
+          {"index_parts", index_parts},     {"peak_rss_bytes", peak_rss_bytes},
+          {"grid_first_value_rad", lower_rad}, {"grid_last_value_rad", last_value_rad}};
 }
 
 GridSpec makeGridSpec(const RobotModel& m, const CollisionMapParams& p) {
@@ -225,12 +298,18 @@ CollisionMap buildCollisionMap(const RobotModel& m, const CollisionMapParams& p_
                          {"frame", p.frame},
                          {"fixed_last_joint_rad", p.fixed_last_joint_rad},
                          {"table_height_m", std::isfinite(p.table_height_m) ? nlohmann::json(p.table_height_m) : nlohmann::json()},
-                         {"leaf_size", p.leaf_size}};
+                         {"leaf_size", p.leaf_size},
+                         {"index_parts", p.index_parts}};
   CollisionMap map = collisionMapFromCells(g, std::move(surface), meta);
   const auto t_index = std::chrono::steady_clock::now();
   const double grid_s = std::chrono::duration<double>(t_index - t0).count();
-  if (p.leaf_size > 0) map.buildIndex(p.leaf_size);
+  if (p.leaf_size > 0) map.buildIndex(p.leaf_size, p.index_parts);
   if (stats) {
+    stats->index_parts = map.indexParts();
+    for (int j = 0; j < kMapDims; ++j) {
+      stats->lower_rad[static_cast<size_t>(j)] = g.lower[static_cast<size_t>(j)];
+      stats->last_value_rad[static_cast<size_t>(j)] = g.lower[static_cast<size_t>(j)] + (g.counts[static_cast<size_t>(j)] - 1) * g.step;
+    }
     stats->counts = g.counts;
     stats->cells = static_cast<double>(total);
     stats->invalid_cells = static_cast<double>(n_invalid.load());
@@ -239,6 +318,7 @@ CollisionMap buildCollisionMap(const RobotModel& m, const CollisionMapParams& p_
     stats->build_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     stats->grid_seconds = grid_s;
     stats->index_seconds = stats->build_seconds - grid_s;
+    stats->peak_rss_bytes = peakRssBytes();
   }
   return map;
 }
@@ -261,7 +341,7 @@ CollisionMap& CollisionMap::operator=(CollisionMap&& o) noexcept {
   count_ = o.count_;
   meta_ = std::move(o.meta_);
   index_ = std::move(o.index_);
-  if (index_) index_->data.pts = points_;
+  if (index_) index_->rebase(points_);
   o.mapping_ = nullptr;
   o.points_ = nullptr;
   o.count_ = 0;
@@ -284,31 +364,67 @@ Eigen::VectorXd CollisionMap::configuration(size_t i) const {
   return q;
 }
 
-void CollisionMap::buildIndex(int leaf_size) {
+void CollisionMap::buildIndex(int leaf_size, int parts) {
   if (leaf_size < 1) throwUsageError("--leaf-size", "must be >= 1");
-  index_ = std::make_unique<Index>();
-  index_->data = Dataset{points_, count_};
-  index_->leaf = leaf_size;
-  if (count_ == 0) return;
-  // Skip the constructor's own build (it would build twice).
-  index_->tree = std::make_unique<Tree>(
-      kMapDims, index_->data,
-      nanoflann::KDTreeSingleIndexAdaptorParams(static_cast<size_t>(leaf_size), nanoflann::KDTreeSingleIndexAdaptorFlags::SkipInitialBuildIndex));
-  index_->tree->buildIndex();
+  if (parts <= 0) parts = defaultParts(count_);
+  parts = static_cast<int>(std::min<size_t>({static_cast<size_t>(parts), std::max<size_t>(count_, 1), 64}));
+  index_.reset();
+  auto index = std::make_unique<Index>();
+  index->leaf = leaf_size;
+  if (count_ > std::numeric_limits<std::uint32_t>::max()) throw DataError("collision map: more than 2^32 cells");
+  if (count_ > 0) {
+    index->parts = sliceParts(points_, count_, parts);
+    for (auto& part : index->parts) part.tree = emptyTree(part.data, leaf_size);
+    // One task per subtree: each build is nanoflann's own (sequential) one.
+    parallelForChunks(index->parts.size(), 1, [&](size_t begin, size_t end) {
+      for (size_t i = begin; i < end; ++i) index->parts[i].tree->buildIndex();
+    });
+  }
+  index_ = std::move(index);
 }
 
-double CollisionMap::indexBytes() const { return index_ && index_->tree ? static_cast<double>(index_->tree->usedMemory(*index_->tree)) : 0.0; }
+int CollisionMap::indexParts() const { return index_ ? static_cast<int>(index_->parts.size()) : 0; }
+int CollisionMap::leafSize() const { return index_ ? index_->leaf : 0; }
+
+double CollisionMap::indexBytes() const {
+  double bytes = 0;
+  if (index_)
+    for (const auto& part : index_->parts) bytes += static_cast<double>(part.tree->usedMemory(*part.tree));
+  return bytes;
+}
 
 void CollisionMap::knn(const Eigen::VectorXd& q, size_t k, std::vector<std::uint32_t>& idx, std::vector<float>& dist) const {
   idx.clear();
   dist.clear();
-  if (!index_ || !index_->tree || count_ == 0) return;
+  if (!index_ || index_->parts.empty() || count_ == 0 || k == 0) return;
   float x[kMapDims];
   for (int j = 0; j < kMapDims; ++j) x[j] = static_cast<float>((q[j] - grid_.lower[j]) / grid_.step);
   k = std::min(k, count_);
   idx.resize(k);
   dist.resize(k);
-  const size_t found = index_->tree->knnSearch(x, k, idx.data(), dist.data());
+  // Squared distance from x to each subtree's box; nearest box first.
+  constexpr size_t kMaxParts = 64;
+  std::array<std::pair<float, std::uint32_t>, kMaxParts> order{};
+  const size_t np = std::min(index_->parts.size(), kMaxParts);
+  for (size_t i = 0; i < np; ++i) {
+    const auto& part = index_->parts[i];
+    float d2 = 0;
+    for (size_t j = 0; j < kMapDims; ++j) {
+      const float e = x[j] < part.lo[j] ? part.lo[j] - x[j] : (x[j] > part.hi[j] ? x[j] - part.hi[j] : 0.f);
+      d2 += e * e;
+    }
+    order[i] = {d2, static_cast<std::uint32_t>(i)};
+  }
+  std::sort(order.begin(), order.begin() + static_cast<std::ptrdiff_t>(np));
+  OffsetKnnResult result(k);
+  result.init(idx.data(), dist.data());
+  for (size_t o = 0; o < np; ++o) {
+    if (result.full() && order[o].first > result.worstDist()) break;
+    const auto& part = index_->parts[order[o].second];
+    result.setOffset(static_cast<std::uint32_t>(part.offset));
+    part.tree->findNeighbors(result, x, nanoflann::SearchParams());
+  }
+  const size_t found = result.size();
   idx.resize(found);
   dist.resize(found);
   for (float& d : dist) d = std::sqrt(d) * static_cast<float>(grid_.step);
@@ -328,17 +444,64 @@ void saveCollisionMap(const CollisionMap& map, const std::string& path) {
   std::string blob = header;
   blob.append(reinterpret_cast<const char*>(map.points_), map.count_ * kMapDims);
   writeFileAtomically(path, blob);
-  // The KD-tree (nanoflann saveIndex: permutation + nodes) beside it, so loading skips the build.
-  if (map.index_ && map.index_->tree) {
+  // The KD-subtrees (nanoflann saveIndex: permutation + nodes) beside it, so loading skips the build.
+  if (map.index_ && !map.index_->parts.empty()) {
     writeFileAtomically(path + ".kdtree", [&](std::ostream& os) {
       const std::int32_t leaf = map.index_->leaf;
       const std::uint64_t n = map.count_;
+      const std::int32_t parts = static_cast<std::int32_t>(map.index_->parts.size());
+      os.write(kTreeMagic, sizeof kTreeMagic);
       os.write(reinterpret_cast<const char*>(&leaf), sizeof leaf);
       os.write(reinterpret_cast<const char*>(&n), sizeof n);
-      map.index_->tree->saveIndex(os);
+      os.write(reinterpret_cast<const char*>(&parts), sizeof parts);
+      for (const auto& part : map.index_->parts) {
+        const std::uint64_t off = part.offset, cnt = part.data.n;
+        os.write(reinterpret_cast<const char*>(&off), sizeof off);
+        os.write(reinterpret_cast<const char*>(&cnt), sizeof cnt);
+        os.write(reinterpret_cast<const char*>(part.lo.data()), sizeof(float) * kMapDims);
+        os.write(reinterpret_cast<const char*>(part.hi.data()), sizeof(float) * kMapDims);
+        part.tree->saveIndex(os);
+      }
     });
   }
 }
+
+namespace {
+// Reads the `.kdtree` sidecar when it belongs to this map and has the wanted leaf size;
+// nullptr otherwise (the caller rebuilds).
+std::unique_ptr<CollisionMap::Index> loadIndexSidecar(const std::string& path, const std::int8_t* pts, size_t count, int want_leaf) {
+  std::ifstream side(path, std::ios::binary);
+  char magic[sizeof kTreeMagic] = {};
+  std::int32_t leaf = 0, parts = 0;
+  std::uint64_t n = 0;
+  if (!side || !side.read(magic, sizeof magic) || std::memcmp(magic, kTreeMagic, sizeof magic) != 0) return nullptr;
+  if (!side.read(reinterpret_cast<char*>(&leaf), sizeof leaf) || !side.read(reinterpret_cast<char*>(&n), sizeof n) ||
+      !side.read(reinterpret_cast<char*>(&parts), sizeof parts))
+    throwDataError(path, "header", "truncated KD-tree file");
+  if (leaf != want_leaf || n != count || n == 0) return nullptr;
+  if (parts < 1 || parts > 64) throwDataError(path, "parts", fmt::format("{} subtrees (expected 1..64)", parts));
+  auto index = std::make_unique<CollisionMap::Index>();
+  index->leaf = leaf;
+  index->parts.resize(static_cast<size_t>(parts));
+  std::uint64_t expect_offset = 0;
+  for (auto& part : index->parts) {
+    std::uint64_t off = 0, cnt = 0;
+    side.read(reinterpret_cast<char*>(&off), sizeof off);
+    side.read(reinterpret_cast<char*>(&cnt), sizeof cnt);
+    side.read(reinterpret_cast<char*>(part.lo.data()), sizeof(float) * kMapDims);
+    side.read(reinterpret_cast<char*>(part.hi.data()), sizeof(float) * kMapDims);
+    if (!side || off != expect_offset || cnt > n - off) throwDataError(path, "parts", "subtree ranges do not tile the cells");
+    expect_offset += cnt;
+    part.offset = off;
+    part.data = Dataset{pts + off * kMapDims, cnt};
+    part.tree = emptyTree(part.data, leaf);
+    part.tree->loadIndex(side);
+    if (!side) throwDataError(path, "", "truncated KD-tree file");
+  }
+  if (expect_offset != n) throwDataError(path, "parts", "subtree ranges do not tile the cells");
+  return index;
+}
+}  // namespace
 
 CollisionMap loadCollisionMap(const std::string& path, int leaf_size) {
   const int fd = ::open(path.c_str(), O_RDONLY);
@@ -371,22 +534,9 @@ CollisionMap loadCollisionMap(const std::string& path, int leaf_size) {
     if (map.points_[i] < 0 || map.points_[i] >= map.grid_.counts[i % kMapDims]) throwDataError(path, "cells", fmt::format("cell {} out of grid", i / kMapDims));
   map.meta_ = h;
   const int want = leaf_size > 0 ? leaf_size : h.value("leaf_size", 100);
-  std::ifstream side(path + ".kdtree", std::ios::binary);
-  std::int32_t leaf = 0;
-  std::uint64_t n = 0;
-  if (side && side.read(reinterpret_cast<char*>(&leaf), sizeof leaf) && side.read(reinterpret_cast<char*>(&n), sizeof n) &&
-      leaf == want && n == map.count_ && n > 0) {
-    map.index_ = std::make_unique<CollisionMap::Index>();
-    map.index_->data = Dataset{map.points_, map.count_};
-    map.index_->leaf = leaf;
-    map.index_->tree = std::make_unique<Tree>(
-        kMapDims, map.index_->data,
-        nanoflann::KDTreeSingleIndexAdaptorParams(static_cast<size_t>(leaf), nanoflann::KDTreeSingleIndexAdaptorFlags::SkipInitialBuildIndex));
-    map.index_->tree->loadIndex(side);
-    if (!side) throwDataError(path + ".kdtree", "", "truncated KD-tree file");
-    return map;
-  }
-  map.buildIndex(want);
+  map.index_ = loadIndexSidecar(path + ".kdtree", map.points_, map.count_, want);
+  if (map.index_) return map;
+  map.buildIndex(want, h.value("index_parts", 0));
   return map;
 }
 

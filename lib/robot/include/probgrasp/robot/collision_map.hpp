@@ -35,6 +35,7 @@ struct CollisionMapParams {
   /// Optional restricted region [rad] per grid joint (empty: the joint limits).
   std::vector<double> region_lower_rad, region_upper_rad;
   int leaf_size = 100;                   ///< KD-tree leaf size (note 19); <= 0: no index built
+  int index_parts = 0;                   ///< KD-subtrees built in parallel (0: one per 25e6 cells, max 16)
 };
 
 struct CollisionMapStats {
@@ -46,6 +47,9 @@ struct CollisionMapStats {
   double grid_seconds = 0;    ///< validity grid + pruning
   double index_seconds = 0;   ///< KD-tree build
   double grid_bytes = 0;
+  int index_parts = 0;        ///< KD-subtrees of the index
+  double peak_rss_bytes = 0;  ///< process peak resident memory after the build (getrusage)
+  std::array<double, kMapDims> lower_rad{}, last_value_rad{};  ///< first / last grid value per joint
   nlohmann::json toJson() const;
 };
 
@@ -73,9 +77,17 @@ class CollisionMap {
   const std::int8_t* cell(size_t i) const { return points_ + i * kMapDims; }
   Eigen::VectorXd configuration(size_t i) const;  ///< 6 joint values [rad]
 
-  /// (Re)builds the KD-tree with the given leaf size.
-  void buildIndex(int leaf_size);
-  /// k nearest surface cells to q (first 6 joints used) — indices and L2 distances [rad].
+  /// (Re)builds the KD-tree with the given leaf size. The index is `parts` nanoflann trees
+  /// over contiguous slices of the cells (grid order, so roughly joint-6 slabs), built in
+  /// parallel (nanoflann 1.4 has no concurrent build); knn merges them exactly: the subtrees
+  /// are searched nearest bounding box first with one shared k-best list, and a subtree
+  /// whose box is farther than the current k-th distance is skipped.
+  /// parts <= 0: one per 25e6 cells (at most 16).
+  void buildIndex(int leaf_size, int parts = 0);
+  int indexParts() const;
+  int leafSize() const;
+  /// k nearest surface cells to q (first 6 joints used) — indices and L2 distances [rad],
+  /// ascending distance.
   void knn(const Eigen::VectorXd& q, size_t k, std::vector<std::uint32_t>& idx, std::vector<float>& dist_rad) const;
   double indexBytes() const;
 
@@ -86,8 +98,9 @@ class CollisionMap {
   friend void saveCollisionMap(const CollisionMap&, const std::string&);
   friend CollisionMap loadCollisionMap(const std::string&, int);
 
+  struct Index;  ///< opaque KD-subtrees (collision_map.cpp)
+
  private:
-  struct Index;
   GridSpec grid_;
   std::vector<std::int8_t> owned_;   ///< points when built in memory
   void* mapping_ = nullptr;          ///< mmap of a loaded file
