@@ -10,3 +10,8 @@ if(BULLET_FOUND)
   target_link_libraries(probgrasp_synth PRIVATE ${BULLET_LIBRARIES})
   target_compile_definitions(probgrasp_synth PRIVATE PROBGRASP_SYNTH_HAS_BULLET=1)
 endif()
+# synth:tabletop reads YCB model.urdf files (urdfdom) and falls back to the compiled-in
+# shared folder for them (PROBGRASP_SHARED_DIR/datasets/ycb).
+target_include_directories(probgrasp_synth SYSTEM PRIVATE ${urdfdom_INCLUDE_DIRS})
+target_link_libraries(probgrasp_synth PRIVATE ${urdfdom_LIBRARIES})
+target_compile_definitions(probgrasp_synth PRIVATE PROBGRASP_SHARED_DIR="${PROBGRASP_SHARED_DIR}")

@@ -152,7 +152,7 @@ TEST_F(SynthDataset, WritesAllSixScenesWhenFillAndMaterialAreOpen) {
 }
 
 TEST_F(SynthDataset, BadSpecsAreUsageErrors) {
-  EXPECT_THROW(io::openDataset("synth:tabletop?views=2"), UsageError);
+  EXPECT_THROW(io::openDataset("synth:nosuch?views=2"), UsageError);
   EXPECT_THROW(io::openDataset("synth:bin?fill=half"), UsageError);
   EXPECT_THROW(writeSynthDataset(io::parseDatasetSpec("synth:bin?material=gold"), cache_ / "x", false), UsageError);
   EXPECT_FALSE(fs::exists(cache_ / "x"));

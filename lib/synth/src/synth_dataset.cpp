@@ -21,6 +21,8 @@
 #include "probgrasp/io/robi.hpp"
 #include "probgrasp/synth/bin_scene.hpp"
 #include "probgrasp/synth/synth.hpp"
+#include "probgrasp/synth/tabletop_scene.hpp"
+#include "probgrasp/synth/ycb_model.hpp"
 
 namespace fs = std::filesystem;
 
@@ -29,6 +31,7 @@ namespace {
 
 // Bump when the generator's output changes, so stale cache entries are not reused.
 constexpr int kGeneratorVersion = 2;  // 2: Ensenso angular coefficient 0.002079
+constexpr int kTabletopGeneratorVersion = 1;  // synth:tabletop, its own cache names (tabletop_...)
 
 std::uint64_t hashText(const std::string& s) {
   std::uint64_t h = 0x243F6A8885A308D3ULL;
@@ -44,9 +47,12 @@ std::string readFile(const std::string& path) {
   return ss.str();
 }
 
+bool isTabletop(const io::DatasetSpec& spec) { return spec.path == "tabletop"; }
+
 void requireBin(const io::DatasetSpec& spec) {
   if (spec.path != "bin")
-    throw UsageError("dataset spec '" + spec.text + "': unknown synthetic dataset '" + spec.path + "' (known: bin)");
+    throw UsageError("dataset spec '" + spec.text + "': unknown synthetic dataset '" + spec.path +
+                     "' (known: bin, tabletop)");
 }
 
 // RAII advisory lock on a file (released on close, also when the process dies).
@@ -114,7 +120,56 @@ fs::path cacheRoot() {
   return fs::temp_directory_path() / "probgrasp-cache" / "synth";
 }
 
+namespace {
+
+std::string tabletopCacheEntryName(const io::DatasetSpec& spec) {
+  const TabletopParams p = tabletopParamsFromSpec(spec);
+  const std::string config = spec.has("config") ? readFile(spec.get("config")) : "";
+  // A YCB target's mesh lives outside the repository: its resolved file and size are part
+  // of the key, so another ycb_root (or an updated mesh) never reuses a stale entry.
+  std::string mesh;
+  if (p.isYcb()) {
+    const fs::path dir = findYcbObject(p.object, p.ycb_root);
+    std::error_code ec;
+    for (const char* f : {"model.urdf", "textured_simple_reoriented.obj", "collision_vhacd.obj"}) {
+      const auto size = fs::file_size(dir / f, ec);
+      mesh += (dir / f).string() + ":" + (ec ? std::string("-") : std::to_string(size)) + ";";
+    }
+  }
+  const std::string key = canonicalTabletopSpec(p, spec.has("config") ? "file" : "") + "#v" +
+                          std::to_string(kTabletopGeneratorVersion) + "#" + config + "#" + mesh;
+  return fmt::format("tabletop_{}_s{}_k{}_{}_{}_n{}_{:016x}", p.object, p.seed, p.objects, p.sensor, p.resolution,
+                     p.views, hashText(key));
+}
+
+// Generates into the cache entry `c.root` unless present: staging folder + rename, under
+// a lock file so that concurrent processes generate an entry once.
+template <class Generate>
+void fillCacheEntry(CachedScene& c, const std::string& what, Generate&& generate) {
+  std::error_code ec;
+  if (fs::is_directory(c.root, ec)) return;  // complete: entries appear by rename only
+  fs::create_directories(cacheRoot(), ec);
+  if (ec) throwDataError(cacheRoot().string(), "", "cannot create cache folder: " + ec.message());
+  const FileLock lock(c.root.string() + ".lock");
+  if (fs::is_directory(c.root, ec)) return;  // another process finished it meanwhile
+  spdlog::info("synth: generating {} into {}", what, c.root.string());
+  const fs::path staging = c.root.string() + ".tmp-" + std::to_string(::getpid());
+  fs::remove_all(staging, ec);
+  try {
+    fs::create_directories(staging);
+    generate(staging);
+    fs::rename(staging, c.root);
+  } catch (...) {
+    fs::remove_all(staging, ec);
+    throw;
+  }
+  c.generated = true;
+}
+
+}  // namespace
+
 std::string cacheEntryName(const io::DatasetSpec& spec) {
+  if (isTabletop(spec)) return tabletopCacheEntryName(spec);
   requireBin(spec);
   const BinSceneParams p = binParamsFromSpec(spec);
   const std::string config = spec.has("config") ? readFile(spec.get("config")) : "";
@@ -133,34 +188,99 @@ CachedScene ensureCachedBinScene(const io::DatasetSpec& spec) {
                            toString(p.material).substr(1)) /
                  ("Scene_" + std::to_string(p.fill == Fill::Full ? 1 : 2));
   c.sensor_folder = sensorFolder(p.sensor);
-  std::error_code ec;
-  if (fs::is_directory(c.root, ec)) return c;  // complete: entries appear by rename only
-  fs::create_directories(cacheRoot(), ec);
-  if (ec) throwDataError(cacheRoot().string(), "", "cannot create cache folder: " + ec.message());
-  const FileLock lock(c.root.string() + ".lock");
-  if (fs::is_directory(c.root, ec)) return c;  // another process finished it meanwhile
-  spdlog::info("synth: generating {} into {}", canonicalBinSpec(p), c.root.string());
-  const io::RobiSceneData data = generateBinScene(p);
-  const fs::path staging = c.root.string() + ".tmp-" + std::to_string(::getpid());
-  fs::remove_all(staging, ec);
-  try {
-    fs::create_directories(staging);
+  fillCacheEntry(c, canonicalBinSpec(p), [&](const fs::path& staging) {
+    const io::RobiSceneData data = generateBinScene(p);
     io::writeRobiScene(data, staging);
     nlohmann::json info = {{"generator", "probgrasp synth:bin"},
                            {"generator_version", kGeneratorVersion},
                            {"spec", canonicalBinSpec(p)},
                            {"parameters", toJson(p)}};
     writeFileAtomically(staging / "synth.json", info.dump(2) + "\n");
-    fs::rename(staging, c.root);
-  } catch (...) {
-    fs::remove_all(staging, ec);
-    throw;
-  }
-  c.generated = true;
+  });
   return c;
 }
 
+namespace {
+
+nlohmann::json tabletopInfo(const TabletopParams& p, const TabletopLayout& layout) {
+  const auto box = [](const Eigen::AlignedBox3d& b) {
+    return nlohmann::json::array({b.min().x(), b.min().y(), b.min().z(), b.max().x(), b.max().y(), b.max().z()});
+  };
+  nlohmann::json params = toJson(p);
+  return {{"generator", "probgrasp synth:tabletop"},
+          {"generator_version", kTabletopGeneratorVersion},
+          {"spec", canonicalTabletopSpec(p)},
+          {"target_mesh", layout.mesh_source},
+          {"target_bbox_m", box(layout.target_bounds)},
+          {"workspace_bounds_m", box(layout.workspace)},
+          {"parameters", params}};
+}
+
+}  // namespace
+
+CachedScene ensureCachedTabletopScene(const io::DatasetSpec& spec) {
+  if (!isTabletop(spec)) throw UsageError("dataset spec '" + spec.text + "': expected synth:tabletop");
+  const TabletopParams p = tabletopParamsFromSpec(spec);
+  CachedScene c;
+  c.root = cacheRoot() / cacheEntryName(spec);
+  c.scene_path = c.root / "Tabletop" / "Scene_1";
+  c.sensor_folder = sensorFolder(p.sensor);
+  fillCacheEntry(c, canonicalTabletopSpec(p), [&](const fs::path& staging) {
+    TabletopLayout layout;
+    const io::RobiSceneData data = generateTabletopScene(p, &layout);
+    io::writeRobiScene(data, staging);
+    writeFileAtomically(staging / "synth.json", tabletopInfo(p, layout).dump(2) + "\n");
+  });
+  return c;
+}
+
+namespace {
+
+std::string boxText(const nlohmann::json& b) {
+  return fmt::format("{},{},{},{},{},{}", b.at(0).get<double>(), b.at(1).get<double>(), b.at(2).get<double>(),
+                     b.at(3).get<double>(), b.at(4).get<double>(), b.at(5).get<double>());
+}
+
+std::unique_ptr<Sequence> openTabletop(const io::DatasetSpec& spec) {
+  const TabletopParams p = tabletopParamsFromSpec(spec);
+  const CachedScene c = ensureCachedTabletopScene(spec);
+  const bool gt = spec.getBool("gt", false);
+  io::DatasetSpec robi;
+  robi.kind = "robi";
+  robi.path = c.scene_path.string();
+  robi.params["sensor"] = c.sensor_folder;
+  if (gt) robi.params["gt"] = "1";
+  robi.text = robi.canonical();
+  auto inner = io::openRobi(robi);
+  SequenceMetadata meta = inner->metadata();
+  meta.spec = spec.text.empty() ? spec.canonical() : spec.text;
+  meta.kind = "synth";
+  meta.name = canonicalTabletopSpec(p) + (gt ? " (noise-free ground truth)" : "");
+  meta.sensor = p.sensor;
+  meta.category = p.object;
+  meta.extra["cache_dir"] = c.root.string();
+  meta.extra["robi_spec"] = robi.text;
+  meta.extra["object"] = p.object;
+  meta.extra["recording"] = gt ? "noise-free ground truth" : "sensor";
+  const fs::path info_path = c.root / "synth.json";
+  nlohmann::json info;
+  try {
+    info = nlohmann::json::parse(readFile(info_path.string()));
+    // Boxes as x0,y0,z0,x1,y1,z1 [m], ready for `fuse --bounds` and `grasp/replay --bbox`:
+    // the target's world bbox and the Table 9 workspace cube around it.
+    meta.extra["target_bbox_m"] = boxText(info.at("target_bbox_m"));
+    meta.extra["workspace_bounds_m"] = boxText(info.at("workspace_bounds_m"));
+    meta.extra["target_mesh"] = info.at("target_mesh").get<std::string>();
+  } catch (const nlohmann::json::exception& e) {
+    throwDataError(info_path.string(), "target_bbox_m", std::string("bad cache entry: ") + e.what());
+  }
+  return std::make_unique<SynthSequence>(std::move(inner), std::move(meta));
+}
+
+}  // namespace
+
 std::unique_ptr<Sequence> openSynth(const io::DatasetSpec& spec) {
+  if (isTabletop(spec)) return openTabletop(spec);
   requireBin(spec);
   const BinSceneParams p = binParamsFromSpec(spec);
   const CachedScene c = ensureCachedBinScene(spec);
@@ -198,6 +318,38 @@ nlohmann::json writeSynthDataset(const io::DatasetSpec& spec_in, const fs::path&
   io::DatasetSpec spec = spec_in;
   if (spec.kind.empty()) spec.kind = "synth";
   if (spec.kind != "synth") throw UsageError("dataset spec '" + spec.text + "': expected a synth: name");
+  if (isTabletop(spec)) {
+    // One scene: Tabletop/Scene_1 with the sensor recording and the noise-free ground truth.
+    io::DatasetSpec s = spec;
+    s.params.erase("gt");
+    const TabletopParams p = tabletopParamsFromSpec(s);
+    AtomicDirectory dir(out, overwrite);
+    TabletopLayout layout;
+    const io::RobiSceneData data = generateTabletopScene(p, &layout);
+    io::writeRobiScene(data, dir.staging());
+    nlohmann::json info = tabletopInfo(p, layout);
+    info["target_mesh"] = p.isYcb() ? fs::path(layout.mesh_source).filename().string() : layout.mesh_source;
+    writeFileAtomically(dir.staging() / "synth.json", info.dump(2) + "\n");
+    dir.commit();
+    const std::string rel = "Tabletop/Scene_1";
+    nlohmann::json scene = {{"spec", canonicalTabletopSpec(p)},
+                            {"path", rel},
+                            {"robi_spec", "robi:" + (out / rel).string() + "?sensor=" + data.sensor},
+                            {"robi_gt_spec", "robi:" + (out / rel).string() + "?sensor=" + data.sensor + "&gt=1"},
+                            {"object", p.object},
+                            {"frames", data.frames.size()},
+                            {"gt_frames", data.gt_frames.size()},
+                            {"objects", data.scene.objects.size()},
+                            {"width", data.intrinsics.width},
+                            {"height", data.intrinsics.height},
+                            {"target_bbox_m", info["target_bbox_m"]},
+                            {"workspace_bounds_m", info["workspace_bounds_m"]}};
+    return {{"dataset", "synth:tabletop"},
+            {"scenes", nlohmann::json::array({scene})},
+            {"frames", data.frames.size() + data.gt_frames.size()},
+            {"objects", data.scene.objects.size()},
+            {"parameters", info["parameters"]}};
+  }
   requireBin(spec);
   (void)binParamsFromSpec(spec);  // validates all keys before anything is written
   const std::vector<std::string> fills = spec.has("fill") ? std::vector<std::string>{spec.get("fill")}

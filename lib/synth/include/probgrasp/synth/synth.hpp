@@ -1,7 +1,8 @@
 #pragma once
 // Synthetic datasets generated on the fly (`synth:NAME?...`), deterministic by seed, and
 // cached on disk by their canonical spec in ROBI layout ($PROBGRASP_CACHE_DIR, default
-// ~/.cache/probgrasp/synth). The embedded default is `synth:bin`.
+// ~/.cache/probgrasp/synth). The embedded default is `synth:bin`; `synth:tabletop` is the
+// grasping scene (tabletop_scene.hpp).
 #include <filesystem>
 #include <memory>
 #include <string>
@@ -28,8 +29,9 @@ std::vector<std::string> standardBinScenes();
 /// The cache folder: $PROBGRASP_CACHE_DIR/synth, default ~/.cache/probgrasp/synth.
 std::filesystem::path cacheRoot();
 
-/// Cache entry folder name of a `synth:bin` spec: readable parameters plus a hash of the
-/// canonical spec (without gt), the generator version and the config file's contents.
+/// Cache entry folder name of a `synth:bin` (bin_...) or `synth:tabletop` (tabletop_...)
+/// spec: readable parameters plus a hash of the canonical spec (without gt), the
+/// generator version, the config file's contents and, for a YCB target, its files.
 std::string cacheEntryName(const io::DatasetSpec& spec);
 
 struct CachedScene {
@@ -42,8 +44,13 @@ struct CachedScene {
 /// Generates the scene into the cache unless present (atomic: staging folder + rename,
 /// serialised by a lock file so that concurrent processes generate it once).
 CachedScene ensureCachedBinScene(const io::DatasetSpec& spec);
+/// The same for `synth:tabletop?...` (root/Tabletop/Scene_1; root/synth.json holds the
+/// target's bbox and the suggested workspace box).
+CachedScene ensureCachedTabletopScene(const io::DatasetSpec& spec);
 
-/// Opens `synth:bin?...` (generating it on first use); gt=1 opens the sprayed recording.
+/// Opens `synth:bin?...` or `synth:tabletop?...` (generating it on first use); gt=1 opens
+/// the sprayed (bin) or noise-free (tabletop) ground-truth recording. Tabletop metadata
+/// extras: target_bbox_m and workspace_bounds_m as "x0,y0,z0,x1,y1,z1" [m].
 std::unique_ptr<Sequence> openSynth(const io::DatasetSpec& spec);
 
 }  // namespace probgrasp::synth

@@ -1,0 +1,108 @@
+// synth:tabletop cameras (hemisphere around the target, THESIS-NOTES 9) and generation:
+// layout -> cameras -> exact renders (Embree) -> D435-model recording and the noise-free
+// ground truth (sensor::applyDepthNoise with every noise term off: only the 85 deg
+// incidence cut and the quantisation to the depth unit remain).
+#include <cmath>
+
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include "probgrasp/core/random.hpp"
+#include "probgrasp/geometry/renderer.hpp"
+#include "probgrasp/synth/tabletop_scene.hpp"
+
+namespace probgrasp::synth {
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+constexpr std::uint64_t kCameraStream = 0x63616D746162ULL;  // "camtab"
+constexpr std::uint64_t kNoiseStream = 0x6E6F6973746162ULL;  // "noistab"
+}  // namespace
+
+std::vector<TabletopView> makeTabletopCameraViews(const TabletopParams& p, const Eigen::Vector3d& c) {
+  const int n = p.views;
+  Rng rng = makeRng(p.seed, kCameraStream);
+  const double t0 = p.theta_min_deg * kPi / 180, t1 = p.theta_max_deg * kPi / 180;
+  const double golden = kPi * (3.0 - std::sqrt(5.0));  // 137.5 deg
+  const double phi0 = 2 * kPi * uniform01(rng);
+  // Stratified theta: one value in each of n equal bands, bands in a random order.
+  std::vector<int> band(static_cast<size_t>(n));
+  for (int i = 0; i < n; ++i) band[i] = i;
+  for (int i = n - 1; i > 0; --i) std::swap(band[i], band[static_cast<int>(uniform01(rng) * (i + 1))]);
+  std::vector<TabletopView> views;
+  views.reserve(static_cast<size_t>(n));
+  for (int i = 0; i < n; ++i) {
+    TabletopView v;
+    v.theta_rad = t0 + (t1 - t0) * (band[i] + uniform01(rng)) / n;
+    v.phi_rad = std::fmod(phi0 + i * golden, 2 * kPi);
+    v.distance_m = uniform(rng, p.distance_min_m, p.distance_max_m);
+    const double st = std::sin(v.theta_rad), ct = std::cos(v.theta_rad);
+    const double sp = std::sin(v.phi_rad), cp = std::cos(v.phi_rad);
+    const Eigen::Vector3d position = c + v.distance_m * Eigen::Vector3d(st * cp, st * sp, ct);
+    // Optical axis towards c; image x along increasing phi, d/dphi of the position
+    // direction = (-sin phi, cos phi, 0) (defined also at theta = 0).
+    const Eigen::Vector3d z = (c - position).normalized();
+    const Eigen::Vector3d x(-sp, cp, 0.0);
+    Eigen::Matrix3d R;
+    R.col(0) = x;
+    R.col(1) = z.cross(x).normalized();
+    R.col(2) = z;
+    v.T_W_C = Transform::Identity();
+    v.T_W_C.linear() = R;
+    v.T_W_C.translation() = position;
+    views.push_back(v);
+  }
+  return views;
+}
+
+io::RobiSceneData generateTabletopScene(const TabletopParams& p, TabletopLayout* layout_out,
+                                        std::vector<DepthImage>* exact_depth) {
+  TabletopLayout layout = makeTabletopLayout(p);
+  const std::vector<TabletopView> views = makeTabletopCameraViews(p, layout.look_at);
+  const Intrinsics k = p.intrinsics();
+  const auto model = sensor::makeNoiseModel(p.sensor);
+
+  geometry::Renderer renderer;
+  for (const auto& f : layout.scene.fixtures) renderer.add({f.mesh.get(), f.T_W_O, -1, 0});
+  for (const auto& o : layout.scene.objects) renderer.add({o.mesh.get(), o.T_W_O, o.id, 1});
+  renderer.build();
+
+  sensor::DepthNoiseParams noisy = p.noise;
+  sensor::DepthNoiseParams exact = p.noise;
+  exact.gaussian = false;
+  exact.material_noise = false;
+  exact.edges.enabled = false;
+  exact.max_sigma_m = 0;
+  const std::uint64_t seed = deriveSeed(p.seed, kNoiseStream);
+
+  io::RobiSceneData data;
+  data.object_name = "Tabletop";
+  data.scene_number = 1;
+  data.sensor = sensorFolder(p.sensor);
+  data.intrinsics = k;
+  data.category = p.object;
+  data.scene = layout.scene;
+  data.scene.name = "Tabletop/Scene_1";
+  if (exact_depth) exact_depth->clear();
+  RenderedView view;
+  for (size_t i = 0; i < views.size(); ++i) {
+    renderer.renderInto(k, views[i].T_W_C, view, p.max_render_depth_m);
+    DepthFrame f;
+    f.index = static_cast<int>(i);
+    f.timestamp_s = static_cast<double>(i) * p.frame_period_s;
+    f.T_W_C = views[i].T_W_C;
+    f.source = fmt::format("{} view {}", canonicalTabletopSpec(p), i);
+    DepthFrame g = f;
+    f.depth = sensor::applyDepthNoise(view, k, *model, noisy, seed, i);
+    g.depth = sensor::applyDepthNoise(view, k, *model, exact, seed, i);
+    g.source += " (noise-free ground truth)";
+    data.frames.push_back(std::move(f));
+    data.gt_frames.push_back(std::move(g));
+    if (exact_depth) exact_depth->push_back(view.depth);
+  }
+  spdlog::debug("synth:tabletop: {} objects, {} views, {} triangles", data.scene.objects.size(), views.size(),
+                renderer.triangleCount());
+  if (layout_out) *layout_out = std::move(layout);
+  return data;
+}
+
+}  // namespace probgrasp::synth

@@ -1,0 +1,119 @@
+// YCB models: find the object folder, read model.urdf with urdfdom, load the mesh with
+// geometry::loadMesh (assimp; OBJ groups with polygon faces are triangulated there) and
+// bake the URDF element's scale and origin into the vertices.
+#include "probgrasp/synth/ycb_model.hpp"
+
+#include <cstdlib>
+
+#include <urdf_parser/urdf_parser.h>
+
+#include "probgrasp/core/error.hpp"
+#include "probgrasp/geometry/mesh_io.hpp"
+
+namespace fs = std::filesystem;
+
+namespace probgrasp::synth {
+namespace {
+
+constexpr const char* kVisualMesh = "textured_simple_reoriented.obj";
+constexpr const char* kCollisionMesh = "collision_vhacd.obj";
+
+Eigen::Isometry3d toIsometry(const urdf::Pose& p) {
+  double x, y, z, w;
+  p.rotation.getQuaternion(x, y, z, w);
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = Eigen::Quaterniond(w, x, y, z).normalized().toRotationMatrix();
+  T.translation() = Eigen::Vector3d(p.position.x, p.position.y, p.position.z);
+  return T;
+}
+
+// The URDF element (visual or collision) whose mesh file is `file`, if any.
+struct MeshElement {
+  bool found = false;
+  Eigen::Vector3d scale{1, 1, 1};
+  Eigen::Isometry3d origin = Eigen::Isometry3d::Identity();
+};
+
+template <class Element>
+void consider(const std::shared_ptr<Element>& e, const std::string& file, MeshElement& out) {
+  if (out.found || !e || !e->geometry || e->geometry->type != urdf::Geometry::MESH) return;
+  const auto mesh = std::dynamic_pointer_cast<urdf::Mesh>(e->geometry);
+  if (!mesh || fs::path(mesh->filename).filename() != file) return;
+  out.found = true;
+  out.scale = Eigen::Vector3d(mesh->scale.x, mesh->scale.y, mesh->scale.z);
+  out.origin = toIsometry(e->origin);
+}
+
+}  // namespace
+
+std::vector<fs::path> ycbRootCandidates(const std::string& explicit_root) {
+  if (!explicit_root.empty()) return {fs::path(explicit_root)};
+  std::vector<fs::path> roots;
+  if (const char* env = std::getenv("PROBGRASP_YCB_DIR"); env && *env) roots.emplace_back(env);
+#ifdef PROBGRASP_SHARED_DIR
+  roots.push_back(fs::path(PROBGRASP_SHARED_DIR) / "datasets" / "ycb");
+#endif
+  return roots;
+}
+
+fs::path findYcbObject(const std::string& name, const std::string& explicit_root) {
+  const auto roots = ycbRootCandidates(explicit_root);
+  std::string tried;
+  std::error_code ec;
+  for (const auto& r : roots) {
+    if (fs::is_regular_file(r / name / "model.urdf", ec)) return r / name;
+    tried += (tried.empty() ? "" : ", ") + (r / name).string();
+  }
+  if (tried.empty()) tried = "none: no ycb_root= given, PROBGRASP_YCB_DIR unset, no compiled-in shared folder";
+  throw DataError("YCB object '" + name + "': no " + name + "/model.urdf found (folders tried: " + tried +
+                  "; set ycb_root= in the spec or PROBGRASP_YCB_DIR)");
+}
+
+YcbModel loadYcbModel(const fs::path& dir) {
+  YcbModel m;
+  m.name = dir.filename().string();
+  const fs::path urdf_path = dir / "model.urdf";
+  urdf::ModelInterfaceSharedPtr model;
+  try {
+    model = urdf::parseURDFFile(urdf_path.string());
+  } catch (const std::exception& e) {
+    throwDataError(urdf_path.string(), "", std::string("cannot parse URDF: ") + e.what());
+  }
+  if (!model || !model->getRoot()) throwDataError(urdf_path.string(), "robot", "cannot parse URDF (no root link)");
+  std::error_code ec;
+  const bool visual = fs::is_regular_file(dir / kVisualMesh, ec);
+  const std::string file = visual ? kVisualMesh : kCollisionMesh;
+  m.mesh_path = dir / file;
+  if (!fs::is_regular_file(m.mesh_path, ec))
+    throwDataError(dir.string(), "", std::string("neither ") + kVisualMesh + " nor " + kCollisionMesh + " present");
+
+  // The element that references the chosen file carries its scale and origin; a URDF
+  // whose visual names another file (e.g. textured.obj) still has the collision element.
+  MeshElement el;
+  const auto root = model->getRoot();
+  for (const auto& v : root->visual_array) consider(v, file, el);
+  consider(root->visual, file, el);
+  for (const auto& c : root->collision_array) consider(c, file, el);
+  consider(root->collision, file, el);
+  if (!el.found) {
+    // No element names this file: take the scale and origin of the collision element,
+    // which describes the same object (VHACD of the visual mesh).
+    const auto c = root->collision;
+    if (c && c->geometry && c->geometry->type == urdf::Geometry::MESH) {
+      const auto mesh = std::dynamic_pointer_cast<urdf::Mesh>(c->geometry);
+      el.scale = Eigen::Vector3d(mesh->scale.x, mesh->scale.y, mesh->scale.z);
+      el.origin = toIsometry(c->origin);
+    }
+  }
+  if (!(el.scale.array() > 0).all()) throwDataError(urdf_path.string(), "mesh.scale", "must be positive");
+  m.scale = el.scale;
+  m.mesh = geometry::loadMesh(m.mesh_path.string(), 1.0);
+  for (auto& v : m.mesh.vertices) {
+    const Eigen::Vector3d p = el.origin * (v.cast<double>().cwiseProduct(el.scale));
+    v = p.cast<float>();
+  }
+  // A mirroring scale (negative) is rejected above, so faces stay outward.
+  return m;
+}
+
+}  // namespace probgrasp::synth
