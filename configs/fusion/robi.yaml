@@ -15,3 +15,11 @@ fusion:
   sensor: ensenso                 # noise model for proposed / sensor-model
   allocation: sparse              # block-sparse volume (blocks allocated on touch)
   memory_limit_gb: 8
+  # ICP pose refinement (thesis 2.2.4, eq 16-17; `--refine-poses`): frame-to-model
+  # point-to-plane ICP against a ray cast of the volume so far.
+  refine_poses: none              # none | icp
+  icp_iterations: 2               # linearised steps per frame, 1-3
+  icp_max_distance_m: 0.01        # pairs farther apart are rejected
+  icp_max_normal_angle_deg: 30    # pairs whose normals differ more are rejected
+  icp_min_inliers: 300            # fewer accepted pairs: the pose is left unchanged
+  icp_pixel_stride: 2             # every n-th pixel per image axis [px]

@@ -3,8 +3,11 @@ file(GLOB FUSION_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp
 probgrasp_add_module(NAME fusion
   SOURCES ${FUSION_SOURCES}
   PUBLIC_DEPS probgrasp::core probgrasp::sensor
-  PRIVATE_DEPS TBB::tbb VTK::FiltersCore VTK::CommonDataModel)
+  PRIVATE_DEPS TBB::tbb VTK::FiltersCore VTK::CommonDataModel pcl_common)
 target_include_directories(probgrasp_fusion PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+# PCL: the point-to-plane normal-equation step of the ICP pose refinement (header template
+# over pcl_common's point types).
+target_include_directories(probgrasp_fusion SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 
 # The Open3D peer lives in its own static library: Open3D's imported target brings
 # _GLIBCXX_USE_CXX11_ABI=1, C++14 and Debian's fmt, which must not leak into our TUs

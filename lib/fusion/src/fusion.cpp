@@ -57,12 +57,18 @@ FusionResult fuseSequence(const Sequence& seq, const FusionParams& params_in, co
   }
   FusionResult result;
   result.integrator = makeIntegrator(params, noise);
+  std::optional<PoseRefiner> refiner;
+  if (params.refine_poses == PoseRefinement::Icp) refiner.emplace(params.icp, params.min_depth_m, params.max_depth_m);
   Progress progress("fuse " + variantName(params.variant), last - first);
   for (size_t i = first; i < last; ++i) {
     DepthFrame frame;
     {
       StageTimer::Scope s(timer, "load");
       frame = seq.frame(i);
+    }
+    if (refiner) {
+      StageTimer::Scope s(timer, "refine");
+      frame.T_W_C = refiner->refine(result.integrator->volume(), frame, seq.intrinsics());
     }
     {
       StageTimer::Scope s(timer, "integrate");
@@ -72,6 +78,7 @@ FusionResult fuseSequence(const Sequence& seq, const FusionParams& params_in, co
     progress.advance();
   }
   progress.finish();
+  if (refiner) result.pose_corrections = refiner->corrections();
   spdlog::debug("fused {} frames with {}: {} blocks, {:.1f} MB", result.frames_fused, variantName(params.variant),
                 result.integrator->allocatedVoxels() / kBlockVoxels, result.integrator->memoryBytes() / 1e6);
   return result;

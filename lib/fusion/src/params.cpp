@@ -74,6 +74,17 @@ nlohmann::json FusionParams::toJson() const {
   j["reference_incidence_deg"] = reference_incidence_rad * 180.0 / M_PI;
   j["normal_max_depth_jump_rel"] = normal_max_depth_jump_rel;
   j["normal_radius_px"] = normal_radius_px;
+  j["refine_poses"] = poseRefinementName(refine_poses);
+  if (refine_poses != PoseRefinement::None) {
+    j["icp_iterations"] = icp.iterations;
+    j["icp_max_distance_m"] = icp.max_distance_m;
+    j["icp_max_normal_angle_deg"] = icp.max_normal_angle_rad * 180.0 / M_PI;
+    j["icp_min_inliers"] = icp.min_inliers;
+    j["icp_pixel_stride"] = icp.pixel_stride;
+    j["icp_normal_radius_px"] = icp.normal_radius_px;
+    j["icp_max_step_m"] = icp.max_step_m;
+    j["icp_max_step_deg"] = icp.max_step_rad * 180.0 / M_PI;
+  }
   return j;
 }
 
@@ -102,6 +113,30 @@ void applyFusionConfig(FusionParams& p, const nlohmann::json& j, const std::stri
       const double r = num();
       if (r < 1 || r > 16 || r != std::floor(r)) throwDataError(source, key, "expected a whole number of pixels in [1, 16]");
       p.normal_radius_px = static_cast<int>(r);
+    }
+    else if (key == "refine_poses") {
+      if (!value.is_string()) throwDataError(source, key, "expected none or icp");
+      try {
+        p.refine_poses = parsePoseRefinement(value.get<std::string>(), key);
+      } catch (const UsageError&) {
+        throwDataError(source, key, "expected none or icp, got '" + value.get<std::string>() + "'");
+      }
+    }
+    else if (key.rfind("icp_", 0) == 0) {
+      const auto whole = [&]() {
+        const double v = num();
+        if (v != std::floor(v) || std::abs(v) > 1e9) throwDataError(source, key, "expected a whole number");
+        return static_cast<int>(v);
+      };
+      if (key == "icp_iterations") p.icp.iterations = whole();
+      else if (key == "icp_max_distance_m") p.icp.max_distance_m = num();
+      else if (key == "icp_max_normal_angle_deg") p.icp.max_normal_angle_rad = num() * M_PI / 180.0;
+      else if (key == "icp_min_inliers") p.icp.min_inliers = whole();
+      else if (key == "icp_pixel_stride") p.icp.pixel_stride = whole();
+      else if (key == "icp_normal_radius_px") p.icp.normal_radius_px = whole();
+      else if (key == "icp_max_step_m") p.icp.max_step_m = num();
+      else if (key == "icp_max_step_deg") p.icp.max_step_rad = num() * M_PI / 180.0;
+      else throwDataError(source, key, "unknown fusion parameter");
     }
     else if (key == "dense_auto_max_voxels") p.dense_auto_max_voxels = num();
     else if (key == "open3d_block_count") p.open3d_block_count = static_cast<int>(num());
@@ -138,6 +173,7 @@ void applyFusionConfig(FusionParams& p, const nlohmann::json& j, const std::stri
   }
   if (!(p.voxel_size_m > 0)) throwDataError(source, "voxel_size_m", "must be > 0");
   if (!(p.truncation_m > 0)) throwDataError(source, "truncation_m", "must be > 0");
+  p.icp.validate(source);
 }
 
 double resolveSigmaThreshold(const FusionParams& p, const sensor::NoiseModel& noise) {

@@ -14,6 +14,7 @@
 #include "probgrasp/core/intrinsics.hpp"
 #include "probgrasp/core/sequence.hpp"
 #include "probgrasp/core/stage_timer.hpp"
+#include "probgrasp/fusion/pose_refinement.hpp"
 #include "probgrasp/fusion/volume.hpp"
 
 namespace probgrasp::sensor {
@@ -73,13 +74,18 @@ struct FusionParams {
   /// Open3D peer: VoxelBlockGrid block capacity (blocks of 8^3), legacy volume unit [voxels].
   int open3d_block_count = 40000;
   int open3d_volume_unit_resolution = 16;
+  /// Frame-to-model ICP on the reported poses in fuseSequence (thesis 2.2.4): none | icp.
+  PoseRefinement refine_poses = PoseRefinement::None;
+  IcpParams icp;
   nlohmann::json toJson() const;
 };
 
 /// Reads FusionParams keys from a JSON object (the YAML configs in configs/fusion are
 /// converted to JSON): voxel_size_m, truncation_m, tau0_sq, v0, sigma_threshold,
 /// weight_threshold, memory_limit_gb, min_depth_m, max_depth_m, sensor, allocation,
-/// reference_depth_m, bounds_m [x0,y0,z0,x1,y1,z1]. Unknown keys are a DataError naming `source`.
+/// reference_depth_m, bounds_m [x0,y0,z0,x1,y1,z1], refine_poses (none|icp), icp_iterations,
+/// icp_max_distance_m, icp_max_normal_angle_deg, icp_min_inliers, icp_pixel_stride [px],
+/// icp_normal_radius_px, icp_max_step_m, icp_max_step_deg. Unknown keys are a DataError naming `source`.
 void applyFusionConfig(FusionParams& p, const nlohmann::json& j, const std::string& source);
 
 /// The extraction sigma threshold (normalized units): params.sigma_threshold when >= 0, else
@@ -138,10 +144,14 @@ Eigen::AlignedBox3d autoBounds(const Sequence& seq, const FusionParams& params, 
 struct FusionResult {
   std::unique_ptr<Integrator> integrator;
   size_t frames_fused = 0;
+  /// Per fused frame when params.refine_poses != none: the correction applied to its pose.
+  std::vector<FrameCorrection> pose_corrections;
 };
 
 /// Fuses frames [first, last) of a sequence (bounds resolved from params or autoBounds).
-/// Records "load" and "integrate" stages in `timer` when given; shows progress on a TTY.
+/// With refine_poses = icp each frame after the first is aligned with a ray cast of the
+/// volume so far (PoseRefiner) and integrated at the refined pose.
+/// Records "load", "refine" and "integrate" stages in `timer` when given; shows progress on a TTY.
 FusionResult fuseSequence(const Sequence& seq, const FusionParams& params, const sensor::NoiseModel& noise,
                           StageTimer* timer = nullptr, size_t first = 0, size_t last = static_cast<size_t>(-1));
 
