@@ -14,6 +14,7 @@
 
 #include "probgrasp/core/parallel.hpp"
 #include "probgrasp/fusion/fusion.hpp"
+#include "probgrasp/fusion/raycast.hpp"
 #include "probgrasp/sensor/noise_model.hpp"
 
 using namespace probgrasp;
@@ -160,6 +161,40 @@ void BM_Extract(benchmark::State& state, int s, Variant v) {
   state.counters["points"] = n;
 }
 
+/// Ray cast of a 4-frame volume from the second fused pose: time, and the share of the
+/// pixels whose input depth lies in measured voxels that the ray cast hits (coverage).
+void BM_Raycast(benchmark::State& state, int s, Variant v) {
+  setThreadCount(1);
+  const Data& d = data(s);
+  auto integ = makeIntegrator(paramsFor(s, v), noise());
+  for (int i = 0; i < 4; ++i) integ->integrate(d.frames[static_cast<size_t>(i)], d.k);
+  const DepthFrame& f = d.frames[1];
+  RaycastResult r;
+  for (auto _ : state) {
+    r = raycast(integ->volume(), d.k, f.T_W_C);
+    benchmark::DoNotOptimize(r.depth.data());
+  }
+  size_t eligible = 0, hit = 0, valid = 0;
+  double err = 0;
+  for (int y = 0; y < d.k.height; ++y)
+    for (int x = 0; x < d.k.width; ++x) {
+      const double z = f.depth(x, y);
+      if (!(z > 0)) continue;
+      ++valid;
+      const Eigen::Vector3d P = f.T_W_C * Eigen::Vector3d((x - d.k.cx) / d.k.fx * z, (y - d.k.cy) / d.k.fy * z, z);
+      if (!integ->volume().distance(P)) continue;
+      ++eligible;
+      if (r.depth(x, y) > 0) {
+        ++hit;
+        err += std::abs(r.depth(x, y) - z);
+      }
+    }
+  state.counters["valid_px"] = double(valid);
+  state.counters["measured_px"] = double(eligible);
+  state.counters["hit_share"] = eligible ? double(hit) / double(eligible) : 0.0;
+  state.counters["mean_err_voxels"] = hit ? err / double(hit) / kScales[s].voxel : 0.0;
+}
+
 struct Row {
   double ms_per_frame;
   double cpu_ms_per_frame;
@@ -215,6 +250,12 @@ int main(int argc, char** argv) {
       }
   for (Variant v : benchVariants())
     benchmark::RegisterBenchmark((std::string("extract/") + kScales[0].name + "/" + variantName(v)).c_str(), BM_Extract,
+                                 0, v)
+        ->Unit(benchmark::kMillisecond)
+        ->Iterations(3)
+        ->UseRealTime();
+  for (Variant v : {Variant::Proposed, Variant::Traditional})
+    benchmark::RegisterBenchmark((std::string("raycast/") + kScales[0].name + "/" + variantName(v)).c_str(), BM_Raycast,
                                  0, v)
         ->Unit(benchmark::kMillisecond)
         ->Iterations(3)

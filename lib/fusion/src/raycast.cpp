@@ -1,28 +1,126 @@
+// Ray casting (raycast.hpp). Each pixel's ray is sampled on the lattice s_k = s_start + k
+// step (step = step_voxels voxels along the ray); a sample is valid when all 8 trilinear
+// neighbours are measured (W > min_weight, mu finite), and the first valid + sample
+// followed by a valid - sample is the surface (linear interpolation between the two).
+//
+// Speed without changing that definition: a sample can only be valid when the voxel that
+// contains it is measured (it is one of its 8 neighbours), so samples whose block is
+// unallocated or holds no measured voxel at all are skipped a whole block - or a whole
+// empty 4^3 / 16^3-block cell - at a time (jumping along the same lattice, so the samples
+// that are evaluated are exactly those of the plain march), and a sample first looks at
+// its containing voxel before it reads the other seven. Voxels are read straight from the block table.
 #include "probgrasp/fusion/raycast.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include "probgrasp/core/parallel.hpp"
 
 namespace probgrasp::fusion {
 namespace {
 
-/// Trilinear mu (normalized) at grid coordinate g (voxel units, centres at integers + 0.5).
-bool sample(const TsdfVolume& vol, const Eigen::Vector3d& g, double min_w, double& out) {
-  const Eigen::Vector3d q = g - Eigen::Vector3d::Constant(0.5);
-  const Eigen::Vector3d f0 = q.array().floor();
-  const Eigen::Vector3i i0 = f0.cast<int>();
-  const Eigen::Vector3d f = q - f0;
-  double acc = 0;
-  for (int c = 0; c < 8; ++c) {
-    const Eigen::Vector3i o(c & 1, (c >> 1) & 1, (c >> 2) & 1);
-    const auto v = vol.voxel(i0 + o);
-    if (!v || !(v->W > min_w) || !std::isfinite(v->mu)) return false;
-    acc += (o.x() ? f.x() : 1 - f.x()) * (o.y() ? f.y() : 1 - f.y()) * (o.z() ? f.z() : 1 - f.z()) * v->mu;
+/// Read-only voxel access without std::optional: mu and W channels per block.
+class VoxelReader {
+ public:
+  VoxelReader(const TsdfVolume& vol, double min_w) : vol_(vol), min_w_d_(min_w) {
+    dims_ = vol.voxelDims();
+    bdims_ = vol.blockDims();
+    const size_t n = vol.blockCount();
+    mu_.resize(n);
+    w_.resize(n);
+    has_measured_.assign(n, 0);
+    for (size_t id = 0; id < n; ++id) {
+      mu_[id] = vol.channel(static_cast<int32_t>(id), 0);
+      w_[id] = vol.channel(static_cast<int32_t>(id), 1);
+      for (int i = 0; i < kBlockVoxels; ++i)
+        if (measured(mu_[id][i], w_[id][i])) {
+          has_measured_[id] = 1;
+          break;
+        }
+    }
+    // Coarse occupancy: cells of kCoarse[l]^3 blocks flagged when any block inside holds a
+    // measured voxel, so rays cross empty space many blocks at a time.
+    for (int l = 0; l < 2; ++l) {
+      const int c = kCoarse[l];
+      cdims_[l] = (bdims_.array() + (c - 1)) / c;
+      coarse_[l].assign(static_cast<size_t>(cdims_[l].prod()), 0);
+    }
+    for (size_t id = 0; id < n; ++id) {
+      if (!has_measured_[id]) continue;
+      const Eigen::Vector3i& bc = vol.blockCoord(static_cast<int32_t>(id));
+      for (int l = 0; l < 2; ++l) coarse_[l][coarseIndex(l, bc / kCoarse[l])] = 1;
+    }
   }
-  out = acc;
-  return true;
-}
+
+  static constexpr int kCoarse[2] = {16, 4};  ///< coarse cell sizes [blocks], coarsest first
+  size_t coarseIndex(int l, const Eigen::Vector3i& cc) const {
+    return static_cast<size_t>(cc.x() + int64_t(cdims_[l].x()) * (cc.y() + int64_t(cdims_[l].y()) * cc.z()));
+  }
+  /// Size [blocks] of the largest empty cell (coarse cell or block) around block bc, 0 when
+  /// the block holds a measured voxel. bc must lie inside the block grid.
+  int emptyCellBlocks(const Eigen::Vector3i& bc) const {
+    for (int l = 0; l < 2; ++l)
+      if (!coarse_[l][coarseIndex(l, bc / kCoarse[l])]) return kCoarse[l];
+    return blockHasMeasured(vol_.blockId(bc)) ? 0 : 1;
+  }
+  bool insideBlocks(const Eigen::Vector3i& bc) const {
+    return (bc.array() >= 0).all() && (bc.array() < bdims_.array()).all();
+  }
+
+  /// The comparison of the original sampler, in double: W > min_w and mu finite.
+  bool measured(float mu, float W) const { return double(W) > min_w_d_ && std::isfinite(mu); }
+
+  /// Block id of voxel ijk, or -1 outside the grid / unallocated.
+  int32_t blockOf(int i, int j, int k) const {
+    if (i < 0 || j < 0 || k < 0 || i >= dims_.x() || j >= dims_.y() || k >= dims_.z()) return -1;
+    return vol_.blockIdLinear(i / kBlockSide + int64_t(bdims_.x()) * (j / kBlockSide + int64_t(bdims_.y()) * (k / kBlockSide)));
+  }
+  bool blockHasMeasured(int32_t id) const { return id >= 0 && has_measured_[static_cast<size_t>(id)]; }
+
+  /// mu of voxel ijk when measured.
+  bool get(int i, int j, int k, double& mu) const {
+    const int32_t id = blockOf(i, j, k);
+    if (id < 0) return false;
+    const int off = voxelOffset(i % kBlockSide, j % kBlockSide, k % kBlockSide);
+    const float m = mu_[static_cast<size_t>(id)][off], W = w_[static_cast<size_t>(id)][off];
+    if (!measured(m, W)) return false;
+    mu = m;
+    return true;
+  }
+
+  /// Trilinear mu (normalized) at grid coordinate g (voxel units, centres at integers + 0.5).
+  bool sample(const Eigen::Vector3d& g, double& out) const {
+    const Eigen::Vector3d q = g - Eigen::Vector3d::Constant(0.5);
+    const Eigen::Vector3d f0 = q.array().floor();
+    const Eigen::Vector3i i0 = f0.cast<int>();
+    const Eigen::Vector3d f = q - f0;
+    // The containing voxel first: most failing samples stop after one read.
+    {
+      const Eigen::Vector3d fg = g.array().floor();
+      double m;
+      if (!get(static_cast<int>(fg.x()), static_cast<int>(fg.y()), static_cast<int>(fg.z()), m)) return false;
+    }
+    double acc = 0;
+    for (int c = 0; c < 8; ++c) {
+      const int ox = c & 1, oy = (c >> 1) & 1, oz = (c >> 2) & 1;
+      double m;
+      if (!get(i0.x() + ox, i0.y() + oy, i0.z() + oz, m)) return false;
+      acc += (ox ? f.x() : 1 - f.x()) * (oy ? f.y() : 1 - f.y()) * (oz ? f.z() : 1 - f.z()) * m;
+    }
+    out = acc;
+    return true;
+  }
+
+ private:
+  const TsdfVolume& vol_;
+  double min_w_d_;
+  Eigen::Vector3i dims_, bdims_;
+  std::vector<const float*> mu_, w_;
+  std::vector<uint8_t> has_measured_;
+  Eigen::Vector3i cdims_[2];
+  std::vector<uint8_t> coarse_[2];
+};
 
 }  // namespace
 
@@ -35,8 +133,8 @@ RaycastResult raycast(const TsdfVolume& vol, const Intrinsics& k, const Transfor
   const double vs = vol.voxelSize();
   const Eigen::Vector3d org = vol.origin();
   const Eigen::AlignedBox3d box = vol.box();
-  const Eigen::Vector3i bd = vol.blockDims();
   const double blen = vs * kBlockSide;
+  const VoxelReader reader(vol, p.min_weight);
   std::vector<size_t> hits(static_cast<size_t>(k.height), 0);
   parallelForChunks(static_cast<size_t>(k.height), 4, [&](size_t v0, size_t v1) {
     for (int v = static_cast<int>(v0); v < static_cast<int>(v1); ++v)
@@ -58,27 +156,36 @@ RaycastResult raycast(const TsdfVolume& vol, const Intrinsics& k, const Transfor
         if (!(s1 > s0)) continue;
         const double len = d.norm();
         const double step = p.step_voxels * vs / len;
-        double s = s0 + 1e-9, prev_s = 0, prev_mu = 0;
+        const double s_start = s0 + 1e-9;
+        double prev_s = 0, prev_mu = 0;
         bool have_prev = false;
-        while (s < s1) {
+        for (long kk = 0;; ++kk) {
+          const double s = s_start + static_cast<double>(kk) * step;
+          if (!(s < s1)) break;
           const Eigen::Vector3d x = o_W + s * d;
           const Eigen::Vector3d g = (x - org) / vs;
-          const Eigen::Vector3i bc = ((x - org) / blen).array().floor().cast<int>();
-          if ((bc.array() < 0).any() || (bc.array() >= bd.array()).any()) break;
-          if (vol.blockId(bc) < 0) {
-            // skip to the exit of this unallocated block
+          const Eigen::Vector3d fg = g.array().floor();
+          const Eigen::Vector3i gi = fg.cast<int>();
+          const Eigen::Vector3i bc((gi.array() >= 0).select(gi.array() / kBlockSide, -1));
+          const bool inside = reader.insideBlocks(bc);
+          const int empty = inside ? reader.emptyCellBlocks(bc) : 1;
+          if (empty > 0) {
+            // No sample in this empty cell (or outside the grid) can be valid: jump to the
+            // first lattice sample past the cell's exit face (at least one step).
+            have_prev = false;
             double exit = s1;
             for (int a = 0; a < 3; ++a) {
               if (std::abs(d[a]) < 1e-12) continue;
-              const double face = org[a] + (d[a] > 0 ? bc[a] + 1 : bc[a]) * blen;
+              const int cell = bc[a] >= 0 ? bc[a] / empty : -1;
+              const double face = org[a] + (d[a] > 0 ? cell + 1 : cell) * (empty * blen);
               exit = std::min(exit, (face - o_W[a]) / d[a]);
             }
-            s = std::max(exit, s) + 1e-7;
-            have_prev = false;
+            const double jump = std::ceil((exit - s_start) / step);
+            if (jump > static_cast<double>(kk + 1)) kk = static_cast<long>(jump) - 1;  // ++kk follows
             continue;
           }
           double mu;
-          if (sample(vol, g, p.min_weight, mu)) {
+          if (reader.sample(g, mu)) {
             if (have_prev && prev_mu > 0 && mu < 0) {
               const double sz = prev_s + (s - prev_s) * prev_mu / (prev_mu - mu);
               const Eigen::Vector3d xz = o_W + sz * d;
@@ -88,7 +195,7 @@ RaycastResult raycast(const TsdfVolume& vol, const Intrinsics& k, const Transfor
                 Eigen::Vector3d e = Eigen::Vector3d::Zero();
                 e[a] = 0.5;
                 double mp, mm;
-                if (sample(vol, gz + e, p.min_weight, mp) && sample(vol, gz - e, p.min_weight, mm)) grad[a] = mp - mm;
+                if (reader.sample(gz + e, mp) && reader.sample(gz - e, mm)) grad[a] = mp - mm;
               }
               r.depth(u, v) = static_cast<float>(sz);
               if (grad.norm() > 0) r.normals(u, v) = (R.transpose() * grad.normalized()).cast<float>();
@@ -101,7 +208,6 @@ RaycastResult raycast(const TsdfVolume& vol, const Intrinsics& k, const Transfor
           } else {
             have_prev = false;
           }
-          s += step;
         }
       }
   });
