@@ -13,6 +13,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <vector>
 
 #include "probgrasp/core/parallel.hpp"
@@ -95,6 +96,24 @@ class VoxelReader {
     const Eigen::Vector3d f0 = q.array().floor();
     const Eigen::Vector3i i0 = f0.cast<int>();
     const Eigen::Vector3d f = q - f0;
+    // All 8 neighbours inside one block (7 of 8 cases): one table look-up, 8 loads.
+    if ((i0.array() >= 0).all() && ((i0.array() + 1) < dims_.array()).all() && (i0.x() % kBlockSide) < kBlockSide - 1 &&
+        (i0.y() % kBlockSide) < kBlockSide - 1 && (i0.z() % kBlockSide) < kBlockSide - 1) {
+      const int32_t id = blockOf(i0.x(), i0.y(), i0.z());
+      if (id < 0) return false;
+      const float* mu = mu_[static_cast<size_t>(id)];
+      const float* w = w_[static_cast<size_t>(id)];
+      const int base = voxelOffset(i0.x() % kBlockSide, i0.y() % kBlockSide, i0.z() % kBlockSide);
+      double acc = 0;
+      for (int c = 0; c < 8; ++c) {
+        const int ox = c & 1, oy = (c >> 1) & 1, oz = (c >> 2) & 1;
+        const int off = base + voxelOffset(ox, oy, oz);
+        if (!measured(mu[off], w[off])) return false;
+        acc += (ox ? f.x() : 1 - f.x()) * (oy ? f.y() : 1 - f.y()) * (oz ? f.z() : 1 - f.z()) * double(mu[off]);
+      }
+      out = acc;
+      return true;
+    }
     // The containing voxel first: most failing samples stop after one read.
     {
       const Eigen::Vector3d fg = g.array().floor();
@@ -159,6 +178,8 @@ RaycastResult raycast(const TsdfVolume& vol, const Intrinsics& k, const Transfor
         const double s_start = s0 + 1e-9;
         double prev_s = 0, prev_mu = 0;
         bool have_prev = false;
+        Eigen::Vector3i last_bc(std::numeric_limits<int>::min(), 0, 0);
+        int last_empty = 1;
         for (long kk = 0;; ++kk) {
           const double s = s_start + static_cast<double>(kk) * step;
           if (!(s < s1)) break;
@@ -167,8 +188,12 @@ RaycastResult raycast(const TsdfVolume& vol, const Intrinsics& k, const Transfor
           const Eigen::Vector3d fg = g.array().floor();
           const Eigen::Vector3i gi = fg.cast<int>();
           const Eigen::Vector3i bc((gi.array() >= 0).select(gi.array() / kBlockSide, -1));
-          const bool inside = reader.insideBlocks(bc);
-          const int empty = inside ? reader.emptyCellBlocks(bc) : 1;
+          // Consecutive samples mostly share a block: look its emptiness up once.
+          if (bc != last_bc) {
+            last_bc = bc;
+            last_empty = reader.insideBlocks(bc) ? reader.emptyCellBlocks(bc) : 1;
+          }
+          const int empty = last_empty;
           if (empty > 0) {
             // No sample in this empty cell (or outside the grid) can be valid: jump to the
             // first lattice sample past the cell's exit face (at least one step).
