@@ -54,6 +54,7 @@ BENCHMARK(BM_SelfCollision25Pairs);
 static void BM_IkRandomReachablePoses(benchmark::State& s) {
   probgrasp::Rng rng = probgrasp::makeRng(3);
   IkParams p;
+  p.cpu_time_budget = true;  // the 5 ms budget in CPU time: the machine running benches is shared
   std::vector<double> ms;
   int ok = 0, n = 0;
   for (auto _ : s) {

@@ -15,6 +15,7 @@ TEST(Ik, PandaRoundTripsAreValid) {
   probgrasp::Rng rng = probgrasp::makeRng(21, 0);
   IkParams p;
   p.time_budget_s = 0.05;  // generous: validity, not time, is tested here
+  p.cpu_time_budget = true;  // preemption on a loaded machine must not eat the budget
   int ok = 0;
   const int n = 300;
   for (int t = 0; t < n; ++t) {
@@ -32,7 +33,7 @@ TEST(Ik, PandaRoundTripsAreValid) {
       ASSERT_LE(r.q[i], m.joints[i].upper_rad);
     }
   }
-  EXPECT_GE(ok, 0.98 * n);
+  EXPECT_GE(ok, 0.995 * n);  // issue 6 target: 99 % (measured 100 % on 10000 poses)
 }
 
 TEST(Ik, DistanceModePrefersSolutionsNearTheSeed) {

@@ -1,9 +1,13 @@
 // `probgrasp robot info|fk|ik|collision-map`: kinematics utilities and the joint-space
 // collision map (thesis 4.4-4.5.1). Parses flags, calls lib/robot, prints JSON.
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <filesystem>
 #include <memory>
 #include <optional>
+
+#include <fmt/format.h>
 
 #include "cli_common.hpp"
 #include "probgrasp/core/error.hpp"
@@ -19,8 +23,9 @@ using namespace probgrasp::robot;
 
 struct RobotOptions {
   std::string robot = "panda", q, frame = "flange", out, target, seed_q, ik_mode = "speed", map, region_lower, region_upper;
+  bool ik_cpu_time = false;
   double ik_budget_s = 0.005, step_deg = 7.5, margin_rad = 0.05, min_manip = 0.02, table_m = NAN;
-  int leaf = 100, k = 500, queries = 1000;
+  int leaf = 100, k = 500, queries = 1000, parts = 0;
   std::string leaves = "10,20,50,100,200,500,1000";
 };
 
@@ -63,6 +68,7 @@ CollisionMapParams mapParams(const RobotOptions& o) {
   p.frame = o.frame;
   p.table_height_m = o.table_m;
   p.leaf_size = o.leaf;
+  p.index_parts = o.parts;
   if (!o.region_lower.empty()) p.region_lower_rad = parseNumberList(o.region_lower, "--region-lower", 6);
   if (!o.region_upper.empty()) p.region_upper_rad = parseNumberList(o.region_upper, "--region-upper", 6);
   return p;
@@ -117,6 +123,7 @@ void registerRobot(CLI::App& app, GlobalOptions& g) {
   ik->add_option("--seed-q", o->seed_q, "IK seed configuration [rad] (default ready)");
   ik->add_option("--ik-mode", o->ik_mode, "speed | distance | manipulability (default speed)");
   ik->add_option("--ik-time-budget-s", o->ik_budget_s, "Time budget [s] (default 0.005)")->check(CLI::PositiveNumber);
+  ik->add_flag("--ik-cpu-time", o->ik_cpu_time, "Measure the budget in thread CPU time instead of wall-clock");
   ik->callback([o, &g] {
     setAction([o, &g] {
       const RobotModel m = loadRobot(o->robot, configDir());
@@ -131,6 +138,7 @@ void registerRobot(CLI::App& app, GlobalOptions& g) {
       IkParams p;
       p.mode = parseIkMode(o->ik_mode);
       p.time_budget_s = o->ik_budget_s;
+      p.cpu_time_budget = o->ik_cpu_time;
       p.frame_id = frame;
       p.seed = g.seed;
       const IkResult r = solveIk(m, T, parseQ(m, o->seed_q, "--seed-q"), p);
@@ -146,6 +154,54 @@ void registerRobot(CLI::App& app, GlobalOptions& g) {
     });
   });
 
+  auto* ikb = robot->add_subcommand("ik-bench", "IK on --poses random reachable poses (FK of uniform random configurations), from the ready seed: success rate and time distribution");
+  addCommon(ikb, *o);
+  ikb->add_option("--poses", o->queries, "Number of poses (default 1000)")->check(CLI::PositiveNumber);
+  ikb->add_option("--ik-mode", o->ik_mode, "speed | distance | manipulability (default speed)");
+  ikb->add_option("--ik-time-budget-s", o->ik_budget_s, "Time budget [s] (default 0.005)")->check(CLI::PositiveNumber);
+  ikb->add_flag("--ik-cpu-time", o->ik_cpu_time, "Measure the budget in thread CPU time (benchmarking on a loaded machine)");
+  ikb->callback([o, &g] {
+    setAction([o, &g] {
+      const RobotModel m = loadRobot(o->robot, configDir());
+      const int frame = m.frameId(o->frame);
+      IkParams p;
+      p.mode = parseIkMode(o->ik_mode);
+      p.time_budget_s = o->ik_budget_s;
+      p.cpu_time_budget = o->ik_cpu_time;
+      p.frame_id = frame;
+      Rng rng = makeRng(g.seed, 6);
+      std::vector<double> ms_all, ms_ok;
+      std::vector<int> attempts;
+      int ok = 0, sqp_wins = 0;
+      for (int t = 0; t < o->queries; ++t) {
+        const Eigen::Isometry3d T = framePose(m, randomConfiguration(m, rng), frame);
+        p.seed = g.seed * 1000003ULL + static_cast<std::uint64_t>(t);
+        const IkResult r = solveIk(m, T, m.ready, p);
+        ms_all.push_back(1e3 * r.elapsed_s);
+        attempts.push_back(r.attempts);
+        if (r.ok) {
+          ++ok;
+          ms_ok.push_back(1e3 * r.elapsed_s);
+          sqp_wins += r.solver == "slsqp";
+        }
+      }
+      auto quant = [](std::vector<double> v) {
+        nlohmann::json j;
+        if (v.empty()) return j;
+        std::sort(v.begin(), v.end());
+        for (double f : {0.5, 0.9, 0.99}) j[fmt::format("p{}", static_cast<int>(f * 100))] = v[static_cast<size_t>(f * (v.size() - 1))];
+        j["max"] = v.back();
+        return j;
+      };
+      std::vector<double> att(attempts.begin(), attempts.end());
+      emitResult({{"command", "robot ik-bench"}, {"robot", m.name}, {"frame", m.frameName(frame)}, {"poses", o->queries},
+                  {"valid", ok}, {"success_rate", static_cast<double>(ok) / o->queries}, {"time_budget_s", p.time_budget_s},
+                  {"budget_clock", p.cpu_time_budget ? "thread_cpu" : "wall"}, {"wall_ms_all", quant(ms_all)},
+                  {"wall_ms_valid", quant(ms_ok)}, {"attempts", quant(att)}, {"slsqp_solutions", sqp_wins}},
+                 o->out, g);
+    });
+  });
+
   auto* cm = robot->add_subcommand("collision-map", "Joint-space collision map (4.5.1, note 19)");
   cm->require_subcommand(1);
   auto addMap = [o](CLI::App* c) {
@@ -157,6 +213,7 @@ void registerRobot(CLI::App& app, GlobalOptions& g) {
     c->add_option("--region-lower", o->region_lower, "Restricted region lower bounds, 6 values [rad] (default joint limits)");
     c->add_option("--region-upper", o->region_upper, "Restricted region upper bounds, 6 values [rad] (default joint limits)");
     c->add_option("--leaf-size", o->leaf, "KD-tree leaf size (default 100)")->check(CLI::PositiveNumber);
+    c->add_option("--index-parts", o->parts, "KD-subtrees built in parallel (default 0: one per 25e6 cells)")->check(CLI::NonNegativeNumber);
   };
   auto* build = cm->add_subcommand("build", "Build the map file (--out FILE.pgcmap) and print stats");
   addMap(build);
@@ -176,7 +233,8 @@ void registerRobot(CLI::App& app, GlobalOptions& g) {
       nlohmann::json j = st.toJson();
       j["command"] = "robot collision-map build";
       j["map"] = o->map;
-      j["file_bytes"] = static_cast<double>(map.size() * kMapDims);
+      j["file_bytes"] = static_cast<double>(std::filesystem::file_size(o->map));
+      j["kdtree_file_bytes"] = std::filesystem::exists(o->map + ".kdtree") ? static_cast<double>(std::filesystem::file_size(o->map + ".kdtree")) : 0.0;
       j["kdtree_bytes"] = map.indexBytes();
       emitResult(j, o->out, g);
     });
@@ -208,13 +266,14 @@ void registerRobot(CLI::App& app, GlobalOptions& g) {
   bench->add_option("--k", o->k, "Neighbours (default 500)")->check(CLI::PositiveNumber);
   bench->add_option("--queries", o->queries, "Queries per leaf size (default 1000)")->check(CLI::PositiveNumber);
   bench->add_option("--leaf-sizes", o->leaves, "Comma list of leaf sizes (default 10,20,50,100,200,500,1000)");
+  bench->add_option("--index-parts", o->parts, "KD-subtrees (default 0: one per 25e6 cells)")->check(CLI::NonNegativeNumber);
   bench->callback([o, &g] {
     setAction([o, &g] {
       CollisionMap map = loadCollisionMap(o->map);
       nlohmann::json rows = nlohmann::json::array();
       for (double leaf : parseNumberList(o->leaves, "--leaf-sizes")) {
         const auto t0 = std::chrono::steady_clock::now();
-        map.buildIndex(static_cast<int>(leaf));
+        map.buildIndex(static_cast<int>(leaf), o->parts);
         const double build_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         Rng rng = makeRng(g.seed, 38);
         std::vector<double> ms;
@@ -231,9 +290,9 @@ void registerRobot(CLI::App& app, GlobalOptions& g) {
         double mean = 0;
         for (double x : ms) mean += x / ms.size();
         rows.push_back({{"leaf_size", leaf}, {"median_ms", ms[ms.size() / 2]}, {"mean_ms", mean}, {"p99_ms", ms[ms.size() * 99 / 100]},
-                        {"index_build_s", build_s}, {"index_bytes", map.indexBytes()}});
+                        {"index_build_s", build_s}, {"index_bytes", map.indexBytes()}, {"index_parts", map.indexParts()}});
       }
-      emitResult({{"command", "robot collision-map bench"}, {"cells", map.size()}, {"k", o->k}, {"rows", rows}}, o->out, g);
+      emitResult({{"command", "robot collision-map bench"}, {"cells", map.size()}, {"k", o->k}, {"queries", o->queries}, {"rows", rows}}, o->out, g);
     });
   });
 }

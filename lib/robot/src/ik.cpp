@@ -1,7 +1,9 @@
 #include "probgrasp/robot/ik.hpp"
 
+#include <array>
 #include <chrono>
 #include <cmath>
+#include <ctime>
 
 #include <nlopt.hpp>
 
@@ -13,6 +15,26 @@ namespace probgrasp::robot {
 namespace {
 using Clock = std::chrono::steady_clock;
 using Vec6 = Eigen::Matrix<double, 6, 1>;
+using Jac = Eigen::Matrix<double, 6, Eigen::Dynamic, 0, 6, 16>;  // no heap for <= 16 joints
+using VecN = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 16, 1>;
+
+// Wall-clock (default) or this thread's CPU time, in seconds since construction.
+class BudgetClock {
+ public:
+  explicit BudgetClock(bool cpu) : cpu_(cpu), wall0_(Clock::now()), cpu0_(cpuNow()) {}
+  double elapsed() const { return cpu_ ? cpuNow() - cpu0_ : std::chrono::duration<double>(Clock::now() - wall0_).count(); }
+  double wallElapsed() const { return std::chrono::duration<double>(Clock::now() - wall0_).count(); }
+
+ private:
+  static double cpuNow() {
+    timespec ts{};
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+    return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+  }
+  bool cpu_;
+  Clock::time_point wall0_;
+  double cpu0_;
+};
 
 struct Problem {
   const RobotModel& m;
@@ -26,29 +48,72 @@ bool converged(const Vec6& e, const IkParams& p) {
   return e.head<3>().norm() <= p.tol_position_m && e.tail<3>().norm() <= p.tol_rotation_rad;
 }
 
-// Levenberg-Marquardt on the 6-D pose error with the step projected onto the joint box.
-bool lma(Problem& pr, Eigen::VectorXd& q, const IkParams& p, Vec6& e) {
-  double lambda = 1e-3;
+// Same geometric Jacobian as kinematics.hpp's (columns z_i x (p - o_i), z_i), fixed-size storage.
+void jacobianInto(const Problem& pr, Jac& J) {
+  const int n = pr.m.dof();
+  const int moving = pr.frame > n ? n : pr.frame;
+  const Eigen::Vector3d p = pr.poses.T_B_frame[static_cast<size_t>(pr.frame)].translation();
+  J.setZero(6, n);
+  for (int i = 0; i < moving; ++i) {
+    const Eigen::Vector3d& z = pr.poses.axis_B[static_cast<size_t>(i)];
+    J.block<3, 1>(0, i) = z.cross(p - pr.poses.origin_B[static_cast<size_t>(i)]);
+    J.block<3, 1>(3, i) = z;
+  }
+}
+
+Vec6 errorAt(Problem& pr, const Eigen::VectorXd& q) {
   forwardKinematics(pr.m, q, pr.poses);
-  e = poseError(pr.target, pr.poses.T_B_frame[static_cast<size_t>(pr.frame)]);
-  double err2 = e.squaredNorm();
+  return poseError(pr.target, pr.poses.T_B_frame[static_cast<size_t>(pr.frame)]);
+}
+
+// Levenberg-Marquardt on the 6-D pose error within the joint box. Joint limits by an
+// active set: a joint sitting on a limit whose step points outward is removed from the
+// Jacobian and the step re-solved, so the remaining joints make up for it (plain clamping
+// of the full step stalls there). Gives up early when the error stalls, so the caller's
+// random restart gets the time instead.
+bool lma(Problem& pr, Eigen::VectorXd& q, const IkParams& p, Vec6& e) {
+  const int n = pr.m.dof();
+  double lambda = 1e-2;
+  e = errorAt(pr, q);
+  double err2 = e.squaredNorm(), err2_window = err2;
+  Jac J(6, n), Jf(6, n);
+  VecN dq(n);
+  Eigen::VectorXd qn(n);
+  std::array<bool, 16> fixed{};
   for (int it = 0; it < p.max_iterations; ++it) {
     if (converged(e, p)) return true;
-    const Eigen::MatrixXd J = jacobian(pr.m, pr.poses, pr.frame);
-    const Eigen::MatrixXd A = J * J.transpose() + lambda * Eigen::MatrixXd::Identity(6, 6);
-    const Eigen::VectorXd dq = J.transpose() * A.ldlt().solve(e);
-    Eigen::VectorXd qn = (q + dq).cwiseMax(pr.lo).cwiseMin(pr.hi);
-    forwardKinematics(pr.m, qn, pr.poses);
-    const Vec6 en = poseError(pr.target, pr.poses.T_B_frame[static_cast<size_t>(pr.frame)]);
+    jacobianInto(pr, J);
+    for (int i = 0; i < n; ++i) fixed[static_cast<size_t>(i)] = false;
+    for (int pass = 0; pass < 3; ++pass) {
+      Jf = J;
+      for (int i = 0; i < n; ++i)
+        if (fixed[static_cast<size_t>(i)]) Jf.col(i).setZero();
+      Eigen::Matrix<double, 6, 6> A = Jf * Jf.transpose();
+      A.diagonal().array() += lambda;
+      dq = Jf.transpose() * A.ldlt().solve(e);
+      bool changed = false;
+      for (int i = 0; i < n; ++i) {
+        const auto u = static_cast<size_t>(i);
+        if (fixed[u]) continue;
+        if ((q[i] <= pr.lo[i] && dq[i] < 0) || (q[i] >= pr.hi[i] && dq[i] > 0)) fixed[u] = changed = true;
+      }
+      if (!changed) break;
+    }
+    qn = (q + dq).cwiseMax(pr.lo).cwiseMin(pr.hi);
+    const Vec6 en = errorAt(pr, qn);
     if (en.squaredNorm() < err2) {
       q = qn;
       e = en;
       err2 = en.squaredNorm();
-      lambda = std::max(lambda * 0.3, 1e-9);
+      lambda = std::max(lambda * 0.2, 1e-9);
     } else {
       lambda *= 10;
       forwardKinematics(pr.m, q, pr.poses);
-      if (lambda > 1e6) break;
+      if (lambda > 1e5) break;
+    }
+    if (it % 10 == 9) {
+      if (err2 > 0.5 * err2_window) break;  // less than halved in 10 iterations: a local minimum
+      err2_window = err2;
     }
   }
   return converged(e, p);
@@ -114,23 +179,27 @@ Vec6 poseError(const Eigen::Isometry3d& target, const Eigen::Isometry3d& current
 IkResult solveIk(const RobotModel& m, const Eigen::Isometry3d& target, const Eigen::VectorXd& q_seed, const IkParams& p) {
   m.checkConfiguration(q_seed, "seed");
   if (!(p.time_budget_s > 0)) throwUsageError("--ik-time-budget-s", "must be > 0");
-  const auto t0 = Clock::now();
-  auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - t0).count(); };
+  const BudgetClock clock(p.cpu_time_budget);
   Problem pr{m, target, p.frame_id < 0 ? m.flangeId() : p.frame_id, {}, m.lower(), m.upper()};
   Rng rng = makeRng(p.seed, 0x1c);
   IkResult best;
   double best_score = -INFINITY;
   const Eigen::VectorXd seed = q_seed.cwiseMax(pr.lo).cwiseMin(pr.hi);
+  Eigen::VectorXd q(m.dof());
   for (int attempt = 0;; ++attempt) {
-    if (attempt > 0 && elapsed() > p.time_budget_s) break;
-    Eigen::VectorXd q = seed;
-    if (attempt >= 2) {
+    if (attempt > 0 && clock.elapsed() > p.time_budget_s) break;
+    // Attempt 0 from the seed, then random restarts; every fourth is an SLSQP solve (its
+    // bound handling escapes minima that LMA's active set does not).
+    if (attempt == 0) {
+      q = seed;
+    } else {
       for (int i = 0; i < m.dof(); ++i) q[i] = uniform(rng, pr.lo[i], pr.hi[i]);
     }
     Vec6 e;
-    const bool use_sqp = (attempt % 2) == 1;
-    const bool ok = use_sqp ? slsqp(pr, q, p, e, p.time_budget_s - elapsed()) : lma(pr, q, p, e);
+    const bool use_sqp = (attempt % 4) == 3;
+    const bool ok = use_sqp ? slsqp(pr, q, p, e, p.time_budget_s - clock.elapsed()) : lma(pr, q, p, e);
     best.attempts = attempt + 1;
+    best.sqp_attempts += use_sqp;
     if (!ok) continue;
     double score = 0;
     switch (p.mode) {
@@ -148,7 +217,7 @@ IkResult solveIk(const RobotModel& m, const Eigen::Isometry3d& target, const Eig
     }
     if (p.mode == IkMode::kSpeed) break;
   }
-  best.elapsed_s = elapsed();
+  best.elapsed_s = clock.wallElapsed();
   return best;
 }
 

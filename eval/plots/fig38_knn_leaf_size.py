@@ -1,0 +1,54 @@
+#!/usr/bin/env python3
+"""Fig 38 from `probgrasp robot collision-map bench --map MAP --out bench.json`.
+
+Blue (left axis): median and mean k-NN query time [ms] per leaf size (log x axis), with
+the p99 as a thin line; red (right axis): memory of the KD-tree [MB]. The thesis reports
+a lower bound of about 0.5 ms below leaf size 50 and picks leaf size 100.
+Usage: /usr/bin/python3 eval/plots/fig38_knn_leaf_size.py bench.json [--out fig38.png]
+"""
+import argparse
+import json
+import os
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("bench", help="JSON written by `probgrasp robot collision-map bench`")
+    ap.add_argument("--out", default=None, help="output PNG (default: beside the JSON, fig38.png)")
+    a = ap.parse_args()
+    res = json.load(open(a.bench))
+    rows = sorted(res["rows"], key=lambda r: r["leaf_size"])
+    if not rows:
+        raise SystemExit(f"{a.bench}: field 'rows' is empty")
+    leaf = [r["leaf_size"] for r in rows]
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    ax.plot(leaf, [r["median_ms"] for r in rows], "o-", color="tab:blue", label="median")
+    ax.plot(leaf, [r["mean_ms"] for r in rows], "s--", color="tab:blue", alpha=0.6, label="mean")
+    ax.plot(leaf, [r["p99_ms"] for r in rows], ":", color="tab:blue", alpha=0.5, label="p99")
+    ax.set_xscale("log")
+    ax.set_xlabel("KD-tree leaf size")
+    ax.set_ylabel(f"k = {res['k']} query time [ms]", color="tab:blue")
+    ax.set_ylim(bottom=0)
+    ax2 = ax.twinx()
+    ax2.plot(leaf, [r["index_bytes"] / 1e6 for r in rows], "^-", color="tab:red", label="index memory")
+    ax2.set_ylabel("KD-tree memory [MB]", color="tab:red")
+    ax2.set_ylim(bottom=0)
+    parts = sorted({r.get("index_parts", 1) for r in rows})
+    ax.set_title(f"{res['cells']:.3g} surface cells, {res.get('queries', '?')} random queries per leaf size, "
+                 f"{'/'.join(map(str, parts))} subtree(s)", fontsize=9)
+    h1, l1 = ax.get_legend_handles_labels()
+    h2, l2 = ax2.get_legend_handles_labels()
+    ax.legend(h1 + h2, l1 + l2, loc="upper left", fontsize=8)
+    fig.tight_layout()
+    out = a.out or os.path.join(os.path.dirname(os.path.abspath(a.bench)), "fig38.png")
+    fig.savefig(out, dpi=130)
+    print(out)
+
+
+if __name__ == "__main__":
+    main()
