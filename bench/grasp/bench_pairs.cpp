@@ -168,4 +168,13 @@ BENCHMARK(BM_ContactsAndPairs80)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 
-// main(): bench_planner.cpp (one bench_grasp binary for the module).
+// bench_grasp is one binary for all of bench/grasp/bench_*.cpp; bench_planner.cpp has its
+// own main (one TBB thread, scene registration). This weak default lets bench_pairs.cpp
+// link on its own and gives way to that one when both are built.
+__attribute__((weak)) int main(int argc, char** argv) {
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

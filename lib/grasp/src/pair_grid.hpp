@@ -45,10 +45,14 @@ class PairGrid {
   }
 
   double cellSize() const { return h_; }
+  /// Slot k of the cell-ordered list holds point item(k); cells list their points in
+  /// ascending index.
+  uint32_t item(size_t k) const { return items_[k]; }
+  size_t size() const { return items_.size(); }
 
-  /// Calls f(j) for every point j in the cells that may hold a point x with
-  /// angle(x - apex, axis) <= alpha and ||x - apex|| <= length (axis unit, alpha < pi/2).
-  /// Conservative: each cell's bounding sphere is tested against the cone.
+  /// Calls f(k0, k1) for the slot range [k0, k1) of every cell that may hold a point x
+  /// with angle(x - apex, axis) <= alpha and ||x - apex|| <= length (axis unit,
+  /// alpha < pi/2). Conservative: each cell's bounding sphere is tested against the cone.
   template <typename F>
   void visitCone(const Eigen::Vector3d& apex, const Eigen::Vector3d& axis, double alpha, double length, F&& f) const {
     if (items_.empty()) return;
@@ -64,19 +68,26 @@ class PairGrid {
     const Eigen::Vector3i c0 = cellOf(bmin).cwiseMax(0);
     const Eigen::Vector3i c1 = cellOf(bmax).cwiseMin(dims_ - Eigen::Vector3i::Ones());
     const double rho = 0.5 * std::sqrt(3.0) * h_ * (1 + 1e-9);
+    const double reach2 = (length + rho) * (length + rho), rho2 = rho * rho;
+    const double ca = std::cos(alpha), sa = std::sin(alpha);
     for (int z = c0.z(); z <= c1.z(); ++z)
       for (int y = c0.y(); y <= c1.y(); ++y)
         for (int x = c0.x(); x <= c1.x(); ++x) {
           const Eigen::Vector3d centre = lo_ + (Eigen::Vector3d(x, y, z) + Eigen::Vector3d::Constant(0.5)) * h_;
           const Eigen::Vector3d v = centre - apex;
-          const double dist = v.norm();
-          if (dist > rho) {
-            if (dist - rho > length) continue;
-            const double ang = std::acos(std::clamp(axis.dot(v) / dist, -1.0, 1.0));
-            if (ang - std::asin(rho / dist) > alpha) continue;
+          const double d2 = v.squaredNorm();
+          if (d2 > reach2) continue;  // beyond the length (plus the cell's radius)
+          if (d2 > rho2) {
+            // In the plane of the axis and v: axial t, radial r. The distance to the cone is
+            // r cos(alpha) - t sin(alpha) where the nearest point is on the cone's side,
+            // else the distance to the apex (> rho here).
+            const double t = axis.dot(v);
+            const double r = std::sqrt(std::max(0.0, d2 - t * t));
+            if (t * ca + r * sa < 0) continue;
+            if (r * ca - t * sa > rho) continue;
           }
           const size_t c = linear({x, y, z});
-          for (uint32_t k = start_[c]; k < start_[c + 1]; ++k) f(items_[k]);
+          if (start_[c] < start_[c + 1]) f(start_[c], start_[c + 1]);
         }
   }
 

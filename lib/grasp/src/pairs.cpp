@@ -66,8 +66,9 @@ std::vector<Eigen::Vector3d> positions(const std::vector<Contact>& c) {
   return p;
 }
 
-/// Cells of a quarter of the opening: a cone of ~15 deg then spans a few cells across.
-double cellSize(const PairParams& p) { return p.max_width_m / 4.0; }
+/// Cells of an eighth of the opening (measured in bench_pairs: coarser cells hand the
+/// candidate loop many contacts outside the cone, finer ones cost more cell tests).
+double cellSize(const PairParams& p) { return p.max_width_m / 8.0; }
 
 }  // namespace
 
@@ -103,27 +104,45 @@ std::vector<ContactPair> findPairs(const std::vector<Contact>& c, const stats::F
   std::vector<detail::Side> sides(c.size());
   for (size_t i = 0; i < c.size(); ++i) sides[i] = detail::makeSide(c[i], lut, p);
   const detail::PairGrid grid(positions(c), cellSize(p));
+  // The partner's data in cell order: the candidate loop then reads memory in sequence.
+  struct Slot {
+    Eigen::Vector3d p, n;
+    double cos2 = 0;  ///< cos^2 of the side's cone
+    uint32_t idx = 0;
+    bool possible = false;
+  };
+  std::vector<Slot> slots(grid.size());
+  for (size_t k = 0; k < slots.size(); ++k) {
+    const uint32_t i = grid.item(k);
+    slots[k] = {sides[i].p, sides[i].n, sides[i].cos_alpha * sides[i].cos_alpha, i, sides[i].possible};
+  }
   const double thr = p.p_threshold;
+  const double max2 = p.max_width_m * p.max_width_m * (1 + 1e-9);
   return perContact(c.size(), stats, [&](size_t a, std::vector<ContactPair>& out, size_t& visited) {
     const detail::Side& sa = sides[a];
     if (!sa.possible) return;
+    const double cos2a = sa.cos_alpha * sa.cos_alpha;
     const size_t first = out.size();
     // b must lie in the cone around -n_a: a's line p_a - p_b within alpha_a of g_a.
-    grid.visitCone(sa.p, -sa.n, sa.alpha, p.max_width_m, [&](uint32_t b) {
-      if (b <= a) return;
-      const detail::Side& sb = sides[b];
-      if (!sb.possible) return;
-      const Eigen::Vector3d line = sa.p - sb.p;
-      const double w = line.norm();
-      if (!(w >= p.min_width_m && w <= p.max_width_m)) return;
-      // Cone pre-tests on both sides (each with a margin), then the exact look-ups.
-      if (sa.n.dot(line) < sa.cos_alpha * w || -sb.n.dot(line) < sb.cos_alpha * w) return;
-      ++visited;
-      const float pa = detail::sideProbability(lut, sa, line, w);
-      if (!(pa > thr)) return;  // single side: P_fc <= p_a
-      const float pb = detail::sideProbability(lut, sb, -line, w);
-      if (!(pb > thr)) return;
-      if (double(pa) * double(pb) > thr) out.push_back(makePair(a, b, pa, pb, w));
+    grid.visitCone(sa.p, -sa.n, sa.alpha, p.max_width_m, [&](uint32_t k0, uint32_t k1) {
+      for (uint32_t k = k0; k < k1; ++k) {
+        const Slot& sb = slots[k];
+        if (sb.idx <= a || !sb.possible) continue;
+        const Eigen::Vector3d line = sa.p - sb.p;
+        const double d2 = line.squaredNorm();
+        if (d2 > max2) continue;
+        // Cone pre-tests on both sides without a square root (each cone has a margin).
+        const double ta = sa.n.dot(line), tb = -sb.n.dot(line);
+        if (ta <= 0 || ta * ta < cos2a * d2 || tb <= 0 || tb * tb < sb.cos2 * d2) continue;
+        const double w = line.norm();
+        if (!(w >= p.min_width_m && w <= p.max_width_m)) continue;
+        ++visited;
+        const float pa = detail::sideProbability(lut, sa, line, w);
+        if (!(pa > thr)) continue;  // single side: P_fc <= p_a
+        const float pb = detail::sideProbability(lut, sides[sb.idx], -line, w);
+        if (!(pb > thr)) continue;
+        if (double(pa) * double(pb) > thr) out.push_back(makePair(a, sb.idx, pa, pb, w));
+      }
     });
     std::sort(out.begin() + static_cast<std::ptrdiff_t>(first), out.end(),
               [](const ContactPair& x, const ContactPair& y) { return x.b < y.b; });
@@ -138,15 +157,18 @@ std::vector<ContactPair> findAntipodalPairs(const std::vector<Contact>& c, const
   return perContact(c.size(), stats, [&](size_t a, std::vector<ContactPair>& out, size_t& visited) {
     const Contact& ca = c[a];
     const size_t first = out.size();
-    grid.visitCone(ca.position, -ca.normal, alpha, p.max_width_m, [&](uint32_t b) {
-      if (b <= a) return;
-      const Contact& cb = c[b];
-      const Eigen::Vector3d line = ca.position - cb.position;
-      const double w = line.norm();
-      if (!(w >= p.min_width_m && w <= p.max_width_m) || !(w > 0)) return;
-      ++visited;
-      // eq 11: each normal within theta_f of the line pointing away from the other contact.
-      if (ca.normal.dot(line) / w > cf && cb.normal.dot(-line) / w > cf) out.push_back(makePair(a, b, 1.f, 1.f, w));
+    grid.visitCone(ca.position, -ca.normal, alpha, p.max_width_m, [&](uint32_t k0, uint32_t k1) {
+      for (uint32_t k = k0; k < k1; ++k) {
+        const uint32_t b = grid.item(k);
+        if (b <= a) continue;
+        const Contact& cb = c[b];
+        const Eigen::Vector3d line = ca.position - cb.position;
+        const double w = line.norm();
+        if (!(w >= p.min_width_m && w <= p.max_width_m) || !(w > 0)) continue;
+        ++visited;
+        // eq 11: each normal within theta_f of the line pointing away from the other contact.
+        if (ca.normal.dot(line) / w > cf && cb.normal.dot(-line) / w > cf) out.push_back(makePair(a, b, 1.f, 1.f, w));
+      }
     });
     std::sort(out.begin() + static_cast<std::ptrdiff_t>(first), out.end(),
               [](const ContactPair& x, const ContactPair& y) { return x.b < y.b; });

@@ -11,8 +11,12 @@
 //   eq 94 is read as the interpolation weight of voxel 1, 1 - s with s = mu1 / (mu1 - mu2)),
 //   covariance in the printed (conservative) form b Sigma_1 + (1 - b) Sigma_2.
 // A voxel whose N6 neighbour along an axis is not measured uses the one-sided difference
-// (doubled, so the scale matches the central difference) and its variance (doubled);
-// with neither neighbour measured the crossing gives no contact.
+// doubled (so the scale matches the central difference, which spans two voxels) and the
+// variance of that doubled difference, 4 (1/W_nb + 1/W_0); with neither neighbour
+// measured (unknown, free or outside the grid) the crossing gives no contact
+// (rejected_gradient). "Measured" here is W > 0 and mu finite, as in fusion's gradient;
+// the extraction threshold applies to the two voxels of the crossing only.
+// Cost: the eq 96 mesh is built on a copy of the voxels around the box's crossings only.
 //
 // Filters, in order, each counted in ContactStats:
 //   inside the target box;
@@ -20,8 +24,8 @@
 //   neighbour-consistent (eq 96): max angle to the gradients of the crossings connected to
 //   it by a marching-cubes triangle (fusion::extractMesh's triangulation, vtkFlyingEdges3D)
 //   <= theta_n (default pi/6). A crossing without any mesh neighbour is rejected (it is
-//   isolated: nothing verifies it). Neighbours are taken among all crossings in the box,
-//   before the semi-horizontal filter.
+//   isolated: nothing verifies it). Neighbours are taken among all crossings in the box
+//   that have a gradient, before the semi-horizontal filter.
 #include <cstdint>
 #include <vector>
 
@@ -34,11 +38,11 @@
 namespace probgrasp::grasp {
 
 struct Contact {
-  Eigen::Vector3d position;       ///< world [m] (eq 54)
-  Eigen::Vector3d gradient;       ///< E[g] (eq 93), points out of the object (towards mu > 0)
-  Eigen::Vector3d gradient_var;   ///< diagonal of Sigma_g (eq 92-93), normalized units^2
-  Eigen::Vector3d normal;         ///< gradient / ||gradient||
-  Eigen::Vector3i voxel;          ///< lower voxel of the crossing edge
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();      ///< world [m] (eq 54)
+  Eigen::Vector3d gradient = Eigen::Vector3d::Zero();      ///< E[g] (eq 93), points out of the object (towards mu > 0)
+  Eigen::Vector3d gradient_var = Eigen::Vector3d::Zero();  ///< diagonal of Sigma_g (eq 92-93), normalized units^2
+  Eigen::Vector3d normal = Eigen::Vector3d::Zero();        ///< gradient / ||gradient|| (unit)
+  Eigen::Vector3i voxel = Eigen::Vector3i::Zero();         ///< lower voxel of the crossing edge
   int axis = 0;                   ///< edge direction 0 = x, 1 = y, 2 = z
   double sigma_p = 0;             ///< sqrt(1 / min(W1, W2)) (note 5)
 };

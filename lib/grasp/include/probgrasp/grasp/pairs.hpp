@@ -8,6 +8,11 @@
 // cone of half-angle angle_max (the LUT's largest expected angle, outside which P = 0)
 // around -normal_a up to max_width, and rejects by single-side probability (each side's
 // probability must exceed p_threshold, since the other factor is <= 1) before the product.
+// The brute force evaluates stats::contactProbability per side (the golden-tested path);
+// the accelerated search precomputes ||mu_g|| and sigma_m per contact and repeats the same
+// floating-point operations, so both give bit-identical p_a, p_b and p_fc = p_a * p_b.
+// The cone of a contact is bounded from its own table row: for its ratio, the largest
+// expected angle at which the table can exceed p_threshold (<= angle_max).
 //
 // Deterministic pairs (antipodal baselines, eq 11 with the normals, no uncertainty):
 // n_a . (p_a - p_b)/|.| > cos(theta_f) and n_b . (p_b - p_a)/|.| > cos(theta_f).
