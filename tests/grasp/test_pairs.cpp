@@ -24,7 +24,8 @@ Eigen::Vector3d randomUnit(Rng& rng) {
 }
 
 /// Half the contacts on a 3.5 cm sphere with noisy radial normals (many antipodal pairs),
-/// half anywhere with any normal; some duplicates; variances from W in [5, 2000].
+/// half anywhere with any normal (within 6 cm, or 3 m for every sixth seed); some
+/// duplicates; variances from W in [5, 2000].
 std::vector<Contact> randomCloud(std::uint64_t seed, size_t n) {
   Rng rng = makeRng(seed, 7);
   std::vector<Contact> c;
@@ -36,7 +37,9 @@ std::vector<Contact> randomCloud(std::uint64_t seed, size_t n) {
       k.position = 0.035 * u;
       k.normal = (u + 0.15 * randomUnit(rng)).normalized();
     } else {
-      k.position = Eigen::Vector3d(uniform(rng, -0.06, 0.06), uniform(rng, -0.06, 0.06), uniform(rng, -0.06, 0.06));
+      // Every sixth seed spreads these over 6 m: the grid then enlarges its cells.
+      const double e = seed % 6 == 0 ? 3.0 : 0.06;
+      k.position = Eigen::Vector3d(uniform(rng, -e, e), uniform(rng, -e, e), uniform(rng, -e, e));
       k.normal = randomUnit(rng);
     }
     if (i % 37 == 5 && !c.empty()) k.position = c.back().position;  // coincident contacts
