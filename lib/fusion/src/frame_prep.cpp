@@ -5,63 +5,189 @@
 
 #include <Eigen/Core>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 #include "probgrasp/core/error.hpp"
 #include "probgrasp/core/parallel.hpp"
 #include "probgrasp/sensor/noise_model.hpp"
 
 namespace probgrasp::fusion::detail {
 namespace {
-inline Eigen::Vector3d point(int u, int v, double z, const Intrinsics& k) {
-  return {(u - k.cx) * z / k.fx, (v - k.cy) * z / k.fy, z};
+
+/// Back-projected points of a depth image (eq 1 in float). Both accessors give bit-identical
+/// coordinates: `Direct` computes them per call (the per-pixel API), `Cached` reads them
+/// from images made once per frame (prepareFrame).
+struct DirectPoints {
+  const float* z;
+  int width;
+  float cx, cy, ifx, ify;
+  float x(int u, int /*v*/, size_t i) const { return (static_cast<float>(u) - cx) * ifx * z[i]; }
+  float y(int /*u*/, int v, size_t i) const { return (static_cast<float>(v) - cy) * ify * z[i]; }
+};
+struct CachedPoints {
+  const float* z;
+  const float* xs;
+  const float* ys;
+  float x(int, int, size_t i) const { return xs[i]; }
+  float y(int, int, size_t i) const { return ys[i]; }
+};
+
+/// Least-squares tangent along one image axis over offsets j in [-r, r] (see
+/// incidenceAngle): t = sum_j j (P_j - P_0) over the usable neighbours. Unusable
+/// neighbours (outside, no depth, depth jump) contribute exactly 0, branch-free in the
+/// image interior (kChecked = false needs the whole window inside the image).
+template <bool kChecked, typename Points>
+inline bool tangent(const Points& pts, int width, int height, int u, int v, int du, int dv, int radius,
+                    float z, const Eigen::Vector3f& p, float jump, Eigen::Vector3f& t) {
+  t.setZero();
+  int used = 0;
+  const ptrdiff_t stride = du + static_cast<ptrdiff_t>(dv) * width;
+  const size_t i0 = static_cast<size_t>(v) * width + u;
+  for (int j = -radius; j <= radius; ++j) {
+    if (j == 0) continue;
+    const int uu = u + j * du, vv = v + j * dv;
+    if (kChecked && (uu < 0 || vv < 0 || uu >= width || vv >= height)) continue;
+    const size_t i = static_cast<size_t>(static_cast<ptrdiff_t>(i0) + j * stride);
+    const float zz = pts.z[i];
+    const bool ok = (zz > 0) && !(std::abs(zz - z) > jump);  // gap or depth discontinuity
+    used += ok;
+    const float w = ok ? static_cast<float>(j) : 0.f;  // 0 * finite adds exactly nothing
+    t += w * (Eigen::Vector3f(pts.x(uu, vv, i), pts.y(uu, vv, i), zz) - p);
+  }
+  return used > 0;
 }
+
+/// cos(theta) between the ray to p and the normal dx x dy; -1 when the normal is degenerate.
+inline float cosFromTangents(const Eigen::Vector3f& dx, const Eigen::Vector3f& dy, const Eigen::Vector3f& p) {
+  const Eigen::Vector3f n = dx.cross(dy);
+  const float nn = n.norm();
+  if (!(nn > 0)) return -1.f;
+  return std::min(1.f, std::abs(n.dot(p)) / (nn * p.norm()));
+}
+
+/// cos(theta) of pixel (u, v) (depth z > 0): the angle between its ray and the normal
+/// dx x dy of the two tangents. Negative when no normal can be estimated.
+template <bool kChecked, typename Points>
+inline float incidenceCos(const Points& pts, int width, int height, int u, int v, float z, const Eigen::Vector3f& p,
+                          float jump, int radius) {
+  Eigen::Vector3f dx, dy;
+  if (!tangent<kChecked>(pts, width, height, u, v, 1, 0, radius, z, p, jump, dx) ||
+      !tangent<kChecked>(pts, width, height, u, v, 0, 1, radius, z, p, jump, dy))
+    return -1.f;
+  return cosFromTangents(dx, dy, p);
+}
+
+/// The tangents of every pixel of an interior row v (r <= v < h - r) for u in [r, w - r),
+/// structure-of-arrays so that the loops over u vectorize: per pixel the same operations in
+/// the same order (j ascending) as tangent<>, hence bit-identical sums.
+struct RowTangents {
+  std::vector<float> t[6];  // dx.x, dx.y, dx.z, dy.x, dy.y, dy.z
+  std::vector<float> used_x, used_y;  // neighbour counts
+  void compute(const CachedPoints& pts, int w, int v, int r, float jump_rel) {
+    for (auto& a : t) a.assign(static_cast<size_t>(w), 0.f);
+    used_x.assign(static_cast<size_t>(w), 0.f);
+    used_y.assign(static_cast<size_t>(w), 0.f);
+    const size_t row = static_cast<size_t>(v) * w;
+    const float* Z = pts.z + row;
+    const float* X = pts.xs + row;
+    const float* Y = pts.ys + row;
+    for (int axis = 0; axis < 2; ++axis) {
+      float* __restrict t0 = t[3 * axis].data();
+      float* __restrict t1 = t[3 * axis + 1].data();
+      float* __restrict t2 = t[3 * axis + 2].data();
+      float* __restrict used = axis == 0 ? used_x.data() : used_y.data();
+      const ptrdiff_t stride = axis == 0 ? 1 : w;
+      for (int j = -r; j <= r; ++j) {
+        if (j == 0) continue;
+        const float fj = static_cast<float>(j);
+        const float* Zj = Z + j * stride;
+        const float* Xj = X + j * stride;
+        const float* Yj = Y + j * stride;
+        // SSE2 (x86-64 baseline), 4 pixels at a time; IEEE mul and add in the same order as
+        // the scalar tail and tangent<>, so the sums are bit-identical.
+        int u = r;
+#if defined(__SSE2__)
+        const __m128 zero = _mm_setzero_ps(), one = _mm_set1_ps(1.f), jr = _mm_set1_ps(jump_rel),
+                     vj = _mm_set1_ps(fj), absmask = _mm_castsi128_ps(_mm_set1_epi32(0x7fffffff));
+        for (; u + 4 <= w - r; u += 4) {
+          const __m128 z = _mm_loadu_ps(Z + u), zz = _mm_loadu_ps(Zj + u);
+          const __m128 ok = _mm_and_ps(_mm_cmpgt_ps(zz, zero),
+                                       _mm_cmple_ps(_mm_and_ps(_mm_sub_ps(zz, z), absmask), _mm_mul_ps(jr, z)));
+          _mm_storeu_ps(used + u, _mm_add_ps(_mm_loadu_ps(used + u), _mm_and_ps(ok, one)));
+          const __m128 wgt = _mm_and_ps(ok, vj);
+          const __m128 X0 = _mm_loadu_ps(X + u), Y0 = _mm_loadu_ps(Y + u);
+          _mm_storeu_ps(t0 + u, _mm_add_ps(_mm_loadu_ps(t0 + u), _mm_mul_ps(wgt, _mm_sub_ps(_mm_loadu_ps(Xj + u), X0))));
+          _mm_storeu_ps(t1 + u, _mm_add_ps(_mm_loadu_ps(t1 + u), _mm_mul_ps(wgt, _mm_sub_ps(_mm_loadu_ps(Yj + u), Y0))));
+          _mm_storeu_ps(t2 + u, _mm_add_ps(_mm_loadu_ps(t2 + u), _mm_mul_ps(wgt, _mm_sub_ps(zz, z))));
+        }
+#endif
+        for (; u < w - r; ++u) {
+          const float z = Z[u], zz = Zj[u];
+          // Depths are finite here (prepareFrame filters them), so <= is !(>) of tangent<>.
+          const bool ok = (zz > 0.f) && (std::abs(zz - z) <= jump_rel * z);
+          used[u] += ok ? 1.f : 0.f;
+          const float wgt = ok ? fj : 0.f;  // 0 for unusable neighbours: adds exactly nothing
+          t0[u] += wgt * (Xj[u] - X[u]);
+          t1[u] += wgt * (Yj[u] - Y[u]);
+          t2[u] += wgt * (zz - z);
+        }
+      }
+    }
+  }
+};
+
+/// acos on [0, 1] (Abramowitz & Stegun 4.4.46): |error| <= 2e-8 rad, far below what the
+/// float cosine it is given carries (at c = 1 - 6e-8 a 1-ulp error in c moves theta by
+/// 3e-4 rad), and several times cheaper than libm's acos/acosf (measured in bench_fusion).
+inline double acosUnit(double c) {
+  const double p = ((((((-0.0012624911 * c + 0.0066700901) * c - 0.0170881256) * c + 0.0308918810) * c -
+                       0.0501743046) * c + 0.0889789874) * c - 0.2145988016) * c + 1.5707963050;
+  return std::sqrt(1.0 - c) * p;
+}
+
 }  // namespace
 
 double incidenceAngle(const std::vector<float>& depth, int width, int height, int u, int v, const Intrinsics& k,
                       double max_jump_rel, int radius) {
-  const float* d = depth.data();
+  return incidenceAngle(depth.data(), width, height, u, v, k, max_jump_rel, radius);
+}
+
+double incidenceAngle(const float* depth, int width, int height, int u, int v, const Intrinsics& k,
+                      double max_jump_rel, int radius) {
+  const float* d = depth;
   const float z = d[static_cast<size_t>(v) * width + u];
   if (!(z > 0)) return -1;
-  const float ifx = static_cast<float>(1.0 / k.fx), ify = static_cast<float>(1.0 / k.fy);
-  const float cx = static_cast<float>(k.cx), cy = static_cast<float>(k.cy);
-  const float jump = static_cast<float>(max_jump_rel) * z;
-  auto P = [&](int uu, int vv, float zz) { return Eigen::Vector3f((uu - cx) * ifx * zz, (vv - cy) * ify * zz, zz); };
-  const Eigen::Vector3f p = P(u, v, z);
   // Least-squares tangent along each image axis over offsets j in [-r, r]: the slope of
   // the back-projected points against j is sum_j j (P_j - P_0) / sum_j j^2 (the scale does
   // not matter for the normal's direction). With depth noise sigma and pixel footprint s,
   // a +-1 px difference has slope noise ~ sigma / s (0.5 rad for the Ensenso at 0.5 m);
   // the window reduces it by about r^1.5, which is what makes theta usable (note 4).
-  auto tangent = [&](int du, int dv, Eigen::Vector3f& t) {
-    t.setZero();
-    int used = 0;
-    for (int j = -radius; j <= radius; ++j) {
-      if (j == 0) continue;
-      const int uu = u + j * du, vv = v + j * dv;
-      if (uu < 0 || vv < 0 || uu >= width || vv >= height) continue;
-      const float zz = d[static_cast<size_t>(vv) * width + uu];
-      if (!(zz > 0) || std::abs(zz - z) > jump) continue;  // gap or depth discontinuity
-      t += static_cast<float>(j) * (P(uu, vv, zz) - p);
-      ++used;
-    }
-    return used > 0;
-  };
-  Eigen::Vector3f dx, dy;
-  if (!tangent(1, 0, dx) || !tangent(0, 1, dy)) return -1;
-  const Eigen::Vector3f n = dx.cross(dy);
-  const float nn = n.norm();
-  if (!(nn > 0)) return -1;
-  const float c = std::min(1.f, std::abs(n.dot(p)) / (nn * p.norm()));
-  return std::acos(static_cast<double>(c));
+  const DirectPoints pts{d, width, static_cast<float>(k.cx), static_cast<float>(k.cy), static_cast<float>(1.0 / k.fx),
+                         static_cast<float>(1.0 / k.fy)};
+  const size_t i = static_cast<size_t>(v) * width + u;
+  const Eigen::Vector3f p(pts.x(u, v, i), pts.y(u, v, i), z);
+  const float c = incidenceCos<true>(pts, width, height, u, v, z, p, static_cast<float>(max_jump_rel) * z, radius);
+  if (c < 0) return -1;
+  return acosUnit(c);
 }
 
 PreparedFrame prepareFrame(const DepthFrame& frame, const Intrinsics& k, double min_depth, double max_depth,
                            const sensor::NoiseModel* noise, double truncation, double max_incidence,
                            double max_jump_rel, int normal_radius_px) {
+  PreparedFrame f;
+  prepareFrame(frame, k, min_depth, max_depth, noise, truncation, max_incidence, max_jump_rel, normal_radius_px, f);
+  return f;
+}
+
+void prepareFrame(const DepthFrame& frame, const Intrinsics& k, double min_depth, double max_depth,
+                  const sensor::NoiseModel* noise, double truncation, double max_incidence, double max_jump_rel,
+                  int normal_radius_px, PreparedFrame& f) {
   if (frame.depth.width() != k.width || frame.depth.height() != k.height)
     throwDataError(frame.source.empty() ? "frame " + std::to_string(frame.index) : frame.source, "depth",
                    "image is " + std::to_string(frame.depth.width()) + "x" + std::to_string(frame.depth.height()) +
                        " but the intrinsics say " + std::to_string(k.width) + "x" + std::to_string(k.height));
-  PreparedFrame f;
   f.width = k.width;
   f.height = k.height;
   f.depth.resize(frame.depth.size());
@@ -71,21 +197,57 @@ PreparedFrame prepareFrame(const DepthFrame& frame, const Intrinsics& k, double 
     f.depth[i] = (std::isfinite(z) && z >= min_depth && z <= max_depth) ? z : 0.f;
   }
   if (noise) {
-    f.sigma_sq.assign(f.depth.size(), std::numeric_limits<float>::quiet_NaN());
+    f.sigma_sq.assign(f.depth.size(), std::numeric_limits<float>::quiet_NaN());  // reuses the buffer
     const double inv_xi = 1.0 / truncation;
-    parallelForChunks(static_cast<size_t>(f.height), 16, [&](size_t v0, size_t v1) {
-      for (int v = static_cast<int>(v0); v < static_cast<int>(v1); ++v)
-        for (int u = 0; u < f.width; ++u) {
-          const size_t i = static_cast<size_t>(v) * f.width + u;
-          if (!(f.depth[i] > 0)) continue;
-          const double theta = incidenceAngle(f.depth, f.width, f.height, u, v, k, max_jump_rel, normal_radius_px);
-          if (theta < 0 || theta > max_incidence) continue;  // rejected (3.3.2: > 85 deg)
-          const double s = noise->sigma(f.depth[i], theta) * inv_xi;
+    const int w = f.width, h = f.height, r = normal_radius_px;
+    // Back-projected x, y once per frame (the same float expressions as incidenceAngle),
+    // instead of 4r times per pixel.
+    HugeVector<float>& xs = f.scratch_x;
+    HugeVector<float>& ys = f.scratch_y;
+    xs.resize(f.depth.size());
+    ys.resize(f.depth.size());
+    const float cx = static_cast<float>(k.cx), cy = static_cast<float>(k.cy);
+    const float ifx = static_cast<float>(1.0 / k.fx), ify = static_cast<float>(1.0 / k.fy);
+    const DirectPoints direct{f.depth.data(), w, cx, cy, ifx, ify};
+    for (int v = 0; v < h; ++v)
+      for (int u = 0; u < w; ++u) {
+        const size_t i = static_cast<size_t>(v) * w + u;
+        xs[i] = direct.x(u, v, i);
+        ys[i] = direct.y(u, v, i);
+      }
+    const CachedPoints pts{f.depth.data(), xs.data(), ys.data()};
+    const float jump_rel = static_cast<float>(max_jump_rel);
+    parallelForChunks(static_cast<size_t>(h), 16, [&](size_t v0, size_t v1) {
+      RowTangents rt;
+      for (int v = static_cast<int>(v0); v < static_cast<int>(v1); ++v) {
+        const bool rows_inside = v >= r && v + r < h && w > 2 * r;
+        if (rows_inside) rt.compute(pts, w, v, r, jump_rel);
+        for (int u = 0; u < w; ++u) {
+          const size_t i = static_cast<size_t>(v) * w + u;
+          const float z = f.depth[i];
+          if (!(z > 0)) continue;  // invalid pixels need no normal
+          const Eigen::Vector3f p(xs[i], ys[i], z);
+          float c;
+          if (rows_inside && u >= r && u + r < w) {
+            const size_t q = static_cast<size_t>(u);
+            c = (rt.used_x[q] > 0.f && rt.used_y[q] > 0.f)
+                    ? cosFromTangents(Eigen::Vector3f(rt.t[0][q], rt.t[1][q], rt.t[2][q]),
+                                      Eigen::Vector3f(rt.t[3][q], rt.t[4][q], rt.t[5][q]), p)
+                    : -1.f;
+          } else {
+            c = incidenceCos<true>(pts, w, h, u, v, z, p, jump_rel * z, r);
+          }
+          if (c < 0) continue;
+          const double theta = acosUnit(c);
+          if (theta > max_incidence) continue;  // rejected (3.3.2: > 85 deg)
+          const double s = noise->sigma(z, theta) * inv_xi;
           if (std::isfinite(s) && s > 0) f.sigma_sq[i] = static_cast<float>(s * s);
         }
+      }
     });
+  } else {
+    f.sigma_sq.clear();
   }
-  return f;
 }
 
 }  // namespace probgrasp::fusion::detail

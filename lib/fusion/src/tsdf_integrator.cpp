@@ -231,7 +231,9 @@ std::vector<int32_t> TsdfIntegrator::touchedBlocks(const PreparedFrame& f, const
   const bool need_sigma = !f.sigma_sq.empty();
   const size_t grain = 8;
   const size_t chunks = (static_cast<size_t>(f.height) + grain - 1) / grain;
-  std::vector<std::vector<int64_t>> found(chunks);
+  std::vector<std::vector<int64_t>>& found = found_;  // reused: no fresh pages per frame
+  found.resize(std::max(found.size(), chunks));
+  for (auto& list : found) list.clear();
   parallelForChunks(static_cast<size_t>(f.height), grain, [&](size_t v0, size_t v1) {
     std::vector<int64_t>& out = found[v0 / grain];
     Eigen::Vector3i last_lo(-1, -1, -1), last_hi(-2, -2, -2);
@@ -272,10 +274,9 @@ std::vector<int32_t> TsdfIntegrator::touchedBlocks(const PreparedFrame& f, const
 
 void TsdfIntegrator::integrate(const DepthFrame& frame, const Intrinsics& k) {
   const bool need_sigma = usesSigmaThreshold(params_.variant);
-  const PreparedFrame f =
-      prepareFrame(frame, k, params_.min_depth_m, params_.max_depth_m, need_sigma ? noise_ : nullptr,
-                   params_.truncation_m, params_.max_incidence_rad, params_.normal_max_depth_jump_rel,
-                   params_.normal_radius_px);
+  PreparedFrame& f = prepared_;
+  prepareFrame(frame, k, params_.min_depth_m, params_.max_depth_m, need_sigma ? noise_ : nullptr, params_.truncation_m,
+               params_.max_incidence_rad, params_.normal_max_depth_jump_rel, params_.normal_radius_px, f);
   const std::vector<int32_t> ids = touchedBlocks(f, k, frame.T_W_C);
   const Transform T_C_W = frame.T_W_C.inverse();
   Camera cam{static_cast<float>(k.fx), static_cast<float>(k.fy), static_cast<float>(k.cx), static_cast<float>(k.cy),

@@ -2,7 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <numeric>
+
+#include "perf_huge_pages.hpp"
 
 #include <fmt/format.h>
 
@@ -68,9 +71,26 @@ int32_t TsdfVolume::allocate(int64_t linear) {
   if (slot >= 0) return slot;
   if (!dense_) checkMemory(blocks_.size() + 1);
   const int nch = channels();
-  std::unique_ptr<float[]> data(new float[static_cast<size_t>(kBlockVoxels) * nch]);
-  for (int c = 0; c < nch; ++c) std::fill_n(data.get() + c * kBlockVoxels, kBlockVoxels, initial_[c]);
-  blocks_.push_back(std::move(data));
+  if (chunk_free_blocks_ == 0) {
+    // Geometric growth from 64 blocks to 2 MB chunks (then 2 MB each); 2 MB chunks are
+    // 2 MB aligned and advised as huge pages: one page fault per chunk instead of 512.
+    const size_t per = bytesPerBlock();
+    const size_t max_blocks = std::max<size_t>(1, detail::kHugePageBytes / per);
+    const size_t n = dense_ ? std::max<size_t>(1, table_.size() - blocks_.size())
+                            : std::min(max_blocks, std::max<size_t>(64, blocks_.size()));
+    size_t bytes = 0;
+    void* mem = detail::allocateHugeAware(n * per, &bytes);
+    if (!mem) throwDataError("fusion", "memory_limit_gb", fmt::format("cannot allocate {} bytes of blocks", bytes));
+    chunks_.emplace_back(static_cast<float*>(mem));
+    chunk_bytes_total_ += bytes;
+    chunk_next_ = static_cast<float*>(mem);
+    chunk_free_blocks_ = bytes / per;
+  }
+  float* data = chunk_next_;
+  chunk_next_ += static_cast<size_t>(kBlockVoxels) * nch;
+  --chunk_free_blocks_;
+  for (int c = 0; c < nch; ++c) std::fill_n(data + c * kBlockVoxels, kBlockVoxels, initial_[c]);
+  blocks_.push_back(data);
   const int64_t bx = linear % block_dims_.x();
   const int64_t rest = linear / block_dims_.x();
   block_coords_.emplace_back(static_cast<int>(bx), static_cast<int>(rest % block_dims_.y()),
@@ -143,6 +163,8 @@ std::optional<double> TsdfVolume::distance(const Eigen::Vector3d& p_W) const {
   return acc * truncation_;
 }
 
-size_t TsdfVolume::memoryBytes() const { return table_.size() * sizeof(int32_t) + blocks_.size() * bytesPerBlock(); }
+size_t TsdfVolume::memoryBytes() const { return table_.size() * sizeof(int32_t) + chunk_bytes_total_; }
+
+void TsdfVolume::ChunkFree::operator()(float* p) const { std::free(p); }
 
 }  // namespace probgrasp::fusion

@@ -69,10 +69,8 @@ class TsdfVolume {
   /// extraction, independent of the allocation history.
   std::vector<int32_t> sortedBlockIds() const;
 
-  float* channel(int32_t id, int c) { return blocks_[static_cast<size_t>(id)].get() + c * kBlockVoxels; }
-  const float* channel(int32_t id, int c) const {
-    return blocks_[static_cast<size_t>(id)].get() + c * kBlockVoxels;
-  }
+  float* channel(int32_t id, int c) { return blocks_[static_cast<size_t>(id)] + c * kBlockVoxels; }
+  const float* channel(int32_t id, int c) const { return blocks_[static_cast<size_t>(id)] + c * kBlockVoxels; }
 
   /// Voxel (i, j, k) of the whole grid; nullopt when outside the grid or unallocated.
   std::optional<VoxelValue> voxel(const Eigen::Vector3i& ijk) const;
@@ -87,7 +85,8 @@ class TsdfVolume {
   /// Trilinear signed distance [m] at p (mu * xi), when all 8 surrounding voxels are measured.
   std::optional<double> distance(const Eigen::Vector3d& p_W) const;
 
-  /// Bytes held: blocks plus the block table.
+  /// Bytes held: the block table plus the block storage reserved (blocks are carved from
+  /// chunks of up to 2 MB, so this exceeds blocks x bytesPerBlock() by < one chunk).
   size_t memoryBytes() const;
   size_t bytesPerBlock() const { return static_cast<size_t>(kBlockVoxels) * channels() * sizeof(float); }
 
@@ -105,7 +104,16 @@ class TsdfVolume {
   bool dense_;
   std::vector<int32_t> table_;
   std::vector<Eigen::Vector3i> block_coords_;
-  std::vector<std::unique_ptr<float[]>> blocks_;
+  // Block storage: chunks (2 MB ones on transparent huge pages) carved into blocks, so that
+  // allocating thousands of blocks costs a few allocations and page faults, not thousands.
+  struct ChunkFree {
+    void operator()(float* p) const;
+  };
+  std::vector<std::unique_ptr<float, ChunkFree>> chunks_;
+  size_t chunk_bytes_total_ = 0;
+  size_t chunk_free_blocks_ = 0;  ///< blocks left in the newest chunk
+  float* chunk_next_ = nullptr;
+  std::vector<float*> blocks_;
 };
 
 /// Voxel offset inside a block.
