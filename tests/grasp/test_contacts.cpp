@@ -162,6 +162,13 @@ TEST(Contacts, ThresholdAndUnknownNeighbours) {
   all.apply_threshold = false;
   const ContactSet t = extractContacts(vol, tv::handParams(vol), vol.box(), all);
   EXPECT_GT(t.contacts.size(), s.contacts.size() + 100);
+  // The W >= W_thr rule of the other variants (inclusive, note 6): W = 3 passes W_thr = 3.
+  fusion::FusionParams trad = tv::handParams(vol);
+  trad.variant = fusion::Variant::Traditional;
+  trad.weight_threshold = 3.0;
+  EXPECT_EQ(extractContacts(vol, trad, vol.box(), noFilters()).contacts.size(), t.contacts.size());
+  trad.weight_threshold = 3.001;
+  EXPECT_EQ(extractContacts(vol, trad, vol.box(), noFilters()).contacts.size(), s.contacts.size());
 }
 
 TEST(Contacts, SameCrossingsAndOrderAsExtractSurfaceAndBoxFilter) {
