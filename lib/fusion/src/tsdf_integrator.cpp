@@ -146,19 +146,26 @@ void integrateBlocks(TsdfVolume& vol, const std::vector<int32_t>& ids, const Cam
         for (int y = 0; y < kBlockSide; ++y) {
           const Eigen::Vector3f row = c0 + dy * float(y) + dz * float(z);
           const int base = voxelOffset(0, y, z);
+          // Projection of the 8 voxels of the row first, branch-free so that it vectorizes
+          // (same float operations as before, per voxel), then the updates.
+          float pz[kBlockSide], ufs[kBlockSide], vfs[kBlockSide];
           for (int x = 0; x < kBlockSide; ++x) {
-            const Eigen::Vector3f p = row + dx * float(x);
-            if (!(p.z() > 0.f)) continue;
-            const float inv_z = 1.f / p.z();
-            // eq 23: nearest pixel centre, floor(x + 0.5); the truncating cast is a floor
-            // here because negative values were rejected first
-            const float uf = cam.fx * p.x() * inv_z + cam.cx + 0.5f;
-            const float vf = cam.fy * p.y() * inv_z + cam.cy + 0.5f;
+            const float px = row.x() + dx.x() * float(x), py = row.y() + dx.y() * float(x);
+            pz[x] = row.z() + dx.z() * float(x);
+            const float inv_z = 1.f / pz[x];
+            // eq 23: nearest pixel centre, floor(x + 0.5)
+            ufs[x] = cam.fx * px * inv_z + cam.cx + 0.5f;
+            vfs[x] = cam.fy * py * inv_z + cam.cy + 0.5f;
+          }
+          for (int x = 0; x < kBlockSide; ++x) {
+            if (!(pz[x] > 0.f)) continue;
+            const float uf = ufs[x], vf = vfs[x];
+            // the truncating cast is a floor here because negative values were rejected first
             if (!(uf >= 0.f && vf >= 0.f && uf < float(cam.w) && vf < float(cam.h))) continue;
             const size_t pix = static_cast<size_t>(static_cast<int>(vf)) * cam.w + static_cast<size_t>(static_cast<int>(uf));
             const float zm = f.depth[pix];
             if (!(zm > 0.f)) continue;
-            const float psi = zm - p.z();  // eq 24, note 1: positive in front
+            const float psi = zm - pz[x];  // eq 24, note 1: positive in front
             if (psi < -xi) continue;       // hidden behind the surface: untouched
             float s2 = 0.f;
             if constexpr (U::kNeedsSigma) {
