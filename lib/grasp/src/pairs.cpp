@@ -66,9 +66,11 @@ std::vector<Eigen::Vector3d> positions(const std::vector<Contact>& c) {
   return p;
 }
 
-/// Cells of an eighth of the opening (measured in bench_pairs: coarser cells hand the
-/// candidate loop many contacts outside the cone, finer ones cost more cell tests).
-double cellSize(const PairParams& p) { return p.max_width_m / 8.0; }
+/// Cells of a sixth of the opening. bench_pairs (CPU ms for 250 / 1000 / 4000 contacts on
+/// the cylinder) with opening/4: 0.18 / 2.2 / 20; /6: 0.23 / 1.9 / 15; /8: 0.33 / 2.2 / 17;
+/// /12: 0.63 / 3.7 / 21. Coarser cells hand the candidate loop contacts outside the cone,
+/// finer ones cost more cell tests.
+double cellSize(const PairParams& p) { return p.max_width_m / 6.0; }
 
 }  // namespace
 
