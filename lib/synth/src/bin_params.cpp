@@ -5,6 +5,7 @@
 #include <fstream>
 #include <sstream>
 
+#include <fmt/format.h>
 #include <nlohmann/json.hpp>
 #include <yaml-cpp/yaml.h>
 
@@ -107,13 +108,15 @@ void BinSceneParams::validate(const std::string& source) const {
   positive("camera.focal_full_px", focal_full_px);
   positive("camera.depth_unit_m", depth_unit_m);
   positive("camera.max_render_depth_m", max_render_depth_m);
+  if (!(pose_error_mm >= 0 && pose_error_mm <= 1000)) throwDataError(source, "pose_error_mm", "must lie in [0, 1000]");
+  if (!(pose_error_deg >= 0 && pose_error_deg <= 180)) throwDataError(source, "pose_error_deg", "must lie in [0, 180]");
   noise.validate(source + ": noise");
   if (noise.materials.size() < 4)
     throwDataError(source, "noise.materials", "needs 4 entries: bin, matte, glossy, chrome");
 }
 
 nlohmann::json toJson(const BinSceneParams& p) {
-  return {{"fill", toString(p.fill)},
+  nlohmann::json j = {{"fill", toString(p.fill)},
           {"material", toString(p.material)},
           {"seed", p.seed},
           {"views", p.viewCount()},
@@ -136,6 +139,13 @@ nlohmann::json toJson(const BinSceneParams& p) {
             {"look_at_height_m", p.look_at_height_m}}},
           {"camera", toJson(p.intrinsics())},
           {"noise", sensor::toJson(p.noise)}};
+  // Only when set, so that the parameters of existing scenes keep their bytes.
+  if (p.pose_error_mm > 0 || p.pose_error_deg > 0)
+    j["pose_error"] = {{"translation_mm", p.pose_error_mm},
+                       {"rotation_deg", p.pose_error_deg},
+                       {"profile", "smoothstep from 0 at the first view; seeded directions (pose_drift.hpp)"},
+                       {"applies_to", "the noisy recording's reported poses; ground truth exact"}};
+  return j;
 }
 
 namespace {
@@ -235,7 +245,8 @@ BinSceneParams loadBinSceneParams(const std::string& path, const BinSceneParams&
 }
 
 BinSceneParams binParamsFromSpec(const io::DatasetSpec& spec) {
-  spec.allowOnly({"fill", "material", "seed", "gt", "views", "sensor", "resolution", "settle", "config"});
+  spec.allowOnly({"fill", "material", "seed", "gt", "views", "sensor", "resolution", "settle", "config",
+                  "pose_error_mm", "pose_error_deg"});
   const std::string where = "dataset spec '" + spec.text + "'";
   BinSceneParams p;
   if (spec.has("config")) p = loadBinSceneParams(spec.get("config"));
@@ -272,6 +283,13 @@ BinSceneParams binParamsFromSpec(const io::DatasetSpec& spec) {
   else if (settle == "reject") p.settle = SettleMethod::Reject;
   else throw UsageError(where + ": settle: '" + settle + "' (expected bullet|reject)");
 
+  const double err_mm = spec.getDouble("pose_error_mm", 0.0);
+  if (!(err_mm >= 0) || !(err_mm <= 1000)) throw UsageError(where + ": pose_error_mm: must lie in [0, 1000] (millimetres)");
+  const double err_deg = spec.getDouble("pose_error_deg", 0.0);
+  if (!(err_deg >= 0) || !(err_deg <= 180)) throw UsageError(where + ": pose_error_deg: must lie in [0, 180] (degrees)");
+  p.pose_error_mm = err_mm;
+  p.pose_error_deg = err_deg;
+
   (void)spec.getBool("gt", false);  // validated here, used by the opener
   p.validate(spec.has("config") ? spec.get("config") : where);
   return p;
@@ -281,8 +299,11 @@ std::string canonicalBinSpec(const BinSceneParams& p, const std::string& config_
   std::ostringstream s;
   s << "synth:bin?";
   if (!config_file.empty()) s << "config=" << config_file << "&";
-  s << "fill=" << toString(p.fill) << "&material=" << toString(p.material)
-    << "&resolution=" << (p.full_resolution ? "full" : "half") << "&seed=" << p.seed << "&sensor=" << p.sensor
+  s << "fill=" << toString(p.fill) << "&material=" << toString(p.material);
+  // Shortest round-trip decimals of the spec's own units; absent when zero (old names kept).
+  if (p.pose_error_deg > 0) s << "&pose_error_deg=" << fmt::format("{}", p.pose_error_deg);
+  if (p.pose_error_mm > 0) s << "&pose_error_mm=" << fmt::format("{}", p.pose_error_mm);
+  s << "&resolution=" << (p.full_resolution ? "full" : "half") << "&seed=" << p.seed << "&sensor=" << p.sensor
     << "&settle=" << toString(p.settle) << "&views=" << p.viewCount();
   return s.str();
 }

@@ -6,11 +6,13 @@
 #include "probgrasp/core/random.hpp"
 #include "probgrasp/geometry/renderer.hpp"
 #include "probgrasp/synth/bin_scene.hpp"
+#include "probgrasp/synth/pose_drift.hpp"
 #include "probgrasp/synth/synth.hpp"
 
 namespace probgrasp::synth {
 namespace {
 constexpr std::uint64_t kNoiseStream = 0x6E6F697365ULL;  // "noise"
+constexpr std::uint64_t kPoseDriftStream = 0x706F7365ULL;  // "pose"
 }  // namespace
 
 std::string sensorFolder(const std::string& sensor) {
@@ -49,6 +51,10 @@ io::RobiSceneData generateBinScene(const BinSceneParams& p, std::vector<DepthIma
   data.scene = layout.scene;
   data.scene.name = fmt::format("{}/Scene_{}", data.object_name, data.scene_number);
   if (exact_depth) exact_depth->clear();
+  PoseDriftParams drift;
+  drift.max_translation_m = p.pose_error_mm * 1e-3;
+  drift.max_rotation_rad = p.pose_error_deg * 3.14159265358979323846 / 180.0;
+  drift.seed = deriveSeed(p.seed, kPoseDriftStream + (p.fill == Fill::Full ? 0 : 1));
   for (size_t i = 0; i < views.size(); ++i) {
     const RenderedView view = renderer.render(k, views[i].T_W_C, p.max_render_depth_m);
     DepthFrame f;
@@ -56,7 +62,8 @@ io::RobiSceneData generateBinScene(const BinSceneParams& p, std::vector<DepthIma
     f.timestamp_s = static_cast<double>(i);
     f.T_W_C = views[i].T_W_C;
     f.source = fmt::format("{} view {}", canonicalBinSpec(p), i);
-    DepthFrame g = f;
+    DepthFrame g = f;  // the sprayed ground truth keeps the exact pose
+    f.T_W_C = applyPoseError(views[i].T_W_C, poseDrift(drift, i, views.size()));
     f.depth = sensor::applyDepthNoise(view, k, *model, noisy, seed, 2 * i);
     g.depth = sensor::applyDepthNoise(view, k, *model, sprayed, seed, 2 * i + 1);
     g.source += " (sprayed ground truth)";

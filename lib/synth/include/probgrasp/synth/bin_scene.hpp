@@ -44,6 +44,11 @@ struct BinSceneParams {
   std::string sensor = "ensenso";    ///< noise model name (sensor::makeNoiseModel)
   bool full_resolution = false;      ///< 1280x1024 instead of the 640x512 default
   SettleMethod settle = SettleMethod::Bullet;
+  /// Systematic pose error of the noisy recording (pose_drift.hpp): camera-centre shift [mm]
+  /// and rotation [deg] reached at the last view; 0 = exact poses. Kept in the spec's units
+  /// so that the canonical spec prints the given decimals.
+  double pose_error_mm = 0;
+  double pose_error_deg = 0;
 
   // --- bin and parts ---
   Eigen::Vector3d bin_outer_m{0.20, 0.15, 0.05};
@@ -94,12 +99,15 @@ BinSceneParams loadBinSceneParams(const std::string& yaml_path, const BinScenePa
 
 /// Spec parameters: fill=full|low, material=matte|glossy|chrome, seed=N, views=N,
 /// sensor=ensenso|d435|kinect|constant, resolution=half|full, settle=bullet|reject,
-/// config=FILE.yaml (base parameters), gt=0|1 (ignored here: which recording to open).
+/// config=FILE.yaml (base parameters), gt=0|1 (ignored here: which recording to open),
+/// pose_error_mm=X, pose_error_deg=Y (systematic drift of the noisy recording's reported
+/// poses, >= 0; default 0 = exact poses and the same canonical spec / cache entry as before).
 /// Throws UsageError naming the key for unknown keys or values.
 BinSceneParams binParamsFromSpec(const io::DatasetSpec& spec);
 
 /// The canonical spec of the scene (all selecting parameters, sorted, without gt), e.g.
-/// "synth:bin?fill=full&material=matte&resolution=half&seed=1&sensor=ensenso&settle=bullet&views=16".
+/// "synth:bin?fill=full&material=matte&resolution=half&seed=1&sensor=ensenso&settle=bullet&views=16";
+/// pose_error_deg / pose_error_mm appear (after material) only when non-zero.
 std::string canonicalBinSpec(const BinSceneParams& p, const std::string& config_file = "");
 
 /// The placed parts and the bin, before any camera.
@@ -132,7 +140,9 @@ std::vector<CameraView> makeBinCameraViews(const BinSceneParams& p, const Eigen:
 /// OBJECT folder = material name capitalised ("Matte"), Scene_1 = full, Scene_2 = low
 /// (scene_info.json declares the identity GT view mapping); sensor folder per sensor
 /// (Ensenso, RealSense for d435, Kinect, Constant). Noisy frame i uses noise stream 2i,
-/// its sprayed twin 2i + 1. `exact_depth` (optional) receives the noise-free renders.
+/// its sprayed twin 2i + 1. With a pose error, the noisy recording reports the drifted poses
+/// (synth::driftPoses, seeded by (seed, fill)); the images, objects and the sprayed
+/// ground-truth recording keep the exact poses. `exact_depth` (optional) receives the noise-free renders.
 io::RobiSceneData generateBinScene(const BinSceneParams& p);
 io::RobiSceneData generateBinScene(const BinSceneParams& p, std::vector<DepthImage>* exact_depth);
 
