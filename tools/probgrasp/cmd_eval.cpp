@@ -28,6 +28,7 @@ struct EvalArgs {
   std::string sensor;
   double inlier_threshold_m = 0, object_distance_m = 0, tt_voxel_m = -1;
   std::string aggregate = "pooled";
+  std::string refine_poses;
 };
 
 std::vector<fusion::Variant> parseVariants(const std::string& text) {
@@ -74,6 +75,10 @@ void registerEval(CLI::App& app, GlobalOptions& g) {
   sub->add_option("--inlier-threshold", a->inlier_threshold_m, "Inlier distance [m] (default 0.002, Table 3)");
   sub->add_option("--object-distance", a->object_distance_m, "Object mask distance [m] (default 0.01, Table 3)");
   sub->add_option("--tt-voxel", a->tt_voxel_m, "Common spacing [m] for the Tanks-and-Temples scores (default: 2 x voxel size)");
+  sub->add_option("--refine-poses", a->refine_poses,
+                  "none | icp: ICP pose refinement of the noisy recordings (thesis 2.2.4; the ground truth is never "
+                  "refined) (default: config, none)")
+      ->check(CLI::IsMember({"none", "icp"}));
   sub->add_option("--aggregate", a->aggregate, "How printed tables combine scenes: pooled | scene-mean")
       ->check(CLI::IsMember({"pooled", "scene-mean"}))
       ->capture_default_str();
@@ -113,6 +118,7 @@ void registerEval(CLI::App& app, GlobalOptions& g) {
       if (a->voxel_size_m > 0) p.fusion["voxel_size_m"] = a->voxel_size_m;
       if (a->truncation_m > 0) p.fusion["truncation_m"] = a->truncation_m;
       if (!a->sensor.empty()) p.fusion["sensor"] = a->sensor;
+      if (!a->refine_poses.empty()) p.fusion["refine_poses"] = a->refine_poses;
       if (a->inlier_threshold_m > 0) p.inlier_threshold_m = a->inlier_threshold_m;
       if (a->object_distance_m > 0) p.object_distance_m = a->object_distance_m;
       if (a->tt_voxel_m >= 0) p.tt_voxel_m = a->tt_voxel_m;

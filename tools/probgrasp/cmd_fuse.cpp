@@ -43,7 +43,7 @@ void applyYamlFile(fusion::FusionParams& p, const fs::path& file) {
 struct FuseOptions {
   std::string spec, variant = "proposed", out_cloud, out_volume, out_mesh, out;
   std::optional<double> voxel_size, truncation, memory_limit_gb;
-  std::string bounds = "", sensor = "", frames = "";
+  std::string bounds = "", sensor = "", frames = "", refine_poses = "";
   bool ascii = false;
 };
 
@@ -78,6 +78,7 @@ void runFuse(const FuseOptions& o, GlobalOptions& g) {
   if (o.truncation) p.truncation_m = *o.truncation;
   if (o.memory_limit_gb) p.memory_limit_bytes = *o.memory_limit_gb * double(1ull << 30);
   if (!o.sensor.empty()) p.sensor = o.sensor;
+  if (!o.refine_poses.empty()) p.refine_poses = fusion::parsePoseRefinement(o.refine_poses, "--refine-poses");
   if (!o.bounds.empty() && o.bounds != "auto") {
     const auto b = parseNumberList(o.bounds, "--bounds", 6);
     const Eigen::Vector3d lo(b[0], b[1], b[2]), hi(b[3], b[4], b[5]);
@@ -120,6 +121,24 @@ void runFuse(const FuseOptions& o, GlobalOptions& g) {
   const size_t lastf = std::min(last, seq->size());
   j["frames"] = {{"first", first}, {"last", lastf}, {"fused", r.frames_fused}, {"sequence_size", seq->size()}};
   j["points"] = points.size();
+  j["refine_poses"] = fusion::poseRefinementName(p.refine_poses);
+  if (p.refine_poses != fusion::PoseRefinement::None) {
+    // Per fused frame: the correction applied to the reported pose (camera-centre shift [m],
+    // rotation angle [rad]), the ICP inliers and point-to-plane RMS before / after [m].
+    nlohmann::json pc = nlohmann::json::array();
+    double max_t = 0, max_r = 0;
+    size_t refined = 0;
+    for (const auto& c : r.pose_corrections) {
+      pc.push_back(c.toJson());
+      max_t = std::max(max_t, c.translation_m);
+      max_r = std::max(max_r, c.rotation_rad);
+      refined += c.refined ? 1 : 0;
+    }
+    j["pose_corrections"] = pc;
+    j["pose_refinement"] = {{"frames_refined", refined},
+                            {"max_translation_m", max_t},
+                            {"max_rotation_rad", max_r}};
+  }
   j["memory"] = {{"bytes", r.integrator->memoryBytes()},
                  {"allocated_voxels", r.integrator->allocatedVoxels()},
                  {"bytes_per_allocated_voxel", r.integrator->allocatedVoxels()
@@ -152,6 +171,10 @@ void registerFuse(CLI::App& app, GlobalOptions& g) {
   sub->add_option("--sensor", o->sensor,
                   "Noise model: d435 | ensenso | kinect | constant | FILE.yaml (default: the dataset's sensor, else config)");
   sub->add_option("--frames", o->frames, "Frame range A:B, first inclusive, last exclusive (default all)");
+  sub->add_option("--refine-poses", o->refine_poses,
+                  "none | icp: frame-to-model point-to-plane ICP of each frame's pose against a ray cast of the "
+                  "volume so far (thesis 2.2.4); the per-frame correction is reported (default: config, none)")
+      ->check(CLI::IsMember({"none", "icp"}));
   sub->add_flag("--ascii", o->ascii, "Write ASCII PLY instead of binary little endian");
   sub->add_option("--memory-limit-gb", o->memory_limit_gb, "Refuse volumes larger than this [GiB] (default 8)");
   sub->add_option("--out", o->out, "Write the JSON summary here instead of stdout");

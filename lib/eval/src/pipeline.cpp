@@ -2,6 +2,7 @@
 // 1 cm around the GT objects, score (see pipeline.hpp).
 #include "probgrasp/eval/pipeline.hpp"
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -52,6 +53,21 @@ Cloud maskedCloud(const std::vector<fusion::SurfacePoint>& sp, const ObjectMask&
 
 std::unique_ptr<fusion::Integrator> fuse(const Sequence& seq, const fusion::FusionParams& fp,
                                          const sensor::NoiseModel& noise) {
+  if (fp.refine_poses != fusion::PoseRefinement::None) {
+    // ICP pose refinement (thesis 2.2.4) runs inside fuseSequence.
+    fusion::FusionResult r = fusion::fuseSequence(seq, fp, noise);
+    double max_t = 0, max_r = 0;
+    size_t refined = 0;
+    for (const auto& c : r.pose_corrections) {
+      max_t = std::max(max_t, c.translation_m);
+      max_r = std::max(max_r, c.rotation_rad);
+      refined += c.refined ? 1 : 0;
+    }
+    spdlog::info("eval: {}: pose refinement {} refined {} of {} frames, largest correction {:.3f} mm, {:.4f} deg",
+                 seq.metadata().spec, fusion::poseRefinementName(fp.refine_poses), refined, r.pose_corrections.size(),
+                 max_t * 1e3, max_r * 180 / M_PI);
+    return std::move(r.integrator);
+  }
   auto integrator = fusion::makeIntegrator(fp, noise);
   const Intrinsics& k = seq.intrinsics();
   for (size_t i = 0; i < seq.size(); ++i) integrator->integrate(seq.frame(i), k);
@@ -211,7 +227,10 @@ std::vector<SceneVariantResult> evaluateScene(const EvalScene& scene, const Eval
     t0 = clock::now();
     std::vector<fusion::SurfacePoint> gt_thr;
     {
-      auto integ = fuse(*gt, fp, *noise);
+      // The ground-truth recording has exact poses: never refined.
+      fusion::FusionParams fp_gt = fp;
+      fp_gt.refine_poses = fusion::PoseRefinement::None;
+      auto integ = fuse(*gt, fp_gt, *noise);
       local.record("fuse_gt", msSince(t0));
       t0 = clock::now();
       gt_thr = integ->extractSurface({true, std::nullopt});
