@@ -1,6 +1,8 @@
 #include "probgrasp/control/controller.hpp"
 
+#include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <cmath>
 
 #include "probgrasp/core/error.hpp"
@@ -8,6 +10,13 @@
 #include "probgrasp/robot/self_collision.hpp"
 
 namespace probgrasp::control {
+namespace {
+double threadCpuSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+}  // namespace
 
 std::string lawName(Law l) { return l == Law::kProposed ? "proposed" : "potential_field"; }
 
@@ -145,13 +154,17 @@ Simulation simulate(const robot::RobotModel& m, Controller& c, const Eigen::Vect
   const int stall_steps = static_cast<int>(std::ceil(sp.stall_time_s / p.dt_s));
   int slow = 0;
   double total = 0;
+  std::vector<double> cpu;
+  cpu.reserve(static_cast<size_t>(std::min(max_steps, 1 << 20)));
   Eigen::Vector3d prev_cam = robot::framePose(m, q, cam).translation();
   s.outcome = Outcome::kStalled;
   for (int k = 0; k < max_steps; ++k) {
     const auto t0 = std::chrono::steady_clock::now();
+    const double c0 = threadCpuSeconds();
     const StepInfo info = c.step(q);
     qd = limitVelocity(info.qdot, qd, vmax, amax, p.dt_s);
     const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    cpu.push_back(threadCpuSeconds() - c0);
     total += secs;
     s.max_step_seconds = std::max(s.max_step_seconds, secs);
     q += qd * p.dt_s;
@@ -182,6 +195,13 @@ Simulation simulate(const robot::RobotModel& m, Controller& c, const Eigen::Vect
     }
   }
   s.mean_step_seconds = s.steps ? total / s.steps : 0;
+  if (!cpu.empty()) {
+    double sum = 0;
+    for (double x : cpu) sum += x;
+    s.mean_step_cpu_seconds = sum / static_cast<double>(cpu.size());
+    std::nth_element(cpu.begin(), cpu.begin() + static_cast<std::ptrdiff_t>(cpu.size() / 2), cpu.end());
+    s.median_step_cpu_seconds = cpu[cpu.size() / 2];
+  }
   // Always keep the last state.
   s.t.push_back(s.steps * p.dt_s);
   s.q.push_back(q);

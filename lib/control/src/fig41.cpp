@@ -40,7 +40,9 @@ nlohmann::json runFig41(const robot::RobotModel& m, const robot::CollisionMap& m
                           {"min_distance_rad", s.min_distance_rad},
                           {"final_goal_error_m", final_err},
                           {"mean_step_ms", s.mean_step_seconds * 1e3},
-                          {"max_step_ms", s.max_step_seconds * 1e3}};
+                          {"max_step_ms", s.max_step_seconds * 1e3},
+                          {"mean_step_cpu_ms", s.mean_step_cpu_seconds * 1e3},
+                          {"median_step_cpu_ms", s.median_step_cpu_seconds * 1e3}};
       if (!p.csv_dir.empty()) {
         const std::string file = fmt::format("{}/fig41_{}_alpha{:.2f}.csv", p.csv_dir, lawName(law), alpha);
         std::ostringstream os;

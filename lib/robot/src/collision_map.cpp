@@ -441,9 +441,11 @@ void saveCollisionMap(const CollisionMap& map, const std::string& path) {
   // Pad so the int8 payload starts at a 64-byte boundary.
   header.push_back('\n');
   while (header.size() % 64 != 0) header.insert(header.size() - 1, " ");
-  std::string blob = header;
-  blob.append(reinterpret_cast<const char*>(map.points_), map.count_ * kMapDims);
-  writeFileAtomically(path, blob);
+  // Streamed, not concatenated: the full map's cells are 2 GB.
+  writeFileAtomically(path, [&](std::ostream& os) {
+    os.write(header.data(), static_cast<std::streamsize>(header.size()));
+    os.write(reinterpret_cast<const char*>(map.points_), static_cast<std::streamsize>(map.count_ * kMapDims));
+  });
   // The KD-subtrees (nanoflann saveIndex: permutation + nodes) beside it, so loading skips the build.
   if (map.index_ && !map.index_->parts.empty()) {
     writeFileAtomically(path + ".kdtree", [&](std::ostream& os) {

@@ -98,7 +98,9 @@ struct Simulation {
   std::vector<double> t;
   std::vector<Eigen::VectorXd> q, qdot;
   std::vector<Eigen::Vector3d> camera;
-  double max_step_seconds = 0, mean_step_seconds = 0;
+  double max_step_seconds = 0, mean_step_seconds = 0;  ///< wall-clock per control step (incl. the k-NN query)
+  double mean_step_cpu_seconds = 0;                     ///< thread CPU time per step (robust to a loaded machine)
+  double median_step_cpu_seconds = 0;
 };
 
 /// Kinematic simulator: q += qdot dt at the control rate with the limits enforced.
