@@ -78,8 +78,9 @@ int32_t TsdfVolume::allocate(int64_t linear) {
     const size_t max_blocks = std::max<size_t>(1, detail::kHugePageBytes / per);
     const size_t n = dense_ ? std::max<size_t>(1, table_.size() - blocks_.size())
                             : std::min(max_blocks, std::max<size_t>(64, blocks_.size()));
-    size_t bytes = 0;
-    void* mem = detail::allocateHugeAware(n * per, &bytes);
+    size_t bytes = n * per;
+    // Only whole 2 MB chunks go to huge pages; smaller (early) chunks are exact mallocs.
+    void* mem = bytes >= detail::kHugePageBytes ? detail::allocateHugeAware(bytes, &bytes) : std::malloc(bytes);
     if (!mem) throwDataError("fusion", "memory_limit_gb", fmt::format("cannot allocate {} bytes of blocks", bytes));
     chunks_.emplace_back(static_cast<float*>(mem));
     chunk_bytes_total_ += bytes;
@@ -163,7 +164,9 @@ std::optional<double> TsdfVolume::distance(const Eigen::Vector3d& p_W) const {
   return acc * truncation_;
 }
 
-size_t TsdfVolume::memoryBytes() const { return table_.size() * sizeof(int32_t) + chunk_bytes_total_; }
+// The blocks in use plus the table, as when every block was its own allocation; the chunk
+// storage reserves at most one partly used chunk (<= 2 MB) more (chunk_bytes_total_).
+size_t TsdfVolume::memoryBytes() const { return table_.size() * sizeof(int32_t) + blocks_.size() * bytesPerBlock(); }
 
 void TsdfVolume::ChunkFree::operator()(float* p) const { std::free(p); }
 

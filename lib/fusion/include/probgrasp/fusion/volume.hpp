@@ -85,8 +85,8 @@ class TsdfVolume {
   /// Trilinear signed distance [m] at p (mu * xi), when all 8 surrounding voxels are measured.
   std::optional<double> distance(const Eigen::Vector3d& p_W) const;
 
-  /// Bytes held: the block table plus the block storage reserved (blocks are carved from
-  /// chunks of up to 2 MB, so this exceeds blocks x bytesPerBlock() by < one chunk).
+  /// Bytes held: blocks plus the block table (blocks are carved from chunks of up to 2 MB;
+  /// the newest chunk's unused part, < 2 MB, is not counted).
   size_t memoryBytes() const;
   size_t bytesPerBlock() const { return static_cast<size_t>(kBlockVoxels) * channels() * sizeof(float); }
 
