@@ -177,6 +177,13 @@ Eigen::Vector3d cameraRay(int u, int v, const Frame& f) {
   return {(u - f.k->cx) * f.inv_fx, (v - f.k->cy) * f.inv_fy, 1.0};
 }
 
+/// acos on [0, 1], Abramowitz & Stegun 4.4.46 (|error| <= 2.2e-8 rad over [0, 1]).
+inline double acosUnit(double c) {
+  const double p = ((((((-0.0012624911 * c + 0.0066700901) * c - 0.0170881256) * c + 0.0308918810) * c -
+                       0.0501743046) * c + 0.0889789874) * c - 0.2145988016) * c + 1.5707963050;
+  return std::sqrt(1.0 - c) * p;
+}
+
 void writeMiss(int u, int v, RenderedView& out) {
   out.depth(u, v) = 0.0f;
   out.normal_C(u, v) = Eigen::Vector3f::Zero();
@@ -208,15 +215,16 @@ void shade(const SceneData& s, const Frame& f, int u, int v, unsigned geom_id, u
   if (n_C.dot(d_C) > 0) {
     n_C = -n_C;  // face the camera
   }
-  // Angle between the ray and the normal, as atan2(|d x n|, |d . n|): accurate at all angles
-  // (acos loses digits near 0) and, in float, a fraction of the cost of a double acos.
-  const float along = static_cast<float>(std::abs(n_C.dot(d_C)));
-  const float across = static_cast<float>(n_C.cross(d_C).norm());
+  // Angle between the ray and the normal from cos theta = |n . d| / |d| in double (|n . d|
+  // is |denom|: rotations keep dot products) with a polynomial acos (|error| <= 2.2e-8 rad;
+  // double keeps acos's ill-conditioning at theta -> 0 below 1e-8 rad), instead of the
+  // cross product and atan2f that were ~11 % of a frame.
+  const double cos_theta = std::min(1.0, std::abs(denom) / d_C.norm());
   out.depth(u, v) = static_cast<float>(z);
   out.normal_C(u, v) = n_C.cast<float>();
   out.object_id(u, v) = g.object_id;
   out.material(u, v) = g.material;
-  out.incidence_rad(u, v) = std::atan2(across, along);
+  out.incidence_rad(u, v) = static_cast<float>(acosUnit(cos_theta));
 }
 
 void setRay1(const Frame& f, int u, int v, RTCRayHit& rh) {
