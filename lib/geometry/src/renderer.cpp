@@ -322,6 +322,13 @@ void renderRowsPacket(const SceneData& s, const Frame& f, int v0, int v1, Render
         rh.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
       }
       T::intersect(valid, s.scene, &ctx, &rh);
+      // The hit triangles' planes are scattered over MBs (32 B per triangle): fetch all of
+      // the packet's before shading, so the cache misses overlap instead of queueing.
+      for (int i = 0; i < N; ++i) {
+        if (valid[i] && rh.hit.geomID[i] != RTC_INVALID_GEOMETRY_ID) {
+          __builtin_prefetch(&s.geometries[rh.hit.geomID[i]].planes[rh.hit.primID[i]]);
+        }
+      }
       for (int i = 0; i < N; ++i) {
         if (valid[i]) {
           shade(s, f, pu[i], pv[i], rh.hit.geomID[i], rh.hit.primID[i], rh.ray.tfar[i], out);
