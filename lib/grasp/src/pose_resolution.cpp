@@ -42,23 +42,34 @@ class VoxelReader {
 };
 
 // Min and sum over the samples; with `stop_at_collision` it returns as soon as a value is
-// <= 0 (the pose is then rejected by eq 108 and its sum is not needed).
-void poseValues(const fusion::TsdfVolume& vol, const VoxelReader& reader, const GripperSamples& s,
-                const Eigen::Isometry3d& T_W_tcp, bool stop_at_collision, double* min_value, double* sum_value) {
+// <= 0 (the pose is then rejected by eq 108 and its sum is not needed). With a finite
+// `beat`, it also returns (*complete = false) once the sum can no longer exceed `beat`:
+// every value is <= 1, so sum + remaining points is an upper bound.
+template <typename Reader>
+void poseValues(const fusion::TsdfVolume& vol, const Reader& reader, const GripperSamples& s,
+                const Eigen::Isometry3d& T_W_tcp, bool stop_at_collision, double* min_value, double* sum_value,
+                double beat = -std::numeric_limits<double>::infinity(), bool* complete = nullptr) {
   // Grid coordinates directly: g = A p + b with A = R / h, b = (t - origin) / h.
   const double inv_h = 1.0 / vol.voxelSize();
   const Eigen::Matrix3d A = T_W_tcp.linear() * inv_h;
   const Eigen::Vector3d b = (T_W_tcp.translation() - vol.origin()) * inv_h;
   double mn = std::numeric_limits<double>::infinity(), sum = 0.0;
-  for (const Eigen::Vector3d& p : s.points_tcp) {
-    const double v = reader.value(A * p + b);
+  const size_t n = s.points_tcp.size();
+  if (complete) *complete = true;
+  for (size_t i = 0; i < n; ++i) {
+    const double v = reader.value(A * s.points_tcp[i] + b);
     sum += v;
     if (v < mn) {
       mn = v;
       if (stop_at_collision && mn <= 0.0) break;
     }
+    // Checked only below 1: a value of 1 leaves the bound unchanged.
+    if (v < 1.0 && sum + static_cast<double>(n - i - 1) < beat) {
+      if (complete) *complete = false;
+      break;
+    }
   }
-  *min_value = s.points_tcp.empty() ? 0.0 : mn;
+  *min_value = n == 0 ? 0.0 : mn;
   *sum_value = sum;
 }
 
@@ -113,25 +124,36 @@ std::vector<Eigen::Isometry3d> approachPoses(const Eigen::Vector3d& p1, const Ei
   return out;
 }
 
-ResolvedPose resolvePose(const fusion::TsdfVolume& vol, const GripperModel& g, const GripperSamples& samples,
+namespace {
+
+template <typename Reader>
+ResolvedPose resolveWith(const fusion::TsdfVolume& vol, const Reader& reader, const GripperSamples& samples,
                          const Eigen::Vector3d& p1, const Eigen::Vector3d& p2, const PoseParams& p) {
-  (void)g;  // the samples already hold the gripper at its pre-grasp opening
   ResolvedPose out;
   const std::vector<Eigen::Isometry3d> poses = approachPoses(p1, p2, p);
-  const VoxelReader reader(vol, p);
-  for (size_t k = 0; k < poses.size(); ++k) {
+  // Eq 109 with the tie-break "closest to straight down, then smaller k": visiting the poses
+  // in that order, a later pose wins only with a strictly larger sum. So a pose may stop as
+  // soon as its sum cannot exceed the best (bound: every value <= 1; a margin keeps
+  // rounding from cutting a near-tie, which is then compared exactly), and nothing can beat
+  // a pose that reads 1 at every point. The winner is the exhaustive search's.
+  std::vector<int> order(poses.size());
+  for (size_t k = 0; k < order.size(); ++k) order[k] = static_cast<int>(k);
+  auto tilt = [&](int k) { return std::abs(static_cast<double>(k) * p.angle_step_rad - kPi / 2); };
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return tilt(a) < tilt(b) - 1e-12; });
+  const double n = static_cast<double>(samples.points_tcp.size());
+  const double margin = 1e-9 * std::max(1.0, n);
+  for (const int k : order) {
+    if (!p.exhaustive && out.found && out.sum_value >= n) break;  // all ones: unbeatable
     double mn = 0, sum = 0;
-    poseValues(vol, reader, samples, poses[k], true, &mn, &sum);
+    bool complete = true;
+    const double beat = (!p.exhaustive && out.found) ? out.sum_value - margin : -std::numeric_limits<double>::infinity();
+    poseValues(vol, reader, samples, poses[static_cast<size_t>(k)], true, &mn, &sum, beat, &complete);
     ++out.poses_tested;
-    if (!(mn > 0.0)) continue;  // eq 108
+    if (!complete || !(mn > 0.0)) continue;  // cannot win, or eq 108 collision
     ++out.poses_free;
-    // Eq 109. Beyond the truncation every voxel reads 1, so in open space several poses
-    // tie exactly; among equal sums the approach closest to straight down wins (then the
-    // smaller k), the thesis's Fig 46 choice for an unobstructed object.
-    const double tilt = std::abs(static_cast<double>(k) * p.angle_step_rad - kPi / 2);
-    if (!out.found || sum > out.sum_value || (sum == out.sum_value && tilt < std::abs(out.approach_angle_rad - kPi / 2) - 1e-12)) {
+    if (!out.found || sum > out.sum_value) {
       out.found = true;
-      out.T_W_tcp = poses[k];
+      out.T_W_tcp = poses[static_cast<size_t>(k)];
       out.min_value = mn;
       out.sum_value = sum;
       out.approach_angle_rad = static_cast<double>(k) * p.angle_step_rad;
@@ -139,6 +161,57 @@ ResolvedPose resolvePose(const fusion::TsdfVolume& vol, const GripperModel& g, c
   }
   out.clearance_m = out.min_value * vol.truncation();
   return out;
+}
+
+}  // namespace
+
+ResolvedPose resolvePose(const fusion::TsdfVolume& vol, const GripperModel& g, const GripperSamples& samples,
+                         const Eigen::Vector3d& p1, const Eigen::Vector3d& p2, const PoseParams& p) {
+  (void)g;  // the samples already hold the gripper at its pre-grasp opening
+  return resolveWith(vol, VoxelReader(vol, p), samples, p1, p2, p);
+}
+
+PoseValueGrid::PoseValueGrid(const fusion::TsdfVolume& vol, const Eigen::AlignedBox3d& region, const PoseParams& p)
+    : vol_(&vol), grid_dims_(vol.voxelDims()), outside_(p.outside_is_occupied ? 0.0f : 1.0f) {
+  const VoxelReader reader(vol, p);
+  Eigen::Vector3i hi;
+  for (int a = 0; a < 3; ++a) {
+    lo_[a] = std::clamp(static_cast<int>(std::floor((region.min()[a] - vol.origin()[a]) / vol.voxelSize())), 0,
+                        grid_dims_[a]);
+    hi[a] = std::clamp(static_cast<int>(std::ceil((region.max()[a] - vol.origin()[a]) / vol.voxelSize())), 0,
+                       grid_dims_[a]);
+  }
+  dims_ = (hi - lo_).cwiseMax(0);
+  values_.resize(static_cast<size_t>(dims_.x()) * dims_.y() * dims_.z());
+  size_t at = 0;
+  for (int k = 0; k < dims_.z(); ++k)
+    for (int j = 0; j < dims_.y(); ++j)
+      for (int i = 0; i < dims_.x(); ++i)
+        values_[at++] = reader.value(Eigen::Vector3d(lo_.x() + i + 0.5, lo_.y() + j + 0.5, lo_.z() + k + 0.5));
+}
+
+float PoseValueGrid::value(const Eigen::Vector3d& g) const {
+  const int i = static_cast<int>(std::floor(g.x())) - lo_.x(), j = static_cast<int>(std::floor(g.y())) - lo_.y(),
+            k = static_cast<int>(std::floor(g.z())) - lo_.z();
+  if (static_cast<unsigned>(i) < static_cast<unsigned>(dims_.x()) &&
+      static_cast<unsigned>(j) < static_cast<unsigned>(dims_.y()) &&
+      static_cast<unsigned>(k) < static_cast<unsigned>(dims_.z()))
+    return values_[static_cast<size_t>(i) + static_cast<size_t>(dims_.x()) * (static_cast<size_t>(j) +
+                                                                              static_cast<size_t>(dims_.y()) * k)];
+  PoseParams p;
+  p.outside_is_occupied = outside_ == 0.0f;
+  return VoxelReader(*vol_, p).value(g);  // outside the copied region: the volume itself
+}
+
+ResolvedPose resolvePose(const PoseValueGrid& grid, const GripperSamples& samples, const Eigen::Vector3d& p1,
+                         const Eigen::Vector3d& p2, const PoseParams& p) {
+  return resolveWith(grid.volume(), grid, samples, p1, p2, p);
+}
+
+void evaluatePose(const PoseValueGrid& grid, const GripperSamples& samples, const Eigen::Isometry3d& T_W_tcp,
+                  const PoseParams& p, double* min_value, double* sum_value) {
+  (void)p;
+  poseValues(grid.volume(), grid, samples, T_W_tcp, false, min_value, sum_value);
 }
 
 }  // namespace probgrasp::grasp

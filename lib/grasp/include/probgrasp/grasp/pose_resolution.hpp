@@ -30,6 +30,9 @@ struct PoseParams {
   bool open_to_max = true;
   double opening_margin_m = 0.01;
   bool outside_is_occupied = true;   ///< points outside the volume's box count as unknown
+  /// Evaluate every pose in full (tests, diagnostics). By default a pose stops as soon as
+  /// it can no longer beat the best so far (same winner; see ResolvedPose's counters).
+  bool exhaustive = false;
 };
 
 struct ResolvedPose {
@@ -38,6 +41,8 @@ struct ResolvedPose {
   double min_value = 0;             ///< eq 108 minimum over the volume points (normalized)
   double sum_value = 0;             ///< eq 109 sum
   double clearance_m = 0;           ///< min_value * truncation
+  /// Poses begun, and poses evaluated in full and free. Without `exhaustive`, poses that
+  /// could not win were cut short and are not counted as free.
   int poses_tested = 0, poses_free = 0;
   double approach_angle_rad = 0;    ///< phi of the winner
 };
@@ -58,6 +63,30 @@ ResolvedPose resolvePose(const fusion::TsdfVolume& vol, const GripperModel& g, c
                          const Eigen::Vector3d& p1, const Eigen::Vector3d& p2, const PoseParams& p);
 /// Eq 108 value of one pose: minimum and sum over the samples (for tests and tools).
 void evaluatePose(const fusion::TsdfVolume& vol, const GripperSamples& samples, const Eigen::Isometry3d& T_W_tcp,
+                  const PoseParams& p, double* min_value, double* sum_value);
+
+/// The eq 18 values of the voxels in `region` (world [m], widened to whole voxels and
+/// clipped to the grid) copied once into one flat array, so that the many look-ups of a
+/// planning call cost one index computation and one load instead of a block-table walk.
+/// Points outside the region are read from the volume itself: results are identical to
+/// the volume overloads.
+class PoseValueGrid {
+ public:
+  PoseValueGrid(const fusion::TsdfVolume& vol, const Eigen::AlignedBox3d& region, const PoseParams& p);
+  const fusion::TsdfVolume& volume() const { return *vol_; }
+  size_t voxels() const { return values_.size(); }
+  /// Eq 18 value at grid coordinates g (voxel units from the volume's origin).
+  float value(const Eigen::Vector3d& g) const;
+
+ private:
+  const fusion::TsdfVolume* vol_;
+  Eigen::Vector3i lo_, dims_, grid_dims_;
+  std::vector<float> values_;
+  float outside_;
+};
+ResolvedPose resolvePose(const PoseValueGrid& grid, const GripperSamples& samples, const Eigen::Vector3d& p1,
+                         const Eigen::Vector3d& p2, const PoseParams& p);
+void evaluatePose(const PoseValueGrid& grid, const GripperSamples& samples, const Eigen::Isometry3d& T_W_tcp,
                   const PoseParams& p, double* min_value, double* sum_value);
 
 }  // namespace probgrasp::grasp

@@ -1,0 +1,232 @@
+// `probgrasp grasp ...` end to end through the binary: a volume file written here from an
+// analytic signed distance (a box on a table, in the documented .pgv layout of
+// lib/fusion/include/probgrasp/fusion/volume_file.hpp), a small force-closure table from
+// `probgrasp fc-lut`, then grasps: JSON, --out-mesh, same bytes twice, exit codes 1 / 2
+// with the file or flag named, and no partial output on failure.
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <sys/wait.h>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct CliRun {
+  int code = -1;
+  std::string out;
+};
+
+// Runs the binary; stdout and stderr are captured together when `with_stderr`.
+CliRun run(const std::string& args, bool with_stderr = false) {
+  const std::string cmd = std::string(PROBGRASP_CLI) + " " + args + (with_stderr ? " 2>&1" : " 2>/dev/null");
+  CliRun r;
+  FILE* p = popen(cmd.c_str(), "r");
+  if (!p) return r;
+  char buf[4096];
+  size_t n;
+  while ((n = fread(buf, 1, sizeof(buf), p)) > 0) r.out.append(buf, n);
+  const int status = pclose(p);
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+fs::path scratch() {
+  static const fs::path p = [] {
+    fs::path d = fs::path(PROBGRASP_TEST_TMP) / "grasp_cli";
+    fs::remove_all(d);
+    fs::create_directories(d);
+    return d;
+  }();
+  return p;
+}
+
+// Signed distance [m]: a 4 x 6 x 8 cm box standing on a table whose top is z = 0.
+double sceneSdf(double x, double y, double z) {
+  const double q[3] = {std::abs(x) - 0.02, std::abs(y) - 0.03, std::abs(z - 0.04) - 0.04};
+  const double out = std::sqrt(std::pow(std::max(q[0], 0.0), 2) + std::pow(std::max(q[1], 0.0), 2) +
+                               std::pow(std::max(q[2], 0.0), 2));
+  const double in = std::min(std::max(q[0], std::max(q[1], q[2])), 0.0);
+  return std::min(out + in, z);
+}
+
+// The volume file format: "PGVOLUME" | u32 version 1 | u32 n | JSON header | per block
+// (z, y, x order) i32 bx by bz + float32 [channels][512] | u64 FNV-1a | "PGVOLEND".
+// Every voxel is measured (W = 1000) with mu = clamp(sdf / xi, -1, 1), 80^3 voxels of
+// 3.75 mm over a 0.3 m cube (the simulation settings).
+fs::path writeVolume() {
+  const fs::path path = scratch() / "box.pgv";
+  const double h = 0.00375, xi = 0.01125;
+  const double lo[3] = {-0.15, -0.15, -0.03};
+  const int blocks = 10, side = 8, channels = 4;
+  nlohmann::json params = {{"variant", "proposed"},
+                           {"voxel_size_m", h},
+                           {"truncation_m", xi},
+                           {"tau0_sq_normalized", 0.81},
+                           {"v0_normalized", 0.0375},
+                           {"sigma_threshold_normalized", 0.5},
+                           {"weight_threshold", 3.0},
+                           {"sensor", "d435"},
+                           {"allocation", "dense"},
+                           {"bounds_m", {lo[0], lo[1], lo[2], lo[0] + 0.3, lo[1] + 0.3, lo[2] + 0.3}},
+                           {"a_key_from_a_newer_writer", 1}};
+  nlohmann::json hdr = {{"box_m", {lo[0], lo[1], lo[2], lo[0] + 0.3, lo[1] + 0.3, lo[2] + 0.3}},
+                        {"voxel_size_m", h},
+                        {"truncation_m", xi},
+                        {"block_side", side},
+                        {"block_dims", {blocks, blocks, blocks}},
+                        {"channels", channels},
+                        {"channel_names", {"mu_normalized", "weight", "tau_sq_normalized", "v_normalized"}},
+                        {"initial", {0.0, 0.0, 0.81, 0.0375}},
+                        {"dense", true},
+                        {"blocks", blocks * blocks * blocks},
+                        {"metadata", {{"variant", "proposed"}, {"parameters", params}}}};
+  const std::string header = hdr.dump();
+  std::string bytes;
+  auto put = [&](const void* p, size_t n) { bytes.append(static_cast<const char*>(p), n); };
+  put("PGVOLUME", 8);
+  const std::uint32_t version = 1, n = static_cast<std::uint32_t>(header.size());
+  put(&version, 4);
+  put(&n, 4);
+  put(header.data(), header.size());
+  std::vector<float> block(static_cast<size_t>(channels) * 512);
+  for (int bz = 0; bz < blocks; ++bz)
+    for (int by = 0; by < blocks; ++by)
+      for (int bx = 0; bx < blocks; ++bx) {
+        const std::int32_t c[3] = {bx, by, bz};
+        put(c, 12);
+        for (int z = 0; z < side; ++z)
+          for (int y = 0; y < side; ++y)
+            for (int x = 0; x < side; ++x) {
+              const int off = x + side * (y + side * z);
+              const double px = lo[0] + (bx * side + x + 0.5) * h, py = lo[1] + (by * side + y + 0.5) * h,
+                           pz = lo[2] + (bz * side + z + 0.5) * h;
+              block[off] = static_cast<float>(std::clamp(sceneSdf(px, py, pz) / xi, -1.0, 1.0));
+              block[512 + off] = 1000.f;
+              block[1024 + off] = 0.81f;
+              block[1536 + off] = 0.0375f;
+            }
+        put(block.data(), block.size() * sizeof(float));
+      }
+  std::uint64_t fnv = 1469598103934665603ull;
+  for (const unsigned char b : bytes) fnv = (fnv ^ b) * 1099511628211ull;
+  put(&fnv, 8);
+  put("PGVOLEND", 8);
+  std::ofstream(path, std::ios::binary) << bytes;
+  return path;
+}
+
+const fs::path& volume() {
+  static const fs::path p = writeVolume();
+  return p;
+}
+
+const fs::path& table() {
+  static const fs::path p = [] {
+    const fs::path t = scratch() / "fc.bin";
+    const CliRun r = run("fc-lut --out " + t.string() + " --trials 4000 --angles 46 --ratios 100");
+    EXPECT_EQ(r.code, 0) << r.out;
+    return t;
+  }();
+  return p;
+}
+
+const std::string kBox = " --bbox -0.1,-0.1,0.005,0.1,0.1,0.2";
+
+std::string base() { return "grasp --volume " + volume().string() + kBox + " --fc-lut " + table().string(); }
+
+}  // namespace
+
+TEST(CliGrasp, RanksGraspsOnTheBoxAndWritesTheMesh) {
+  const fs::path out = scratch() / "g.json", mesh = scratch() / "g.ply";
+  const CliRun r = run(base() + " --top 4 --out " + out.string() + " --out-mesh " + mesh.string() + " --timing");
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_TRUE(r.out.empty());  // --out keeps stdout quiet
+  const auto j = nlohmann::json::parse(slurp(out));
+  EXPECT_EQ(j.at("command"), "grasp");
+  EXPECT_TRUE(j.contains("probgrasp_version"));
+  EXPECT_TRUE(j.contains("seed"));
+  EXPECT_EQ(j.at("parameters").at("evaluator"), "probabilistic");
+  EXPECT_DOUBLE_EQ(j.at("parameters").at("pairs").at("p_threshold").get<double>(), 0.85);
+  for (const char* stage : {"contacts", "pairs", "poses"}) EXPECT_TRUE(j.at("timing").contains(stage)) << stage;
+  const auto& grasps = j.at("grasps");
+  ASSERT_EQ(grasps.size(), 4u);
+  for (const auto& g : grasps) {
+    EXPECT_GT(g.at("p_fc").get<double>(), 0.85);
+    EXPECT_TRUE(g.at("feasible").get<bool>());
+    const double w = g.at("width_m").get<double>();
+    EXPECT_TRUE(std::abs(w - 0.04) < 0.008 || std::abs(w - 0.06) < 0.008) << w;
+    EXPECT_EQ(g.at("pose").at("rotation").size(), 9u);
+  }
+  // The PLY holds the gripper (9 boxes, 12 triangles each) at every reported grasp.
+  const std::string ply = slurp(mesh);
+  EXPECT_NE(ply.find("element face " + std::to_string(4 * 9 * 12)), std::string::npos);
+}
+
+TEST(CliGrasp, SameBytesTwice) {
+  const fs::path a = scratch() / "a.json", b = scratch() / "b.json";
+  ASSERT_EQ(run(base() + " --out " + a.string()).code, 0);
+  ASSERT_EQ(run(base() + " --out " + b.string()).code, 0);
+  EXPECT_EQ(slurp(a), slurp(b));
+  EXPECT_FALSE(slurp(a).empty());
+}
+
+TEST(CliGrasp, BaselineEvaluatorsAndRobot) {
+  for (const char* e : {"antipodal-energy", "cluster"}) {
+    const CliRun r = run(base() + " --top 2 --evaluator " + e);
+    ASSERT_EQ(r.code, 0) << e;
+    const auto j = nlohmann::json::parse(r.out);
+    EXPECT_EQ(j.at("parameters").at("evaluator"), e);
+    EXPECT_EQ(j.at("grasps").size(), 2u) << e;
+  }
+  const CliRun r = run(base() + " --top 2 --robot panda --robot-base -0.45,0,0");
+  ASSERT_EQ(r.code, 0) << r.out;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j.at("robot"), "panda");
+  ASSERT_FALSE(j.at("grasps").empty());
+  EXPECT_TRUE(j.at("grasps")[0].at("ik_ok").get<bool>());
+  EXPECT_EQ(j.at("grasps")[0].at("q_rad").size(), 7u);
+}
+
+TEST(CliGrasp, BadInputExitsWithTheFieldNamedAndNoOutput) {
+  const fs::path out = scratch() / "never.json";
+  auto expectFail = [&](const std::string& args, int code, const std::string& named) {
+    fs::remove(out);
+    const CliRun r = run(args + " --out " + out.string(), true);
+    EXPECT_EQ(r.code, code) << args << "\n" << r.out;
+    EXPECT_NE(r.out.find(named), std::string::npos) << r.out;
+    EXPECT_FALSE(fs::exists(out)) << args;
+  };
+  const std::string v = " --fc-lut " + table().string();
+  expectFail("grasp --volume " + volume().string() + " --bbox 1,2,3" + v, 2, "--bbox");
+  expectFail("grasp --volume " + volume().string() + " --bbox 0,0,0,0.1,-0.1,0.1" + v, 2, "--bbox");
+  expectFail("grasp --volume " + volume().string() + " --bbox 1,1,1,2,2,2" + v, 2, "--bbox");
+  expectFail("grasp --volume " + volume().string() + " --bbox 0,0,a,1,1,1" + v, 2, "--bbox");
+  const fs::path missing = scratch() / "missing.pgv";
+  expectFail("grasp --volume " + missing.string() + kBox + v, 1, missing.string());
+  const fs::path junk = scratch() / "junk.pgv";
+  std::ofstream(junk) << "not a volume";
+  expectFail("grasp --volume " + junk.string() + kBox + v, 1, junk.string());
+  expectFail(base() + " --evaluator best", 2, "--evaluator");
+  expectFail(base() + " --gripper no_such_hand", 2, "--gripper");
+  expectFail(base() + " --robot-base 0,0,0", 2, "--robot");
+  expectFail("grasp --volume " + volume().string() + kBox + " --fc-lut " + (scratch() / "nofc.bin").string(), 1,
+             "nofc.bin");
+}
