@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <ctime>
 #include <filesystem>
 #include <memory>
 #include <optional>
@@ -28,6 +29,13 @@ struct RobotOptions {
   int leaf = 100, k = 500, queries = 1000, parts = 0;
   std::string leaves = "10,20,50,100,200,500,1000";
 };
+
+// This thread's CPU time [ms]: query timings that a loaded machine's preemption does not inflate.
+double threadCpuMs() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return 1e3 * static_cast<double>(ts.tv_sec) + 1e-6 * static_cast<double>(ts.tv_nsec);
+}
 
 nlohmann::json poseJson(const RobotModel& m, const Eigen::VectorXd& q, int frame) {
   const ChainPoses P = forwardKinematics(m, q);
@@ -273,24 +281,30 @@ void registerRobot(CLI::App& app, GlobalOptions& g) {
       nlohmann::json rows = nlohmann::json::array();
       for (double leaf : parseNumberList(o->leaves, "--leaf-sizes")) {
         const auto t0 = std::chrono::steady_clock::now();
-        map.buildIndex(static_cast<int>(leaf), o->parts);
+        // The loaded index (sidecar) is reused when it already has this leaf size.
+        if (map.leafSize() != static_cast<int>(leaf) || (o->parts > 0 && map.indexParts() != o->parts))
+          map.buildIndex(static_cast<int>(leaf), o->parts);
         const double build_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         Rng rng = makeRng(g.seed, 38);
-        std::vector<double> ms;
+        std::vector<double> ms, cpu_ms;  // wall and thread CPU time per query
         std::vector<std::uint32_t> idx;
         std::vector<float> d;
         for (int i = 0; i < o->queries; ++i) {
           Eigen::VectorXd q(kMapDims);
           for (int j = 0; j < kMapDims; ++j) q[j] = uniform(rng, map.grid().lower[j], map.grid().lower[j] + (map.grid().counts[j] - 1) * map.grid().step);
           const auto a = std::chrono::steady_clock::now();
+          const double c0 = threadCpuMs();
           map.knn(q, static_cast<size_t>(o->k), idx, d);
+          cpu_ms.push_back(threadCpuMs() - c0);
           ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - a).count());
         }
+        std::sort(cpu_ms.begin(), cpu_ms.end());
         std::sort(ms.begin(), ms.end());
         double mean = 0;
         for (double x : ms) mean += x / ms.size();
         rows.push_back({{"leaf_size", leaf}, {"median_ms", ms[ms.size() / 2]}, {"mean_ms", mean}, {"p99_ms", ms[ms.size() * 99 / 100]},
-                        {"index_build_s", build_s}, {"index_bytes", map.indexBytes()}, {"index_parts", map.indexParts()}});
+                        {"index_build_s", build_s}, {"index_bytes", map.indexBytes()}, {"index_parts", map.indexParts()},
+                        {"median_cpu_ms", cpu_ms[cpu_ms.size() / 2]}, {"p99_cpu_ms", cpu_ms[cpu_ms.size() * 99 / 100]}});
       }
       emitResult({{"command", "robot collision-map bench"}, {"cells", map.size()}, {"k", o->k}, {"queries", o->queries}, {"rows", rows}}, o->out, g);
     });
