@@ -60,11 +60,17 @@ inline bool tangent(const Points& pts, int width, int height, int u, int v, int 
 }
 
 /// cos(theta) between the ray to p and the normal dx x dy; -1 when the normal is degenerate.
+/// Written out (left-to-right sums, no FMA) so that RowTangents::cosines computes exactly
+/// the same floats 4 pixels at a time.
 inline float cosFromTangents(const Eigen::Vector3f& dx, const Eigen::Vector3f& dy, const Eigen::Vector3f& p) {
-  const Eigen::Vector3f n = dx.cross(dy);
-  const float nn = n.norm();
+  const float n0 = dx[1] * dy[2] - dx[2] * dy[1];
+  const float n1 = dx[2] * dy[0] - dx[0] * dy[2];
+  const float n2 = dx[0] * dy[1] - dx[1] * dy[0];
+  const float nn = std::sqrt((n0 * n0 + n1 * n1) + n2 * n2);
   if (!(nn > 0)) return -1.f;
-  return std::min(1.f, std::abs(n.dot(p)) / (nn * p.norm()));
+  const float dot = (n0 * p[0] + n1 * p[1]) + n2 * p[2];
+  const float pn = std::sqrt((p[0] * p[0] + p[1] * p[1]) + p[2] * p[2]);
+  return std::min(1.f, std::abs(dot) / (nn * pn));
 }
 
 /// cos(theta) of pixel (u, v) (depth z > 0): the angle between its ray and the normal
@@ -85,6 +91,7 @@ inline float incidenceCos(const Points& pts, int width, int height, int u, int v
 struct RowTangents {
   std::vector<float> t[6];  // dx.x, dx.y, dx.z, dy.x, dy.y, dy.z
   std::vector<float> used_x, used_y;  // neighbour counts
+  std::vector<float> cos_theta;       // cosFromTangents per pixel; -1 without a normal
   void compute(const CachedPoints& pts, int w, int v, int r, float jump_rel) {
     for (auto& a : t) a.assign(static_cast<size_t>(w), 0.f);
     used_x.assign(static_cast<size_t>(w), 0.f);
@@ -134,6 +141,46 @@ struct RowTangents {
           t2[u] += wgt * (zz - z);
         }
       }
+    }
+    cosines(pts, w, v, r);
+  }
+
+  /// cos theta of every interior pixel, the operations of cosFromTangents (Eigen's cross,
+  /// dot and norm of 3-vectors are plain left-to-right sums) 4 pixels at a time.
+  void cosines(const CachedPoints& pts, int w, int v, int r) {
+    cos_theta.assign(static_cast<size_t>(w), -1.f);
+    const size_t row = static_cast<size_t>(v) * w;
+    const float *X = pts.xs + row, *Y = pts.ys + row, *Z = pts.z + row;
+    const float *a0 = t[0].data(), *a1 = t[1].data(), *a2 = t[2].data();
+    const float *b0 = t[3].data(), *b1 = t[4].data(), *b2 = t[5].data();
+    int u = r;
+#if defined(__SSE2__)
+    const __m128 zero = _mm_setzero_ps(), one = _mm_set1_ps(1.f), minus1 = _mm_set1_ps(-1.f),
+                 absmask = _mm_castsi128_ps(_mm_set1_epi32(0x7fffffff));
+    for (; u + 4 <= w - r; u += 4) {
+      const __m128 x0 = _mm_loadu_ps(a0 + u), x1 = _mm_loadu_ps(a1 + u), x2 = _mm_loadu_ps(a2 + u);
+      const __m128 y0 = _mm_loadu_ps(b0 + u), y1 = _mm_loadu_ps(b1 + u), y2 = _mm_loadu_ps(b2 + u);
+      const __m128 n0 = _mm_sub_ps(_mm_mul_ps(x1, y2), _mm_mul_ps(x2, y1));
+      const __m128 n1 = _mm_sub_ps(_mm_mul_ps(x2, y0), _mm_mul_ps(x0, y2));
+      const __m128 n2 = _mm_sub_ps(_mm_mul_ps(x0, y1), _mm_mul_ps(x1, y0));
+      const __m128 nn =
+          _mm_sqrt_ps(_mm_add_ps(_mm_add_ps(_mm_mul_ps(n0, n0), _mm_mul_ps(n1, n1)), _mm_mul_ps(n2, n2)));
+      const __m128 px = _mm_loadu_ps(X + u), py = _mm_loadu_ps(Y + u), pz = _mm_loadu_ps(Z + u);
+      const __m128 dot = _mm_add_ps(_mm_add_ps(_mm_mul_ps(n0, px), _mm_mul_ps(n1, py)), _mm_mul_ps(n2, pz));
+      const __m128 pn =
+          _mm_sqrt_ps(_mm_add_ps(_mm_add_ps(_mm_mul_ps(px, px), _mm_mul_ps(py, py)), _mm_mul_ps(pz, pz)));
+      const __m128 c = _mm_min_ps(_mm_div_ps(_mm_and_ps(dot, absmask), _mm_mul_ps(nn, pn)), one);
+      const __m128 ok = _mm_and_ps(_mm_cmpgt_ps(nn, zero),
+                                   _mm_and_ps(_mm_cmpgt_ps(_mm_loadu_ps(used_x.data() + u), zero),
+                                              _mm_cmpgt_ps(_mm_loadu_ps(used_y.data() + u), zero)));
+      _mm_storeu_ps(cos_theta.data() + u, _mm_or_ps(_mm_and_ps(ok, c), _mm_andnot_ps(ok, minus1)));
+    }
+#endif
+    for (; u < w - r; ++u) {
+      const size_t q = static_cast<size_t>(u);
+      if (used_x[q] > 0.f && used_y[q] > 0.f)
+        cos_theta[q] = cosFromTangents(Eigen::Vector3f(a0[q], a1[q], a2[q]), Eigen::Vector3f(b0[q], b1[q], b2[q]),
+                                       Eigen::Vector3f(X[q], Y[q], Z[q]));
     }
   }
 };
@@ -229,11 +276,7 @@ void prepareFrame(const DepthFrame& frame, const Intrinsics& k, double min_depth
           const Eigen::Vector3f p(xs[i], ys[i], z);
           float c;
           if (rows_inside && u >= r && u + r < w) {
-            const size_t q = static_cast<size_t>(u);
-            c = (rt.used_x[q] > 0.f && rt.used_y[q] > 0.f)
-                    ? cosFromTangents(Eigen::Vector3f(rt.t[0][q], rt.t[1][q], rt.t[2][q]),
-                                      Eigen::Vector3f(rt.t[3][q], rt.t[4][q], rt.t[5][q]), p)
-                    : -1.f;
+            c = rt.cos_theta[static_cast<size_t>(u)];
           } else {
             c = incidenceCos<true>(pts, w, h, u, v, z, p, jump_rel * z, r);
           }
