@@ -123,12 +123,11 @@ GraspResult planGrasps(const fusion::TsdfVolume& vol, const fusion::FusionParams
   region.min() -= Eigen::Vector3d::Constant(reach_m + h);
   region.max() += Eigen::Vector3d::Constant(reach_m + h);
   region = region.intersection(vol.box());
+  // Built on the first resolution (nothing to pay when no pair passes).
   std::optional<PoseValueGrid> grid;
-  if (!region.isEmpty() && region.volume() / (h * h * h) <= kMaxGridVoxels) {
-    StageTimer::Scope s(timer, "poses");
-    grid.emplace(vol, region, p.poses);
-  }
+  const bool use_grid = !region.isEmpty() && region.volume() / (h * h * h) <= kMaxGridVoxels;
   auto resolve = [&](const GripperSamples& samples, const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+    if (use_grid && !grid) grid.emplace(vol, region, p.poses);
     return grid ? resolvePose(*grid, samples, a, b, p.poses) : resolvePose(vol, gripper, samples, a, b, p.poses);
   };
   int feasible = 0;

@@ -182,12 +182,30 @@ PoseValueGrid::PoseValueGrid(const fusion::TsdfVolume& vol, const Eigen::Aligned
                        grid_dims_[a]);
   }
   dims_ = (hi - lo_).cwiseMax(0);
-  values_.resize(static_cast<size_t>(dims_.x()) * dims_.y() * dims_.z());
-  size_t at = 0;
-  for (int k = 0; k < dims_.z(); ++k)
-    for (int j = 0; j < dims_.y(); ++j)
-      for (int i = 0; i < dims_.x(); ++i)
-        values_[at++] = reader.value(Eigen::Vector3d(lo_.x() + i + 0.5, lo_.y() + j + 0.5, lo_.z() + k + 0.5));
+  values_.assign(static_cast<size_t>(dims_.x()) * dims_.y() * dims_.z(), 0.0f);  // unallocated: unknown
+  if (values_.empty()) return;
+  (void)reader;
+  // Block by block (one table look-up per block), the same eq 18 rule as VoxelReader.
+  constexpr int B = fusion::kBlockSide;
+  const Eigen::Vector3i b0 = lo_ / B, b1 = (hi - Eigen::Vector3i::Ones()) / B;
+  for (int bz = b0.z(); bz <= b1.z(); ++bz)
+    for (int by = b0.y(); by <= b1.y(); ++by)
+      for (int bx = b0.x(); bx <= b1.x(); ++bx) {
+        const int32_t id = vol.blockId(Eigen::Vector3i(bx, by, bz));
+        if (id < 0) continue;
+        const float* mu = vol.channel(id, 0);
+        const float* W = vol.channel(id, 1);
+        for (int z = std::max(lo_.z(), bz * B); z < std::min(hi.z(), bz * B + B); ++z)
+          for (int y = std::max(lo_.y(), by * B); y < std::min(hi.y(), by * B + B); ++y)
+            for (int x = std::max(lo_.x(), bx * B); x < std::min(hi.x(), bx * B + B); ++x) {
+              const int off = fusion::voxelOffset(x - bx * B, y - by * B, z - bz * B);
+              const float m = mu[off];
+              values_[static_cast<size_t>(x - lo_.x()) +
+                      static_cast<size_t>(dims_.x()) * (static_cast<size_t>(y - lo_.y()) +
+                                                        static_cast<size_t>(dims_.y()) * (z - lo_.z()))] =
+                  std::isnan(m) ? 1.0f : (W[off] > 0.0f ? m : 0.0f);
+            }
+      }
 }
 
 float PoseValueGrid::value(const Eigen::Vector3d& g) const {
