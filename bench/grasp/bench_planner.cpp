@@ -1,0 +1,187 @@
+// planGrasps time versus the number of surface points, on objects fused noise-free at the
+// simulation scale (0.3 m cube, 80^3 voxels, Table 9): procedural shapes always, YCB meshes
+// from $PROBGRASP_SHARED_DIR/datasets/ycb when present (visual mesh, else the collision
+// mesh, with the URDF's mesh scale). One thread (the issue's target: median < 10 ms on one
+// core for a single YCB object). Counters: the planner's stage medians [ms], surface
+// crossings in the box, contacts kept, pairs, pose resolutions.
+//
+// Baseline in the same process: the pose resolution of one pair with the eq 108 early exit
+// (fingers first) against evaluating every pose of the half circle in full.
+//
+//   build-X/bench/grasp/bench_grasp --benchmark_filter=Plan
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <regex>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <benchmark/benchmark.h>
+#include <tbb/global_control.h>
+
+#include "../../tests/grasp/planner_test_scenes.hpp"
+#include "probgrasp/core/error.hpp"
+#include "probgrasp/core/stage_timer.hpp"
+#include "probgrasp/geometry/mesh_io.hpp"
+#include "probgrasp/grasp/planner.hpp"
+
+namespace fs = std::filesystem;
+using namespace probgrasp;
+
+namespace {
+
+std::string configDir() {
+  if (const char* env = std::getenv("PROBGRASP_CONFIG_DIR"); env && *env) return env;
+  // bench/grasp/CMakeLists.txt defines no source dir: configs/ relative to this file.
+  return (fs::path(__FILE__).parent_path() / ".." / ".." / "configs").lexically_normal().string();
+}
+
+struct BenchScene {
+  std::string name;
+  TriangleMesh mesh;  // placed: standing on z = 0, centred on the z axis
+  grasp_test::FusedScene fused;
+  Eigen::AlignedBox3d target;
+};
+
+// Mesh standing on the table: bottom at z = 0, bounding-box centre on the z axis.
+TriangleMesh placeOnTable(const TriangleMesh& m) {
+  const Eigen::AlignedBox3d b = m.bounds();
+  Transform T = Transform::Identity();
+  T.translation() = Eigen::Vector3d(-b.center().x(), -b.center().y(), -b.min().z());
+  return m.transformed(T);
+}
+
+// The URDF's visual mesh scale (scale="sx sy sz"); uniform scales only.
+double urdfScale(const fs::path& urdf) {
+  std::ifstream in(urdf);
+  std::stringstream s;
+  s << in.rdbuf();
+  std::smatch m;
+  const std::string text = s.str();
+  if (std::regex_search(text, m, std::regex("scale=\"([0-9.eE+-]+)"))) return std::stod(m[1]);
+  return 1.0;
+}
+
+std::vector<std::unique_ptr<BenchScene>>& scenes() {
+  static std::vector<std::unique_ptr<BenchScene>> s;
+  return s;
+}
+
+void addScene(const std::string& name, const TriangleMesh& object) {
+  auto s = std::make_unique<BenchScene>();
+  s->name = name;
+  s->mesh = placeOnTable(object);
+  s->fused = grasp_test::fuseObject(s->mesh, Transform::Identity());
+  Eigen::AlignedBox3d b = s->mesh.bounds();
+  b.min() -= Eigen::Vector3d::Constant(0.01);
+  b.max() += Eigen::Vector3d::Constant(0.01);
+  b.min().z() = 0.005;  // above the table's crossings
+  s->target = b;
+  scenes().push_back(std::move(s));
+}
+
+const grasp::GripperModel& gripper() {
+  static const grasp::GripperModel g = grasp::loadGripperByName("panda_hand", configDir());
+  return g;
+}
+
+const stats::FcLut& lut() {
+  static const stats::FcLut t = grasp::loadOrBuildFcLut("");
+  return t;
+}
+
+// state.range(0) = P_thr in percent: 85 is the default; noise-free fusion from a few dozen
+// views leaves P_fc well below it (the proposed variant's prior dominates), so a low
+// threshold is measured as well to exercise the pose resolution on the same volume.
+void BM_Plan(benchmark::State& state, const BenchScene* s) {
+  grasp::GraspParams p;
+  p.pairs.p_threshold = static_cast<double>(state.range(0)) / 100.0;
+  StageTimer timer;
+  grasp::GraspResult r;
+  for (auto _ : state) {
+    r = grasp::planGrasps(s->fused.volume(), s->fused.params, s->target, gripper(), lut(), p, nullptr, &timer);
+    benchmark::DoNotOptimize(r.grasps.data());
+  }
+  for (const char* stage : {"contacts", "pairs", "poses"}) {
+    const auto v = timer.samples(stage);
+    double total = 0;
+    for (double x : v) total += x;
+    // Per planGrasps call: "poses" is recorded once per pair resolved.
+    state.counters[std::string(stage) + "_ms"] = total / static_cast<double>(state.iterations());
+  }
+  state.counters["crossings"] = static_cast<double>(r.contacts.crossings);
+  state.counters["contacts"] = static_cast<double>(r.contacts.kept);
+  state.counters["pairs"] = static_cast<double>(r.pairs);
+  state.counters["resolved"] = static_cast<double>(r.pairs_resolved);
+  state.counters["grasps"] = static_cast<double>(r.grasps.size());
+  state.counters["best_p_fc"] = r.best_p_fc;
+}
+
+// One pair on the procedural box (its two x faces, 1 cm below the top).
+void BM_ResolvePoseEarlyExit(benchmark::State& state, const BenchScene* s) {
+  const grasp::PoseParams pp;
+  const auto samples = grasp::sampleGripper(gripper(), gripper().max_opening_m, s->fused.params.voxel_size_m);
+  const Eigen::Vector3d top(0, 0, s->mesh.bounds().max().z() - 0.01);
+  const Eigen::Vector3d half(s->mesh.bounds().sizes().x() / 2, 0, 0);
+  for (auto _ : state) {
+    const auto r = grasp::resolvePose(s->fused.volume(), gripper(), samples, top + half, top - half, pp);
+    benchmark::DoNotOptimize(r.sum_value);
+  }
+  state.counters["points"] = static_cast<double>(samples.points_tcp.size());
+}
+
+void BM_EvaluateEveryPoseInFull(benchmark::State& state, const BenchScene* s) {
+  const grasp::PoseParams pp;
+  const auto samples = grasp::sampleGripper(gripper(), gripper().max_opening_m, s->fused.params.voxel_size_m);
+  const Eigen::Vector3d top(0, 0, s->mesh.bounds().max().z() - 0.01);
+  const Eigen::Vector3d half(s->mesh.bounds().sizes().x() / 2, 0, 0);
+  const auto poses = grasp::approachPoses(top + half, top - half, pp);
+  for (auto _ : state) {
+    double best = -1, mn = 0, sum = 0;
+    for (const auto& T : poses) {
+      grasp::evaluatePose(s->fused.volume(), samples, T, pp, &mn, &sum);
+      if (mn > 0 && sum > best) best = sum;
+    }
+    benchmark::DoNotOptimize(best);
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  lut();  // the default table: built (all cores) and cached on the first run, then loaded
+  tbb::global_control one_thread(tbb::global_control::max_allowed_parallelism, 1);
+  addScene("box_4x6x8cm", geometry::makeBox({0.04, 0.06, 0.08}));
+  addScene("cylinder_r2.5_h10cm", geometry::makeCylinder(0.025, 0.10, 64));
+  addScene("sphere_r3cm", geometry::makeSphere(0.03));
+  const fs::path ycb = fs::path(PROBGRASP_SHARED_DIR) / "datasets" / "ycb";
+  for (const char* name : {"YcbMustardBottle", "YcbTomatoSoupCan", "YcbGelatinBox", "YcbPottedMeatCan", "YcbBanana",
+                           "YcbPowerDrill"}) {
+    const fs::path dir = ycb / name;
+    if (!fs::exists(dir / "model.urdf")) continue;
+    const fs::path visual = dir / "textured_simple_reoriented.obj";
+    const fs::path mesh = fs::exists(visual) ? visual : dir / "collision_vhacd.obj";
+    try {
+      addScene(name, geometry::loadMesh(mesh.string(), urdfScale(dir / "model.urdf")));
+    } catch (const Error& e) {
+      std::fprintf(stderr, "skipping %s: %s\n", name, e.what());
+    }
+  }
+  for (const auto& s : scenes())
+    benchmark::RegisterBenchmark(("Plan/" + s->name).c_str(), BM_Plan, s.get())
+        ->ArgName("p_thr_pct")
+        ->Arg(85)
+        ->Arg(5)
+        ->Unit(benchmark::kMillisecond)
+        ->Repetitions(5)
+        ->ReportAggregatesOnly(true);
+  benchmark::RegisterBenchmark("ResolvePose/early_exit/box", BM_ResolvePoseEarlyExit, scenes()[0].get())
+      ->Unit(benchmark::kMicrosecond);
+  benchmark::RegisterBenchmark("ResolvePose/every_pose_in_full/box", BM_EvaluateEveryPoseInFull, scenes()[0].get())
+      ->Unit(benchmark::kMicrosecond);
+  benchmark::Initialize(&argc, argv);
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}
