@@ -6,7 +6,10 @@
 //
 // Pose resolution is the expensive step, so pairs are resolved in rank order until
 // `max_grasps` collision-free (and, with a robot, reachable) grasps are found or
-// `max_pairs_resolved` pairs were tried.
+// `max_pairs_resolved` pairs were tried. The order before resolution: P_fc; 1/E_g; for
+// cluster the eq 19 pair score (eq 20 needs the resolved pose and ranks the result). Pairs
+// of equal key keep their (a, b) order, so on clean data, where many pairs reach P_fc ~ 1,
+// the eq 109 sum ranks only among the resolved ones.
 #include <memory>
 #include <optional>
 #include <string>
@@ -47,7 +50,9 @@ struct GraspParams {
 
 /// Optional reachability: IK for the flange pose T_W_base^-1 T_W_tcp T_flange_tcp^-1 and the
 /// validity of the solution (robot::configurationInvalid, or the collision map's nearest
-/// surface cell farther than `map_min_distance_rad` when a map is given).
+/// surface cell farther than `map_min_distance_rad` when a map is given). When that fails,
+/// the same grasp with the fingers swapped (T_W_tcp turned by pi about its z) is tried; if
+/// it succeeds, the Grasp holds the turned pose and swapped contacts.
 struct Reachability {
   const robot::RobotModel* robot = nullptr;
   Eigen::Isometry3d T_W_base = Eigen::Isometry3d::Identity();
