@@ -2,6 +2,7 @@
 // (a cylinder, 4 views at 5 Hz): the policy schedule (ticks, skipped frames) against a
 // hand computation, monotone frames_fused, the JSON schema, the same JSON twice apart
 // from timings, and exit code 2 with no output file for bad specs and flags.
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -197,4 +198,34 @@ TEST(CliReplay, BadInputExitsWithUsageErrorAndNoFile) {
   }
   // A missing --bbox is a CLI11 usage error too.
   EXPECT_EQ(run(std::string("replay ") + kSpec + lut).code, 2);
+}
+
+TEST(CliReplay, AGraspAppearsOnceTheWallsAreSeen) {
+  // Low views (theta 45-80 deg from the vertical) of the noise-free recording see the
+  // cylinder's wall; the deterministic antipodal evaluator then finds grasps across its
+  // 6 cm diameter. The summary points at the first step that has one.
+  const fs::path cfg = scratch() / "low_views.yaml";
+  std::ofstream(cfg) << "cameras:\n  theta_min_deg: 45\n  theta_max_deg: 80\n";
+  const fs::path out = scratch() / "walls.json";
+  const std::string spec = "'synth:tabletop?object=cylinder&views=16&seed=1&gt=1&config=" + cfg.string() + "'";
+  const CliRun r = run("replay " + spec + kBox + " --evaluator antipodal-energy --fc-lut " + table().string() +
+                       " --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  const nlohmann::json j = readJson(out);
+  ASSERT_EQ(j.at("steps").size(), 16u);
+  ASSERT_TRUE(j.at("summary").at("grasp_available").get<bool>());
+  const size_t first = j["summary"]["first_grasp_step"].get<size_t>();
+  for (size_t i = 0; i < first; ++i) EXPECT_FALSE(j["steps"][i]["grasp_available"].get<bool>()) << i;
+  const auto& s = j["steps"][first];
+  EXPECT_TRUE(s.at("grasp_available").get<bool>());
+  EXPECT_EQ(j["summary"]["first_grasp_frames_fused"], s.at("frames_fused"));
+  EXPECT_NEAR(j["summary"]["first_grasp_time_s"].get<double>(), 0.2 * first, 1e-9);
+  const auto& g = s.at("top_grasp");
+  EXPECT_TRUE(g.at("feasible").get<bool>());
+  EXPECT_NEAR(g.at("width_m").get<double>(), 0.06, 0.01);  // across the diameter
+  for (const auto& c : g.at("contacts")) {
+    const auto& p = c.at("position_m");
+    EXPECT_NEAR(std::hypot(p[0].get<double>() - 0.5, p[1].get<double>()), 0.03, 0.006);  // on the wall
+  }
+  EXPECT_GT(s.at("candidates").at("pairs").get<size_t>(), 0u);
 }
