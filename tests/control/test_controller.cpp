@@ -58,6 +58,34 @@ TEST(Controller, NullSpaceProjectorAnnihilatesReducedJacobian) {
   }
 }
 
+// The projector used by eq 89 with joint 7 frozen (the map does not cover it): still in the
+// null space of the reduced Jacobian, a projector, joint 7 untouched; with every joint
+// mapped it is I - J# J.
+TEST(Controller, MappedNullSpaceFreezesUnmappedJoints) {
+  const RobotModel& m = panda();
+  probgrasp::Rng rng = probgrasp::makeRng(42, 0);
+  int tested = 0;
+  for (int t = 0; t < 40; ++t) {
+    Eigen::VectorXd q(7);
+    for (int i = 0; i < 7; ++i) q[i] = probgrasp::uniform(rng, m.joints[i].lower_rad, m.joints[i].upper_rad);
+    const ChainPoses P = forwardKinematics(m, q);
+    const int cam = m.frameId("camera");
+    const Eigen::MatrixXd Jr = reducedJacobian(jacobian(m, P, cam), P.T_B_frame[cam].linear());
+    if (manipulability(Jr.leftCols(6)) < 1e-3) continue;
+    ++tested;
+    const Eigen::MatrixXd N6 = mappedNullSpace(Jr, 6, 0.0);
+    EXPECT_LT((Jr * N6).cwiseAbs().maxCoeff(), 1e-9);
+    EXPECT_LT((N6 * N6 - N6).cwiseAbs().maxCoeff(), 1e-9);
+    EXPECT_EQ(N6.row(6).cwiseAbs().maxCoeff(), 0.0);
+    EXPECT_EQ(N6.col(6).cwiseAbs().maxCoeff(), 0.0);
+    EXPECT_GT(N6.trace(), 0.5);  // a 5x6 Jacobian leaves a 1-D null space: trace 1
+    const Eigen::MatrixXd N7 = mappedNullSpace(Jr, 7, 0.0);
+    const Eigen::MatrixXd ref = Eigen::MatrixXd::Identity(7, 7) - pseudoInverse(Jr, 0.0) * Jr;
+    EXPECT_LT((N7 - ref).cwiseAbs().maxCoeff(), 1e-12);
+  }
+  EXPECT_GT(tested, 10);
+}
+
 TEST(Controller, RepulsionIncreasesDistanceToNearestInvalid) {
   probgrasp::Rng rng = probgrasp::makeRng(42, 0);
   for (int t = 0; t < 50; ++t) {

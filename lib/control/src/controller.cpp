@@ -94,6 +94,16 @@ Eigen::MatrixXd pseudoInverse(const Eigen::MatrixXd& J, double lambda) {
   return J.transpose() * A.ldlt().solve(Eigen::MatrixXd::Identity(J.rows(), J.rows()));
 }
 
+Eigen::MatrixXd mappedNullSpace(const Eigen::MatrixXd& J, int mapped, double lambda) {
+  const int n = static_cast<int>(J.cols());
+  mapped = std::clamp(mapped, 0, n);
+  Eigen::MatrixXd N = Eigen::MatrixXd::Zero(n, n);
+  if (mapped == 0) return N;
+  const Eigen::MatrixXd Jm = J.leftCols(mapped);
+  N.topLeftCorner(mapped, mapped) = Eigen::MatrixXd::Identity(mapped, mapped) - pseudoInverse(Jm, lambda) * Jm;  // note 12
+  return N;
+}
+
 Controller::Controller(const robot::RobotModel& model, const robot::CollisionMap* map, ControllerParams p)
     : m_(model), map_(map), p_(std::move(p)) {
   cam_ = p_.camera_frame >= 0 ? p_.camera_frame : m_.frameId("camera");
@@ -120,7 +130,7 @@ StepInfo Controller::step(const Eigen::VectorXd& q) {
     if (p_.law == Law::kProposed) {
       const double a = activation(info.nearest_rad, p_.d_thr_rad);
       info.activation = a;
-      const Eigen::MatrixXd N = Eigen::MatrixXd::Identity(q.size(), q.size()) - Jp * Jr;  // note 12
+      const Eigen::MatrixXd N = mappedNullSpace(Jr, std::min<int>(static_cast<int>(q.size()), robot::kMapDims), p_.damping);
       info.qdot += p_.alpha * ((1.0 - a) * g + p_.beta * a * (N * g));  // eq 89, A = a I
     } else {
       info.qdot += p_.alpha * g;  // eq 90

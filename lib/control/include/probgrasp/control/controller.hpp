@@ -48,6 +48,13 @@ Eigen::Vector3d lookAtAngular(const Eigen::Isometry3d& T_B_C, const Eigen::Vecto
 
 /// Reduced Jacobian (eq 83): linear rows and the camera-frame omega_x, omega_y rows.
 Eigen::MatrixXd reducedJacobian(const Eigen::MatrixXd& J, const Eigen::Matrix3d& R_B_C);
+/// Null-space projector of eq 89 restricted to the first `mapped` joints (the ones the
+/// collision map covers; later joints are frozen, their rows and columns are 0): the
+/// null space of J's first `mapped` columns, embedded. With mapped = dof it is N = I - J# J.
+/// Why: the map fixes joint 7, so its gradient says nothing about joint 7's limits, yet
+/// the full N mixes the gradient into joint 7 (the dropped optical-axis rotation is mostly
+/// joint 7) and beta = 10 drove it into its limit in fig41.
+Eigen::MatrixXd mappedNullSpace(const Eigen::MatrixXd& J, int mapped, double lambda);
 /// Damped pseudo-inverse J^T (J J^T + lambda I)^-1.
 Eigen::MatrixXd pseudoInverse(const Eigen::MatrixXd& J, double lambda);
 
