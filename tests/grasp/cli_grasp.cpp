@@ -3,6 +3,7 @@
 // lib/fusion/include/probgrasp/fusion/volume_file.hpp), a small force-closure table from
 // `probgrasp fc-lut`, then grasps: JSON, --out-mesh, same bytes twice, exit codes 1 / 2
 // with the file or flag named, and no partial output on failure.
+#include <unistd.h>
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -50,7 +51,7 @@ std::string slurp(const fs::path& p) {
 
 fs::path scratch() {
   static const fs::path p = [] {
-    fs::path d = fs::path(PROBGRASP_TEST_TMP) / "grasp_cli";
+    fs::path d = fs::path(PROBGRASP_TEST_TMP) / ("grasp_cli-" + std::to_string(::getpid()));  // ctest runs cases as parallel processes
     fs::remove_all(d);
     fs::create_directories(d);
     return d;

@@ -2,6 +2,7 @@
 // (a cylinder, 4 views at 5 Hz): the policy schedule (ticks, skipped frames) against a
 // hand computation, monotone frames_fused, the JSON schema, the same JSON twice apart
 // from timings, and exit code 2 with no output file for bad specs and flags.
+#include <unistd.h>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -44,7 +45,7 @@ nlohmann::json readJson(const fs::path& p) {
 
 fs::path scratch() {
   static const fs::path p = [] {
-    fs::path d = fs::path(PROBGRASP_TEST_TMP) / "replay_cli";
+    fs::path d = fs::path(PROBGRASP_TEST_TMP) / ("replay_cli-" + std::to_string(::getpid()));  // ctest runs cases as parallel processes
     fs::remove_all(d);
     fs::create_directories(d);
     // The scene cache and the default force-closure table stay inside the test folder.
