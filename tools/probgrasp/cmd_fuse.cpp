@@ -7,6 +7,7 @@
 #include <spdlog/spdlog.h>
 
 #include "cli_common.hpp"
+#include "fuse_options.hpp"
 #include "probgrasp/core/error.hpp"
 #include "probgrasp/fusion/fusion.hpp"
 #include "probgrasp/fusion/mesh.hpp"
@@ -23,27 +24,9 @@ namespace fs = std::filesystem;
 namespace probgrasp::cli {
 namespace {
 
-/// configs/fusion/<name>.yaml for a dataset: ROBI and synth:bin use Table 3, the
-/// simulation / tabletop scenes Table 9.
-std::string datasetConfigName(const io::DatasetSpec& spec) {
-  if (spec.kind == "synth" && spec.path.rfind("tabletop", 0) == 0) return "simulation";
-  return "robi";
-}
-
-void applyYamlFile(fusion::FusionParams& p, const fs::path& file) {
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(file.string());
-  } catch (const YAML::Exception& e) {
-    throwDataError(file.string(), "line " + std::to_string(e.mark.line + 1), "invalid YAML: " + e.msg);
-  }
-  if (root["fusion"]) fusion::applyFusionConfig(p, yamlToJson(root["fusion"]), file.string());
-}
-
 struct FuseOptions {
-  std::string spec, variant = "proposed", out_cloud, out_volume, out_mesh, out;
-  std::optional<double> voxel_size, truncation, memory_limit_gb;
-  std::string bounds = "", sensor = "", frames = "", refine_poses = "";
+  std::string spec, out_cloud, out_volume, out_mesh, out, frames;
+  FusionCliOptions fusion;
   bool ascii = false;
 };
 
@@ -67,28 +50,8 @@ std::pair<size_t, size_t> parseFrames(const std::string& text) {
 
 void runFuse(const FuseOptions& o, GlobalOptions& g) {
   const io::DatasetSpec spec = io::parseDatasetSpec(o.spec);
-  fusion::FusionParams p;
-  const fs::path cfg = fs::path(configDir()) / "fusion" / (datasetConfigName(spec) + ".yaml");
-  if (fs::exists(cfg)) applyYamlFile(p, cfg);
   auto seq = io::openDataset(spec);
-  if (!seq->metadata().sensor.empty()) p.sensor = seq->metadata().sensor;
-  if (!g.config_path.empty()) applyYamlFile(p, g.config_path);
-  p.variant = fusion::parseVariant(o.variant);
-  if (o.voxel_size) p.voxel_size_m = *o.voxel_size;
-  if (o.truncation) p.truncation_m = *o.truncation;
-  if (o.memory_limit_gb) p.memory_limit_bytes = *o.memory_limit_gb * double(1ull << 30);
-  if (!o.sensor.empty()) p.sensor = o.sensor;
-  if (!o.refine_poses.empty()) p.refine_poses = fusion::parsePoseRefinement(o.refine_poses, "--refine-poses");
-  if (!o.bounds.empty() && o.bounds != "auto") {
-    const auto b = parseNumberList(o.bounds, "--bounds", 6);
-    const Eigen::Vector3d lo(b[0], b[1], b[2]), hi(b[3], b[4], b[5]);
-    if ((hi.array() <= lo.array()).any()) throwUsageError("--bounds", "x1,y1,z1 must exceed x0,y0,z0");
-    p.bounds = Eigen::AlignedBox3d(lo, hi);
-  } else if (o.bounds == "auto") {
-    p.bounds.reset();
-  }
-  if (!(p.voxel_size_m > 0)) throwUsageError("--voxel-size", "must be > 0 metres");
-  if (!(p.truncation_m > 0)) throwUsageError("--truncation", "must be > 0 metres");
+  const fusion::FusionParams p = resolveFusionParams(spec, *seq, o.fusion, g);
   const auto noise = sensor::resolveNoiseModel(p.sensor, configDir());
   const auto [first, last] = parseFrames(o.frames);
 
@@ -158,25 +121,12 @@ void registerFuse(CLI::App& app, GlobalOptions& g) {
   auto o = std::make_shared<FuseOptions>();
   auto* sub = app.add_subcommand("fuse", "Fuse a depth sequence into a TSDF with one variant (thesis ch. 3)");
   sub->add_option("spec", o->spec, "Dataset spec KIND:PATH[?k=v...] (robi:, dir:, bag:, synth:)")->required();
-  sub->add_option("--variant", o->variant,
-                  "proposed | sensor-model | bylow-exp | bylow-lin | bylow-const | traditional | open3d | "
-                  "open3d-scalable")
-      ->capture_default_str();
   sub->add_option("--out-cloud", o->out_cloud, "Surface points PLY (x y z nx ny nz sigma weight)")->required();
   sub->add_option("--out-volume", o->out_volume, "Volume file (.pgv, versioned binary) [none]");
   sub->add_option("--out-mesh", o->out_mesh, "Marching-cubes mesh PLY [none]");
-  sub->add_option("--voxel-size", o->voxel_size, "Voxel edge [m] (default from configs/fusion: 0.0005 ROBI, 0.00375 sim)");
-  sub->add_option("--truncation", o->truncation, "Truncation distance xi [m] (default from config: 0.0015 ROBI)");
-  sub->add_option("--bounds", o->bounds, "Volume box: auto (from frustums and depth range) or x0,y0,z0,x1,y1,z1 [m] (default auto)");
-  sub->add_option("--sensor", o->sensor,
-                  "Noise model: d435 | ensenso | kinect | constant | FILE.yaml (default: the dataset's sensor, else config)");
+  addFusionOptions(sub, o->fusion, /*with_variant=*/true);
   sub->add_option("--frames", o->frames, "Frame range A:B, first inclusive, last exclusive (default all)");
-  sub->add_option("--refine-poses", o->refine_poses,
-                  "none | icp: frame-to-model point-to-plane ICP of each frame's pose against a ray cast of the "
-                  "volume so far (thesis 2.2.4); the per-frame correction is reported (default: config, none)")
-      ->check(CLI::IsMember({"none", "icp"}));
   sub->add_flag("--ascii", o->ascii, "Write ASCII PLY instead of binary little endian");
-  sub->add_option("--memory-limit-gb", o->memory_limit_gb, "Refuse volumes larger than this [GiB] (default 8)");
   sub->add_option("--out", o->out, "Write the JSON summary here instead of stdout");
   sub->callback([o, &g] { setAction([o, &g] { runFuse(*o, g); }); });
 }

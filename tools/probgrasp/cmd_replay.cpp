@@ -16,6 +16,7 @@
 
 #include "cli_common.hpp"
 #include "fuse_options.hpp"
+#include "grasp_options.hpp"
 #include "probgrasp/core/error.hpp"
 #include "probgrasp/core/transform.hpp"
 #include "probgrasp/fusion/fusion.hpp"
@@ -33,43 +34,8 @@ struct ReplayOptions {
   std::string spec, bbox, out, integrate = "latest";
   double rate_hz = 5.0;
   FusionCliOptions fusion;
-  // Grasp options: the names and defaults of `probgrasp grasp`.
-  std::string evaluator = "probabilistic", gripper = "panda_hand", robot, robot_base, collision_map, fc_lut;
-  int top = 10;
-  double p_threshold = 0.85;
-  int max_pairs = 2000;
-  double angle_step_deg = 10.0;
-  bool open_to_width = false;
-  double opening_margin_m = 0.01;
-  double ik_budget_s = 0.005;
-  double map_min_distance_rad = 0.0;
-  std::optional<double> max_width_m;
+  GraspCliOptions grasp;  // the names and defaults of `probgrasp grasp`
 };
-
-Eigen::AlignedBox3d parseBbox(const std::string& text) {
-  const auto b = parseNumberList(text, "--bbox", 6);
-  for (double v : b)
-    if (!std::isfinite(v)) throwUsageError("--bbox", "every corner coordinate must be finite");
-  const Eigen::Vector3d lo(b[0], b[1], b[2]), hi(b[3], b[4], b[5]);
-  if ((hi.array() <= lo.array()).any()) throwUsageError("--bbox", "x1,y1,z1 must exceed x0,y0,z0 (empty box)");
-  return Eigen::AlignedBox3d(lo, hi);
-}
-
-Eigen::Isometry3d parseBase(const std::string& text) {
-  if (text.empty()) return Eigen::Isometry3d::Identity();
-  const auto v = parseNumberList(text, "--robot-base");
-  if (v.size() == 3) {
-    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-    T.translation() = Eigen::Vector3d(v[0], v[1], v[2]);
-    return T;
-  }
-  if (v.size() != 7) throwUsageError("--robot-base", "expected x,y,z or x,y,z,qx,qy,qz,qw");
-  try {
-    return transformFromXyzQuat({v[0], v[1], v[2]}, {v[3], v[4], v[5], v[6]}, "--robot-base", "quaternion");
-  } catch (const DataError& e) {
-    throwUsageError("--robot-base", e.what());
-  }
-}
 
 double stageTotal(const StageTimer& t, const std::string& stage) {
   double sum = 0;
@@ -85,41 +51,11 @@ void runReplay(const ReplayOptions& o, GlobalOptions& g) {
   if (!(o.rate_hz > 0) || !std::isfinite(o.rate_hz)) throwUsageError("--rate", "must be a positive number of Hz");
   if (o.integrate != "latest" && o.integrate != "all") throwUsageError("--integrate", "expected latest | all");
   const bool fuse_all = o.integrate == "all";
-  const Eigen::AlignedBox3d box = parseBbox(o.bbox);
+  const Eigen::AlignedBox3d box = parseTargetBox(o.bbox);
 
-  // Grasp parameters exactly as `grasp` sets them.
-  grasp::GraspParams gp;
-  gp.evaluator = grasp::parseEvaluator(o.evaluator);
-  gp.max_grasps = o.top;
-  gp.max_pairs_resolved = o.max_pairs;
-  gp.pairs.p_threshold = o.p_threshold;
-  gp.poses.angle_step_rad = o.angle_step_deg * M_PI / 180.0;
-  gp.poses.open_to_max = !o.open_to_width;
-  gp.poses.opening_margin_m = o.opening_margin_m;
-  const grasp::GripperModel gripper = grasp::loadGripperByName(o.gripper, configDir());
-  gp.pairs.max_width_m = o.max_width_m ? std::min(*o.max_width_m, gripper.max_opening_m) : gripper.max_opening_m;
-  gp.cluster.contact_length_m = gripper.finger_contact_length_m;
-  gp.cluster.pad_width_m = gripper.finger_pad_width_m;
-
-  std::optional<robot::RobotModel> robot;
-  std::optional<robot::CollisionMap> map;
-  std::optional<grasp::Reachability> reach;
-  if (!o.robot.empty()) {
-    robot = robot::loadRobot(o.robot, configDir());
-    reach.emplace();
-    reach->robot = &*robot;
-    reach->T_W_base = parseBase(o.robot_base);
-    reach->ik.seed = g.seed;
-    reach->ik.time_budget_s = o.ik_budget_s;
-    reach->map_min_distance_rad = o.map_min_distance_rad;
-    if (!o.collision_map.empty()) {
-      if (!fs::exists(o.collision_map)) throwDataError(o.collision_map, "", "collision map file not found");
-      map = robot::loadCollisionMap(o.collision_map);
-      reach->map = &*map;
-    }
-  } else if (!o.robot_base.empty() || !o.collision_map.empty()) {
-    throwUsageError(o.robot_base.empty() ? "--collision-map" : "--robot-base", "needs --robot");
-  }
+  GraspSetup setup;  // exactly as `grasp` resolves it
+  resolveGraspSetup(o.grasp, g, setup);
+  const grasp::GripperModel& gripper = setup.gripper;
 
   // The sequence and the fusion parameters (`fuse`'s resolution). Without --bounds or a
   // config box, a dataset that suggests a workspace (synth:tabletop: the Table 9 cube)
@@ -129,6 +65,9 @@ void runReplay(const ReplayOptions& o, GlobalOptions& g) {
   std::unique_ptr<Sequence> seq = io::openDataset(spec);
   if (seq->size() == 0) throwDataError(o.spec, "frames", "the sequence has no frames");
   fusion::FusionParams fp = resolveFusionParams(spec, *seq, o.fusion, g);
+  // The replay integrates frame by frame itself; ICP lives in fusion::fuseSequence.
+  if (fp.refine_poses != fusion::PoseRefinement::None)
+    throwUsageError("--refine-poses", "replay does not refine poses yet (use fuse --refine-poses icp)");
   std::string bounds_source = fp.bounds ? (o.fusion.bounds.empty() ? "config" : "--bounds") : "";
   if (!fp.bounds && o.fusion.bounds != "auto") {
     const auto& extra = seq->metadata().extra;
@@ -146,13 +85,6 @@ void runReplay(const ReplayOptions& o, GlobalOptions& g) {
   }
   if (!box.intersects(*fp.bounds)) throwUsageError("--bbox", "the box does not overlap the fusion bounds");
   std::unique_ptr<fusion::Integrator> integrator = fusion::makeIntegrator(fp, *noise);
-
-  std::optional<stats::FcLut> lut;
-  {
-    StageTimer::Scope s(&g.timer, "fc_lut");
-    lut.emplace(grasp::loadOrBuildFcLut(o.fc_lut));
-  }
-  gp.pairs.friction_angle_rad = lut->params().friction_angle_deg * M_PI / 180.0;
 
   // The policy loop. Frames are read once, in order; `pending` holds the frames that
   // arrived since the last tick (only the newest is kept unless --integrate all).
@@ -219,7 +151,8 @@ void runReplay(const ReplayOptions& o, GlobalOptions& g) {
     if (new_data) {
       StageTimer st;
       const grasp::GraspResult r =
-          grasp::planGrasps(integrator->volume(), integrator->params(), box, gripper, *lut, gp, reach ? &*reach : nullptr, &st);
+          grasp::planGrasps(integrator->volume(), integrator->params(), box, gripper, *setup.lut, setup.params,
+                            setup.reachability(), &st);
       for (const char* stage : {"contacts", "pairs", "poses", "ik"}) {
         timing[stage] = stageTotal(st, stage);
         g.timer.record(stage, stageTotal(st, stage));
@@ -257,19 +190,12 @@ void runReplay(const ReplayOptions& o, GlobalOptions& g) {
   j["variant"] = fusion::variantName(fp.variant);
   j["fusion_bounds_m"] = boxJson(*fp.bounds);
   j["fusion_bounds_source"] = bounds_source;
-  j["evaluator"] = grasp::evaluatorName(gp.evaluator);
+  j["evaluator"] = grasp::evaluatorName(setup.params.evaluator);
   j["gripper"] = gripper.name;
-  j["robot"] = robot ? nlohmann::json(robot->name) : nlohmann::json(nullptr);
-  nlohmann::json params = gp.toJson();
+  j["robot"] = setup.robot ? nlohmann::json(setup.robot->name) : nlohmann::json(nullptr);
+  nlohmann::json params = graspParametersJson(o.grasp, setup);
   params["fusion"] = integrator->params().toJson();
   params["noise_model"] = {{"name", noise->name()}, {"parameters", noise->parameters()}};
-  params["fc_lut"] = o.fc_lut.empty() ? nlohmann::json("cache") : nlohmann::json(o.fc_lut);
-  if (reach) {
-    params["robot_base"] = toJson(reach->T_W_base);
-    params["ik_time_budget_s"] = o.ik_budget_s;
-    params["collision_map"] = o.collision_map;
-    params["map_min_distance_rad"] = o.map_min_distance_rad;
-  }
   j["parameters"] = params;
   j["steps"] = steps;
   j["summary"] = {{"steps", steps.size()},
@@ -297,38 +223,7 @@ void registerReplay(CLI::App& app, GlobalOptions& g) {
                   "latest: fuse the newest frame at each tick, skip the rest | all: fuse every frame")
       ->capture_default_str();
   addFusionOptions(sub, o->fusion, true);
-  sub->add_option("--evaluator", o->evaluator, "probabilistic | antipodal-energy | cluster")->capture_default_str();
-  sub->add_option("--top", o->top, "Number of grasps planned per step, K [1]")
-      ->check(CLI::PositiveNumber)
-      ->capture_default_str();
-  sub->add_option("--p-threshold", o->p_threshold, "Force-closure probability threshold P_thr (eq 107) [1]")
-      ->check(CLI::Range(0.0, 1.0))
-      ->capture_default_str();
-  sub->add_option("--gripper", o->gripper, "configs/grippers/NAME.yaml or a path to a gripper YAML")->capture_default_str();
-  sub->add_option("--max-width", o->max_width_m, "Widest contact pair [m] (default: the gripper's maximum opening)");
-  sub->add_option("--max-pairs", o->max_pairs, "Pose resolutions tried at most per step [1]")
-      ->check(CLI::PositiveNumber)
-      ->capture_default_str();
-  sub->add_option("--angle-step", o->angle_step_deg, "Approach angle step on the half circle [deg]")
-      ->check(CLI::Range(0.1, 180.0))
-      ->capture_default_str();
-  sub->add_flag("--open-to-width", o->open_to_width,
-                "Pre-grasp opening = pair width + 2 * --opening-margin instead of the maximum opening");
-  sub->add_option("--opening-margin", o->opening_margin_m, "Margin per finger with --open-to-width [m]")
-      ->check(CLI::NonNegativeNumber)
-      ->capture_default_str();
-  sub->add_option("--robot", o->robot, "Check reachability with this robot: panda | jaco7 | jaco6 | model.yaml");
-  sub->add_option("--robot-base", o->robot_base, "Robot base in world: x,y,z[,qx,qy,qz,qw] [m] (default identity)");
-  sub->add_option("--collision-map", o->collision_map, "Joint-space collision map file (robot collision-map build)");
-  sub->add_option("--map-min-distance", o->map_min_distance_rad,
-                  "With --collision-map: valid when the nearest invalid cell is farther than this [rad]")
-      ->check(CLI::NonNegativeNumber)
-      ->capture_default_str();
-  sub->add_option("--ik-budget", o->ik_budget_s, "IK time budget per grasp [s]")
-      ->check(CLI::PositiveNumber)
-      ->capture_default_str();
-  sub->add_option("--fc-lut", o->fc_lut,
-                  "Force-closure table file (fc-lut --out); default: the cached default table, built once");
+  addGraspOptions(sub, o->grasp, " per step");
   sub->callback([o, &g] { setAction([o, &g] { runReplay(*o, g); }); });
 }
 

@@ -1,6 +1,6 @@
 #pragma once
-// The fusion options that `fuse` and `replay` share (--voxel-size, --truncation, --bounds,
-// --sensor, --memory-limit-gb) and their resolution into FusionParams in the order of
+// The fusion options that `fuse` and `replay` share (--variant, --voxel-size, --truncation,
+// --bounds, --sensor, --memory-limit-gb, --refine-poses) and their resolution into FusionParams in the order of
 // `fuse`: configs/fusion/<dataset>.yaml, the dataset's sensor, --config's `fusion:`
 // section, then the flags. Header-only because tools/CMakeLists.txt compiles cmd_*.cpp
 // plus a fixed list; cmd_fuse.cpp can switch to it without a build change.
@@ -22,7 +22,7 @@ namespace probgrasp::cli {
 struct FusionCliOptions {
   std::string variant = "proposed";
   std::optional<double> voxel_size, truncation, memory_limit_gb;
-  std::string bounds, sensor;
+  std::string bounds, sensor, refine_poses;
 };
 
 /// configs/fusion/<name>.yaml for a dataset: ROBI and synth:bin use Table 3, the
@@ -45,7 +45,8 @@ inline void applyFusionYamlFile(fusion::FusionParams& p, const std::filesystem::
 inline void addFusionOptions(CLI::App* sub, FusionCliOptions& o, bool with_variant) {
   if (with_variant)
     sub->add_option("--variant", o.variant,
-                    "proposed | sensor-model | bylow-exp | bylow-lin | bylow-const | traditional | open3d")
+                    "proposed | sensor-model | bylow-exp | bylow-lin | bylow-const | traditional | open3d | "
+                    "open3d-scalable")
         ->capture_default_str();
   sub->add_option("--voxel-size", o.voxel_size,
                   "Voxel edge [m] (default from configs/fusion: 0.0005 ROBI, 0.00375 sim/tabletop)");
@@ -54,6 +55,10 @@ inline void addFusionOptions(CLI::App* sub, FusionCliOptions& o, bool with_varia
   sub->add_option("--sensor", o.sensor,
                   "Noise model: d435 | ensenso | kinect | constant | FILE.yaml (default: the dataset's sensor, else config)");
   sub->add_option("--memory-limit-gb", o.memory_limit_gb, "Refuse volumes larger than this [GiB] (default 8)");
+  sub->add_option("--refine-poses", o.refine_poses,
+                  "none | icp: frame-to-model point-to-plane ICP of each frame's pose against a ray cast of the "
+                  "volume so far (thesis 2.2.4); the per-frame correction is reported (default: config, none)")
+      ->check(CLI::IsMember({"none", "icp"}));
 }
 
 /// FusionParams for `seq` (opened from `spec`). Bounds stay empty for "auto" or when
@@ -71,6 +76,7 @@ inline fusion::FusionParams resolveFusionParams(const io::DatasetSpec& spec, con
   if (o.truncation) p.truncation_m = *o.truncation;
   if (o.memory_limit_gb) p.memory_limit_bytes = *o.memory_limit_gb * double(1ull << 30);
   if (!o.sensor.empty()) p.sensor = o.sensor;
+  if (!o.refine_poses.empty()) p.refine_poses = fusion::parsePoseRefinement(o.refine_poses, "--refine-poses");
   if (!o.bounds.empty() && o.bounds != "auto") {
     const auto b = parseNumberList(o.bounds, "--bounds", 6);
     const Eigen::Vector3d lo(b[0], b[1], b[2]), hi(b[3], b[4], b[5]);

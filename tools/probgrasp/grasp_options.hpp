@@ -1,0 +1,169 @@
+#pragma once
+// The grasp-planning options that `grasp` and `replay` share (same names and defaults) and
+// their resolution into grasp::GraspParams, the gripper, and the optional robot
+// reachability. Header-only like fuse_options.hpp (tools/CMakeLists.txt compiles cmd_*.cpp).
+#include <cmath>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "cli_common.hpp"
+#include "probgrasp/core/error.hpp"
+#include "probgrasp/core/transform.hpp"
+#include "probgrasp/grasp/planner.hpp"
+#include "probgrasp/robot/collision_map.hpp"
+
+namespace probgrasp::cli {
+
+struct GraspCliOptions {
+  std::string evaluator = "probabilistic", gripper = "panda_hand", robot, robot_base, collision_map, fc_lut;
+  int top = 10;
+  double p_threshold = 0.85;
+  int max_pairs = 2000;
+  double angle_step_deg = 10.0;
+  bool open_to_width = false;
+  double opening_margin_m = 0.01;
+  double ik_budget_s = 0.005;
+  double map_min_distance_rad = 0.0;
+  std::optional<double> max_width_m;
+};
+
+/// `per` completes the help of the per-call limits ("" for grasp, " per step" for replay).
+inline void addGraspOptions(CLI::App* sub, GraspCliOptions& o, const std::string& per = "") {
+  sub->add_option("--evaluator", o.evaluator, "probabilistic | antipodal-energy | cluster")->capture_default_str();
+  sub->add_option("--top", o.top, "Number of grasps reported" + per + ", K [1]")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  sub->add_option("--p-threshold", o.p_threshold, "Force-closure probability threshold P_thr (eq 107) [1]")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
+  sub->add_option("--gripper", o.gripper, "configs/grippers/NAME.yaml or a path to a gripper YAML")->capture_default_str();
+  sub->add_option("--max-width", o.max_width_m, "Widest contact pair [m] (default: the gripper's maximum opening)");
+  sub->add_option("--max-pairs", o.max_pairs, "Pose resolutions tried at most" + per + " [1]")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  sub->add_option("--angle-step", o.angle_step_deg, "Approach angle step on the half circle [deg]")
+      ->check(CLI::Range(0.1, 180.0))
+      ->capture_default_str();
+  sub->add_flag("--open-to-width", o.open_to_width,
+                "Pre-grasp opening = pair width + 2 * --opening-margin instead of the maximum opening");
+  sub->add_option("--opening-margin", o.opening_margin_m, "Margin per finger with --open-to-width [m]")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  sub->add_option("--robot", o.robot, "Check reachability with this robot: panda | jaco7 | jaco6 | model.yaml");
+  sub->add_option("--robot-base", o.robot_base, "Robot base in world: x,y,z[,qx,qy,qz,qw] [m] (default identity)");
+  sub->add_option("--collision-map", o.collision_map, "Joint-space collision map file (robot collision-map build)");
+  sub->add_option("--map-min-distance", o.map_min_distance_rad,
+                  "With --collision-map: valid when the nearest invalid cell is farther than this [rad]")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  sub->add_option("--ik-budget", o.ik_budget_s, "IK time budget per grasp [s]")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  sub->add_option("--fc-lut", o.fc_lut,
+                  "Force-closure table file (fc-lut --out); default: the cached default table, built once");
+}
+
+/// `--bbox x0,y0,z0,x1,y1,z1` [m]: finite, non-empty.
+inline Eigen::AlignedBox3d parseTargetBox(const std::string& text) {
+  const auto b = parseNumberList(text, "--bbox", 6);
+  for (double v : b)
+    if (!std::isfinite(v)) throwUsageError("--bbox", "every corner coordinate must be finite");
+  const Eigen::Vector3d lo(b[0], b[1], b[2]), hi(b[3], b[4], b[5]);
+  if ((hi.array() <= lo.array()).any()) throwUsageError("--bbox", "x1,y1,z1 must exceed x0,y0,z0 (empty box)");
+  return Eigen::AlignedBox3d(lo, hi);
+}
+
+/// `--robot-base x,y,z[,qx,qy,qz,qw]`.
+inline Eigen::Isometry3d parseRobotBase(const std::string& text) {
+  if (text.empty()) return Eigen::Isometry3d::Identity();
+  const auto v = parseNumberList(text, "--robot-base");
+  if (v.size() == 3) {
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.translation() = Eigen::Vector3d(v[0], v[1], v[2]);
+    return T;
+  }
+  if (v.size() != 7) throwUsageError("--robot-base", "expected x,y,z or x,y,z,qx,qy,qz,qw");
+  try {
+    return transformFromXyzQuat({v[0], v[1], v[2]}, {v[3], v[4], v[5], v[6]}, "--robot-base", "quaternion");
+  } catch (const DataError& e) {
+    throwUsageError("--robot-base", e.what());
+  }
+}
+
+/// Everything the planner needs besides the volume. Not movable: `reach` points at
+/// `robot` and `map`.
+struct GraspSetup {
+  grasp::GraspParams params;
+  grasp::GripperModel gripper;
+  std::optional<robot::RobotModel> robot;
+  std::optional<robot::CollisionMap> map;
+  std::optional<grasp::Reachability> reach;
+  std::optional<stats::FcLut> lut;
+  GraspSetup() = default;
+  GraspSetup(const GraspSetup&) = delete;
+  GraspSetup& operator=(const GraspSetup&) = delete;
+  const grasp::Reachability* reachability() const { return reach ? &*reach : nullptr; }
+  /// The pre-grasp opening the gripper is checked (and drawn) at for a grasp of `width_m`.
+  double openingFor(double width_m) const {
+    return params.poses.open_to_max ? gripper.max_opening_m
+                                    : std::min(gripper.max_opening_m, width_m + 2 * params.poses.opening_margin_m);
+  }
+};
+
+/// Resolves the options (the LUT is loaded or built under the "fc_lut" stage).
+inline void resolveGraspSetup(const GraspCliOptions& o, GlobalOptions& g, GraspSetup& s) {
+  namespace fs = std::filesystem;
+  grasp::GraspParams& p = s.params;
+  p.evaluator = grasp::parseEvaluator(o.evaluator);
+  p.max_grasps = o.top;
+  p.max_pairs_resolved = o.max_pairs;
+  p.pairs.p_threshold = o.p_threshold;
+  p.poses.angle_step_rad = o.angle_step_deg * M_PI / 180.0;
+  p.poses.open_to_max = !o.open_to_width;
+  p.poses.opening_margin_m = o.opening_margin_m;
+  s.gripper = grasp::loadGripperByName(o.gripper, configDir());
+  p.pairs.max_width_m = o.max_width_m ? std::min(*o.max_width_m, s.gripper.max_opening_m) : s.gripper.max_opening_m;
+  p.cluster.contact_length_m = s.gripper.finger_contact_length_m;
+  p.cluster.pad_width_m = s.gripper.finger_pad_width_m;
+  if (!o.robot.empty()) {
+    s.robot = robot::loadRobot(o.robot, configDir());
+    s.reach.emplace();
+    s.reach->robot = &*s.robot;
+    s.reach->T_W_base = parseRobotBase(o.robot_base);
+    s.reach->ik.seed = g.seed;
+    s.reach->ik.time_budget_s = o.ik_budget_s;
+    s.reach->map_min_distance_rad = o.map_min_distance_rad;
+    if (!o.collision_map.empty()) {
+      if (!fs::exists(o.collision_map)) throwDataError(o.collision_map, "", "collision map file not found");
+      s.map = robot::loadCollisionMap(o.collision_map);
+      s.reach->map = &*s.map;
+    }
+  } else if (!o.robot_base.empty() || !o.collision_map.empty()) {
+    throwUsageError(o.robot_base.empty() ? "--collision-map" : "--robot-base", "needs --robot");
+  }
+  {
+    StageTimer::Scope t(&g.timer, "fc_lut");
+    s.lut.emplace(grasp::loadOrBuildFcLut(o.fc_lut));
+  }
+  p.pairs.friction_angle_rad = s.lut->params().friction_angle_deg * M_PI / 180.0;
+}
+
+/// The resolved grasp parameters for the result JSON (the caller adds `fusion`).
+inline nlohmann::json graspParametersJson(const GraspCliOptions& o, const GraspSetup& s) {
+  nlohmann::json params = s.params.toJson();
+  params["fc_lut"] = o.fc_lut.empty() ? nlohmann::json("cache") : nlohmann::json(o.fc_lut);
+  params["fc_lut_friction_angle_deg"] = s.lut->params().friction_angle_deg;
+  if (s.reach) {
+    params["robot_base"] = toJson(s.reach->T_W_base);
+    params["ik_time_budget_s"] = o.ik_budget_s;
+    params["collision_map"] = o.collision_map;
+    params["map_min_distance_rad"] = o.map_min_distance_rad;
+  }
+  return params;
+}
+
+}  // namespace probgrasp::cli
