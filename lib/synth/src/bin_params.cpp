@@ -11,6 +11,7 @@
 
 #include "probgrasp/core/error.hpp"
 #include "probgrasp/sensor/noise_model.hpp"
+#include "yaml_reader.hpp"
 #include "probgrasp/synth/bin_scene.hpp"
 
 namespace probgrasp::synth {
@@ -150,42 +151,7 @@ nlohmann::json toJson(const BinSceneParams& p) {
 
 namespace {
 
-class YamlReader {
- public:
-  explicit YamlReader(std::string file) : file_(std::move(file)) {}
-  double number(const YAML::Node& sec, const std::string& section, const char* key, double fallback) const {
-    const YAML::Node v = sec[key];
-    if (!v) return fallback;
-    try {
-      const double x = v.as<double>();
-      if (!std::isfinite(x)) throwDataError(file_, section + "." + key, "must be finite");
-      return x;
-    } catch (const YAML::Exception&) {
-      throwDataError(file_, section + "." + key, "must be a number");
-    }
-  }
-  int integer(const YAML::Node& sec, const std::string& section, const char* key, int fallback) const {
-    const YAML::Node v = sec[key];
-    if (!v) return fallback;
-    try {
-      return v.as<int>();
-    } catch (const YAML::Exception&) {
-      throwDataError(file_, section + "." + key, "must be an integer");
-    }
-  }
-  void allow(const YAML::Node& sec, const std::string& section, std::initializer_list<const char*> keys) const {
-    if (!sec.IsMap()) throwDataError(file_, section, "must be a map");
-    for (const auto& kv : sec) {
-      const std::string k = kv.first.as<std::string>();
-      bool ok = false;
-      for (const char* a : keys) ok = ok || k == a;
-      if (!ok) throwDataError(file_, section.empty() ? k : section + "." + k, "unknown key");
-    }
-  }
-
- private:
-  std::string file_;
-};
+using detail::YamlReader;
 
 }  // namespace
 
