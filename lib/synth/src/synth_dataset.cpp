@@ -241,16 +241,22 @@ std::string boxText(const nlohmann::json& b) {
                      b.at(3).get<double>(), b.at(4).get<double>(), b.at(5).get<double>());
 }
 
-std::unique_ptr<Sequence> openTabletop(const io::DatasetSpec& spec) {
-  const TabletopParams p = tabletopParamsFromSpec(spec);
-  const CachedScene c = ensureCachedTabletopScene(spec);
-  const bool gt = spec.getBool("gt", false);
+/// The `robi:` spec of a cached scene's sensor (or, gt, ground-truth) recording.
+io::DatasetSpec cachedRobiSpec(const CachedScene& c, bool gt) {
   io::DatasetSpec robi;
   robi.kind = "robi";
   robi.path = c.scene_path.string();
   robi.params["sensor"] = c.sensor_folder;
   if (gt) robi.params["gt"] = "1";
   robi.text = robi.canonical();
+  return robi;
+}
+
+std::unique_ptr<Sequence> openTabletop(const io::DatasetSpec& spec) {
+  const TabletopParams p = tabletopParamsFromSpec(spec);
+  const CachedScene c = ensureCachedTabletopScene(spec);
+  const bool gt = spec.getBool("gt", false);
+  const io::DatasetSpec robi = cachedRobiSpec(c, gt);
   auto inner = io::openRobi(robi);
   SequenceMetadata meta = inner->metadata();
   meta.spec = spec.text.empty() ? spec.canonical() : spec.text;
@@ -285,12 +291,7 @@ std::unique_ptr<Sequence> openSynth(const io::DatasetSpec& spec) {
   const BinSceneParams p = binParamsFromSpec(spec);
   const CachedScene c = ensureCachedBinScene(spec);
   const bool gt = spec.getBool("gt", false);
-  io::DatasetSpec robi;
-  robi.kind = "robi";
-  robi.path = c.scene_path.string();
-  robi.params["sensor"] = c.sensor_folder;
-  if (gt) robi.params["gt"] = "1";
-  robi.text = robi.canonical();
+  const io::DatasetSpec robi = cachedRobiSpec(c, gt);
   auto inner = io::openRobi(robi);
   SequenceMetadata meta = inner->metadata();
   meta.spec = spec.text.empty() ? spec.canonical() : spec.text;
