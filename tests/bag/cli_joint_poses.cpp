@@ -2,7 +2,6 @@
 // CLI's joint-angle resolver (tools/probgrasp/dataset_kinds.cpp). The camera pose must be
 // the base-to-flange forward kinematics times the hand-eye T_E_C (thesis eq 15), checked
 // on a one-frame bag through `dataset info`'s pose bounds (min = max = the camera centre).
-#include <sys/wait.h>
 
 #include <cstdio>
 #include <filesystem>
@@ -15,29 +14,15 @@
 #include <sensor_msgs/CameraInfo.h>
 #include <sensor_msgs/Image.h>
 
+#include "../common/cli_run.hpp"
 #include "probgrasp/robot/kinematics.hpp"
 #include "probgrasp/robot/robot_model.hpp"
 
 namespace {
 namespace fs = std::filesystem;
 
-struct CliRun {
-  int code = -1;
-  std::string out;
-};
-
-CliRun run(const std::string& args) {
-  const std::string cmd = std::string(PROBGRASP_CLI) + " " + args + " 2>/dev/null";
-  CliRun r;
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return r;
-  char buf[4096];
-  size_t n;
-  while ((n = fread(buf, 1, sizeof(buf), p)) > 0) r.out.append(buf, n);
-  const int status = pclose(p);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
+using probgrasp::test_support::CliRun;
+CliRun run(const std::string& args) { return probgrasp::test_support::runCli(args, false); }
 
 fs::path dir() {
   const fs::path d = fs::path(PROBGRASP_TEST_TMP) / "bag_cli";

@@ -14,33 +14,18 @@
 #include <string>
 #include <vector>
 
-#include <sys/wait.h>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
+
+#include "../common/cli_run.hpp"
 
 namespace fs = std::filesystem;
 
 namespace {
 
-struct CliRun {
-  int code = -1;
-  std::string out;
-};
-
-// Runs the binary; stdout and stderr are captured together when `with_stderr`.
-CliRun run(const std::string& args, bool with_stderr = false) {
-  const std::string cmd = std::string(PROBGRASP_CLI) + " " + args + (with_stderr ? " 2>&1" : " 2>/dev/null");
-  CliRun r;
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return r;
-  char buf[4096];
-  size_t n;
-  while ((n = fread(buf, 1, sizeof(buf), p)) > 0) r.out.append(buf, n);
-  const int status = pclose(p);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
+using probgrasp::test_support::CliRun;
+CliRun run(const std::string& args, bool with_stderr = false) { return probgrasp::test_support::runCli(args, with_stderr); }
 
 std::string slurp(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);
