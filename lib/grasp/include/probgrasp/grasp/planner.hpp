@@ -85,7 +85,7 @@ struct GraspResult {
   size_t pairs = 0;              ///< pairs passing the evaluator's test (P_fc > P_thr, eq 11)
   size_t pairs_resolved = 0;
   size_t collision_free = 0, reachable = 0;
-  double best_p_fc = 0;          ///< over all pairs (before pose resolution)
+  double best_p_fc = 0;          ///< over the pairs that passed (before pose resolution); 0 when none did
 };
 
 /// Plans grasps on the volume (fp = the fusion parameters it was fused with) for the
