@@ -6,6 +6,7 @@
 
 #include "probgrasp/core/random.hpp"
 #include "probgrasp/synth/bin_scene.hpp"
+#include "view_sphere.hpp"
 
 namespace probgrasp::synth {
 namespace {
@@ -21,9 +22,7 @@ std::vector<CameraView> makeBinCameraViews(const BinSceneParams& p, const Eigen:
   const double phi0 = 2 * kPi * uniform01(rng);
   // Stratified elevation: one random value in each of n equal-width bands, the bands in
   // a random order (Fisher-Yates on the scene's stream).
-  std::vector<int> band(static_cast<size_t>(n));
-  for (int i = 0; i < n; ++i) band[i] = i;
-  for (int i = n - 1; i > 0; --i) std::swap(band[i], band[static_cast<int>(uniform01(rng) * (i + 1))]);
+  const std::vector<int> band = detail::shuffledBands(n, rng);
   std::vector<CameraView> views;
   for (int i = 0; i < n; ++i) {
     CameraView c;
@@ -34,16 +33,7 @@ std::vector<CameraView> makeBinCameraViews(const BinSceneParams& p, const Eigen:
     const double cp = std::cos(c.azimuth_rad), sp = std::sin(c.azimuth_rad);
     const Eigen::Vector3d position = look_at + c.distance_m * Eigen::Vector3d(ce * cp, ce * sp, se);
     // Optical axis towards the centre, image x along increasing azimuth (THESIS-NOTES 9).
-    const Eigen::Vector3d z = (look_at - position).normalized();
-    const Eigen::Vector3d x(-sp, cp, 0.0);
-    const Eigen::Vector3d y = z.cross(x);
-    Eigen::Matrix3d R;
-    R.col(0) = x;
-    R.col(1) = y.normalized();
-    R.col(2) = z;
-    c.T_W_C = Transform::Identity();
-    c.T_W_C.linear() = R;
-    c.T_W_C.translation() = position;
+    c.T_W_C = detail::cameraLookingAt(position, look_at, c.azimuth_rad);
     views.push_back(c);
   }
   return views;

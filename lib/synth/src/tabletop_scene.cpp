@@ -10,6 +10,7 @@
 #include "probgrasp/core/random.hpp"
 #include "probgrasp/geometry/renderer.hpp"
 #include "probgrasp/synth/tabletop_scene.hpp"
+#include "view_sphere.hpp"
 
 namespace probgrasp::synth {
 namespace {
@@ -25,9 +26,7 @@ std::vector<TabletopView> makeTabletopCameraViews(const TabletopParams& p, const
   const double golden = kPi * (3.0 - std::sqrt(5.0));  // 137.5 deg
   const double phi0 = 2 * kPi * uniform01(rng);
   // Stratified theta: one value in each of n equal bands, bands in a random order.
-  std::vector<int> band(static_cast<size_t>(n));
-  for (int i = 0; i < n; ++i) band[i] = i;
-  for (int i = n - 1; i > 0; --i) std::swap(band[i], band[static_cast<int>(uniform01(rng) * (i + 1))]);
+  const std::vector<int> band = detail::shuffledBands(n, rng);
   std::vector<TabletopView> views;
   views.reserve(static_cast<size_t>(n));
   for (int i = 0; i < n; ++i) {
@@ -38,17 +37,7 @@ std::vector<TabletopView> makeTabletopCameraViews(const TabletopParams& p, const
     const double st = std::sin(v.theta_rad), ct = std::cos(v.theta_rad);
     const double sp = std::sin(v.phi_rad), cp = std::cos(v.phi_rad);
     const Eigen::Vector3d position = c + v.distance_m * Eigen::Vector3d(st * cp, st * sp, ct);
-    // Optical axis towards c; image x along increasing phi, d/dphi of the position
-    // direction = (-sin phi, cos phi, 0) (defined also at theta = 0).
-    const Eigen::Vector3d z = (c - position).normalized();
-    const Eigen::Vector3d x(-sp, cp, 0.0);
-    Eigen::Matrix3d R;
-    R.col(0) = x;
-    R.col(1) = z.cross(x).normalized();
-    R.col(2) = z;
-    v.T_W_C = Transform::Identity();
-    v.T_W_C.linear() = R;
-    v.T_W_C.translation() = position;
+    v.T_W_C = detail::cameraLookingAt(position, c, v.phi_rad);
     views.push_back(v);
   }
   return views;
