@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "probgrasp/core/error.hpp"
+#include "synth_test_cache.hpp"
 #include "probgrasp/io/dataset_spec.hpp"
 #include "probgrasp/synth/bin_scene.hpp"
 #include "probgrasp/synth/synth.hpp"
@@ -22,36 +23,11 @@ namespace {
 
 const char* kSpec = "synth:bin?fill=low&material=glossy&seed=3&views=2";
 
-fs::path freshDir(const std::string& name) {
-  const fs::path d = fs::path(PROBGRASP_TEST_TMP) / ("synth-" + name + "-" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d.parent_path());
-  return d;
-}
 
 // Each test gets its own cache folder.
-class SynthDataset : public ::testing::Test {
- protected:
-  void SetUp() override {
-    cache_ = freshDir(::testing::UnitTest::GetInstance()->current_test_info()->name());
-    ::setenv("PROBGRASP_CACHE_DIR", cache_.c_str(), 1);
-    registerDatasetKind();
-  }
-  void TearDown() override { fs::remove_all(cache_); }
-  fs::path cache_;
-};
+class SynthDataset : public test_support::SynthCacheTest {};
 
-std::map<std::string, std::string> readTree(const fs::path& root) {
-  std::map<std::string, std::string> files;
-  for (const auto& e : fs::recursive_directory_iterator(root)) {
-    if (!e.is_regular_file()) continue;
-    std::ifstream in(e.path(), std::ios::binary);
-    std::ostringstream ss;
-    ss << in.rdbuf();
-    files[fs::relative(e.path(), root).string()] = ss.str();
-  }
-  return files;
-}
+using test_support::readTree;
 
 }  // namespace
 

@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "probgrasp/core/error.hpp"
+#include "synth_test_cache.hpp"
 #include "probgrasp/io/dataset_spec.hpp"
 #include "probgrasp/synth/synth.hpp"
 #include "probgrasp/synth/tabletop_scene.hpp"
@@ -24,35 +25,11 @@ namespace {
 
 TabletopParams fromSpec(const std::string& s) { return tabletopParamsFromSpec(io::parseDatasetSpec(s)); }
 
-fs::path freshDir(const std::string& name) {
-  const fs::path d = fs::path(PROBGRASP_TEST_TMP) / ("tabletop-" + name + "-" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d.parent_path());
-  return d;
-}
+fs::path freshDir(const std::string& name) { return test_support::freshDir("tabletop", name); }
 
-class Tabletop : public ::testing::Test {
- protected:
-  void SetUp() override {
-    cache_ = freshDir(::testing::UnitTest::GetInstance()->current_test_info()->name());
-    ::setenv("PROBGRASP_CACHE_DIR", cache_.c_str(), 1);
-    registerDatasetKind();
-  }
-  void TearDown() override { fs::remove_all(cache_); }
-  fs::path cache_;
-};
+class Tabletop : public test_support::SynthCacheTest {};
 
-std::map<std::string, std::string> readTree(const fs::path& root) {
-  std::map<std::string, std::string> files;
-  for (const auto& e : fs::recursive_directory_iterator(root)) {
-    if (!e.is_regular_file()) continue;
-    std::ifstream in(e.path(), std::ios::binary);
-    std::ostringstream ss;
-    ss << in.rdbuf();
-    files[fs::relative(e.path(), root).string()] = ss.str();
-  }
-  return files;
-}
+using test_support::readTree;
 
 // Numbers equal to 1e-9 relative (degrees in the YAML vs radians in the code), the rest exactly.
 void expectJsonNear(const nlohmann::json& a, const nlohmann::json& b, const std::string& path) {
