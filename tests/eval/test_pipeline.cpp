@@ -7,6 +7,7 @@
 #include <fstream>
 #include <random>
 
+#include "../common/look_at.hpp"
 #include "probgrasp/core/error.hpp"
 #include "probgrasp/eval/pipeline.hpp"
 #include "probgrasp/eval/table.hpp"
@@ -19,19 +20,7 @@ using namespace probgrasp::eval;
 namespace fs = std::filesystem;
 
 namespace {
-Transform lookAt(const Eigen::Vector3d& eye, const Eigen::Vector3d& target) {
-  const Eigen::Vector3d z = (target - eye).normalized();
-  Eigen::Vector3d x = z.cross(Eigen::Vector3d::UnitZ());
-  if (x.norm() < 1e-6) x = Eigen::Vector3d::UnitX();
-  x.normalize();
-  const Eigen::Vector3d y = z.cross(x);
-  Eigen::Matrix3d R;
-  R << x, y, z;
-  Transform T = Transform::Identity();
-  T.linear() = R;
-  T.translation() = eye;
-  return T;
-}
+using test_support::lookAt;
 
 // Writes ROOT/Fixture/Scene_N; noise_m = 0 makes the noisy recording equal to the GT one.
 fs::path writeFixture(const std::string& name, double noise_m, bool with_gt, bool blank_noisy = false) {

@@ -7,6 +7,7 @@
 #include <optional>
 #include <vector>
 
+#include "../common/look_at.hpp"
 #include "probgrasp/core/camera_model.hpp"
 #include "probgrasp/core/error.hpp"
 #include "probgrasp/core/parallel.hpp"
@@ -29,20 +30,7 @@ Intrinsics smallCamera(int w = 64, int h = 48, double f = 55) {
   return k;
 }
 
-/// Camera at `eye` looking at `target` (OpenCV axes: z forward, y down), world up +z.
-Transform lookAt(const Eigen::Vector3d& eye, const Eigen::Vector3d& target) {
-  const Eigen::Vector3d z = (target - eye).normalized();
-  Eigen::Vector3d x = z.cross(Eigen::Vector3d::UnitZ());
-  if (x.norm() < 1e-6) x = Eigen::Vector3d::UnitX();
-  x.normalize();
-  const Eigen::Vector3d y = z.cross(x);
-  Transform T = Transform::Identity();
-  T.linear().col(0) = x;
-  T.linear().col(1) = y;
-  T.linear().col(2) = z;
-  T.translation() = eye;
-  return T;
-}
+using test_support::lookAt;
 
 Transform pose(const Eigen::Vector3d& axis, double angle, const Eigen::Vector3d& t) {
   Transform T = Transform::Identity();

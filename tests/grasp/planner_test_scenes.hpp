@@ -10,6 +10,7 @@
 
 #include <Eigen/Geometry>
 
+#include "../common/look_at.hpp"
 #include "probgrasp/core/depth_frame.hpp"
 #include "probgrasp/core/intrinsics.hpp"
 #include "probgrasp/fusion/fusion.hpp"
@@ -84,21 +85,7 @@ inline std::unique_ptr<fusion::TsdfVolume> copyVolume(const fusion::TsdfVolume& 
 
 // ---- noise-free synthetic fusion at the simulation settings (Table 9, note 18) ----
 
-/// Camera at `eye` looking at `target`, OpenCV axes (x right, y down, z forward), image
-/// "up" towards world +z.
-inline Transform lookAt(const Eigen::Vector3d& eye, const Eigen::Vector3d& target) {
-  const Eigen::Vector3d z = (target - eye).normalized();
-  Eigen::Vector3d x = z.cross(Eigen::Vector3d::UnitZ());
-  if (x.norm() < 1e-6) x = Eigen::Vector3d::UnitX();
-  x.normalize();
-  const Eigen::Vector3d y = z.cross(x);
-  Transform T = Transform::Identity();
-  T.linear().col(0) = x;
-  T.linear().col(1) = y;
-  T.linear().col(2) = z;
-  T.translation() = eye;
-  return T;
-}
+using test_support::lookAt;
 
 /// An object on a table (top at z = 0) in the 0.3 m simulation cube around the origin:
 /// fused (integrator) or written from a signed distance (analytic).
