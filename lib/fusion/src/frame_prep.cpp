@@ -194,6 +194,44 @@ inline double acosUnit(double c) {
   return std::sqrt(1.0 - c) * p;
 }
 
+/// acosUnit of n values, 2 per SSE2 instruction (the same double operations in the same
+/// order, so bit-identical; GCC does not vectorize std::sqrt without -fno-math-errno).
+inline void acosUnitBatch(const double* c, size_t n, double* out) {
+  size_t i = 0;
+#if defined(__SSE2__)
+  auto k = [](double x) { return _mm_set1_pd(x); };
+  for (; i + 2 <= n; i += 2) {
+    const __m128d x = _mm_loadu_pd(c + i);
+    __m128d p = _mm_add_pd(_mm_mul_pd(k(-0.0012624911), x), k(0.0066700901));
+    p = _mm_sub_pd(_mm_mul_pd(p, x), k(0.0170881256));
+    p = _mm_add_pd(_mm_mul_pd(p, x), k(0.0308918810));
+    p = _mm_sub_pd(_mm_mul_pd(p, x), k(0.0501743046));
+    p = _mm_add_pd(_mm_mul_pd(p, x), k(0.0889789874));
+    p = _mm_sub_pd(_mm_mul_pd(p, x), k(0.2145988016));
+    p = _mm_add_pd(_mm_mul_pd(p, x), k(1.5707963050));
+    _mm_storeu_pd(out + i, _mm_mul_pd(_mm_sqrt_pd(_mm_sub_pd(k(1.0), x)), p));
+  }
+#endif
+  for (; i < n; ++i) out[i] = acosUnit(c[i]);
+}
+
+/// The valid pixels of one row with a normal: index, depth, cos theta; then theta and
+/// sigma (working buffers, reused row to row).
+struct RowSigma {
+  std::vector<size_t> index;
+  std::vector<double> z, cos, theta, sigma;
+  void clear() {
+    index.clear();
+    z.clear();
+    cos.clear();
+  }
+  void push(size_t i, float zz, float c) {
+    index.push_back(i);
+    z.push_back(zz);
+    cos.push_back(c);
+  }
+};
+
 }  // namespace
 
 double incidenceAngle(const std::vector<float>& depth, int width, int height, int u, int v, const Intrinsics& k,
@@ -266,25 +304,36 @@ void prepareFrame(const DepthFrame& frame, const Intrinsics& k, double min_depth
     const float jump_rel = static_cast<float>(max_jump_rel);
     parallelForChunks(static_cast<size_t>(h), 16, [&](size_t v0, size_t v1) {
       RowTangents rt;
+      RowSigma rs;
       for (int v = static_cast<int>(v0); v < static_cast<int>(v1); ++v) {
         const bool rows_inside = v >= r && v + r < h && w > 2 * r;
         if (rows_inside) rt.compute(pts, w, v, r, jump_rel);
+        // cos theta of the row's valid pixels, then theta and sigma of all of them in one
+        // batch (vectorized acos and noise model, one virtual call per row)
+        rs.clear();
         for (int u = 0; u < w; ++u) {
           const size_t i = static_cast<size_t>(v) * w + u;
           const float z = f.depth[i];
           if (!(z > 0)) continue;  // invalid pixels need no normal
-          const Eigen::Vector3f p(xs[i], ys[i], z);
           float c;
           if (rows_inside && u >= r && u + r < w) {
             c = rt.cos_theta[static_cast<size_t>(u)];
           } else {
+            const Eigen::Vector3f p(xs[i], ys[i], z);
             c = incidenceCos<true>(pts, w, h, u, v, z, p, jump_rel * z, r);
           }
           if (c < 0) continue;
-          const double theta = acosUnit(c);
-          if (theta > max_incidence) continue;  // rejected (3.3.2: > 85 deg)
-          const double s = noise->sigma(z, theta) * inv_xi;
-          if (std::isfinite(s) && s > 0) f.sigma_sq[i] = static_cast<float>(s * s);
+          rs.push(i, z, c);
+        }
+        const size_t n = rs.index.size();
+        rs.theta.resize(n);
+        rs.sigma.resize(n);
+        acosUnitBatch(rs.cos.data(), n, rs.theta.data());
+        noise->sigmaBatch(rs.z.data(), rs.theta.data(), n, rs.sigma.data());
+        for (size_t j = 0; j < n; ++j) {
+          if (rs.theta[j] > max_incidence) continue;  // rejected (3.3.2: > 85 deg)
+          const double s = rs.sigma[j] * inv_xi;
+          if (std::isfinite(s) && s > 0) f.sigma_sq[rs.index[j]] = static_cast<float>(s * s);
         }
       }
     });

@@ -8,6 +8,7 @@
 // centre) and updated in parallel. Each voxel is written by exactly one task and frames are
 // applied in order, so the result is bit-identical for any thread count.
 #include "tsdf_integrator.hpp"
+#include "update_kernel.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -15,8 +16,6 @@
 
 #include "probgrasp/core/error.hpp"
 #include "probgrasp/core/parallel.hpp"
-#include "probgrasp/fusion/probabilistic_update.hpp"
-#include "probgrasp/fusion/weights.hpp"
 #include "probgrasp/sensor/noise_model.hpp"
 
 namespace probgrasp::fusion::detail {
@@ -47,82 +46,67 @@ struct Camera {
   Eigen::Vector3f t_C_W;
 };
 
-// The variant-specific measurement update of one voxel. psi = z_measured - z_voxel [m].
-template <Variant V>
-struct Update;
-
-template <>
-struct Update<Variant::Traditional> {
-  static constexpr bool kNeedsSigma = false;
-  // Every psi >= -xi fused with t clamped to 1, weight 1 (note 1): carves free space.
-  static inline void apply(float* const* ch, int i, float psi, float inv_xi, float, float, float) {
-    const float t = std::min(psi * inv_xi, 1.f);
-    weightedAverageUpdate(ch[0][i], ch[1][i], t, 1.f);
+/// The measurements of the 8 voxels of a block row from their camera depths pz and pixel
+/// coordinates (u, v) + 0.5 (eq 23: the nearest pixel centre is their floor). A voxel is
+/// used when pz > 0, it projects into the image, the pixel has a depth, psi >= -xi (else it
+/// is hidden behind the surface) and, if sigma is needed, sigma^2 > 0 (NaN = rejected
+/// pixel). Returns whether any voxel is used.
+template <bool kNeedsSigma>
+inline bool gatherRow(const float* pz, const float* ufs, const float* vfs, const Camera& cam, const PreparedFrame& f,
+                      float xi, RowMeasurements& m) {
+  const float* depth = f.depth.data();
+  const float* sigma = kNeedsSigma ? f.sigma_sq.data() : nullptr;
+#if defined(__SSE2__)
+  const __m128 zero = _mm_setzero_ps(), W = _mm_set1_ps(float(cam.w)), H = _mm_set1_ps(float(cam.h));
+  const __m128 neg_xi = _mm_set1_ps(-xi);
+  int any = 0;
+  for (int h = 0; h < kBlockSide; h += 4) {
+    const __m128 z = _mm_loadu_ps(pz + h), u = _mm_loadu_ps(ufs + h), v = _mm_loadu_ps(vfs + h);
+    const __m128 in = _mm_and_ps(_mm_and_ps(_mm_cmpgt_ps(z, zero), _mm_and_ps(_mm_cmpge_ps(u, zero), _mm_cmpge_ps(v, zero))),
+                                 _mm_and_ps(_mm_cmplt_ps(u, W), _mm_cmplt_ps(v, H)));
+    // the truncating conversion is a floor here because negative values were rejected
+    alignas(16) int32_t ui[4], vi[4];
+    _mm_store_si128(reinterpret_cast<__m128i*>(ui), _mm_cvttps_epi32(_mm_and_ps(in, u)));
+    _mm_store_si128(reinterpret_cast<__m128i*>(vi), _mm_cvttps_epi32(_mm_and_ps(in, v)));
+    size_t pix[4];
+    for (int j = 0; j < 4; ++j) pix[j] = static_cast<size_t>(vi[j]) * cam.w + static_cast<size_t>(ui[j]);
+    alignas(16) float zm[4], s2[4] = {1.f, 1.f, 1.f, 1.f};
+    for (int j = 0; j < 4; ++j) zm[j] = depth[pix[j]];
+    if constexpr (kNeedsSigma)
+      for (int j = 0; j < 4; ++j) s2[j] = sigma[pix[j]];
+    const __m128 zmv = _mm_load_ps(zm), s2v = _mm_load_ps(s2);
+    const __m128 psi = _mm_sub_ps(zmv, z);  // eq 24, note 1: positive in front
+    __m128 use = _mm_and_ps(in, _mm_and_ps(_mm_cmpgt_ps(zmv, zero), _mm_cmpnlt_ps(psi, neg_xi)));
+    if constexpr (kNeedsSigma) use = _mm_and_ps(use, _mm_cmpgt_ps(s2v, zero));
+    _mm_store_ps(m.psi + h, psi);
+    _mm_store_ps(m.sigma_sq + h, s2v);
+    _mm_store_ps(reinterpret_cast<float*>(m.use + h), use);
+    any |= _mm_movemask_ps(use);
   }
-};
-
-// Band-limited variants: |psi| > xi is not fused; psi > xi marks a never-measured voxel
-// known-free (mu = NaN, note 1) until a measurement with |t| <= 1 arrives.
-template <Variant V>
-struct BandUpdate {
-  static inline void apply(float* const* ch, int i, float psi, float inv_xi, float sigma_sq, float tau0,
-                           float v0) {
-    float& mu = ch[0][i];
-    float& W = ch[1][i];
-    const float t = psi * inv_xi;
-    if (t > 1.f) {
-      if (W == 0.f) mu = std::numeric_limits<float>::quiet_NaN();
-      return;
+  return any != 0;
+#else
+  uint32_t any = 0;
+  for (int x = 0; x < kBlockSide; ++x) {
+    const float uf = ufs[x], vf = vfs[x];
+    const bool in = pz[x] > 0.f && uf >= 0.f && vf >= 0.f && uf < float(cam.w) && vf < float(cam.h);
+    const size_t pix = static_cast<size_t>(static_cast<int>(in ? vf : 0.f)) * cam.w +
+                       static_cast<size_t>(static_cast<int>(in ? uf : 0.f));
+    const float zm = depth[pix];
+    const float psi = zm - pz[x];
+    bool ok = in && zm > 0.f && !(psi < -xi);
+    float s2 = 1.f;
+    if constexpr (kNeedsSigma) {
+      s2 = sigma[pix];
+      ok = ok && s2 > 0.f;
     }
-    if constexpr (V == Variant::Proposed) {
-      if (std::isnan(mu)) {  // leaving the free mark: start from the prior
-        mu = 0.f;
-        W = 0.f;
-        ch[2][i] = tau0;
-        ch[3][i] = v0;
-      }
-      ProbabilisticState<float> s{mu, ch[2][i], ch[3][i], W};
-      probabilisticUpdate(s, t, sigma_sq);
-      mu = s.mu;
-      ch[2][i] = s.tau_sq;
-      ch[3][i] = s.v;
-      W = s.W;
-    } else if constexpr (V == Variant::SensorModel) {
-      if (std::isnan(mu)) mu = 0.f, W = 0.f;
-      inverseVarianceUpdate(mu, W, t, sigma_sq);
-    } else {
-      float w;
-      if constexpr (V == Variant::BylowExp) w = bylowExpWeight(t);
-      else if constexpr (V == Variant::BylowLin) w = bylowLinWeight(t);
-      else w = bylowConstWeight(t);
-      if (!(w > 0.f)) return;
-      if (std::isnan(mu)) mu = 0.f, W = 0.f;
-      weightedAverageUpdate(mu, W, t, w);
-    }
-    (void)tau0;
-    (void)v0;
+    m.psi[x] = psi;
+    m.sigma_sq[x] = s2;
+    m.use[x] = ok ? ~0u : 0u;
+    any |= m.use[x];
   }
-};
-template <>
-struct Update<Variant::Proposed> : BandUpdate<Variant::Proposed> {
-  static constexpr bool kNeedsSigma = true;
-};
-template <>
-struct Update<Variant::SensorModel> : BandUpdate<Variant::SensorModel> {
-  static constexpr bool kNeedsSigma = true;
-};
-template <>
-struct Update<Variant::BylowExp> : BandUpdate<Variant::BylowExp> {
-  static constexpr bool kNeedsSigma = false;
-};
-template <>
-struct Update<Variant::BylowLin> : BandUpdate<Variant::BylowLin> {
-  static constexpr bool kNeedsSigma = false;
-};
-template <>
-struct Update<Variant::BylowConst> : BandUpdate<Variant::BylowConst> {
-  static constexpr bool kNeedsSigma = false;
-};
+  return any != 0;
+#endif
+}
 
 template <Variant V>
 void integrateBlocks(TsdfVolume& vol, const std::vector<int32_t>& ids, const Camera& cam, const PreparedFrame& f,
@@ -130,7 +114,7 @@ void integrateBlocks(TsdfVolume& vol, const std::vector<int32_t>& ids, const Cam
   using U = Update<V>;
   const float vs = static_cast<float>(vol.voxelSize());
   const Eigen::Vector3d origin = vol.origin();
-  const float inv_xi = 1.f / xi;
+  const UpdateConstants k{1.f / xi, tau0, v0};
   const Eigen::Vector3f dx = cam.R_C_W.col(0) * vs, dy = cam.R_C_W.col(1) * vs, dz = cam.R_C_W.col(2) * vs;
   const int nch = vol.channels();
   parallelForChunks(ids.size(), 8, [&](size_t b0, size_t b1) {
@@ -157,23 +141,12 @@ void integrateBlocks(TsdfVolume& vol, const std::vector<int32_t>& ids, const Cam
             ufs[x] = cam.fx * px * inv_z + cam.cx + 0.5f;
             vfs[x] = cam.fy * py * inv_z + cam.cy + 0.5f;
           }
-          for (int x = 0; x < kBlockSide; ++x) {
-            if (!(pz[x] > 0.f)) continue;
-            const float uf = ufs[x], vf = vfs[x];
-            // the truncating cast is a floor here because negative values were rejected first
-            if (!(uf >= 0.f && vf >= 0.f && uf < float(cam.w) && vf < float(cam.h))) continue;
-            const size_t pix = static_cast<size_t>(static_cast<int>(vf)) * cam.w + static_cast<size_t>(static_cast<int>(uf));
-            const float zm = f.depth[pix];
-            if (!(zm > 0.f)) continue;
-            const float psi = zm - pz[x];  // eq 24, note 1: positive in front
-            if (psi < -xi) continue;       // hidden behind the surface: untouched
-            float s2 = 0.f;
-            if constexpr (U::kNeedsSigma) {
-              s2 = f.sigma_sq[pix];
-              if (!(s2 > 0.f)) continue;  // rejected pixel (no normal, or theta > 85 deg)
-            }
-            U::apply(ch, base + x, psi, inv_xi, s2, tau0, v0);
-          }
+          // Gather the row's measurements without branches (a voxel off the image reads
+          // pixel 0 and is masked out; the short-circuit tests of a per-voxel loop were
+          // mispredicted about every other voxel), then update the 8 voxels at once.
+          RowMeasurements m;
+          if (!gatherRow<U::kNeedsSigma>(pz, ufs, vfs, cam, f, xi, m)) continue;
+          U::applyRow(ch, base, m, k);
         }
     }
   });
@@ -241,23 +214,32 @@ std::vector<int32_t> TsdfIntegrator::touchedBlocks(const PreparedFrame& f, const
   std::vector<std::vector<int64_t>>& found = found_;  // reused: no fresh pages per frame
   found.resize(std::max(found.size(), chunks));
   for (auto& list : found) list.clear();
+  // The grid coordinate of pixel (u, v) at depth z is g = z (A u + B_v) + C (block units):
+  // R ((u - cx) z / fx, (v - cy) z / fy, z) + t - origin, divided by the block length, with
+  // the divisions and the rotation hoisted out of the pixel loop (the per-pixel form cost
+  // ~6 ms of a 640x480 frame). It differs from that form by rounding only, which moves a
+  // block boundary test only where a band edge lies within ~1e-15 blocks of it.
+  const Eigen::Vector3d A = R.col(0) / (k.fx * blen);
+  const Eigen::Vector3d C = (t - org) / blen;
+  const double xr = xi / blen;
   parallelForChunks(static_cast<size_t>(f.height), grain, [&](size_t v0, size_t v1) {
     std::vector<int64_t>& out = found[v0 / grain];
     Eigen::Vector3i last_lo(-1, -1, -1), last_hi(-2, -2, -2);
-    for (int v = static_cast<int>(v0); v < static_cast<int>(v1); ++v)
+    for (int v = static_cast<int>(v0); v < static_cast<int>(v1); ++v) {
+      const Eigen::Vector3d B = (R.col(1) * ((v - k.cy) / k.fy) + R.col(2)) / blen - A * k.cx;
+      const float* depth = f.depth.data() + static_cast<size_t>(v) * f.width;
+      const float* sig = need_sigma ? f.sigma_sq.data() + static_cast<size_t>(v) * f.width : nullptr;
       for (int u = 0; u < f.width; ++u) {
-        const size_t i = static_cast<size_t>(v) * f.width + u;
-        const double z = f.depth[i];
+        const double z = depth[u];
         if (!(z > 0)) continue;
-        if (need_sigma && !(f.sigma_sq[i] > 0)) continue;
-        const Eigen::Vector3d pc((u - k.cx) * z / k.fx, (v - k.cy) * z / k.fy, z);
-        const Eigen::Vector3d g = (R * pc + t - org) / blen;
+        if (need_sigma && !(sig[u] > 0)) continue;
+        const Eigen::Vector3d g = z * (A * double(u) + B) + C;
         Eigen::Vector3i lo, hi;
         bool outside = false;
         for (int a = 0; a < 3; ++a) {
-          lo[a] = std::max(0, fastFloor(g[a] - xi / blen));
-          hi[a] = std::min(bd[a] - 1, fastFloor(g[a] + xi / blen));
-          if (lo[a] > hi[a] || g[a] + xi / blen < 0) outside = true;
+          lo[a] = std::max(0, fastFloor(g[a] - xr));
+          hi[a] = std::min(bd[a] - 1, fastFloor(g[a] + xr));
+          if (lo[a] > hi[a] || g[a] + xr < 0) outside = true;
         }
         if (outside) continue;
         if (lo == last_lo && hi == last_hi) continue;
@@ -267,6 +249,7 @@ std::vector<int32_t> TsdfIntegrator::touchedBlocks(const PreparedFrame& f, const
           for (int by = lo.y(); by <= hi.y(); ++by)
             for (int bx = lo.x(); bx <= hi.x(); ++bx) out.push_back(vol.linearBlock({bx, by, bz}));
       }
+    }
   });
   std::vector<int32_t> ids;
   for (const auto& list : found)

@@ -3,6 +3,10 @@
 #include <cmath>
 #include <filesystem>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 #include <nlohmann/json.hpp>
 #include <yaml-cpp/yaml.h>
 
@@ -17,10 +21,54 @@ double ahnAngular(double theta) {
   const double gap = kHalfPi - theta;
   return theta / (gap * gap);
 }
+
+// z^{3/2} as z sqrt(z): within an ulp of std::pow(z, 1.5) and several times cheaper (the
+// fusion's per-pixel preparation evaluates it ~300k times per 640x480 frame; bench/fusion).
+inline double pow15(double z) { return z * std::sqrt(z); }
+
+/// c0 + c1 z + c2 z^2 + k z^{3/2} theta / (pi/2 - theta)^2 for n pixels, each with the
+/// operations of the scalar sigma() in its order (IEEE mul, add, div, sqrt; no FMA on the
+/// x86-64 baseline), so out[i] equals sigma(z[i], theta[i]) bit for bit. With c1 = 0 the
+/// c1 term is left out, as EnsensoModel::sigma does (adding +0 would not change a value
+/// anyway). GCC does not vectorize std::sqrt without -fno-math-errno, hence the intrinsics.
+template <bool kLinear>
+void ahnSigmaBatch(double c0, double c1, double c2, double k, const double* z, const double* theta, size_t n,
+                   double* out) {
+  size_t i = 0;
+#if defined(__SSE2__)
+  const __m128d vc0 = _mm_set1_pd(c0), vc1 = _mm_set1_pd(c1), vc2 = _mm_set1_pd(c2), vk = _mm_set1_pd(k),
+                half_pi = _mm_set1_pd(kHalfPi);
+  for (; i + 2 <= n; i += 2) {
+    const __m128d zz = _mm_loadu_pd(z + i), th = _mm_loadu_pd(theta + i);
+    __m128d s = vc0;
+    if constexpr (kLinear) s = _mm_add_pd(s, _mm_mul_pd(vc1, zz));
+    s = _mm_add_pd(s, _mm_mul_pd(_mm_mul_pd(vc2, zz), zz));
+    const __m128d gap = _mm_sub_pd(half_pi, th);
+    const __m128d ang = _mm_div_pd(th, _mm_mul_pd(gap, gap));
+    const __m128d p15 = _mm_mul_pd(zz, _mm_sqrt_pd(zz));
+    _mm_storeu_pd(out + i, _mm_add_pd(s, _mm_mul_pd(_mm_mul_pd(vk, p15), ang)));
+  }
+#endif
+  for (; i < n; ++i) {
+    const double zz = z[i];
+    double s = c0;
+    if constexpr (kLinear) s = s + c1 * zz;
+    s = s + c2 * zz * zz;
+    out[i] = s + k * pow15(zz) * ahnAngular(theta[i]);
+  }
+}
 }  // namespace
 
+void NoiseModel::sigmaBatch(const double* z_m, const double* theta_rad, size_t n, double* out) const {
+  for (size_t i = 0; i < n; ++i) out[i] = sigma(z_m[i], theta_rad[i]);
+}
+
 double AhnD435Model::sigma(double z, double theta) const {
-  return p_.c0_m + p_.c1 * z + p_.c2_per_m * z * z + p_.angular_coeff * std::pow(z, 1.5) * ahnAngular(theta);
+  return p_.c0_m + p_.c1 * z + p_.c2_per_m * z * z + p_.angular_coeff * pow15(z) * ahnAngular(theta);
+}
+
+void AhnD435Model::sigmaBatch(const double* z_m, const double* theta_rad, size_t n, double* out) const {
+  ahnSigmaBatch<true>(p_.c0_m, p_.c1, p_.c2_per_m, p_.angular_coeff, z_m, theta_rad, n, out);
 }
 
 nlohmann::json AhnD435Model::parameters() const {
@@ -30,7 +78,11 @@ nlohmann::json AhnD435Model::parameters() const {
 }
 
 double EnsensoModel::sigma(double z, double theta) const {
-  return p_.c0_m + p_.c2_per_m * z * z + p_.angular_coeff * std::pow(z, 1.5) * ahnAngular(theta);
+  return p_.c0_m + p_.c2_per_m * z * z + p_.angular_coeff * pow15(z) * ahnAngular(theta);
+}
+
+void EnsensoModel::sigmaBatch(const double* z_m, const double* theta_rad, size_t n, double* out) const {
+  ahnSigmaBatch<false>(p_.c0_m, 0.0, p_.c2_per_m, p_.angular_coeff, z_m, theta_rad, n, out);
 }
 
 nlohmann::json EnsensoModel::parameters() const {

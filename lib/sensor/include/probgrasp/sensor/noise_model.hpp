@@ -7,6 +7,7 @@
 //              file, plus Ahn's angular form (coefficient scaled, see EnsensoModel)
 //  - kinect:   Nguyen, Izadi, Lovell 2012 (axial noise of Kinect-type sensors)
 //  - constant: one sigma everywhere (a baseline, and Bylow-style assumptions)
+#include <cstddef>
 #include <memory>
 #include <string>
 
@@ -22,6 +23,10 @@ class NoiseModel {
   virtual ~NoiseModel() = default;
   /// sigma_z [m] at depth z [m] and incidence theta [rad], theta in [0, pi/2).
   virtual double sigma(double z_m, double theta_rad) const = 0;
+  /// out[i] = sigma(z_m[i], theta_rad[i]) for i < n, bit for bit: one virtual call per
+  /// batch instead of per pixel, and the built-in models evaluate 2 pixels per SSE2
+  /// instruction (the fusion's per-frame preparation, bench/fusion). The default loops sigma().
+  virtual void sigmaBatch(const double* z_m, const double* theta_rad, size_t n, double* out) const;
   virtual std::string name() const = 0;
   /// Parameters with units, for JSON results.
   virtual nlohmann::json parameters() const = 0;
@@ -36,6 +41,7 @@ class AhnD435Model : public NoiseModel {
   AhnD435Model() = default;
   explicit AhnD435Model(Params p) : p_(p) {}
   double sigma(double z_m, double theta_rad) const override;
+  void sigmaBatch(const double* z_m, const double* theta_rad, size_t n, double* out) const override;
   std::string name() const override { return "d435"; }
   nlohmann::json parameters() const override;
   const Params& params() const { return p_; }
@@ -60,6 +66,7 @@ class EnsensoModel : public NoiseModel {
   EnsensoModel() = default;
   explicit EnsensoModel(Params p) : p_(p) {}
   double sigma(double z_m, double theta_rad) const override;
+  void sigmaBatch(const double* z_m, const double* theta_rad, size_t n, double* out) const override;
   std::string name() const override { return "ensenso"; }
   nlohmann::json parameters() const override;
 
@@ -87,6 +94,9 @@ class ConstantModel : public NoiseModel {
  public:
   explicit ConstantModel(double sigma_m = 0.001) : sigma_m_(sigma_m) {}
   double sigma(double, double) const override { return sigma_m_; }
+  void sigmaBatch(const double*, const double*, size_t n, double* out) const override {
+    for (size_t i = 0; i < n; ++i) out[i] = sigma_m_;
+  }
   std::string name() const override { return "constant"; }
   nlohmann::json parameters() const override;
 
