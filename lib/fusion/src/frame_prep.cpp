@@ -60,7 +60,7 @@ inline bool tangent(const Points& pts, int width, int height, int u, int v, int 
 }
 
 /// cos(theta) between the ray to p and the normal dx x dy; -1 when the normal is degenerate.
-/// Written out (left-to-right sums, no FMA) so that RowTangents::cosines computes exactly
+/// Written out (left-to-right sums, no FMA) so that RowTangents::compute computes exactly
 /// the same floats 4 pixels at a time.
 inline float cosFromTangents(const Eigen::Vector3f& dx, const Eigen::Vector3f& dy, const Eigen::Vector3f& p) {
   const float n0 = dx[1] * dy[2] - dx[2] * dy[1];
@@ -85,102 +85,96 @@ inline float incidenceCos(const Points& pts, int width, int height, int u, int v
   return cosFromTangents(dx, dy, p);
 }
 
-/// The tangents of every pixel of an interior row v (r <= v < h - r) for u in [r, w - r),
-/// structure-of-arrays so that the loops over u vectorize: per pixel the same operations in
-/// the same order (j ascending) as tangent<>, hence bit-identical sums.
+/// cos theta of every pixel of an interior row v (r <= v < h - r) for u in [r, w - r):
+/// per pixel the operations of tangent<> (j ascending, unusable neighbours adding exactly
+/// 0) and cosFromTangents in the same order, hence bit-identical to incidenceCos. 4 pixels
+/// per SSE2 instruction (the x86-64 baseline), both tangents and the neighbour counts kept
+/// in registers over the whole window, so that each neighbour is loaded once and nothing
+/// but the cosine is stored (one pass instead of 4r passes over 8 row buffers).
 struct RowTangents {
-  std::vector<float> t[6];  // dx.x, dx.y, dx.z, dy.x, dy.y, dy.z
-  std::vector<float> used_x, used_y;  // neighbour counts
-  std::vector<float> cos_theta;       // cosFromTangents per pixel; -1 without a normal
+  std::vector<float> cos_theta;  // per pixel; -1 without a normal
   void compute(const CachedPoints& pts, int w, int v, int r, float jump_rel) {
-    for (auto& a : t) a.assign(static_cast<size_t>(w), 0.f);
-    used_x.assign(static_cast<size_t>(w), 0.f);
-    used_y.assign(static_cast<size_t>(w), 0.f);
+    // the window loop unrolled for the usual radii (the default is 3 px)
+    switch (r) {
+      case 2: return computeR<2>(pts, w, v, r, jump_rel);
+      case 3: return computeR<3>(pts, w, v, r, jump_rel);
+      case 4: return computeR<4>(pts, w, v, r, jump_rel);
+      default: return computeR<0>(pts, w, v, r, jump_rel);
+    }
+  }
+  /// kR > 0: the radius as a compile-time constant (must equal r); 0: r at run time.
+  template <int kR>
+  void computeR(const CachedPoints& pts, int w, int v, int r_run, float jump_rel) {
+    const int r = kR > 0 ? kR : r_run;
+    cos_theta.assign(static_cast<size_t>(w), -1.f);
     const size_t row = static_cast<size_t>(v) * w;
     const float* Z = pts.z + row;
     const float* X = pts.xs + row;
     const float* Y = pts.ys + row;
-    for (int axis = 0; axis < 2; ++axis) {
-      float* __restrict t0 = t[3 * axis].data();
-      float* __restrict t1 = t[3 * axis + 1].data();
-      float* __restrict t2 = t[3 * axis + 2].data();
-      float* __restrict used = axis == 0 ? used_x.data() : used_y.data();
-      const ptrdiff_t stride = axis == 0 ? 1 : w;
-      for (int j = -r; j <= r; ++j) {
-        if (j == 0) continue;
-        const float fj = static_cast<float>(j);
-        const float* Zj = Z + j * stride;
-        const float* Xj = X + j * stride;
-        const float* Yj = Y + j * stride;
-        // SSE2 (x86-64 baseline), 4 pixels at a time; IEEE mul and add in the same order as
-        // the scalar tail and tangent<>, so the sums are bit-identical.
-        int u = r;
-#if defined(__SSE2__)
-        const __m128 zero = _mm_setzero_ps(), one = _mm_set1_ps(1.f), jr = _mm_set1_ps(jump_rel),
-                     vj = _mm_set1_ps(fj), absmask = _mm_castsi128_ps(_mm_set1_epi32(0x7fffffff));
-        for (; u + 4 <= w - r; u += 4) {
-          const __m128 z = _mm_loadu_ps(Z + u), zz = _mm_loadu_ps(Zj + u);
-          const __m128 ok = _mm_and_ps(_mm_cmpgt_ps(zz, zero),
-                                       _mm_cmple_ps(_mm_and_ps(_mm_sub_ps(zz, z), absmask), _mm_mul_ps(jr, z)));
-          _mm_storeu_ps(used + u, _mm_add_ps(_mm_loadu_ps(used + u), _mm_and_ps(ok, one)));
-          const __m128 wgt = _mm_and_ps(ok, vj);
-          const __m128 X0 = _mm_loadu_ps(X + u), Y0 = _mm_loadu_ps(Y + u);
-          _mm_storeu_ps(t0 + u, _mm_add_ps(_mm_loadu_ps(t0 + u), _mm_mul_ps(wgt, _mm_sub_ps(_mm_loadu_ps(Xj + u), X0))));
-          _mm_storeu_ps(t1 + u, _mm_add_ps(_mm_loadu_ps(t1 + u), _mm_mul_ps(wgt, _mm_sub_ps(_mm_loadu_ps(Yj + u), Y0))));
-          _mm_storeu_ps(t2 + u, _mm_add_ps(_mm_loadu_ps(t2 + u), _mm_mul_ps(wgt, _mm_sub_ps(zz, z))));
-        }
-#endif
-        for (; u < w - r; ++u) {
-          const float z = Z[u], zz = Zj[u];
-          // Depths are finite here (prepareFrame filters them), so <= is !(>) of tangent<>.
-          const bool ok = (zz > 0.f) && (std::abs(zz - z) <= jump_rel * z);
-          used[u] += ok ? 1.f : 0.f;
-          const float wgt = ok ? fj : 0.f;  // 0 for unusable neighbours: adds exactly nothing
-          t0[u] += wgt * (Xj[u] - X[u]);
-          t1[u] += wgt * (Yj[u] - Y[u]);
-          t2[u] += wgt * (zz - z);
-        }
-      }
-    }
-    cosines(pts, w, v, r);
-  }
-
-  /// cos theta of every interior pixel, the operations of cosFromTangents (Eigen's cross,
-  /// dot and norm of 3-vectors are plain left-to-right sums) 4 pixels at a time.
-  void cosines(const CachedPoints& pts, int w, int v, int r) {
-    cos_theta.assign(static_cast<size_t>(w), -1.f);
-    const size_t row = static_cast<size_t>(v) * w;
-    const float *X = pts.xs + row, *Y = pts.ys + row, *Z = pts.z + row;
-    const float *a0 = t[0].data(), *a1 = t[1].data(), *a2 = t[2].data();
-    const float *b0 = t[3].data(), *b1 = t[4].data(), *b2 = t[5].data();
     int u = r;
 #if defined(__SSE2__)
     const __m128 zero = _mm_setzero_ps(), one = _mm_set1_ps(1.f), minus1 = _mm_set1_ps(-1.f),
-                 absmask = _mm_castsi128_ps(_mm_set1_epi32(0x7fffffff));
+                 jr = _mm_set1_ps(jump_rel), absmask = _mm_castsi128_ps(_mm_set1_epi32(0x7fffffff));
     for (; u + 4 <= w - r; u += 4) {
-      const __m128 x0 = _mm_loadu_ps(a0 + u), x1 = _mm_loadu_ps(a1 + u), x2 = _mm_loadu_ps(a2 + u);
-      const __m128 y0 = _mm_loadu_ps(b0 + u), y1 = _mm_loadu_ps(b1 + u), y2 = _mm_loadu_ps(b2 + u);
+      const __m128 z = _mm_loadu_ps(Z + u), X0 = _mm_loadu_ps(X + u), Y0 = _mm_loadu_ps(Y + u);
+      const __m128 jump = _mm_mul_ps(jr, z);
+      __m128 t[2][3], used[2];
+      for (int axis = 0; axis < 2; ++axis) {
+        const ptrdiff_t stride = axis == 0 ? 1 : w;
+        __m128 t0 = zero, t1 = zero, t2 = zero, n = zero;
+        for (int j = -r; j <= r; ++j) {
+          if (j == 0) continue;
+          const ptrdiff_t o = u + j * stride;
+          const __m128 zz = _mm_loadu_ps(Z + o);
+          const __m128 ok =
+              _mm_and_ps(_mm_cmpgt_ps(zz, zero), _mm_cmple_ps(_mm_and_ps(_mm_sub_ps(zz, z), absmask), jump));
+          n = _mm_add_ps(n, _mm_and_ps(ok, one));
+          const __m128 wgt = _mm_and_ps(ok, _mm_set1_ps(static_cast<float>(j)));
+          t0 = _mm_add_ps(t0, _mm_mul_ps(wgt, _mm_sub_ps(_mm_loadu_ps(X + o), X0)));
+          t1 = _mm_add_ps(t1, _mm_mul_ps(wgt, _mm_sub_ps(_mm_loadu_ps(Y + o), Y0)));
+          t2 = _mm_add_ps(t2, _mm_mul_ps(wgt, _mm_sub_ps(zz, z)));
+        }
+        t[axis][0] = t0, t[axis][1] = t1, t[axis][2] = t2, used[axis] = n;
+      }
+      // cosFromTangents(dx, dy, p), operation by operation
+      const __m128 x0 = t[0][0], x1 = t[0][1], x2 = t[0][2], y0 = t[1][0], y1 = t[1][1], y2 = t[1][2];
       const __m128 n0 = _mm_sub_ps(_mm_mul_ps(x1, y2), _mm_mul_ps(x2, y1));
       const __m128 n1 = _mm_sub_ps(_mm_mul_ps(x2, y0), _mm_mul_ps(x0, y2));
       const __m128 n2 = _mm_sub_ps(_mm_mul_ps(x0, y1), _mm_mul_ps(x1, y0));
       const __m128 nn =
           _mm_sqrt_ps(_mm_add_ps(_mm_add_ps(_mm_mul_ps(n0, n0), _mm_mul_ps(n1, n1)), _mm_mul_ps(n2, n2)));
-      const __m128 px = _mm_loadu_ps(X + u), py = _mm_loadu_ps(Y + u), pz = _mm_loadu_ps(Z + u);
-      const __m128 dot = _mm_add_ps(_mm_add_ps(_mm_mul_ps(n0, px), _mm_mul_ps(n1, py)), _mm_mul_ps(n2, pz));
-      const __m128 pn =
-          _mm_sqrt_ps(_mm_add_ps(_mm_add_ps(_mm_mul_ps(px, px), _mm_mul_ps(py, py)), _mm_mul_ps(pz, pz)));
+      const __m128 dot = _mm_add_ps(_mm_add_ps(_mm_mul_ps(n0, X0), _mm_mul_ps(n1, Y0)), _mm_mul_ps(n2, z));
+      const __m128 pn = _mm_sqrt_ps(_mm_add_ps(_mm_add_ps(_mm_mul_ps(X0, X0), _mm_mul_ps(Y0, Y0)), _mm_mul_ps(z, z)));
       const __m128 c = _mm_min_ps(_mm_div_ps(_mm_and_ps(dot, absmask), _mm_mul_ps(nn, pn)), one);
       const __m128 ok = _mm_and_ps(_mm_cmpgt_ps(nn, zero),
-                                   _mm_and_ps(_mm_cmpgt_ps(_mm_loadu_ps(used_x.data() + u), zero),
-                                              _mm_cmpgt_ps(_mm_loadu_ps(used_y.data() + u), zero)));
+                                   _mm_and_ps(_mm_cmpgt_ps(used[0], zero), _mm_cmpgt_ps(used[1], zero)));
       _mm_storeu_ps(cos_theta.data() + u, _mm_or_ps(_mm_and_ps(ok, c), _mm_andnot_ps(ok, minus1)));
     }
 #endif
     for (; u < w - r; ++u) {
-      const size_t q = static_cast<size_t>(u);
-      if (used_x[q] > 0.f && used_y[q] > 0.f)
-        cos_theta[q] = cosFromTangents(Eigen::Vector3f(a0[q], a1[q], a2[q]), Eigen::Vector3f(b0[q], b1[q], b2[q]),
-                                       Eigen::Vector3f(X[q], Y[q], Z[q]));
+      const float z = Z[u];
+      Eigen::Vector3f t[2];
+      float used[2];
+      for (int axis = 0; axis < 2; ++axis) {
+        const ptrdiff_t stride = axis == 0 ? 1 : w;
+        float t0 = 0.f, t1 = 0.f, t2 = 0.f, n = 0.f;
+        for (int j = -r; j <= r; ++j) {
+          if (j == 0) continue;
+          const ptrdiff_t o = u + j * stride;
+          const float zz = Z[o];
+          // Depths are finite here (prepareFrame filters them), so <= is !(>) of tangent<>.
+          const bool ok = (zz > 0.f) && (std::abs(zz - z) <= jump_rel * z);
+          n += ok ? 1.f : 0.f;
+          const float wgt = ok ? static_cast<float>(j) : 0.f;  // 0 for unusable neighbours: adds exactly nothing
+          t0 += wgt * (X[o] - X[u]);
+          t1 += wgt * (Y[o] - Y[u]);
+          t2 += wgt * (zz - z);
+        }
+        t[axis] = Eigen::Vector3f(t0, t1, t2);
+        used[axis] = n;
+      }
+      if (used[0] > 0.f && used[1] > 0.f)
+        cos_theta[static_cast<size_t>(u)] = cosFromTangents(t[0], t[1], Eigen::Vector3f(X[u], Y[u], z));
     }
   }
 };
@@ -220,15 +214,20 @@ inline void acosUnitBatch(const double* c, size_t n, double* out) {
 struct RowSigma {
   std::vector<size_t> index;
   std::vector<double> z, cos, theta, sigma;
-  void clear() {
-    index.clear();
-    z.clear();
-    cos.clear();
+  size_t n = 0;
+  void reset(int width) {
+    const size_t w = static_cast<size_t>(width);
+    if (index.size() < w) {
+      index.resize(w);
+      for (auto* a : {&z, &cos, &theta, &sigma}) a->resize(w);
+    }
+    n = 0;
   }
   void push(size_t i, float zz, float c) {
-    index.push_back(i);
-    z.push_back(zz);
-    cos.push_back(c);
+    index[n] = i;
+    z[n] = zz;
+    cos[n] = c;
+    ++n;
   }
 };
 
@@ -310,7 +309,7 @@ void prepareFrame(const DepthFrame& frame, const Intrinsics& k, double min_depth
         if (rows_inside) rt.compute(pts, w, v, r, jump_rel);
         // cos theta of the row's valid pixels, then theta and sigma of all of them in one
         // batch (vectorized acos and noise model, one virtual call per row)
-        rs.clear();
+        rs.reset(w);
         for (int u = 0; u < w; ++u) {
           const size_t i = static_cast<size_t>(v) * w + u;
           const float z = f.depth[i];
@@ -325,9 +324,7 @@ void prepareFrame(const DepthFrame& frame, const Intrinsics& k, double min_depth
           if (c < 0) continue;
           rs.push(i, z, c);
         }
-        const size_t n = rs.index.size();
-        rs.theta.resize(n);
-        rs.sigma.resize(n);
+        const size_t n = rs.n;
         acosUnitBatch(rs.cos.data(), n, rs.theta.data());
         noise->sigmaBatch(rs.z.data(), rs.theta.data(), n, rs.sigma.data());
         for (size_t j = 0; j < n; ++j) {
