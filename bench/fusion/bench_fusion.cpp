@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <map>
 #include <optional>
+#include <set>
 #include <thread>
 
 #include <benchmark/benchmark.h>
@@ -205,15 +206,26 @@ std::map<std::string, Row> g_rows;
 
 class TableReporter : public benchmark::ConsoleReporter {
  public:
+  // With --benchmark_repetitions=N the table takes each benchmark's median (a single run on
+  // the shared 2-core machine moves by +-20 %); otherwise its one run.
   void ReportRuns(const std::vector<Run>& runs) override {
     for (const Run& r : runs) {
+      const std::string& key = r.run_name.function_name;
+      if (r.run_type == Run::RT_Aggregate) {
+        if (r.aggregate_name != "median") continue;
+        medians_.insert(key);
+      } else if (medians_.count(key)) {
+        continue;
+      }
       const double ms = r.GetAdjustedRealTime();  // unit set to ms below
       auto get = [&](const char* c) { return r.counters.count(c) ? double(r.counters.at(c)) : 0.0; };
-      g_rows[r.run_name.function_name] = {ms / kFrames, r.GetAdjustedCPUTime() / kFrames, get("bytes_per_voxel"),
-                                          get("memory_MB")};
+      g_rows[key] = {ms / kFrames, r.GetAdjustedCPUTime() / kFrames, get("bytes_per_voxel"), get("memory_MB")};
     }
     ConsoleReporter::ReportRuns(runs);
   }
+
+ private:
+  std::set<std::string> medians_;
 };
 
 std::vector<Variant> benchVariants() {
@@ -265,7 +277,8 @@ int main(int argc, char** argv) {
   benchmark::RunSpecifiedBenchmarks(&reporter);
 
   std::printf("\nPer-frame integration [ms] (%d frames, same input), ratio to open3d VoxelBlockGrid, memory\n", kFrames);
-  std::printf("(wall = real time; cpu = main-thread CPU time, the fairer number on a shared machine for 1 thread)\n");
+  std::printf("(wall = real time; cpu = main-thread CPU time, the fairer number on a shared machine for 1 thread;\n"
+              " medians when run with --benchmark_repetitions=N)\n");
   std::printf("%-24s %-8s %-16s %10s %8s %10s %8s %12s %10s\n", "scale", "threads", "variant", "wall_ms", "ratio",
               "cpu_ms", "ratio", "bytes/voxel", "MB");
   for (int s = 0; s < static_cast<int>(std::size(kScales)); ++s)

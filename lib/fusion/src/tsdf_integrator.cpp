@@ -225,6 +225,9 @@ std::vector<int32_t> TsdfIntegrator::touchedBlocks(const PreparedFrame& f, const
   parallelForChunks(static_cast<size_t>(f.height), grain, [&](size_t v0, size_t v1) {
     std::vector<int64_t>& out = found[v0 / grain];
     Eigen::Vector3i last_lo(-1, -1, -1), last_hi(-2, -2, -2);
+    constexpr size_t kRecent = 1024;  // direct-mapped by linear block index
+    int64_t recent[kRecent];
+    std::fill(std::begin(recent), std::end(recent), int64_t(-1));
     for (int v = static_cast<int>(v0); v < static_cast<int>(v1); ++v) {
       const Eigen::Vector3d B = (R.col(1) * ((v - k.cy) / k.fy) + R.col(2)) / blen - A * k.cx;
       const float* depth = f.depth.data() + static_cast<size_t>(v) * f.width;
@@ -247,7 +250,15 @@ std::vector<int32_t> TsdfIntegrator::touchedBlocks(const PreparedFrame& f, const
         last_hi = hi;
         for (int bz = lo.z(); bz <= hi.z(); ++bz)
           for (int by = lo.y(); by <= hi.y(); ++by)
-            for (int bx = lo.x(); bx <= hi.x(); ++bx) out.push_back(vol.linearBlock({bx, by, bz}));
+            for (int bx = lo.x(); bx <= hi.x(); ++bx) {
+              // A block listed recently by this chunk is dropped: a later repeat in the same
+              // list is never a first occurrence, so the ids below come out the same.
+              const int64_t l = vol.linearBlock({bx, by, bz});
+              int64_t& slot = recent[static_cast<size_t>(l) & (kRecent - 1)];
+              if (slot == l) continue;
+              slot = l;
+              out.push_back(l);
+            }
       }
     }
   });
