@@ -137,15 +137,24 @@ inline __m128 mask4(const uint32_t* use) { return _mm_castsi128_ps(_mm_load_si12
 /// as std::max(a, b) = (a < b) ? b : a does (NaN and -0 included).
 inline __m128 maxZero(__m128 a) { return _mm_max_ps(_mm_setzero_ps(), a); }
 
+/// Whether 4 lanes of a band variant leave every voxel as it is: no lane is fused and every
+/// lane to be marked free is free already (the voxels in front of the surface after the
+/// first view), so the update is skipped, not computed and thrown away.
+inline bool noChange(__m128 upd, __m128 mark_free, __m128 mu) {
+  return _mm_movemask_ps(_mm_or_ps(upd, _mm_and_ps(mark_free, _mm_cmpord_ps(mu, mu)))) == 0;
+}
+
 /// 4 lanes of BandUpdate<Proposed>::apply: Alg 2 in the order of probabilisticUpdate.
 inline void proposed4(float* mu_p, float* W_p, float* tau_p, float* v_p, __m128 use, __m128 t, __m128 s2,
                       const UpdateConstants& k) {
   const __m128 zero = _mm_setzero_ps(), one = _mm_set1_ps(1.f), two = _mm_set1_ps(2.f);
   const __m128 nan = _mm_set1_ps(std::numeric_limits<float>::quiet_NaN());
-  const __m128 mu = _mm_loadu_ps(mu_p), W = _mm_loadu_ps(W_p), tau = _mm_loadu_ps(tau_p), v = _mm_loadu_ps(v_p);
+  const __m128 mu = _mm_loadu_ps(mu_p), W = _mm_loadu_ps(W_p);
   const __m128 far = _mm_cmpgt_ps(t, one);
   const __m128 mark_free = _mm_and_ps(use, _mm_and_ps(far, _mm_cmpeq_ps(W, zero)));
   const __m128 upd = _mm_andnot_ps(far, use);
+  if (noChange(upd, mark_free, mu)) return;
+  const __m128 tau = _mm_loadu_ps(tau_p), v = _mm_loadu_ps(v_p);
   // leaving the free mark: start from the prior
   const __m128 was_free = _mm_cmpunord_ps(mu, mu);
   const __m128 m0 = _mm_andnot_ps(was_free, mu);
@@ -181,6 +190,7 @@ inline void sensorModel4(float* mu_p, float* W_p, __m128 use, __m128 t, __m128 s
   const __m128 far = _mm_cmpgt_ps(t, one);
   const __m128 mark_free = _mm_and_ps(use, _mm_and_ps(far, _mm_cmpeq_ps(W, zero)));
   const __m128 upd = _mm_andnot_ps(far, use);
+  if (noChange(upd, mark_free, mu)) return;
   const __m128 was_free = _mm_cmpunord_ps(mu, mu);
   const __m128 m0 = _mm_andnot_ps(was_free, mu);
   const __m128 W0 = _mm_andnot_ps(was_free, W);
