@@ -5,15 +5,19 @@
 //  - a whole dense integration (row gather + kernels) against a per-voxel loop written
 //    the plain way (project, test, update one voxel at a time), bit for bit;
 //  - the sparse volume's blocks against the per-pixel band definition (p +- xi);
+//  - the row kernel of Alg 2 against the independent golden states (../shared);
 //  - NoiseModel::sigmaBatch against sigma(), bit for bit (odd lengths: the scalar tail).
 #include <array>
 #include <cmath>
 #include <cstring>
+#include <filesystem>
+#include <fstream>
 #include <optional>
 #include <random>
 #include <set>
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include "../../lib/fusion/src/frame_prep.hpp"
 #include "../../lib/fusion/src/update_kernel.hpp"
@@ -111,6 +115,50 @@ TEST(UpdateKernel, BylowRowsEqualScalarBitForBit) {
   expectRowKernelEqualsScalar<Variant::BylowExp>();
   expectRowKernelEqualsScalar<Variant::BylowLin>();
   expectRowKernelEqualsScalar<Variant::BylowConst>();
+}
+
+TEST(UpdateKernel, ProposedRowMatchesGoldenAlg2States) {
+  // The kernel the volume runs, fed the golden sequences directly (t in normalized units:
+  // psi = t with 1/xi = 1), one sequence per lane, lanes of shorter sequences masked off.
+  const std::filesystem::path golden = std::filesystem::path(PROBGRASP_SHARED_DIR) / "reference/golden/alg2_updates.json";
+  if (!std::filesystem::exists(golden)) GTEST_SKIP() << "shared golden values not found at " << golden;
+  nlohmann::json j;
+  std::ifstream(golden) >> j;
+  const auto& seqs = j["sequences"];
+  ASSERT_GE(seqs.size(), 5u);
+  ASSERT_LE(seqs.size(), size_t(kBlockSide));
+  RowState st{};
+  for (size_t x = 0; x < seqs.size(); ++x) {
+    st.ch[0][x] = 0.f, st.ch[1][x] = 0.f;
+    st.ch[2][x] = seqs[x]["tau0_sq"].get<float>(), st.ch[3][x] = seqs[x]["v0"].get<float>();
+  }
+  float* ch[4] = {st.ch[0], st.ch[1], st.ch[2], st.ch[3]};
+  const detail::UpdateConstants k{1.f, 0.f, 0.f};
+  size_t checked = 0;
+  for (size_t i = 0;; ++i) {
+    detail::RowMeasurements m{};
+    bool any = false;
+    for (size_t x = 0; x < seqs.size(); ++x)
+      if (i < seqs[x]["t"].size()) {
+        m.psi[x] = seqs[x]["t"][i].get<float>();
+        m.sigma_sq[x] = seqs[x]["sigma_sq"][i].get<float>();
+        m.use[x] = ~0u;
+        any = true;
+      }
+    if (!any) break;
+    detail::Update<Variant::Proposed>::applyRow(ch, 0, m, k);
+    for (size_t x = 0; x < seqs.size(); ++x) {
+      if (!m.use[x]) continue;
+      const auto& ref = seqs[x]["states"][i];
+      int c = 0;
+      for (const char* name : {"mu", "W", "tau_sq", "v"}) {
+        const double want = ref[name];
+        EXPECT_NEAR(st.ch[c++][x], want, 2e-5 * std::max(1.0, std::abs(want))) << seqs[x]["name"] << " step " << i << " " << name;
+      }
+      ++checked;
+    }
+  }
+  EXPECT_GE(checked, 150u);
 }
 
 namespace {
