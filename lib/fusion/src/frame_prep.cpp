@@ -8,6 +8,14 @@
 #if defined(__SSE2__)
 #include <emmintrin.h>
 #endif
+// AVX (8 floats) chosen at run time where the CPU has it: the build keeps the default
+// x86-64 flags (CI runs on another machine), only the functions marked target("avx") use it.
+#if defined(__x86_64__) && defined(__GNUC__)
+#define PROBGRASP_AVX_DISPATCH 1
+#include <immintrin.h>
+#else
+#define PROBGRASP_AVX_DISPATCH 0
+#endif
 
 #include "probgrasp/core/error.hpp"
 #include "probgrasp/core/parallel.hpp"
@@ -85,6 +93,63 @@ inline float incidenceCos(const Points& pts, int width, int height, int u, int v
   return cosFromTangents(dx, dy, p);
 }
 
+#if PROBGRASP_AVX_DISPATCH
+bool haveAvx() {
+  static const bool yes = __builtin_cpu_supports("avx");  // CPU and OS (XSAVE) support
+  return yes;
+}
+
+/// RowTangents::computeR's 4-pixel SSE2 loop 8 pixels at a time, the same operations in
+/// the same order (target "avx" has no FMA, so nothing is contracted): bit-identical.
+/// Fills cos[u] for u = u0, u0 + 8, ... while u + 8 <= w - r; returns the first u left.
+template <int kR>
+__attribute__((target("avx"))) int cosRowAvx(const float* Z, const float* X, const float* Y, int w, int r_run,
+                                              float jump_rel, float* cos, int u0) {
+  const int r = kR > 0 ? kR : r_run;
+  const __m256 zero = _mm256_setzero_ps(), one = _mm256_set1_ps(1.f), minus1 = _mm256_set1_ps(-1.f),
+               jr = _mm256_set1_ps(jump_rel), absmask = _mm256_castsi256_ps(_mm256_set1_epi32(0x7fffffff));
+  int u = u0;
+  for (; u + 8 <= w - r; u += 8) {
+    const __m256 z = _mm256_loadu_ps(Z + u), X0 = _mm256_loadu_ps(X + u), Y0 = _mm256_loadu_ps(Y + u);
+    const __m256 jump = _mm256_mul_ps(jr, z);
+    __m256 t[2][3], used[2];
+    for (int axis = 0; axis < 2; ++axis) {
+      const ptrdiff_t stride = axis == 0 ? 1 : w;
+      __m256 t0 = zero, t1 = zero, t2 = zero, n = zero;
+      for (int j = -r; j <= r; ++j) {
+        if (j == 0) continue;
+        const ptrdiff_t o = u + j * stride;
+        const __m256 zz = _mm256_loadu_ps(Z + o);
+        const __m256 ok = _mm256_and_ps(_mm256_cmp_ps(zz, zero, _CMP_GT_OS),
+                                        _mm256_cmp_ps(_mm256_and_ps(_mm256_sub_ps(zz, z), absmask), jump, _CMP_LE_OS));
+        n = _mm256_add_ps(n, _mm256_and_ps(ok, one));
+        const __m256 wgt = _mm256_and_ps(ok, _mm256_set1_ps(static_cast<float>(j)));
+        t0 = _mm256_add_ps(t0, _mm256_mul_ps(wgt, _mm256_sub_ps(_mm256_loadu_ps(X + o), X0)));
+        t1 = _mm256_add_ps(t1, _mm256_mul_ps(wgt, _mm256_sub_ps(_mm256_loadu_ps(Y + o), Y0)));
+        t2 = _mm256_add_ps(t2, _mm256_mul_ps(wgt, _mm256_sub_ps(zz, z)));
+      }
+      t[axis][0] = t0, t[axis][1] = t1, t[axis][2] = t2, used[axis] = n;
+    }
+    const __m256 x0 = t[0][0], x1 = t[0][1], x2 = t[0][2], y0 = t[1][0], y1 = t[1][1], y2 = t[1][2];
+    const __m256 n0 = _mm256_sub_ps(_mm256_mul_ps(x1, y2), _mm256_mul_ps(x2, y1));
+    const __m256 n1 = _mm256_sub_ps(_mm256_mul_ps(x2, y0), _mm256_mul_ps(x0, y2));
+    const __m256 n2 = _mm256_sub_ps(_mm256_mul_ps(x0, y1), _mm256_mul_ps(x1, y0));
+    const __m256 nn = _mm256_sqrt_ps(
+        _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(n0, n0), _mm256_mul_ps(n1, n1)), _mm256_mul_ps(n2, n2)));
+    const __m256 dot =
+        _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(n0, X0), _mm256_mul_ps(n1, Y0)), _mm256_mul_ps(n2, z));
+    const __m256 pn = _mm256_sqrt_ps(
+        _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(X0, X0), _mm256_mul_ps(Y0, Y0)), _mm256_mul_ps(z, z)));
+    const __m256 c = _mm256_min_ps(_mm256_div_ps(_mm256_and_ps(dot, absmask), _mm256_mul_ps(nn, pn)), one);
+    const __m256 ok = _mm256_and_ps(_mm256_cmp_ps(nn, zero, _CMP_GT_OS),
+                                    _mm256_and_ps(_mm256_cmp_ps(used[0], zero, _CMP_GT_OS),
+                                                  _mm256_cmp_ps(used[1], zero, _CMP_GT_OS)));
+    _mm256_storeu_ps(cos + u, _mm256_or_ps(_mm256_and_ps(ok, c), _mm256_andnot_ps(ok, minus1)));
+  }
+  return u;
+}
+#endif
+
 /// cos theta of every pixel of an interior row v (r <= v < h - r) for u in [r, w - r):
 /// per pixel the operations of tangent<> (j ascending, unusable neighbours adding exactly
 /// 0) and cosFromTangents in the same order, hence bit-identical to incidenceCos. 4 pixels
@@ -112,6 +177,9 @@ struct RowTangents {
     const float* X = pts.xs + row;
     const float* Y = pts.ys + row;
     int u = r;
+#if PROBGRASP_AVX_DISPATCH
+    if (haveAvx()) u = cosRowAvx<kR>(Z, X, Y, w, r, jump_rel, cos_theta.data(), u);
+#endif
 #if defined(__SSE2__)
     const __m128 zero = _mm_setzero_ps(), one = _mm_set1_ps(1.f), minus1 = _mm_set1_ps(-1.f),
                  jr = _mm_set1_ps(jump_rel), absmask = _mm_castsi128_ps(_mm_set1_epi32(0x7fffffff));
