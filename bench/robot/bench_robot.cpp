@@ -3,6 +3,7 @@
 #include <benchmark/benchmark.h>
 
 #include <cstdlib>
+#include <optional>
 #include <string>
 
 #include <algorithm>
@@ -11,6 +12,7 @@
 #include "probgrasp/core/random.hpp"
 #include "probgrasp/robot/collision_map.hpp"
 #include "probgrasp/robot/ik.hpp"
+#include "probgrasp/robot/knn_cache.hpp"
 #include "probgrasp/robot/kinematics.hpp"
 #include "probgrasp/robot/self_collision.hpp"
 
@@ -91,5 +93,33 @@ static void BM_MapKnn500(benchmark::State& s) {
   s.counters["cells"] = static_cast<double>(map.size());
 }
 BENCHMARK(BM_MapKnn500)->Arg(10)->Arg(50)->Arg(100)->Arg(500)->Unit(benchmark::kMicrosecond);
+
+// k = 500 along a 1 kHz-like path (1 mrad steps, 0.5 rad out and back) on the 15 deg map:
+// Arg 0 = the KD-tree every query (baseline), Arg k' = KnnCache with k' cached neighbours.
+static void BM_MapKnn500Path(benchmark::State& s) {
+  static const CollisionMap map = [] {
+    CollisionMapParams p;
+    p.step_rad = 15.0 * M_PI / 180.0;
+    return buildCollisionMap(panda(), p);
+  }();
+  const size_t kc = static_cast<size_t>(s.range(0));
+  std::optional<KnnCache> cache;
+  if (kc > 0) cache.emplace(map, 500, kc);
+  Eigen::VectorXd dir(6);
+  dir << 0.5, -0.3, 0.4, 0.2, -0.5, 0.45;
+  dir *= 1e-3 / dir.norm();
+  Eigen::VectorXd q = panda().ready.head(6);
+  std::vector<std::uint32_t> idx;
+  std::vector<float> d;
+  long i = 0;
+  for (auto _ : s) {
+    if (cache) cache->knn(q, idx, d);
+    else map.knn(q, 500, idx, d);
+    benchmark::DoNotOptimize(d.data());
+    q += ((i++ / 500) % 2 == 0) ? dir : Eigen::VectorXd(-dir);
+  }
+  if (cache) s.counters["hit_rate"] = double(cache->hits()) / double(cache->hits() + cache->misses());
+}
+BENCHMARK(BM_MapKnn500Path)->Arg(0)->Arg(1000)->Arg(2000)->Arg(4000)->Unit(benchmark::kMicrosecond);
 
 BENCHMARK_MAIN();

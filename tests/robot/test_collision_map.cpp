@@ -9,6 +9,8 @@
 
 #include "probgrasp/core/random.hpp"
 #include "probgrasp/robot/collision_map.hpp"
+#include "probgrasp/robot/kinematics.hpp"
+#include "probgrasp/robot/self_collision.hpp"
 #include "robot_test_util.hpp"
 
 using namespace probgrasp::robot;
@@ -173,4 +175,97 @@ TEST(CollisionMap, CorruptFileIsDataError) {
   }
   EXPECT_THROW(loadCollisionMap(path), probgrasp::DataError);
   EXPECT_THROW(loadCollisionMap(dir + "/missing.pgcmap"), probgrasp::DataError);
+}
+
+// The cells are stored in the KD-trees' leaf order after an index build (contiguous leaves);
+// that must only renumber them: same set of cells, and a memory-mapped map re-indexed with
+// another leaf size (copied and reordered) still answers exactly.
+TEST(CollisionMap, TreeOrderKeepsCellsAndStaysExact) {
+  const CollisionMapParams p = smallParams();
+  const CollisionMap built = buildCollisionMap(panda(), p);
+  CollisionMapParams no_index = p;
+  no_index.leaf_size = 0;
+  const CollisionMap grid_order = buildCollisionMap(panda(), no_index);
+  ASSERT_EQ(built.size(), grid_order.size());
+  std::multiset<std::vector<int>> a, b;
+  bool same_order = true;
+  for (size_t i = 0; i < built.size(); ++i) {
+    a.insert(std::vector<int>(built.cell(i), built.cell(i) + 6));
+    b.insert(std::vector<int>(grid_order.cell(i), grid_order.cell(i) + 6));
+    same_order = same_order && std::equal(built.cell(i), built.cell(i) + 6, grid_order.cell(i));
+  }
+  EXPECT_EQ(a, b);
+  EXPECT_FALSE(same_order) << "expected the cells renumbered into leaf order";
+  const std::string path = std::string(PROBGRASP_TEST_TMP) + "/order.pgcmap";
+  std::filesystem::create_directories(PROBGRASP_TEST_TMP);
+  saveCollisionMap(built, path);
+  const CollisionMap reindexed = loadCollisionMap(path, 5);  // sidecar has leaf 8: rebuilt, reordered
+  EXPECT_EQ(reindexed.leafSize(), 5);
+  std::multiset<std::vector<int>> c;
+  for (size_t i = 0; i < reindexed.size(); ++i) c.insert(std::vector<int>(reindexed.cell(i), reindexed.cell(i) + 6));
+  EXPECT_EQ(c, b);
+  probgrasp::Rng rng = probgrasp::makeRng(33, 0);
+  std::vector<std::uint32_t> idx;
+  std::vector<float> dist;
+  for (int t = 0; t < 20; ++t) {
+    Eigen::VectorXd q(6);
+    for (int j = 0; j < 6; ++j)
+      q[j] = probgrasp::uniform(rng, reindexed.grid().lower[j], reindexed.grid().lower[j] + reindexed.grid().counts[j] * reindexed.grid().step);
+    std::vector<double> brute;
+    for (size_t i = 0; i < grid_order.size(); ++i) brute.push_back((grid_order.configuration(i) - q).norm());
+    std::sort(brute.begin(), brute.end());
+    reindexed.knn(q, 100, idx, dist);
+    ASSERT_EQ(idx.size(), 100u);
+    for (size_t i = 0; i < idx.size(); ++i) {
+      EXPECT_NEAR(dist[i], brute[i], 1e-5);
+      EXPECT_NEAR((reindexed.configuration(idx[i]) - q).norm(), brute[i], 1e-5);
+    }
+  }
+}
+
+// The reason breakdown behind `robot collision-map explain`: each bit against its own
+// computation, and reasons != 0 exactly when configurationInvalid.
+TEST(CollisionMap, InvalidityReasonsMatchTheirDefinitions) {
+  const RobotModel& m = panda();
+  CollisionMapParams p;
+  p.fixed_last_joint_rad = m.ready[6];
+  probgrasp::Rng rng = probgrasp::makeRng(34, 0);
+  std::array<int, 8> seen{};
+  const SelfCollisionChecker checker(m);
+  for (int t = 0; t < 3000; ++t) {
+    Eigen::VectorXd q6(6);
+    for (int j = 0; j < 6; ++j) q6[j] = probgrasp::uniform(rng, m.joints[j].lower_rad, m.joints[j].upper_rad);
+    if (t % 3 == 0) q6[t % 6] = m.joints[t % 6].lower_rad + 0.02;  // some near a limit
+    const unsigned r = invalidityReasons(m, p, q6);
+    EXPECT_EQ(r != 0, configurationInvalid(m, p, q6));
+    Eigen::VectorXd q = m.ready;
+    q.head(6) = q6;
+    bool limit = false;
+    for (int j = 0; j < 6; ++j)
+      limit = limit || q[j] - m.joints[j].lower_rad < 0.05 || m.joints[j].upper_rad - q[j] < 0.05;
+    const ChainPoses P = forwardKinematics(m, q);
+    const Eigen::MatrixXd J = jacobian(m, P, m.flangeId());
+    const bool low = (J * J.transpose()).determinant() < 0.02 * 0.02;
+    EXPECT_EQ((r & kNearJointLimit) != 0, limit);
+    EXPECT_EQ((r & kLowManipulability) != 0, low);
+    EXPECT_EQ((r & kSelfCollision) != 0, checker.check(P).colliding());
+    ++seen[r & 7u];
+  }
+  for (unsigned bit : {1u, 2u, 4u}) {
+    int n = 0;
+    for (unsigned r = 0; r < 8; ++r)
+      if (r & bit) n += seen[r];
+    EXPECT_GT(n, 10) << "reason " << bit << " never exercised";
+  }
+  // A map's header gives back the parameters it was built with.
+  CollisionMapParams small = smallParams();
+  small.limit_margin_rad = 0.07;
+  small.min_manipulability = 0.03;
+  const CollisionMap map = buildCollisionMap(m, small);
+  const CollisionMapParams back = collisionMapParamsOf(map);
+  EXPECT_DOUBLE_EQ(back.limit_margin_rad, 0.07);
+  EXPECT_DOUBLE_EQ(back.min_manipulability, 0.03);
+  EXPECT_DOUBLE_EQ(back.fixed_last_joint_rad, m.ready[6]);
+  EXPECT_EQ(back.frame, "flange");
+  EXPECT_TRUE(std::isnan(back.table_height_m));
 }

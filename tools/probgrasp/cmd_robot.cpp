@@ -1,6 +1,7 @@
 // `probgrasp robot info|fk|ik|collision-map`: kinematics utilities and the joint-space
 // collision map (thesis 4.4-4.5.1). Parses flags, calls lib/robot, prints JSON.
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <ctime>
@@ -266,6 +267,67 @@ void registerRobot(CLI::App& app, GlobalOptions& g) {
         j["nearest_q_rad"] = std::vector<double>(c.data(), c.data() + c.size());
       }
       emitResult(j, o->out, g);
+    });
+  });
+  auto* explain = cm->add_subcommand("explain", "Why the surface cells are invalid: exact count at joint-limit grid layers, reasons of --samples random cells");
+  addCommon(explain, *o);
+  explain->add_option("--map", o->map, "Map file")->required();
+  explain->add_option("--samples", o->queries, "Surface cells sampled for the reason breakdown (default 1000)")->check(CLI::PositiveNumber);
+  explain->callback([o, &g] {
+    setAction([o, &g] {
+      const RobotModel m = loadRobot(o->robot, configDir());
+      const CollisionMap map = loadCollisionMap(o->map);
+      const CollisionMapParams p = collisionMapParamsOf(map);
+      const GridSpec& grid = map.grid();
+      // Grid values within the margin of a limit, per joint: the cells on such a layer are
+      // invalid whatever the arm's geometry.
+      std::array<std::vector<char>, kMapDims> at_limit;
+      nlohmann::json layers = nlohmann::json::array();
+      for (int j = 0; j < kMapDims; ++j) {
+        const auto ju = static_cast<size_t>(j);
+        at_limit[ju].resize(static_cast<size_t>(grid.counts[ju]));
+        std::vector<int> which;
+        for (int i = 0; i < grid.counts[ju]; ++i) {
+          const double v = grid.lower[ju] + i * grid.step;
+          at_limit[ju][static_cast<size_t>(i)] = v - m.joints[j].lower_rad < p.limit_margin_rad || m.joints[j].upper_rad - v < p.limit_margin_rad;
+          if (at_limit[ju][static_cast<size_t>(i)]) which.push_back(i);
+        }
+        layers.push_back(which);
+      }
+      std::array<double, kMapDims> per_joint{};
+      double on_layer = 0;
+      for (size_t c = 0; c < map.size(); ++c) {
+        bool any = false;
+        for (int j = 0; j < kMapDims; ++j)
+          if (at_limit[static_cast<size_t>(j)][static_cast<size_t>(map.cell(c)[j])]) {
+            per_joint[static_cast<size_t>(j)] += 1;
+            any = true;
+          }
+        on_layer += any;
+      }
+      Rng rng = makeRng(g.seed, 77);
+      std::array<int, 8> hist{};
+      const int n = o->queries;
+      for (int s = 0; s < n; ++s) {
+        const size_t c = std::min(map.size() - 1, static_cast<size_t>(uniform01(rng) * static_cast<double>(map.size())));
+        Eigen::VectorXd q = m.ready;
+        q.head(kMapDims) = map.configuration(c);
+        ++hist[invalidityReasons(m, p, q) & 7u];
+      }
+      const char* names[8] = {"valid", "limit", "manipulability", "limit+manipulability", "self_collision", "limit+self_collision",
+                              "manipulability+self_collision", "all_three"};
+      nlohmann::json reasons;
+      for (int r = 0; r < 8; ++r) reasons[names[r]] = static_cast<double>(hist[static_cast<size_t>(r)]) / n;
+      emitResult({{"command", "robot collision-map explain"},
+                  {"map", o->map},
+                  {"surface_cells", map.size()},
+                  {"limit_margin_rad", p.limit_margin_rad},
+                  {"limit_layers_per_joint", layers},
+                  {"surface_cells_on_limit_layer_per_joint", per_joint},
+                  {"surface_cells_on_any_limit_layer", on_layer},
+                  {"samples", n},
+                  {"sampled_reason_fractions", reasons}},
+                 o->out, g);
     });
   });
   auto* bench = cm->add_subcommand("bench", "Fig 38: k-NN query time vs leaf size (random queries within the grid)");

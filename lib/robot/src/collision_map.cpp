@@ -11,6 +11,8 @@
 #include <cmath>
 #include <cstring>
 #include <fstream>
+#include <limits>
+#include <utility>
 
 #include <fmt/format.h>
 #include <nanoflann.hpp>
@@ -56,22 +58,40 @@ struct Dataset {
 using Tree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<float, Dataset, float, std::uint32_t>, Dataset,
                                                  kMapDims, std::uint32_t>;
 
-// nanoflann's k-best list, shifting a subtree's local indices by the subtree's first cell so
-// several subtrees fill one shared list (their pruning then uses the global k-th distance).
-class OffsetKnnResult {
+// The k-best list nanoflann fills, shared by all subtrees: a subtree's local positions are
+// shifted by its first cell, so its search prunes with the global k-th distance.
+// A max-heap of (squared distance, cell) instead of nanoflann's KNNResultSet, whose sorted
+// insertion shifts up to k entries per accepted point (k = 500 here); the heap costs
+// O(log k) per point and is sorted once at the end. Exact: the same points survive.
+class SharedKnnHeap {
  public:
   using DistanceType = float;
   using IndexType = std::uint32_t;
-  explicit OffsetKnnResult(size_t k) : base_(k) {}
-  void init(std::uint32_t* idx, float* dist) { base_.init(idx, dist); }
+  using Entry = std::pair<float, std::uint32_t>;
+  SharedKnnHeap(Entry* heap, size_t k) : heap_(heap), k_(k) {}
   void setOffset(std::uint32_t offset) { offset_ = offset; }
-  bool addPoint(float d, std::uint32_t i) { return base_.addPoint(d, i + offset_); }
-  float worstDist() const { return base_.worstDist(); }
-  bool full() const { return base_.full(); }
-  size_t size() const { return base_.size(); }
+  bool addPoint(float d, std::uint32_t i) {
+    const Entry e{d, i + offset_};
+    if (n_ < k_) {
+      heap_[n_++] = e;
+      std::push_heap(heap_, heap_ + n_);
+    } else if (e < heap_[0]) {
+      std::pop_heap(heap_, heap_ + k_);
+      heap_[k_ - 1] = e;
+      std::push_heap(heap_, heap_ + k_);
+    }
+    return true;
+  }
+  float worstDist() const { return n_ == k_ ? heap_[0].first : std::numeric_limits<float>::max(); }
+  bool full() const { return n_ == k_; }
+  size_t size() const { return n_; }
+  /// Ascending (distance, cell) after the search.
+  void sortAscending() { std::sort_heap(heap_, heap_ + n_); }
 
  private:
-  nanoflann::KNNResultSet<float, std::uint32_t, size_t> base_;
+  Entry* heap_;
+  size_t k_;
+  size_t n_ = 0;
   std::uint32_t offset_ = 0;
 };
 
@@ -166,6 +186,35 @@ bool configurationInvalid(const RobotModel& m, const CollisionMapParams& p, cons
   const ChainPoses P = forwardKinematics(m, q);
   if (manipulability(jacobian(m, P, m.frameId(p.frame))) < p.min_manipulability) return true;
   return SelfCollisionChecker(m, obstacles(p)).check(P).colliding();
+}
+
+unsigned invalidityReasons(const RobotModel& m, const CollisionMapParams& p, const Eigen::VectorXd& q6) {
+  const Eigen::VectorXd q = fullConfiguration(m, p, q6);
+  unsigned r = 0;
+  for (int j = 0; j < kMapDims; ++j)
+    if (q[j] - m.joints[j].lower_rad < p.limit_margin_rad || m.joints[j].upper_rad - q[j] < p.limit_margin_rad) r |= kNearJointLimit;
+  const ChainPoses P = forwardKinematics(m, q);
+  if (manipulability(jacobian(m, P, m.frameId(p.frame))) < p.min_manipulability) r |= kLowManipulability;
+  if (SelfCollisionChecker(m, obstacles(p)).check(P).colliding()) r |= kSelfCollision;
+  return r;
+}
+
+CollisionMapParams collisionMapParamsOf(const CollisionMap& map) {
+  const nlohmann::json& h = map.metadata();
+  CollisionMapParams p;
+  try {
+    p.step_rad = map.grid().step;
+    p.limit_margin_rad = h.at("limit_margin_rad").get<double>();
+    p.min_manipulability = h.at("min_manipulability").get<double>();
+    p.frame = h.at("frame").get<std::string>();
+    const auto& j7 = h.at("fixed_last_joint_rad");
+    p.fixed_last_joint_rad = j7.is_number() ? j7.get<double>() : NAN;
+    const auto& table = h.at("table_height_m");
+    p.table_height_m = table.is_number() ? table.get<double>() : NAN;
+  } catch (const nlohmann::json::exception& e) {
+    throwDataError("collision map header", "parameters", e.what());
+  }
+  return p;
 }
 
 std::vector<std::int8_t> surfaceCells(const GridSpec& g, const std::vector<std::uint8_t>& invalid) {
@@ -381,6 +430,43 @@ void CollisionMap::buildIndex(int leaf_size, int parts) {
     });
   }
   index_ = std::move(index);
+  orderCellsAsIndex();
+}
+
+// nanoflann 1.4 leaves the points where they are and reaches them through its permutation
+// vAcc, so the ~100 points of one leaf lie scattered over a 140 MB slice of the 2 GB cell
+// array: a k = 500 query touching thousands of them was bound by cache and TLB misses.
+// Storing the cells in the trees' order (and setting vAcc to the identity) makes every leaf
+// one contiguous run. Same points, same trees, same neighbours; the cell numbering changes
+// (knn indices refer to cell(i) of this map, and a saved map keeps this order, so its
+// sidecar loads without any reordering).
+void CollisionMap::orderCellsAsIndex() {
+  if (!index_) return;
+  bool identity = true;
+  for (const auto& part : index_->parts) {
+    const auto& perm = part.tree->vAcc;
+    for (size_t i = 0; i < perm.size() && identity; ++i) identity = perm[i] == i;
+    if (!identity) break;
+  }
+  if (identity) return;
+  std::vector<std::int8_t> ordered(count_ * kMapDims);
+  parallelForChunks(index_->parts.size(), 1, [&](size_t begin, size_t end) {
+    for (size_t p = begin; p < end; ++p) {
+      auto& part = index_->parts[p];
+      auto& perm = part.tree->vAcc;
+      std::int8_t* dst = ordered.data() + part.offset * kMapDims;
+      for (size_t i = 0; i < perm.size(); ++i) {
+        std::memcpy(dst + i * kMapDims, part.data.pts + static_cast<size_t>(perm[i]) * kMapDims, kMapDims);
+        perm[i] = static_cast<std::uint32_t>(i);
+      }
+    }
+  });
+  owned_ = std::move(ordered);
+  if (mapping_) munmap(mapping_, mapping_bytes_);
+  mapping_ = nullptr;
+  mapping_bytes_ = 0;
+  points_ = owned_.data();
+  index_->rebase(points_);
 }
 
 int CollisionMap::indexParts() const { return index_ ? static_cast<int>(index_->parts.size()) : 0; }
@@ -400,8 +486,6 @@ void CollisionMap::knn(const Eigen::VectorXd& q, size_t k, std::vector<std::uint
   float x[kMapDims];
   for (int j = 0; j < kMapDims; ++j) x[j] = static_cast<float>((q[j] - grid_.lower[j]) / grid_.step);
   k = std::min(k, count_);
-  idx.resize(k);
-  dist.resize(k);
   // Squared distance from x to each subtree's box; nearest box first.
   constexpr size_t kMaxParts = 64;
   std::array<std::pair<float, std::uint32_t>, kMaxParts> order{};
@@ -416,18 +500,25 @@ void CollisionMap::knn(const Eigen::VectorXd& q, size_t k, std::vector<std::uint
     order[i] = {d2, static_cast<std::uint32_t>(i)};
   }
   std::sort(order.begin(), order.begin() + static_cast<std::ptrdiff_t>(np));
-  OffsetKnnResult result(k);
-  result.init(idx.data(), dist.data());
+  // One scratch heap per thread, grown once: no allocation per query.
+  thread_local std::vector<SharedKnnHeap::Entry> scratch;
+  if (scratch.size() < k) scratch.resize(k);
+  SharedKnnHeap result(scratch.data(), k);
   for (size_t o = 0; o < np; ++o) {
     if (result.full() && order[o].first > result.worstDist()) break;
     const auto& part = index_->parts[order[o].second];
     result.setOffset(static_cast<std::uint32_t>(part.offset));
     part.tree->findNeighbors(result, x, nanoflann::SearchParams());
   }
+  result.sortAscending();
   const size_t found = result.size();
   idx.resize(found);
   dist.resize(found);
-  for (float& d : dist) d = std::sqrt(d) * static_cast<float>(grid_.step);
+  const float step = static_cast<float>(grid_.step);
+  for (size_t i = 0; i < found; ++i) {
+    idx[i] = scratch[i].second;
+    dist[i] = std::sqrt(scratch[i].first) * step;
+  }
 }
 
 void saveCollisionMap(const CollisionMap& map, const std::string& path) {
@@ -537,7 +628,10 @@ CollisionMap loadCollisionMap(const std::string& path, int leaf_size) {
   map.meta_ = h;
   const int want = leaf_size > 0 ? leaf_size : h.value("leaf_size", 100);
   map.index_ = loadIndexSidecar(path + ".kdtree", map.points_, map.count_, want);
-  if (map.index_) return map;
+  if (map.index_) {
+    map.orderCellsAsIndex();  // a map saved before cells were stored in tree order
+    return map;
+  }
   map.buildIndex(want, h.value("index_parts", 0));
   return map;
 }

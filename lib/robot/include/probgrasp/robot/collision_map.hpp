@@ -64,6 +64,11 @@ GridSpec makeGridSpec(const RobotModel& m, const CollisionMapParams& p);
 /// Brute-force validity of one configuration (the definition the build must reproduce).
 bool configurationInvalid(const RobotModel& m, const CollisionMapParams& p, const Eigen::VectorXd& q);
 
+/// Why a configuration is invalid, every reason that holds (0: valid; configurationInvalid
+/// is reasons != 0). For the surface-cell breakdown of `robot collision-map explain`.
+enum InvalidReason : unsigned { kNearJointLimit = 1, kLowManipulability = 2, kSelfCollision = 4 };
+unsigned invalidityReasons(const RobotModel& m, const CollisionMapParams& p, const Eigen::VectorXd& q);
+
 class CollisionMap {
  public:
   CollisionMap();
@@ -78,16 +83,18 @@ class CollisionMap {
   Eigen::VectorXd configuration(size_t i) const;  ///< 6 joint values [rad]
 
   /// (Re)builds the KD-tree with the given leaf size. The index is `parts` nanoflann trees
-  /// over contiguous slices of the cells (grid order, so roughly joint-6 slabs), built in
+  /// over contiguous slices of the stored cells (grid order after a build, so roughly
+  /// joint-6 slabs; spatially coherent leaf runs after an earlier index), built in
   /// parallel (nanoflann 1.4 has no concurrent build); knn merges them exactly: the subtrees
   /// are searched nearest bounding box first with one shared k-best list, and a subtree
   /// whose box is farther than the current k-th distance is skipped.
-  /// parts <= 0: one per 25e6 cells (at most 16).
+  /// parts <= 0: one per 25e6 cells (at most 16). Afterwards the cells are stored in the
+  /// trees' leaf order (cell numbering changes; a loaded map becomes an owned copy).
   void buildIndex(int leaf_size, int parts = 0);
   int indexParts() const;
   int leafSize() const;
   /// k nearest surface cells to q (first 6 joints used) — indices and L2 distances [rad],
-  /// ascending distance.
+  /// ascending distance (ties by cell index). Exact. Thread-safe (one scratch heap per thread).
   void knn(const Eigen::VectorXd& q, size_t k, std::vector<std::uint32_t>& idx, std::vector<float>& dist_rad) const;
   double indexBytes() const;
 
@@ -101,6 +108,9 @@ class CollisionMap {
   struct Index;  ///< opaque KD-subtrees (collision_map.cpp)
 
  private:
+  /// Stores the cells in the KD-subtrees' leaf order (an owned copy when they are not
+  /// already), so each leaf's points are contiguous; renumbers the cells.
+  void orderCellsAsIndex();
   GridSpec grid_;
   std::vector<std::int8_t> owned_;   ///< points when built in memory
   void* mapping_ = nullptr;          ///< mmap of a loaded file
@@ -110,6 +120,9 @@ class CollisionMap {
   nlohmann::json meta_;
   std::unique_ptr<Index> index_;
 };
+
+/// The map parameters a map file was built with (its header), for re-evaluating its cells.
+CollisionMapParams collisionMapParamsOf(const CollisionMap& map);
 
 /// Builds the map (parallel over fixed chunks; identical for any thread count).
 CollisionMap buildCollisionMap(const RobotModel& m, const CollisionMapParams& p, CollisionMapStats* stats = nullptr);
