@@ -178,3 +178,42 @@ TEST(Controller, SimulatorRespectsLimitsAndReachesAnEasyGoal) {
       ASSERT_LE(std::abs(s.qdot[i][j] - s.qdot[i - 1][j]), m.joints[j].max_acceleration_rad_s2 * p.dt_s + 1e-9);
     }
 }
+
+// The neighbour cache (robot::KnnCache) is exact, so a run with it must follow the run that
+// queries the KD-tree every step (up to the summation order of equal neighbour sets), for
+// both laws, while answering most steps from the cache.
+TEST(Controller, KnnCacheRunMatchesTreeQueryRun) {
+  const RobotModel& m = panda();
+  CollisionMapParams mp;
+  mp.step_rad = 15.0 * M_PI / 180.0;
+  mp.region_lower_rad = {-0.6, -1.77, -0.5, -3.08, -0.5, -0.02};
+  mp.region_upper_rad = {0.6, 0.2, 0.5, -1.5, 0.5, 3.76};
+  mp.leaf_size = 8;
+  const CollisionMap map = buildCollisionMap(m, mp);
+  ASSERT_GT(map.size(), 500u);
+  for (Law law : {Law::kProposed, Law::kPotentialField}) {
+    ControllerParams p;
+    p.law = law;
+    p.alpha = 0.1;
+    p.k = 100;
+    const int cam = m.frameId("camera");
+    const Eigen::Isometry3d T0 = framePose(m, m.ready, cam);
+    p.scan_target = T0 * Eigen::Vector3d(0, 0, 0.4);
+    p.goal_position = T0.translation() + Eigen::Vector3d(0.08, -0.05, -0.05);
+    SimulationParams sp;
+    sp.max_time_s = 1.0;
+    sp.record_every = 1;
+    ControllerParams p_tree = p;
+    p_tree.knn_cache = 0;
+    p.knn_cache = 400;
+    Controller with_cache(m, &map, p), tree_only(m, &map, p_tree);
+    const Simulation a = simulate(m, with_cache, m.ready, sp), b = simulate(m, tree_only, m.ready, sp);
+    ASSERT_EQ(a.steps, b.steps) << lawName(law);
+    ASSERT_EQ(a.q.size(), b.q.size());
+    for (size_t i = 0; i < a.q.size(); ++i) ASSERT_LT((a.q[i] - b.q[i]).norm(), 1e-9) << lawName(law) << " sample " << i;
+    EXPECT_DOUBLE_EQ(a.min_distance_rad, b.min_distance_rad);
+    EXPECT_EQ(a.knn_queries, static_cast<size_t>(a.steps));
+    EXPECT_EQ(b.knn_cache_hits, 0u);
+    EXPECT_GT(a.knn_cache_hits, a.knn_queries * 9 / 10) << lawName(law);
+  }
+}

@@ -16,6 +16,7 @@ struct ControlOptions {
   std::string target = "0.35,0.30,0.10", goal = "-0.15,0.35,0.45";
   double beta = 10, d_thr = 0.3, dt = 0.001, step_deg = 15, max_time = 30, speed = 0.05;
   int k = 500;
+  int knn_cache = 2000;
 };
 
 void registerControl(CLI::App& app, GlobalOptions& g) {
@@ -30,6 +31,7 @@ void registerControl(CLI::App& app, GlobalOptions& g) {
   f->add_option("--beta", o->beta, "Null-space weight beta (default 10)");
   f->add_option("--d-thr-rad", o->d_thr, "Activation threshold d_thr [rad] (default 0.3)")->check(CLI::PositiveNumber);
   f->add_option("--k", o->k, "Neighbours per query (default 500)")->check(CLI::PositiveNumber);
+  f->add_option("--knn-cache", o->knn_cache, "Neighbours cached between steps, exact by the triangle inequality (default 2000; 0: query the KD-tree every step)")->check(CLI::NonNegativeNumber);
   f->add_option("--dt-s", o->dt, "Control period [s] (default 0.001)")->check(CLI::PositiveNumber);
   f->add_option("--speed-m-s", o->speed, "Desired linear speed l_vd [m/s] (default 0.05)")->check(CLI::PositiveNumber);
   f->add_option("--max-time-s", o->max_time, "Simulated time limit per run [s] (default 30)")->check(CLI::PositiveNumber);
@@ -59,6 +61,7 @@ void registerControl(CLI::App& app, GlobalOptions& g) {
       p.beta = o->beta;
       p.d_thr_rad = o->d_thr;
       p.k = static_cast<size_t>(o->k);
+      p.knn_cache = static_cast<size_t>(o->knn_cache);
       p.dt_s = o->dt;
       p.linear_speed_m_s = o->speed;
       p.sim.max_time_s = o->max_time;

@@ -43,11 +43,18 @@ double activation(double d, double d_thr) {
 Eigen::VectorXd repulsiveDirection(const Eigen::VectorXd& q, const std::vector<Eigen::VectorXd>& nb) {
   Eigen::VectorXd g = Eigen::VectorXd::Zero(q.size());
   if (nb.empty()) return g;
+  double diff[16];
   for (const Eigen::VectorXd& qc : nb) {
-    const int n = static_cast<int>(qc.size());
-    const Eigen::VectorXd diff = q.head(n) - qc;  // -grad H_c (note 13)
-    const double r = std::max(diff.norm(), 1e-6);
-    g.head(n) += diff / (r * r * r);
+    // -grad H_c (note 13); by hand rather than Eigen expressions: no temporary per neighbour.
+    const int n = std::min<int>(static_cast<int>(qc.size()), 16);
+    double r2 = 0;
+    for (int j = 0; j < n; ++j) {
+      diff[j] = q[j] - qc[j];
+      r2 += diff[j] * diff[j];
+    }
+    const double r = std::max(std::sqrt(r2), 1e-6);
+    const double w = 1.0 / (r * r * r);
+    for (int j = 0; j < n; ++j) g[j] += diff[j] * w;
   }
   return g / static_cast<double>(nb.size());  // eq 87
 }
@@ -109,6 +116,15 @@ Controller::Controller(const robot::RobotModel& model, const robot::CollisionMap
   cam_ = p_.camera_frame >= 0 ? p_.camera_frame : m_.frameId("camera");
   if (!(p_.dt_s > 0)) throwUsageError("--dt-s", "must be > 0");
   if (p_.alpha < 0 || p_.beta < 0) throwUsageError("--alpha/--beta", "must be >= 0");
+  if (map_ && p_.knn_cache > 0) cache_ = std::make_unique<robot::KnnCache>(*map_, std::max<size_t>(p_.k, 1), p_.knn_cache);
+}
+
+// k nearest map cells into idx_/dist_ (through the cache when on: exact either way).
+// With the cache the query always asks for p_.k (a k = 1 request is its first entry).
+void Controller::nearest(const Eigen::VectorXd& q, size_t k) {
+  ++queries_;
+  if (cache_) cache_->knn(q, idx_, dist_);
+  else map_->knn(q, k, idx_, dist_);
 }
 
 StepInfo Controller::step(const Eigen::VectorXd& q) {
@@ -122,9 +138,14 @@ StepInfo Controller::step(const Eigen::VectorXd& q) {
   StepInfo info;
   info.qdot = Jp * v;  // eq 83
   if (map_ && map_->size() > 0 && p_.alpha > 0) {
-    map_->knn(q, p_.k, idx_, dist_);
+    nearest(q, p_.k);
     nb_.resize(idx_.size());
-    for (size_t i = 0; i < idx_.size(); ++i) nb_[i] = map_->configuration(idx_[i]);
+    const robot::GridSpec& grid = map_->grid();
+    for (size_t i = 0; i < idx_.size(); ++i) {  // in place: no allocation once nb_ has grown
+      const std::int8_t* c = map_->cell(idx_[i]);
+      nb_[i].resize(robot::kMapDims);
+      for (int j = 0; j < robot::kMapDims; ++j) nb_[i][j] = grid.lower[static_cast<size_t>(j)] + c[j] * grid.step;
+    }
     info.nearest_rad = dist_.empty() ? 1e9 : dist_[0];
     const Eigen::VectorXd g = repulsiveDirection(q, nb_);
     if (p_.law == Law::kProposed) {
@@ -136,7 +157,7 @@ StepInfo Controller::step(const Eigen::VectorXd& q) {
       info.qdot += p_.alpha * g;  // eq 90
     }
   } else if (map_ && map_->size() > 0) {
-    map_->knn(q, 1, idx_, dist_);
+    nearest(q, 1);
     info.nearest_rad = dist_.empty() ? 1e9 : dist_[0];
   }
   return info;
@@ -209,9 +230,13 @@ Simulation simulate(const robot::RobotModel& m, Controller& c, const Eigen::Vect
     double sum = 0;
     for (double x : cpu) sum += x;
     s.mean_step_cpu_seconds = sum / static_cast<double>(cpu.size());
-    std::nth_element(cpu.begin(), cpu.begin() + static_cast<std::ptrdiff_t>(cpu.size() / 2), cpu.end());
+    std::sort(cpu.begin(), cpu.end());
     s.median_step_cpu_seconds = cpu[cpu.size() / 2];
+    s.p99_step_cpu_seconds = cpu[cpu.size() * 99 / 100];  // the cache misses show here
+    s.max_step_cpu_seconds = cpu.back();
   }
+  s.knn_queries = c.knnQueries();
+  s.knn_cache_hits = c.knnCacheHits();
   // Always keep the last state.
   s.t.push_back(s.steps * p.dt_s);
   s.q.push_back(q);

@@ -23,6 +23,7 @@ nlohmann::json runFig41(const robot::RobotModel& m, const robot::CollisionMap& m
       cp.beta = p.beta;
       cp.d_thr_rad = p.d_thr_rad;
       cp.k = p.k;
+      cp.knn_cache = p.knn_cache;
       cp.dt_s = p.dt_s;
       cp.linear_speed_m_s = p.linear_speed_m_s;
       cp.scan_target = p.scan_target;
@@ -42,7 +43,12 @@ nlohmann::json runFig41(const robot::RobotModel& m, const robot::CollisionMap& m
                           {"mean_step_ms", s.mean_step_seconds * 1e3},
                           {"max_step_ms", s.max_step_seconds * 1e3},
                           {"mean_step_cpu_ms", s.mean_step_cpu_seconds * 1e3},
-                          {"median_step_cpu_ms", s.median_step_cpu_seconds * 1e3}};
+                          {"median_step_cpu_ms", s.median_step_cpu_seconds * 1e3},
+                          {"p99_step_cpu_ms", s.p99_step_cpu_seconds * 1e3},
+                          {"max_step_cpu_ms", s.max_step_cpu_seconds * 1e3},
+                          {"knn_queries", s.knn_queries},
+                          {"knn_cache_hits", s.knn_cache_hits},
+                          {"knn_cache_hit_rate", s.knn_queries ? double(s.knn_cache_hits) / double(s.knn_queries) : 0.0}};
       if (!p.csv_dir.empty()) {
         const std::string file = fmt::format("{}/fig41_{}_alpha{:.2f}.csv", p.csv_dir, lawName(law), alpha);
         std::ostringstream os;

@@ -3,6 +3,7 @@
 // and the potential-field baseline (eq 90), plus a kinematic simulator that enforces the
 // joint velocity and acceleration limits at the control rate.
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -10,6 +11,7 @@
 #include <Eigen/Geometry>
 
 #include "probgrasp/robot/collision_map.hpp"
+#include "probgrasp/robot/knn_cache.hpp"
 #include "probgrasp/robot/robot_model.hpp"
 
 namespace probgrasp::control {
@@ -24,6 +26,8 @@ struct ControllerParams {
   double beta = 10.0;                  ///< null-space weight (eq 89)
   double d_thr_rad = 0.3;              ///< activation threshold of eq 88 [rad] (not printed in the thesis)
   size_t k = 500;                      ///< neighbours per query (note 19)
+  /// Neighbours kept between steps by robot::KnnCache (exact; 0: query the tree every step).
+  size_t knn_cache = 2000;
   double dt_s = 0.001;                 ///< control period (1 kHz)
   double slow_radius_m = 0.02;         ///< linear speed ramps down within this distance of the goal
   double damping = 1e-4;               ///< damped pseudo-inverse lambda^2 (numerical guard)
@@ -70,8 +74,11 @@ class Controller {
   /// One control cycle at q: eq 89 or eq 90.
   StepInfo step(const Eigen::VectorXd& q);
   const ControllerParams& params() const { return p_; }
+  size_t knnQueries() const { return queries_; }
+  size_t knnCacheHits() const { return cache_ ? cache_->hits() : 0; }
 
  private:
+  void nearest(const Eigen::VectorXd& q, size_t k);
   const robot::RobotModel& m_;
   const robot::CollisionMap* map_;
   ControllerParams p_;
@@ -79,6 +86,8 @@ class Controller {
   std::vector<std::uint32_t> idx_;
   std::vector<float> dist_;
   std::vector<Eigen::VectorXd> nb_;
+  std::unique_ptr<robot::KnnCache> cache_;
+  size_t queries_ = 0;
 };
 
 /// Velocity (uniform scaling, direction kept) and acceleration (per joint) limits.
@@ -108,6 +117,8 @@ struct Simulation {
   double max_step_seconds = 0, mean_step_seconds = 0;  ///< wall-clock per control step (incl. the k-NN query)
   double mean_step_cpu_seconds = 0;                     ///< thread CPU time per step (robust to a loaded machine)
   double median_step_cpu_seconds = 0;
+  double p99_step_cpu_seconds = 0, max_step_cpu_seconds = 0;
+  size_t knn_queries = 0, knn_cache_hits = 0;           ///< k-NN queries and those the cache answered
 };
 
 /// Kinematic simulator: q += qdot dt at the control rate with the limits enforced.

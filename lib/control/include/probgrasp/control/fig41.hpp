@@ -18,6 +18,7 @@ struct Fig41Params {
   double beta = 10.0;
   double d_thr_rad = 0.3;
   size_t k = 500;
+  size_t knn_cache = 2000;  ///< ControllerParams::knn_cache (0: tree query every step)
   double dt_s = 0.001;
   double linear_speed_m_s = 0.05;
   Eigen::Vector3d scan_target{0.35, 0.30, 0.10};
