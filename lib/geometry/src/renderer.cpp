@@ -1,16 +1,13 @@
-// Embree 3 depth renderer. Embree finds the hit triangle in single precision; the depth is
-// then recomputed in double precision as the intersection of the pixel ray with that
-// triangle's plane, so depth errors are ~1e-12 m instead of float epsilon x distance.
-//
-// Camera rays use the unnormalised direction d_C = ((u - cx) / fx, (v - cy) / fy, 1)
-// (eq 1 with z = 1), so the ray parameter t of a hit *is* its z depth.
+// Embree 3 depth renderer: scene building and the public entry points. Embree finds the
+// hit triangle in single precision; the depth is then recomputed in double precision as the
+// intersection of the pixel ray with that triangle's plane (renderer_shade.cpp), so depth
+// errors are ~1e-12 m instead of float epsilon x distance. Rays: renderer_rays.hpp;
+// tracing in the four ray modes: renderer_trace.cpp.
 #include "probgrasp/geometry/renderer.hpp"
 
 #include <embree3/rtcore.h>
 
-#include <algorithm>
 #include <cmath>
-#include <limits>
 #include <mutex>
 #include <string>
 
@@ -18,6 +15,9 @@
 
 #include "probgrasp/core/error.hpp"
 #include "probgrasp/core/parallel.hpp"
+#include "renderer_rays.hpp"
+#include "renderer_scene.hpp"
+#include "renderer_trace.hpp"
 
 namespace probgrasp::geometry {
 namespace {
@@ -40,26 +40,9 @@ RTCDevice sharedDevice() {
   return device;
 }
 
-/// Per-triangle plane in world coordinates (double): unit normal n and offset n . x = d.
-struct Plane {
-  Eigen::Vector3d n;
-  double d;
-};
-
-struct Geometry {
-  int object_id = 0;
-  int material = 0;
-  std::vector<Plane> planes;
-};
-
-struct SceneData {
-  RTCScene scene = nullptr;
-  std::vector<Geometry> geometries;  // indexed by Embree geomID
-};
-
 }  // namespace
 
-struct Renderer::Impl : SceneData {
+struct Renderer::Impl : detail::SceneData {
   std::vector<RenderMesh> pending;
   size_t triangles = 0;
   bool built = false;
@@ -97,6 +80,9 @@ void Renderer::build() {
   RTCDevice device = sharedDevice();
   s.scene = rtcNewScene(device);
   rtcSetSceneBuildQuality(s.scene, RTC_BUILD_QUALITY_MEDIUM);
+  size_t total = 0;
+  for (const RenderMesh& rm : s.pending) total += rm.mesh->triangles.size();
+  s.planes.reserve(total);
   for (const RenderMesh& rm : s.pending) {
     const TriangleMesh& m = *rm.mesh;
     if (m.triangles.empty()) {
@@ -118,10 +104,9 @@ void Renderer::build() {
         vb[3 * i + c] = static_cast<float>(world[i][c]);
       }
     }
-    Geometry g;
-    g.object_id = rm.object_id;
-    g.material = rm.material;
-    g.planes.resize(m.triangles.size());
+    s.first_plane.push_back(static_cast<std::uint32_t>(s.planes.size()));
+    s.object_id.push_back(rm.object_id);
+    s.material.push_back(rm.material);
     for (size_t i = 0; i < m.triangles.size(); ++i) {
       const auto& t = m.triangles[i];
       for (int c = 0; c < 3; ++c) {
@@ -129,17 +114,19 @@ void Renderer::build() {
       }
       const Eigen::Vector3d n = (world[t[1]] - world[t[0]]).cross(world[t[2]] - world[t[0]]);
       const double len = n.norm();
-      g.planes[i].n = len > 0 ? Eigen::Vector3d(n / len) : Eigen::Vector3d::Zero();
-      g.planes[i].d = g.planes[i].n.dot(world[t[0]]);
+      const Eigen::Vector3d unit = len > 0 ? Eigen::Vector3d(n / len) : Eigen::Vector3d::Zero();
+      detail::Plane plane;
+      for (int c = 0; c < 3; ++c) plane.n[c] = unit[c];
+      plane.d = unit.dot(world[t[0]]);
+      s.planes.push_back(plane);
     }
     rtcCommitGeometry(geom);
     const unsigned id = rtcAttachGeometry(s.scene, geom);
     rtcReleaseGeometry(geom);
-    if (id != s.geometries.size()) {
+    if (id + 1 != s.first_plane.size()) {
       throw DataError("embree: unexpected geometry id");
     }
     s.triangles += m.triangles.size();
-    s.geometries.push_back(std::move(g));
   }
   rtcCommitScene(s.scene);
   const RTCError error = rtcGetDeviceError(device);
@@ -161,184 +148,6 @@ size_t Renderer::triangleCount() const {
   }
   return n;
 }
-
-namespace {
-
-struct Frame {
-  const Intrinsics* k;
-  Eigen::Matrix3d R;  // R_W_C
-  Eigen::Vector3d o;  // camera centre in world
-  float org[3];
-  double max_depth;
-  double inv_fx, inv_fy;
-};
-
-Eigen::Vector3d cameraRay(int u, int v, const Frame& f) {
-  return {(u - f.k->cx) * f.inv_fx, (v - f.k->cy) * f.inv_fy, 1.0};
-}
-
-/// acos on [0, 1], Abramowitz & Stegun 4.4.46 (|error| <= 2.2e-8 rad over [0, 1]).
-inline double acosUnit(double c) {
-  const double p = ((((((-0.0012624911 * c + 0.0066700901) * c - 0.0170881256) * c + 0.0308918810) * c -
-                       0.0501743046) * c + 0.0889789874) * c - 0.2145988016) * c + 1.5707963050;
-  return std::sqrt(1.0 - c) * p;
-}
-
-void writeMiss(int u, int v, RenderedView& out) {
-  out.depth(u, v) = 0.0f;
-  out.normal_C(u, v) = Eigen::Vector3f::Zero();
-  out.object_id(u, v) = 0;
-  out.material(u, v) = -1;
-  out.incidence_rad(u, v) = 0.0f;
-}
-
-/// Fills pixel (u, v) (every channel, so buffers can be reused) from an Embree hit (geomID, primID, float t).
-void shade(const SceneData& s, const Frame& f, int u, int v, unsigned geom_id, unsigned prim_id, float t_float,
-           RenderedView& out) {
-  if (geom_id == RTC_INVALID_GEOMETRY_ID) {
-    return writeMiss(u, v, out);
-  }
-  const Geometry& g = s.geometries[geom_id];
-  const Plane& plane = g.planes[prim_id];
-  const Eigen::Vector3d d_C = cameraRay(u, v, f);
-  const Eigen::Vector3d d_W = f.R * d_C;
-  const double denom = plane.n.dot(d_W);
-  double z = t_float;
-  // Double-precision ray/plane intersection; the float t is kept for (near-)grazing rays.
-  if (std::abs(denom) > 1e-12) {
-    z = (plane.d - plane.n.dot(f.o)) / denom;
-  }
-  if (!(z > 0) || z > f.max_depth) {
-    return writeMiss(u, v, out);
-  }
-  Eigen::Vector3d n_C = f.R.transpose() * plane.n;
-  if (n_C.dot(d_C) > 0) {
-    n_C = -n_C;  // face the camera
-  }
-  // Angle between the ray and the normal from cos theta = |n . d| / |d| in double (|n . d|
-  // is |denom|: rotations keep dot products) with a polynomial acos (|error| <= 2.2e-8 rad;
-  // double keeps acos's ill-conditioning at theta -> 0 below 1e-8 rad), instead of the
-  // cross product and atan2f that were ~11 % of a frame.
-  const double cos_theta = std::min(1.0, std::abs(denom) / d_C.norm());
-  out.depth(u, v) = static_cast<float>(z);
-  out.normal_C(u, v) = n_C.cast<float>();
-  out.object_id(u, v) = g.object_id;
-  out.material(u, v) = g.material;
-  out.incidence_rad(u, v) = static_cast<float>(acosUnit(cos_theta));
-}
-
-void setRay1(const Frame& f, int u, int v, RTCRayHit& rh) {
-  const Eigen::Vector3d d = f.R * cameraRay(u, v, f);
-  rh.ray.org_x = f.org[0];
-  rh.ray.org_y = f.org[1];
-  rh.ray.org_z = f.org[2];
-  rh.ray.dir_x = static_cast<float>(d.x());
-  rh.ray.dir_y = static_cast<float>(d.y());
-  rh.ray.dir_z = static_cast<float>(d.z());
-  rh.ray.tnear = 0.0f;
-  rh.ray.tfar = std::nextafter(static_cast<float>(f.max_depth), std::numeric_limits<float>::infinity());
-  rh.ray.time = 0.0f;
-  rh.ray.mask = 0xFFFFFFFFu;
-  rh.ray.id = 0;
-  rh.ray.flags = 0;
-  rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-  rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-}
-
-void renderRowsSingle(const SceneData& s, const Frame& f, int v0, int v1, RenderedView& out) {
-  RTCIntersectContext ctx;
-  rtcInitIntersectContext(&ctx);
-  ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
-  for (int v = v0; v < v1; ++v) {
-    for (int u = 0; u < f.k->width; ++u) {
-      RTCRayHit rh;
-      setRay1(f, u, v, rh);
-      rtcIntersect1(s.scene, &ctx, &rh);
-      shade(s, f, u, v, rh.hit.geomID, rh.hit.primID, rh.ray.tfar, out);
-    }
-  }
-}
-
-template <int N>
-struct PacketTraits;
-template <>
-struct PacketTraits<4> {
-  using RayHit = RTCRayHit4;
-  static constexpr int kW = 2, kH = 2;
-  static void intersect(const int* valid, RTCScene scene, RTCIntersectContext* ctx, RayHit* rh) {
-    rtcIntersect4(valid, scene, ctx, rh);
-  }
-};
-template <>
-struct PacketTraits<8> {
-  using RayHit = RTCRayHit8;
-  static constexpr int kW = 4, kH = 2;
-  static void intersect(const int* valid, RTCScene scene, RTCIntersectContext* ctx, RayHit* rh) {
-    rtcIntersect8(valid, scene, ctx, rh);
-  }
-};
-template <>
-struct PacketTraits<16> {
-  using RayHit = RTCRayHit16;
-  static constexpr int kW = 4, kH = 4;
-  static void intersect(const int* valid, RTCScene scene, RTCIntersectContext* ctx, RayHit* rh) {
-    rtcIntersect16(valid, scene, ctx, rh);
-  }
-};
-
-/// Packets of N rays over kW x kH pixel tiles; rows [v0, v1) with (v1 - v0) % kH == 0
-/// except at the image bottom, where missing rows are masked out.
-template <int N>
-void renderRowsPacket(const SceneData& s, const Frame& f, int v0, int v1, RenderedView& out) {
-  using T = PacketTraits<N>;
-  RTCIntersectContext ctx;
-  rtcInitIntersectContext(&ctx);
-  ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
-  const float tfar = std::nextafter(static_cast<float>(f.max_depth), std::numeric_limits<float>::infinity());
-  alignas(64) typename T::RayHit rh;
-  alignas(64) int valid[N];
-  int pu[N], pv[N];
-  for (int tv = v0; tv < v1; tv += T::kH) {
-    for (int tu = 0; tu < f.k->width; tu += T::kW) {
-      for (int i = 0; i < N; ++i) {
-        const int u = tu + i % T::kW, v = tv + i / T::kW;
-        pu[i] = u;
-        pv[i] = v;
-        valid[i] = (u < f.k->width && v < v1) ? -1 : 0;
-        const Eigen::Vector3d d = f.R * cameraRay(u, v, f);
-        rh.ray.org_x[i] = f.org[0];
-        rh.ray.org_y[i] = f.org[1];
-        rh.ray.org_z[i] = f.org[2];
-        rh.ray.dir_x[i] = static_cast<float>(d.x());
-        rh.ray.dir_y[i] = static_cast<float>(d.y());
-        rh.ray.dir_z[i] = static_cast<float>(d.z());
-        rh.ray.tnear[i] = 0.0f;
-        rh.ray.tfar[i] = tfar;
-        rh.ray.time[i] = 0.0f;
-        rh.ray.mask[i] = 0xFFFFFFFFu;
-        rh.ray.id[i] = static_cast<unsigned>(i);
-        rh.ray.flags[i] = 0;
-        rh.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
-        rh.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
-      }
-      T::intersect(valid, s.scene, &ctx, &rh);
-      // The hit triangles' planes are scattered over MBs (32 B per triangle): fetch all of
-      // the packet's before shading, so the cache misses overlap instead of queueing.
-      for (int i = 0; i < N; ++i) {
-        if (valid[i] && rh.hit.geomID[i] != RTC_INVALID_GEOMETRY_ID) {
-          __builtin_prefetch(&s.geometries[rh.hit.geomID[i]].planes[rh.hit.primID[i]]);
-        }
-      }
-      for (int i = 0; i < N; ++i) {
-        if (valid[i]) {
-          shade(s, f, pu[i], pv[i], rh.hit.geomID[i], rh.hit.primID[i], rh.ray.tfar[i], out);
-        }
-      }
-    }
-  }
-}
-
-}  // namespace
 
 RenderedView Renderer::render(const Intrinsics& k, const Transform& T_W_C, double max_depth_m) const {
   RenderedView out;
@@ -371,37 +180,13 @@ void Renderer::renderInto(const Intrinsics& k, const Transform& T_W_C, RenderedV
   ensureSize(out.incidence_rad, k.width, k.height, 0.0f);
   ensureSize(out.material, k.width, k.height, -1);
 
-  Frame f;
-  f.k = &k;
-  f.R = T_W_C.linear();
-  f.o = T_W_C.translation();
-  for (int c = 0; c < 3; ++c) {
-    f.org[c] = static_cast<float>(f.o[c]);
-  }
-  f.max_depth = max_depth_m;
-  f.inv_fx = 1.0 / k.fx;
-  f.inv_fy = 1.0 / k.fy;
-
+  const detail::FrameRays f(k, T_W_C, max_depth_m);
   // Fixed chunks of rows (a multiple of every packet height): identical output for any
   // thread count, since every pixel is computed independently.
   constexpr int kRowsPerChunk = 8;
   const RayMode mode = s.mode;
   parallelForChunks(static_cast<size_t>(k.height), kRowsPerChunk, [&](size_t b, size_t e) {
-    const int v0 = static_cast<int>(b), v1 = static_cast<int>(e);
-    switch (mode) {
-      case RayMode::kSingle:
-        renderRowsSingle(s, f, v0, v1, out);
-        break;
-      case RayMode::kPacket4:
-        renderRowsPacket<4>(s, f, v0, v1, out);
-        break;
-      case RayMode::kPacket8:
-        renderRowsPacket<8>(s, f, v0, v1, out);
-        break;
-      case RayMode::kPacket16:
-        renderRowsPacket<16>(s, f, v0, v1, out);
-        break;
-    }
+    detail::traceRows(s, f, mode, static_cast<int>(b), static_cast<int>(e), out);
   });
 }
 

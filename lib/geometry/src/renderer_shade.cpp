@@ -1,0 +1,154 @@
+// Shading of a batch of hits: misses are written at once; the hits are compacted into
+// lanes, their planes gathered, and the double-precision arithmetic (depth, normal,
+// incidence) runs on all hit lanes at once without branches -- AVX2 when the CPU has it,
+// else SSE2 -- so the divisions and square roots of different pixels overlap and
+// data-dependent branches cannot mispredict. The arithmetic: renderer_shade_kernel.hpp.
+#include "renderer_shade.hpp"
+
+#include <cmath>
+#include <cstring>
+
+#include "renderer_lanes.hpp"
+
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
+namespace probgrasp::geometry::detail {
+namespace {
+
+#if defined(__SSE2__)
+struct Sse2 {
+  using D = __m128d;
+  static constexpr int W = 2;
+  static D load(const double* p) { return _mm_load_pd(p); }
+  static D set1(double x) { return _mm_set1_pd(x); }
+  static D add(D a, D b) { return _mm_add_pd(a, b); }
+  static D sub(D a, D b) { return _mm_sub_pd(a, b); }
+  static D mul(D a, D b) { return _mm_mul_pd(a, b); }
+  static D div(D a, D b) { return _mm_div_pd(a, b); }
+  static D sqrt(D a) { return _mm_sqrt_pd(a); }
+  static D and_(D a, D b) { return _mm_and_pd(a, b); }
+  static D andnot(D a, D b) { return _mm_andnot_pd(a, b); }
+  static D or_(D a, D b) { return _mm_or_pd(a, b); }
+  static D xor_(D a, D b) { return _mm_xor_pd(a, b); }
+  static D cmpgt(D a, D b) { return _mm_cmpgt_pd(a, b); }
+  static D cmpngt(D a, D b) { return _mm_cmpngt_pd(a, b); }
+  static D cmplt(D a, D b) { return _mm_cmplt_pd(a, b); }
+  static void store(double* p, D a) { _mm_store_pd(p, a); }
+  static void storeFloats(float* p, D a) { _mm_storel_pi(reinterpret_cast<__m64*>(p), _mm_cvtpd_ps(a)); }
+};
+using Baseline = Sse2;
+#else
+/// One lane of plain double; masks are doubles with all bits set, as in SSE.
+struct Scalar {
+  using D = double;
+  static constexpr int W = 1;
+  static std::uint64_t bits(D a) {
+    std::uint64_t b;
+    std::memcpy(&b, &a, sizeof b);
+    return b;
+  }
+  static D fromBits(std::uint64_t b) {
+    D a;
+    std::memcpy(&a, &b, sizeof a);
+    return a;
+  }
+  static D mask(bool m) { return fromBits(m ? ~std::uint64_t{0} : 0); }
+  static D load(const double* p) { return *p; }
+  static D set1(double x) { return x; }
+  static D add(D a, D b) { return a + b; }
+  static D sub(D a, D b) { return a - b; }
+  static D mul(D a, D b) { return a * b; }
+  static D div(D a, D b) { return a / b; }
+  static D sqrt(D a) { return std::sqrt(a); }
+  static D and_(D a, D b) { return fromBits(bits(a) & bits(b)); }
+  static D andnot(D a, D b) { return fromBits(~bits(a) & bits(b)); }
+  static D or_(D a, D b) { return fromBits(bits(a) | bits(b)); }
+  static D xor_(D a, D b) { return fromBits(bits(a) ^ bits(b)); }
+  static D cmpgt(D a, D b) { return mask(a > b); }
+  static D cmpngt(D a, D b) { return mask(!(a > b)); }
+  static D cmplt(D a, D b) { return mask(a < b); }
+  static void store(double* p, D a) { *p = a; }
+  static void storeFloats(float* p, D a) { *p = static_cast<float>(a); }
+};
+using Baseline = Scalar;
+#endif
+
+#include "renderer_shade_kernel.hpp"
+
+using ShadeLanes = void (*)(const LaneFrame&, const LaneInputs&, int, LaneOutputs&);
+
+ShadeLanes pickShadeLanes() {
+#if defined(__x86_64__) && defined(__GNUC__)
+  if (__builtin_cpu_supports("avx2")) return shadeLanesAvx2;
+#endif
+  return shadeLanesSse2;
+}
+
+}  // namespace
+
+void shadeLanesSse2(const LaneFrame& f, const LaneInputs& in, int count, LaneOutputs& out) {
+  shadeLanesKernel<Baseline>(f, in, count, out);
+}
+
+void shadeBatch(const SceneData& s, const FrameRays& f, const HitBatch& h, const OutputPixels& out) {
+  static const ShadeLanes shadeLanes = pickShadeLanes();
+  LaneInputs in;
+  int lane_pixel[kLanes];
+  int n = 0;
+  for (int i = 0; i < h.count; ++i) {
+    const size_t px = static_cast<size_t>(h.v[i]) * out.width + h.u[i];
+    if (h.geom_id[i] == RTC_INVALID_GEOMETRY_ID) {
+      out.depth[px] = 0.0f;
+      out.normal[3 * px] = out.normal[3 * px + 1] = out.normal[3 * px + 2] = 0.0f;
+      out.object_id[px] = 0;
+      out.material[px] = -1;
+      out.incidence[px] = 0.0f;
+      continue;
+    }
+    const Plane& p = s.planes[s.first_plane[h.geom_id[i]] + h.prim_id[i]];
+    in.n0[n] = p.n[0];
+    in.n1[n] = p.n[1];
+    in.n2[n] = p.n[2];
+    in.pd[n] = p.d;
+    in.t[n] = h.t[i];
+    in.dx[n] = h.dir_W[0][i];
+    in.dy[n] = h.dir_W[1][i];
+    in.dz[n] = h.dir_W[2][i];
+    in.x_C[n] = f.x_C[h.u[i]];
+    in.y_C[n] = f.y_C[h.v[i]];
+    in.x_sq[n] = f.x_sq[h.u[i]];
+    in.y_sq[n] = f.y_sq[h.v[i]];
+    lane_pixel[n] = i;
+    ++n;
+  }
+  if (n == 0) return;
+  const int padded = (n + 3) & ~3;
+  for (int k = n; k < padded; ++k) {
+    in.n0[k] = in.n1[k] = in.n2[k] = in.pd[k] = 0.0;
+    in.t[k] = 1.0;
+    in.dx[k] = in.dy[k] = in.dz[k] = in.x_C[k] = in.y_C[k] = in.x_sq[k] = in.y_sq[k] = 0.0;
+  }
+  LaneFrame lf;
+  std::memcpy(lf.R, f.R, sizeof lf.R);
+  std::memcpy(lf.o, f.o, sizeof lf.o);
+  lf.max_depth = f.max_depth;
+  LaneOutputs r;
+  shadeLanes(lf, in, padded, r);
+  for (int k = 0; k < n; ++k) {
+    const int i = lane_pixel[k];
+    const size_t px = static_cast<size_t>(h.v[i]) * out.width + h.u[i];
+    std::uint64_t keep;
+    std::memcpy(&keep, &r.keep[k], sizeof keep);
+    out.depth[px] = r.depth[k];
+    out.normal[3 * px] = r.n0[k];
+    out.normal[3 * px + 1] = r.n1[k];
+    out.normal[3 * px + 2] = r.n2[k];
+    out.object_id[px] = keep ? s.object_id[h.geom_id[i]] : 0;
+    out.material[px] = keep ? s.material[h.geom_id[i]] : -1;
+    out.incidence[px] = r.incidence[k];
+  }
+}
+
+}  // namespace probgrasp::geometry::detail

@@ -1,0 +1,181 @@
+// Primary rays to Embree, one at a time (rtcIntersect1) or as coherent packets of 4/8/16
+// over 2x2 / 4x2 / 4x4 pixel tiles, then shaded in batches of up to 16 (renderer_shade).
+#include "renderer_trace.hpp"
+
+#include "renderer_shade.hpp"
+
+namespace probgrasp::geometry::detail {
+namespace {
+
+/// After tracing: fetch the batch's hit planes (scattered over MBs) before shading, so
+/// the cache misses overlap instead of queueing.
+void prefetchPlanes(const SceneData& s, const HitBatch& h) {
+  for (int i = 0; i < h.count; ++i) {
+    if (h.geom_id[i] != RTC_INVALID_GEOMETRY_ID) {
+      __builtin_prefetch(&s.planes[s.first_plane[h.geom_id[i]] + h.prim_id[i]]);
+    }
+  }
+}
+
+void traceRowsSingle(const SceneData& s, const FrameRays& f, int v0, int v1, const OutputPixels& out) {
+  RTCIntersectContext ctx;
+  rtcInitIntersectContext(&ctx);
+  ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+  HitBatch h;
+  for (int v = v0; v < v1; ++v) {
+    for (int u0 = 0; u0 < f.width; u0 += HitBatch::kMax) {
+      h.count = 0;
+      for (int u = u0; u < f.width && u < u0 + HitBatch::kMax; ++u) {
+        const int i = h.count++;
+        double d[3];
+        f.directionW(u, v, d);
+        RTCRayHit rh;
+        rh.ray.org_x = f.org[0];
+        rh.ray.org_y = f.org[1];
+        rh.ray.org_z = f.org[2];
+        rh.ray.dir_x = static_cast<float>(d[0]);
+        rh.ray.dir_y = static_cast<float>(d[1]);
+        rh.ray.dir_z = static_cast<float>(d[2]);
+        rh.ray.tnear = 0.0f;
+        rh.ray.tfar = f.tfar;
+        rh.ray.time = 0.0f;
+        rh.ray.mask = 0xFFFFFFFFu;
+        rh.ray.id = 0;
+        rh.ray.flags = 0;
+        rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+        rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+        rtcIntersect1(s.scene, &ctx, &rh);
+        h.u[i] = u;
+        h.v[i] = v;
+        h.geom_id[i] = rh.hit.geomID;
+        h.prim_id[i] = rh.hit.primID;
+        h.t[i] = rh.ray.tfar;
+        for (int c = 0; c < 3; ++c) h.dir_W[c][i] = d[c];
+      }
+      prefetchPlanes(s, h);
+      shadeBatch(s, f, h, out);
+    }
+  }
+}
+
+template <int N>
+struct PacketTraits;
+template <>
+struct PacketTraits<4> {
+  using RayHit = RTCRayHit4;
+  static constexpr int kW = 2, kH = 2;
+  static void intersect(const int* valid, RTCScene scene, RTCIntersectContext* ctx, RayHit* rh) {
+    rtcIntersect4(valid, scene, ctx, rh);
+  }
+};
+template <>
+struct PacketTraits<8> {
+  using RayHit = RTCRayHit8;
+  static constexpr int kW = 4, kH = 2;
+  static void intersect(const int* valid, RTCScene scene, RTCIntersectContext* ctx, RayHit* rh) {
+    rtcIntersect8(valid, scene, ctx, rh);
+  }
+};
+template <>
+struct PacketTraits<16> {
+  using RayHit = RTCRayHit16;
+  static constexpr int kW = 4, kH = 4;
+  static void intersect(const int* valid, RTCScene scene, RTCIntersectContext* ctx, RayHit* rh) {
+    rtcIntersect16(valid, scene, ctx, rh);
+  }
+};
+
+template <int N>
+void traceRowsPacket(const SceneData& s, const FrameRays& f, int v0, int v1, const OutputPixels& out) {
+  using T = PacketTraits<N>;
+  static_assert(N <= HitBatch::kMax, "one packet must fit a batch");
+  RTCIntersectContext ctx;
+  rtcInitIntersectContext(&ctx);
+  ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+  alignas(64) typename T::RayHit rh;
+  alignas(64) int valid[N];
+  // The fields that do not depend on the pixel, once (Embree writes only tfar and hit).
+  for (int i = 0; i < N; ++i) {
+    rh.ray.org_x[i] = f.org[0];
+    rh.ray.org_y[i] = f.org[1];
+    rh.ray.org_z[i] = f.org[2];
+    rh.ray.tnear[i] = 0.0f;
+    rh.ray.time[i] = 0.0f;
+    rh.ray.mask[i] = 0xFFFFFFFFu;
+    rh.ray.id[i] = static_cast<unsigned>(i);
+    rh.ray.flags[i] = 0;
+  }
+  HitBatch h;
+  for (int tv = v0; tv < v1; tv += T::kH) {
+    for (int tu = 0; tu < f.width; tu += T::kW) {
+      // One tile row at a time: kW consecutive columns, so the direction sums are
+      // contiguous vector additions. Lanes past the border get directions too (kPad).
+      bool all_valid = true;
+      for (int j = 0; j < T::kH; ++j) {
+        const int v = tv + j, i0 = j * T::kW;
+        const double rx = f.row_x[v], ry = f.row_y[v], rz = f.row_z[v];
+        for (int c = 0; c < T::kW; ++c) {
+          const int u = tu + c, i = i0 + c;
+          const double dx = (f.col_x[u] + rx) + f.R[0][2];
+          const double dy = (f.col_y[u] + ry) + f.R[1][2];
+          const double dz = f.col_z[u] + rz;
+          h.dir_W[0][i] = dx;
+          h.dir_W[1][i] = dy;
+          h.dir_W[2][i] = dz;
+          rh.ray.dir_x[i] = static_cast<float>(dx);
+          rh.ray.dir_y[i] = static_cast<float>(dy);
+          rh.ray.dir_z[i] = static_cast<float>(dz);
+          rh.ray.tfar[i] = f.tfar;
+          rh.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
+          rh.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
+          h.u[i] = u;
+          h.v[i] = v;
+          const bool inside = u < f.width && v < v1;
+          valid[i] = inside ? -1 : 0;
+          all_valid = all_valid && inside;
+        }
+      }
+      T::intersect(valid, s.scene, &ctx, &rh);
+      if (all_valid) {
+        h.count = N;
+        for (int i = 0; i < N; ++i) {
+          h.geom_id[i] = rh.hit.geomID[i];
+          h.prim_id[i] = rh.hit.primID[i];
+          h.t[i] = rh.ray.tfar[i];
+        }
+      } else {  // at the image border: keep the lanes inside
+        h.count = 0;
+        for (int i = 0; i < N; ++i) {
+          if (!valid[i]) continue;
+          const int k = h.count++;
+          h.u[k] = h.u[i];
+          h.v[k] = h.v[i];
+          for (int c = 0; c < 3; ++c) h.dir_W[c][k] = h.dir_W[c][i];
+          h.geom_id[k] = rh.hit.geomID[i];
+          h.prim_id[k] = rh.hit.primID[i];
+          h.t[k] = rh.ray.tfar[i];
+        }
+      }
+      prefetchPlanes(s, h);
+      shadeBatch(s, f, h, out);
+    }
+  }
+}
+
+}  // namespace
+
+void traceRows(const SceneData& s, const FrameRays& f, Renderer::RayMode mode, int v0, int v1, RenderedView& view) {
+  const OutputPixels out(view);
+  switch (mode) {
+    case Renderer::RayMode::kSingle:
+      return traceRowsSingle(s, f, v0, v1, out);
+    case Renderer::RayMode::kPacket4:
+      return traceRowsPacket<4>(s, f, v0, v1, out);
+    case Renderer::RayMode::kPacket8:
+      return traceRowsPacket<8>(s, f, v0, v1, out);
+    case Renderer::RayMode::kPacket16:
+      return traceRowsPacket<16>(s, f, v0, v1, out);
+  }
+}
+
+}  // namespace probgrasp::geometry::detail
