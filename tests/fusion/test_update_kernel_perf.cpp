@@ -19,6 +19,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "../../lib/fusion/src/band_blocks_kernel.hpp"
 #include "../../lib/fusion/src/frame_prep.hpp"
 #include "../../lib/fusion/src/update_kernel.hpp"
 #include "analytic_scenes.hpp"
@@ -359,6 +360,54 @@ TEST(UpdateKernel, SparseBlocksAreTheBandOfEveryValidPixel) {
     EXPECT_GT(want.size(), 20u);
     EXPECT_EQ(got, want) << variantName(v);
   }
+}
+
+TEST(UpdateKernel, BandBoxesOfTheSimdPathEqualTheScalarPath) {
+  // Random camera rows (depths, holes, rays reaching outside the grid on both sides) and
+  // band widths, odd row lengths (the scalar tail), boxes near grid faces.
+  std::mt19937 rng(99);
+  std::uniform_real_distribution<double> U(-1.0, 1.0);
+  size_t inside = 0, outside = 0;
+  for (int trial = 0; trial < 200; ++trial) {
+    detail::BandRow row;
+    for (int a = 0; a < 3; ++a) {
+      row.A[a] = 0.05 * U(rng);
+      row.B[a] = 30.0 * U(rng);
+      row.C[a] = 10.0 + 10.0 * U(rng);
+      row.hi_max[a] = 37;
+    }
+    row.xr = 0.3 + 0.2 * U(rng);
+    const int w = 61 + trial % 7;
+    std::vector<float> z(static_cast<size_t>(w));
+    for (auto& d : z) d = U(rng) < -0.8 ? 0.f : static_cast<float>(0.6 + 0.5 * U(rng));
+    detail::BandBoxes simd, scalar;
+    simd.resize(w);
+    scalar.resize(w);
+    detail::bandBoxesRow(row, z.data(), w, simd, true);
+    detail::bandBoxesRow(row, z.data(), w, scalar, false);
+    for (int a = 0; a < 3; ++a) {
+      ASSERT_EQ(simd.lo[a], scalar.lo[a]) << "trial " << trial << " axis " << a;
+      ASSERT_EQ(simd.hi[a], scalar.hi[a]) << "trial " << trial << " axis " << a;
+    }
+    for (size_t u = 0; u < z.size(); ++u) {
+      const bool in = simd.lo[0][u] <= simd.hi[0][u] && simd.lo[1][u] <= simd.hi[1][u] && simd.lo[2][u] <= simd.hi[2][u];
+      (in ? inside : outside) += z[u] > 0;
+    }
+  }
+  EXPECT_GT(inside, 1000u);  // both cases occur
+  EXPECT_GT(outside, 1000u);
+  // the scalar path against floor() itself
+  detail::BandRow row{{0.01, 0.0, 0.0}, {-0.3, 0.2, 1.0}, {0.0, 0.0, 0.0}, 0.25, {37, 37, 37}};
+  std::vector<float> z = {0.5f, 1.0f, 2.0f, 0.75f};
+  detail::BandBoxes b;
+  b.resize(4);
+  detail::bandBoxesRow(row, z.data(), 4, b, false);
+  for (int u = 0; u < 4; ++u)
+    for (int a = 0; a < 3; ++a) {
+      const double g = double(z[size_t(u)]) * (row.A[a] * u + row.B[a]) + row.C[a];
+      EXPECT_EQ(b.lo[a][size_t(u)], std::max(0, int(std::floor(g - row.xr))));
+      EXPECT_EQ(b.hi[a][size_t(u)], std::min(37, int(std::floor(g + row.xr))));
+    }
 }
 
 TEST(NoiseModelBatch, SigmaBatchEqualsSigmaBitForBit) {

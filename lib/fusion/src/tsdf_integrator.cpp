@@ -8,6 +8,7 @@
 // centre) and updated in parallel. Each voxel is written by exactly one task and frames are
 // applied in order, so the result is bit-identical for any thread count.
 #include "tsdf_integrator.hpp"
+#include "band_blocks_kernel.hpp"
 #include "update_kernel.hpp"
 
 #include <algorithm>
@@ -20,11 +21,6 @@
 
 namespace probgrasp::fusion::detail {
 namespace {
-
-inline int fastFloor(double x) {
-  const int i = static_cast<int>(x);
-  return i - (x < i ? 1 : 0);
-}
 
 std::vector<float> initialChannels(const FusionParams& p) {
   if (p.variant == Variant::Proposed)
@@ -228,23 +224,24 @@ std::vector<int32_t> TsdfIntegrator::touchedBlocks(const PreparedFrame& f, const
     constexpr size_t kRecent = 1024;  // direct-mapped by linear block index
     int64_t recent[kRecent];
     std::fill(std::begin(recent), std::end(recent), int64_t(-1));
+    BandRow row;
+    for (int a = 0; a < 3; ++a) row.A[a] = A[a], row.C[a] = C[a], row.hi_max[a] = bd[a] - 1;
+    row.xr = xr;
+    BandBoxes box;
+    box.resize(f.width);
     for (int v = static_cast<int>(v0); v < static_cast<int>(v1); ++v) {
       const Eigen::Vector3d B = (R.col(1) * ((v - k.cy) / k.fy) + R.col(2)) / blen - A * k.cx;
+      for (int a = 0; a < 3; ++a) row.B[a] = B[a];
       const float* depth = f.depth.data() + static_cast<size_t>(v) * f.width;
       const float* sig = need_sigma ? f.sigma_sq.data() + static_cast<size_t>(v) * f.width : nullptr;
+      bandBoxesRow(row, depth, f.width, box);  // the boxes of the whole row (band_blocks_kernel.hpp)
       for (int u = 0; u < f.width; ++u) {
-        const double z = depth[u];
-        if (!(z > 0)) continue;
+        if (!(depth[u] > 0)) continue;
         if (need_sigma && !(sig[u] > 0)) continue;
-        const Eigen::Vector3d g = z * (A * double(u) + B) + C;
-        Eigen::Vector3i lo, hi;
-        bool outside = false;
-        for (int a = 0; a < 3; ++a) {
-          lo[a] = std::max(0, fastFloor(g[a] - xr));
-          hi[a] = std::min(bd[a] - 1, fastFloor(g[a] + xr));
-          if (lo[a] > hi[a] || g[a] + xr < 0) outside = true;
-        }
-        if (outside) continue;
+        const size_t q = static_cast<size_t>(u);
+        const Eigen::Vector3i lo(box.lo[0][q], box.lo[1][q], box.lo[2][q]);
+        const Eigen::Vector3i hi(box.hi[0][q], box.hi[1][q], box.hi[2][q]);
+        if ((lo.array() > hi.array()).any()) continue;  // the band misses the grid
         if (lo == last_lo && hi == last_hi) continue;
         last_lo = lo;
         last_hi = hi;
