@@ -35,7 +35,9 @@ cameras:                  # hemisphere around the target's bbox centre (THESIS-N
   theta_max_deg: 60
   distance_min_m: 0.40
   distance_max_m: 0.60
-  frame_period_s: 0.2     # timestamps 0.2 s apart (5 Hz, Table 9's policy rate)
+  frame_period_s: 0.2     # timestamps 0.2 s apart (5 Hz, Table 9's policy rate) with one frame per view
+  frames_per_view: 1      # sensor frames recorded while dwelling at a view [1], own noise each
+  sensor_rate_hz: 30      # their spacing; a view lasts max(frame_period_s, frames_per_view / rate) [s]
 camera:                   # D435-like; resolution=1280x720 uses 1.5 x focal_vga_px
   focal_vga_px: 615.0     # fx = fy at 640x480
   depth_unit_m: 1.0e-4    # 0.1 mm per count

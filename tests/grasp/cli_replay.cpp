@@ -216,3 +216,34 @@ TEST(CliReplay, AGraspAppearsOnceTheWallsAreSeen) {
   }
   EXPECT_GT(s.at("candidates").at("pairs").get<size_t>(), 0u);
 }
+
+TEST(CliReplay, SensorRateFusionReachesTheDefaultThreshold) {
+  // The thesis fuses at the sensor rate (30 Hz): hundreds of frames before a grasp. Eight
+  // low views of the noise-free recording, 30 frames each, all integrated: the proposed
+  // variant's weights grow until a probabilistic pair passes the default P_thr = 0.85
+  // across the cylinder's 6 cm diameter; before that step no grasp is offered.
+  const fs::path cfg = scratch() / "low_views_rate.yaml";
+  std::ofstream(cfg) << "cameras:\n  theta_min_deg: 45\n  theta_max_deg: 80\n";
+  const fs::path out = scratch() / "rate.json";
+  const std::string spec =
+      "'synth:tabletop?object=cylinder&views=8&frames_per_view=30&seed=1&gt=1&config=" + cfg.string() + "'";
+  const CliRun r = run("replay " + spec + kBox + " --integrate all --fc-lut " + table().string() + " --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  const nlohmann::json j = readJson(out);
+  EXPECT_EQ(j["summary"]["sequence_frames"], 240);
+  EXPECT_EQ(j["summary"]["frames_fused"], 240);
+  ASSERT_TRUE(j["summary"]["grasp_available"].get<bool>());
+  const size_t first = j["summary"]["first_grasp_step"].get<size_t>();
+  EXPECT_GT(j["summary"]["first_grasp_frames_fused"].get<size_t>(), 60u);  // not from the first views
+  for (size_t i = 0; i < first; ++i) {
+    EXPECT_FALSE(j["steps"][i]["grasp_available"].get<bool>()) << i;
+    EXPECT_LT(j["steps"][i]["best_p_fc"].get<double>(), 0.85) << i;
+  }
+  const auto& g = j["steps"][first].at("top_grasp");
+  EXPECT_GT(g.at("p_fc").get<double>(), 0.85);
+  EXPECT_NEAR(g.at("width_m").get<double>(), 0.06, 0.01);
+  for (const auto& c : g.at("contacts")) {
+    const auto& p = c.at("position_m");
+    EXPECT_NEAR(std::hypot(p[0].get<double>() - 0.5, p[1].get<double>()), 0.03, 0.006);
+  }
+}

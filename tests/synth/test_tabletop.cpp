@@ -106,7 +106,9 @@ TEST(TabletopParams, SpecKeysDefaultsAndConfigFile) {
 TEST(TabletopParams, BadInputNamesTheKey) {
   for (const char* bad : {"synth:tabletop?object=pyramid", "synth:tabletop?object=Ycb../x", "synth:tabletop?views=0",
                           "synth:tabletop?objects=0", "synth:tabletop?seed=-1", "synth:tabletop?sensor=lidar",
-                          "synth:tabletop?resolution=800x600", "synth:tabletop?colour=red"}) {
+                          "synth:tabletop?resolution=800x600", "synth:tabletop?colour=red",
+                          "synth:tabletop?frames_per_view=0", "synth:tabletop?frames_per_view=301",
+                          "synth:tabletop?views=100&frames_per_view=31"}) {
     EXPECT_THROW(fromSpec(bad), UsageError) << bad;
   }
   try {
@@ -261,6 +263,38 @@ TEST_F(Tabletop, NoiseFreeDepthMatchesTheAnalyticTablePlane) {
   const double mean = sum_z / n_noisy, rms = std::sqrt(sum_z2 / n_noisy);
   EXPECT_LT(std::abs(mean), 0.15) << n_noisy;
   EXPECT_NEAR(rms, 1.0, 0.1) << n_noisy;
+}
+
+// Sensor-rate recording: K frames per view at the view's pose, each with its own noise
+// draw (stream = frame index), timestamps 1 / sensor_rate_hz apart within a view and views
+// dwell max(frame_period_s, K / rate) apart; the ground truth repeats the view's exact frame.
+TEST_F(Tabletop, FramesPerViewRecordsIndependentDrawsAtEachView) {
+  const std::string one = "synth:tabletop?object=cylinder&views=2&seed=2";
+  const std::string three = one + "&frames_per_view=3";
+  const TabletopParams p = fromSpec(three);
+  EXPECT_EQ(p.frames_per_view, 3);
+  EXPECT_EQ(canonicalTabletopSpec(p),
+            "synth:tabletop?frames_per_view=3&object=cylinder&objects=1&resolution=640x480&seed=2&sensor=d435&views=2");
+  EXPECT_NE(cacheEntryName(io::parseDatasetSpec(three)).find("_n2x3_"), std::string::npos);
+  EXPECT_EQ(cacheEntryName(io::parseDatasetSpec(one)).find("x1"), std::string::npos);
+
+  auto a = io::openDataset(one), a_gt = io::openDataset(one + "&gt=1");
+  auto b = io::openDataset(three), b_gt = io::openDataset(three + "&gt=1");
+  ASSERT_EQ(a->size(), 2u);
+  ASSERT_EQ(b->size(), 6u);
+  ASSERT_EQ(b_gt->size(), 6u);
+  auto same = [](const DepthImage& x, const DepthImage& y) { return x == y; };
+  const double dwell = std::max(p.frame_period_s, 3 / p.sensor_rate_hz);
+  for (size_t n = 0; n < 6; ++n) {
+    const size_t view = n / 3, j = n % 3;
+    const DepthFrame f = b->frame(n), g = b_gt->frame(n);
+    EXPECT_NEAR(f.timestamp_s, view * dwell + j / p.sensor_rate_hz, 1e-12) << n;
+    EXPECT_TRUE(f.T_W_C.isApprox(a->frame(view).T_W_C, 1e-12)) << n;
+    EXPECT_TRUE(same(g.depth, a_gt->frame(view).depth)) << "gt frame " << n << " is the view's exact frame";
+    if (j > 0) EXPECT_FALSE(same(f.depth, b->frame(n - 1).depth)) << "frame " << n << ": a new noise draw";
+  }
+  // Frame 0 uses noise stream 0 at view 0 in both recordings.
+  EXPECT_TRUE(same(b->frame(0).depth, a->frame(0).depth));
 }
 
 TEST_F(Tabletop, SameSeedSameBytesAndDatasetInfoFacts) {

@@ -51,7 +51,9 @@ std::pair<size_t, size_t> parseFrames(const std::string& text) {
 void runFuse(const FuseOptions& o, GlobalOptions& g) {
   const io::DatasetSpec spec = io::parseDatasetSpec(o.spec);
   auto seq = io::openDataset(spec);
-  const fusion::FusionParams p = resolveFusionParams(spec, *seq, o.fusion, g);
+  fusion::FusionParams p = resolveFusionParams(spec, *seq, o.fusion, g);
+  // As `replay`: without --bounds or a config box, a dataset's suggested workspace.
+  const std::string bounds_source = applyDatasetWorkspace(p, *seq, o.fusion);
   const auto noise = sensor::resolveNoiseModel(p.sensor, configDir());
   const auto [first, last] = parseFrames(o.frames);
 
@@ -80,6 +82,7 @@ void runFuse(const FuseOptions& o, GlobalOptions& g) {
   j["dataset"] = spec.canonical();
   j["variant"] = fusion::variantName(p.variant);
   j["parameters"] = r.integrator->params().toJson();
+  j["bounds_source"] = bounds_source.empty() ? "auto" : bounds_source;
   j["noise_model"] = {{"name", noise->name()}, {"parameters", noise->parameters()}};
   const size_t lastf = std::min(last, seq->size());
   j["frames"] = {{"first", first}, {"last", lastf}, {"fused", r.frames_fused}, {"sequence_size", seq->size()}};

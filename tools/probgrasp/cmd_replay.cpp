@@ -68,15 +68,7 @@ void runReplay(const ReplayOptions& o, GlobalOptions& g) {
   // The replay integrates frame by frame itself; ICP lives in fusion::fuseSequence.
   if (fp.refine_poses != fusion::PoseRefinement::None)
     throwUsageError("--refine-poses", "replay does not refine poses yet (use fuse --refine-poses icp)");
-  std::string bounds_source = fp.bounds ? (o.fusion.bounds.empty() ? "config" : "--bounds") : "";
-  if (!fp.bounds && o.fusion.bounds != "auto") {
-    const auto& extra = seq->metadata().extra;
-    if (auto it = extra.find("workspace_bounds_m"); it != extra.end()) {
-      const auto b = parseNumberList(it->second, "workspace_bounds_m", 6);
-      fp.bounds = Eigen::AlignedBox3d(Eigen::Vector3d(b[0], b[1], b[2]), Eigen::Vector3d(b[3], b[4], b[5]));
-      bounds_source = "dataset workspace_bounds_m";
-    }
-  }
+  std::string bounds_source = applyDatasetWorkspace(fp, *seq, o.fusion);
   const auto noise = sensor::resolveNoiseModel(fp.sensor, configDir());
   if (!fp.bounds) {
     StageTimer::Scope s(&g.timer, "auto_bounds");

@@ -51,7 +51,8 @@ inline void addFusionOptions(CLI::App* sub, FusionCliOptions& o, bool with_varia
   sub->add_option("--voxel-size", o.voxel_size,
                   "Voxel edge [m] (default from configs/fusion: 0.0005 ROBI, 0.00375 sim/tabletop)");
   sub->add_option("--truncation", o.truncation, "Truncation distance xi [m] (default from config)");
-  sub->add_option("--bounds", o.bounds, "Volume box: auto (from frustums and depth range) or x0,y0,z0,x1,y1,z1 [m]");
+  sub->add_option("--bounds", o.bounds, "Volume box: auto (from frustums and depth range) or x0,y0,z0,x1,y1,z1 [m] (default: the config's, else "
+                  "the dataset's suggested workspace as synth:tabletop's Table 9 cube, else auto)");
   sub->add_option("--sensor", o.sensor,
                   "Noise model: d435 | ensenso | kinect | constant | FILE.yaml (default: the dataset's sensor, else config)");
   sub->add_option("--memory-limit-gb", o.memory_limit_gb, "Refuse volumes larger than this [GiB] (default 8)");
@@ -88,6 +89,21 @@ inline fusion::FusionParams resolveFusionParams(const io::DatasetSpec& spec, con
   if (!(p.voxel_size_m > 0)) throwUsageError("--voxel-size", "must be > 0 metres");
   if (!(p.truncation_m > 0)) throwUsageError("--truncation", "must be > 0 metres");
   return p;
+}
+
+/// Where the bounds come from when neither --bounds nor the config give them: a dataset
+/// that suggests a workspace (synth:tabletop: the Table 9 cube, `workspace_bounds_m` in its
+/// metadata) gets it, unless --bounds auto asks for the frustum box. Returns the source
+/// ("--bounds", "config", "dataset workspace_bounds_m", or "" when still open: auto).
+inline std::string applyDatasetWorkspace(fusion::FusionParams& p, const Sequence& seq, const FusionCliOptions& o) {
+  if (p.bounds) return o.bounds.empty() ? "config" : "--bounds";
+  if (o.bounds == "auto") return "";
+  const auto& extra = seq.metadata().extra;
+  const auto it = extra.find("workspace_bounds_m");
+  if (it == extra.end()) return "";
+  const auto b = parseNumberList(it->second, "workspace_bounds_m", 6);
+  p.bounds = Eigen::AlignedBox3d(Eigen::Vector3d(b[0], b[1], b[2]), Eigen::Vector3d(b[3], b[4], b[5]));
+  return "dataset workspace_bounds_m";
 }
 
 }  // namespace probgrasp::cli

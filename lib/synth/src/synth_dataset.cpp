@@ -138,8 +138,9 @@ std::string tabletopCacheEntryName(const io::DatasetSpec& spec) {
   }
   const std::string key = canonicalTabletopSpec(p, spec.has("config") ? "file" : "") + "#v" +
                           std::to_string(kTabletopGeneratorVersion) + "#" + config + "#" + mesh;
-  return fmt::format("tabletop_{}_s{}_k{}_{}_{}_n{}_{:016x}", p.object, p.seed, p.objects, p.sensor, p.resolution,
-                     p.views, hashText(key));
+  const std::string per_view = p.frames_per_view == 1 ? "" : fmt::format("x{}", p.frames_per_view);
+  return fmt::format("tabletop_{}_s{}_k{}_{}_{}_n{}{}_{:016x}", p.object, p.seed, p.objects, p.sensor, p.resolution,
+                     p.views, per_view, hashText(key));
 }
 
 // Generates into the cache entry `c.root` unless present: staging folder + rename, under

@@ -1,5 +1,6 @@
 // TabletopParams: defaults, validation, JSON, YAML (configs/synth/tabletop.yaml) and the
 // spec parameters of `synth:tabletop`.
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -97,6 +98,12 @@ void TabletopParams::validate(const std::string& source) const {
   positive("cameras.distance_min_m", distance_min_m);
   if (!(distance_max_m >= distance_min_m)) throwDataError(source, "cameras.distance_max_m", "must be >= distance_min_m");
   positive("cameras.frame_period_s", frame_period_s);
+  if (frames_per_view < 1 || frames_per_view > 300)
+    throwDataError(source, "cameras.frames_per_view", "must lie in [1, 300]");
+  // The generator holds both recordings in memory (about 2.5 MB per VGA frame pair).
+  if (static_cast<long>(views) * frames_per_view > 3000)
+    throwDataError(source, "cameras.frames_per_view", "views x frames_per_view must not exceed 3000 frames");
+  positive("cameras.sensor_rate_hz", sensor_rate_hz);
   positive("camera.focal_vga_px", focal_vga_px);
   positive("camera.depth_unit_m", depth_unit_m);
   positive("camera.max_render_depth_m", max_render_depth_m);
@@ -139,7 +146,9 @@ nlohmann::json toJson(const TabletopParams& p) {
             {"theta_max_deg", p.theta_max_deg},
             {"distance_min_m", p.distance_min_m},
             {"distance_max_m", p.distance_max_m},
-            {"frame_period_s", p.frame_period_s}}},
+            {"frame_period_s", p.frame_period_s},
+            {"frames_per_view", p.frames_per_view},
+            {"sensor_rate_hz", p.sensor_rate_hz}}},
           {"camera", toJson(p.intrinsics())},
           {"max_render_depth_m", p.max_render_depth_m},
           {"workspace", {{"size_m", p.workspace_size_m}, {"below_table_m", p.workspace_below_table_m}}},
@@ -196,13 +205,16 @@ TabletopParams loadTabletopParams(const std::string& path, const TabletopParams&
     p.distractor_ring_m = r.number(s, "distractors", "ring_m", p.distractor_ring_m);
   }
   if (const YAML::Node s = root["cameras"]) {
-    r.allow(s, "cameras", {"views", "theta_min_deg", "theta_max_deg", "distance_min_m", "distance_max_m", "frame_period_s"});
+    r.allow(s, "cameras", {"views", "theta_min_deg", "theta_max_deg", "distance_min_m", "distance_max_m", "frame_period_s",
+                           "frames_per_view", "sensor_rate_hz"});
     p.views = r.integer(s, "cameras", "views", p.views);
     p.theta_min_deg = r.number(s, "cameras", "theta_min_deg", p.theta_min_deg);
     p.theta_max_deg = r.number(s, "cameras", "theta_max_deg", p.theta_max_deg);
     p.distance_min_m = r.number(s, "cameras", "distance_min_m", p.distance_min_m);
     p.distance_max_m = r.number(s, "cameras", "distance_max_m", p.distance_max_m);
     p.frame_period_s = r.number(s, "cameras", "frame_period_s", p.frame_period_s);
+    p.frames_per_view = r.integer(s, "cameras", "frames_per_view", p.frames_per_view);
+    p.sensor_rate_hz = r.number(s, "cameras", "sensor_rate_hz", p.sensor_rate_hz);
   }
   if (const YAML::Node s = root["camera"]) {
     r.allow(s, "camera", {"focal_vga_px", "depth_unit_m", "max_render_depth_m"});
@@ -221,7 +233,8 @@ TabletopParams loadTabletopParams(const std::string& path, const TabletopParams&
 }
 
 TabletopParams tabletopParamsFromSpec(const io::DatasetSpec& spec) {
-  spec.allowOnly({"object", "views", "seed", "objects", "sensor", "resolution", "ycb_root", "config", "gt"});
+  spec.allowOnly(
+      {"object", "views", "frames_per_view", "seed", "objects", "sensor", "resolution", "ycb_root", "config", "gt"});
   const std::string where = "dataset spec '" + spec.text + "'";
   TabletopParams p;
   if (spec.has("config")) p = loadTabletopParams(spec.get("config"));
@@ -238,6 +251,11 @@ TabletopParams tabletopParamsFromSpec(const io::DatasetSpec& spec) {
   p.seed = static_cast<std::uint64_t>(seed);
   p.views = spec.getInt("views", p.views);
   if (p.views < 1 || p.views > 1000) throw UsageError(where + ": views: must lie in [1, 1000]");
+  p.frames_per_view = spec.getInt("frames_per_view", p.frames_per_view);
+  if (p.frames_per_view < 1 || p.frames_per_view > 300)
+    throw UsageError(where + ": frames_per_view: must lie in [1, 300]");
+  if (static_cast<long>(p.views) * p.frames_per_view > 3000)
+    throw UsageError(where + ": frames_per_view: views x frames_per_view must not exceed 3000 frames");
   p.objects = spec.getInt("objects", p.objects);
   if (p.objects < 1 || p.objects > 20) throw UsageError(where + ": objects: must lie in [1, 20] (target + distractors)");
   p.sensor = spec.get("sensor", p.sensor);
@@ -256,9 +274,15 @@ std::string canonicalTabletopSpec(const TabletopParams& p, const std::string& co
   std::ostringstream s;
   s << "synth:tabletop?";
   if (!config_file.empty()) s << "config=" << config_file << "&";
+  // Only when not 1: the one-frame-per-view recordings keep their names (and caches).
+  if (p.frames_per_view != 1) s << "frames_per_view=" << p.frames_per_view << "&";
   s << "object=" << p.object << "&objects=" << p.objects << "&resolution=" << p.resolution << "&seed=" << p.seed
     << "&sensor=" << p.sensor << "&views=" << p.views;
   return s.str();
+}
+
+double TabletopParams::dwellTime() const {
+  return std::max(frame_period_s, static_cast<double>(frames_per_view) / sensor_rate_hz);
 }
 
 }  // namespace probgrasp::synth

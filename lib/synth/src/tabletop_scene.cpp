@@ -73,19 +73,28 @@ io::RobiSceneData generateTabletopScene(const TabletopParams& p, TabletopLayout*
   data.scene.name = "Tabletop/Scene_1";
   if (exact_depth) exact_depth->clear();
   RenderedView view;
-  for (size_t i = 0; i < views.size(); ++i) {
-    renderer.renderInto(k, views[i].T_W_C, view, p.max_render_depth_m);
-    DepthFrame f;
-    f.index = static_cast<int>(i);
-    f.timestamp_s = static_cast<double>(i) * p.frame_period_s;
-    f.T_W_C = views[i].T_W_C;
-    f.source = fmt::format("{} view {}", canonicalTabletopSpec(p), i);
-    DepthFrame g = f;
-    f.depth = sensor::applyDepthNoise(view, k, *model, noisy, seed, i);
-    g.depth = sensor::applyDepthNoise(view, k, *model, exact, seed, i);
-    g.source += " (noise-free ground truth)";
-    data.frames.push_back(std::move(f));
-    data.gt_frames.push_back(std::move(g));
+  const int per_view = p.frames_per_view;
+  const double dwell_s = p.dwellTime();
+  for (size_t v = 0; v < views.size(); ++v) {
+    renderer.renderInto(k, views[v].T_W_C, view, p.max_render_depth_m);
+    // One exact frame per view: every frame of a view shares it (a static camera).
+    const DepthImage exact_frame = sensor::applyDepthNoise(view, k, *model, exact, seed, v * per_view);
+    for (int j = 0; j < per_view; ++j) {
+      const size_t n = v * static_cast<size_t>(per_view) + static_cast<size_t>(j);
+      DepthFrame f;
+      f.index = static_cast<int>(n);
+      f.timestamp_s = per_view == 1 ? static_cast<double>(v) * p.frame_period_s
+                                    : static_cast<double>(v) * dwell_s + j / p.sensor_rate_hz;
+      f.T_W_C = views[v].T_W_C;
+      f.source = per_view == 1 ? fmt::format("{} view {}", canonicalTabletopSpec(p), v)
+                               : fmt::format("{} view {} frame {}", canonicalTabletopSpec(p), v, j);
+      DepthFrame g = f;
+      f.depth = sensor::applyDepthNoise(view, k, *model, noisy, seed, n);
+      g.depth = exact_frame;
+      g.source += " (noise-free ground truth)";
+      data.frames.push_back(std::move(f));
+      data.gt_frames.push_back(std::move(g));
+    }
     if (exact_depth) exact_depth->push_back(view.depth);
   }
   spdlog::debug("synth:tabletop: {} objects, {} views, {} triangles", data.scene.objects.size(), views.size(),

@@ -63,7 +63,14 @@ struct TabletopParams {
   double theta_max_deg = 60.0;
   double distance_min_m = 0.40;
   double distance_max_m = 0.60;
-  double frame_period_s = 0.2;   ///< timestamps 0.2 s apart (5 Hz)
+  double frame_period_s = 0.2;   ///< timestamps 0.2 s apart (5 Hz) with one frame per view
+  /// Sensor frames recorded while the camera dwells at each view (the thesis fuses at the
+  /// sensor rate, 30 Hz: several hundred frames before a grasp, thesis 4.3 and 5.4.1). Each
+  /// frame gets its own noise draw; 1 = one frame per view (the policy-rate recording).
+  int frames_per_view = 1;
+  double sensor_rate_hz = 30.0;  ///< spacing of the frames within a view [Hz]
+  /// Time at one view [s]: max(frame_period_s, frames_per_view / sensor_rate_hz).
+  double dwellTime() const;
 
   // --- the camera (D435-like) ---
   double focal_vga_px = 615.0;   ///< fx = fy at 640x480; scaled by 1.5 at 1280x720
@@ -91,8 +98,9 @@ nlohmann::json toJson(const TabletopParams& p);
 /// Throws DataError naming file/key.
 TabletopParams loadTabletopParams(const std::string& yaml_path, const TabletopParams& defaults = {});
 
-/// Spec parameters: object=NAME, views=N, seed=N, objects=K, sensor=d435|..., resolution=
-/// 640x480|1280x720, ycb_root=DIR, config=FILE.yaml, gt=0|1 (which recording to open).
+/// Spec parameters: object=NAME, views=N, frames_per_view=K, seed=N, objects=K, sensor=
+/// d435|..., resolution=640x480|1280x720, ycb_root=DIR, config=FILE.yaml, gt=0|1 (which
+/// recording to open).
 /// Throws UsageError naming the key for unknown keys or values (also an unknown object).
 TabletopParams tabletopParamsFromSpec(const io::DatasetSpec& spec);
 
@@ -130,8 +138,10 @@ std::vector<TabletopView> makeTabletopCameraViews(const TabletopParams& p, const
 Eigen::AlignedBox3d tabletopWorkspace(const TabletopParams& p, const Eigen::AlignedBox3d& target_bounds);
 
 /// Layout, cameras, rendering and both recordings, ready for io::writeRobiScene (OBJECT
-/// folder "Tabletop", Scene_1, sensor folder per sensor). Noisy frame i uses noise stream
-/// i; the ground truth is noise-free. `exact_depth` (optional) receives the renders.
+/// folder "Tabletop", Scene_1, sensor folder per sensor). Frame n = view v * frames_per_view
+/// + j, at time v * dwellTime() + j / sensor_rate_hz, uses noise stream n; the ground truth
+/// is noise-free (the same exact frame at each of a view's times). `exact_depth` (optional)
+/// receives one render per view.
 io::RobiSceneData generateTabletopScene(const TabletopParams& p, TabletopLayout* layout_out = nullptr,
                                         std::vector<DepthImage>* exact_depth = nullptr);
 
