@@ -86,6 +86,14 @@ ShadeLanes pickShadeLanes() {
   return shadeLanesSse2;
 }
 
+LaneFrame laneFrame(const FrameRays& f) {
+  LaneFrame lf;
+  std::memcpy(lf.R, f.R, sizeof lf.R);
+  std::memcpy(lf.o, f.o, sizeof lf.o);
+  lf.max_depth = f.max_depth;
+  return lf;
+}
+
 }  // namespace
 
 void shadeLanesSse2(const LaneFrame& f, const LaneInputs& in, int count, LaneOutputs& out) {
@@ -130,12 +138,8 @@ void shadeBatch(const SceneData& s, const FrameRays& f, const HitBatch& h, const
     in.t[k] = 1.0;
     in.dx[k] = in.dy[k] = in.dz[k] = in.x_C[k] = in.y_C[k] = in.x_sq[k] = in.y_sq[k] = 0.0;
   }
-  LaneFrame lf;
-  std::memcpy(lf.R, f.R, sizeof lf.R);
-  std::memcpy(lf.o, f.o, sizeof lf.o);
-  lf.max_depth = f.max_depth;
   LaneOutputs r;
-  shadeLanes(lf, in, padded, r);
+  shadeLanes(laneFrame(f), in, padded, r);
   for (int k = 0; k < n; ++k) {
     const int i = lane_pixel[k];
     const size_t px = static_cast<size_t>(h.v[i]) * out.width + h.u[i];

@@ -4,6 +4,10 @@
 
 #include "renderer_shade.hpp"
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 namespace probgrasp::geometry::detail {
 namespace {
 
@@ -58,6 +62,44 @@ void traceRowsSingle(const SceneData& s, const FrameRays& f, int v0, int v1, con
   }
 }
 
+/// Directions of the kW pixels (tu .. tu + kW - 1, v) into lanes i0 .. i0 + kW - 1: double
+/// into the batch, float into Embree's packet (past the border too: kPad).
+template <int kW>
+inline void tileRowDirections(const FrameRays& f, int tu, int v, int i0, HitBatch& h, float* dir_x, float* dir_y,
+                              float* dir_z) {
+#if defined(__SSE2__)
+  if constexpr (kW == 4) {
+    const __m128d rx = _mm_set1_pd(f.row_x[v]), ry = _mm_set1_pd(f.row_y[v]), rz = _mm_set1_pd(f.row_z[v]);
+    const __m128d r02 = _mm_set1_pd(f.R[0][2]), r12 = _mm_set1_pd(f.R[1][2]);
+    __m128 fx[2], fy[2], fz[2];
+    for (int half = 0; half < 2; ++half) {
+      const int u = tu + 2 * half, i = i0 + 2 * half;
+      const __m128d dx = _mm_add_pd(_mm_add_pd(_mm_loadu_pd(&f.col_x[u]), rx), r02);
+      const __m128d dy = _mm_add_pd(_mm_add_pd(_mm_loadu_pd(&f.col_y[u]), ry), r12);
+      const __m128d dz = _mm_add_pd(_mm_loadu_pd(&f.col_z[u]), rz);
+      _mm_store_pd(&h.dir_W[0][i], dx);
+      _mm_store_pd(&h.dir_W[1][i], dy);
+      _mm_store_pd(&h.dir_W[2][i], dz);
+      fx[half] = _mm_cvtpd_ps(dx);
+      fy[half] = _mm_cvtpd_ps(dy);
+      fz[half] = _mm_cvtpd_ps(dz);
+    }
+    _mm_store_ps(dir_x + i0, _mm_movelh_ps(fx[0], fx[1]));
+    _mm_store_ps(dir_y + i0, _mm_movelh_ps(fy[0], fy[1]));
+    _mm_store_ps(dir_z + i0, _mm_movelh_ps(fz[0], fz[1]));
+    return;
+  }
+#endif
+  for (int c = 0; c < kW; ++c) {
+    double d[3];
+    f.directionW(tu + c, v, d);
+    for (int k = 0; k < 3; ++k) h.dir_W[k][i0 + c] = d[k];
+    dir_x[i0 + c] = static_cast<float>(d[0]);
+    dir_y[i0 + c] = static_cast<float>(d[1]);
+    dir_z[i0 + c] = static_cast<float>(d[2]);
+  }
+}
+
 template <int N>
 struct PacketTraits;
 template <>
@@ -105,35 +147,27 @@ void traceRowsPacket(const SceneData& s, const FrameRays& f, int v0, int v1, con
     rh.ray.id[i] = static_cast<unsigned>(i);
     rh.ray.flags[i] = 0;
   }
-  HitBatch h;
+  // Two batches: a tile is traced (and its hit planes prefetched) before the previous
+  // tile is shaded, so the planes' cache misses are hidden behind Embree's work.
+  HitBatch batches[2];
+  int current = 0;
+  bool pending = false;
+
   for (int tv = v0; tv < v1; tv += T::kH) {
     for (int tu = 0; tu < f.width; tu += T::kW) {
-      // One tile row at a time: kW consecutive columns, so the direction sums are
-      // contiguous vector additions. Lanes past the border get directions too (kPad).
-      bool all_valid = true;
+      HitBatch& h = batches[current];
+      const bool all_valid = tu + T::kW <= f.width && tv + T::kH <= v1;
+      for (int i = 0; i < N; ++i) {
+        const int u = tu + i % T::kW, v = tv + i / T::kW;
+        h.u[i] = u;
+        h.v[i] = v;
+        valid[i] = (u < f.width && v < v1) ? -1 : 0;
+      }
+      for (int i = 0; i < N; ++i) rh.ray.tfar[i] = f.tfar;
+      for (int i = 0; i < N; ++i) rh.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
+      for (int i = 0; i < N; ++i) rh.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
       for (int j = 0; j < T::kH; ++j) {
-        const int v = tv + j, i0 = j * T::kW;
-        const double rx = f.row_x[v], ry = f.row_y[v], rz = f.row_z[v];
-        for (int c = 0; c < T::kW; ++c) {
-          const int u = tu + c, i = i0 + c;
-          const double dx = (f.col_x[u] + rx) + f.R[0][2];
-          const double dy = (f.col_y[u] + ry) + f.R[1][2];
-          const double dz = f.col_z[u] + rz;
-          h.dir_W[0][i] = dx;
-          h.dir_W[1][i] = dy;
-          h.dir_W[2][i] = dz;
-          rh.ray.dir_x[i] = static_cast<float>(dx);
-          rh.ray.dir_y[i] = static_cast<float>(dy);
-          rh.ray.dir_z[i] = static_cast<float>(dz);
-          rh.ray.tfar[i] = f.tfar;
-          rh.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
-          rh.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
-          h.u[i] = u;
-          h.v[i] = v;
-          const bool inside = u < f.width && v < v1;
-          valid[i] = inside ? -1 : 0;
-          all_valid = all_valid && inside;
-        }
+        tileRowDirections<T::kW>(f, tu, tv + j, j * T::kW, h, rh.ray.dir_x, rh.ray.dir_y, rh.ray.dir_z);
       }
       T::intersect(valid, s.scene, &ctx, &rh);
       if (all_valid) {
@@ -157,9 +191,12 @@ void traceRowsPacket(const SceneData& s, const FrameRays& f, int v0, int v1, con
         }
       }
       prefetchPlanes(s, h);
-      shadeBatch(s, f, h, out);
+      if (pending) shadeBatch(s, f, batches[1 - current], out);
+      pending = true;
+      current = 1 - current;
     }
   }
+  if (pending) shadeBatch(s, f, batches[1 - current], out);
 }
 
 }  // namespace
