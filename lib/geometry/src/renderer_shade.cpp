@@ -102,20 +102,34 @@ void shadeLanesSse2(const LaneFrame& f, const LaneInputs& in, int count, LaneOut
 
 void shadeBatch(const SceneData& s, const FrameRays& f, const HitBatch& h, const OutputPixels& out) {
   static const ShadeLanes shadeLanes = pickShadeLanes();
+  // Locals (and __restrict): an int32 store could otherwise alias out.width or h.u and
+  // force reloads after every store.
+  const size_t width = static_cast<size_t>(out.width);
+  float* __restrict depth = out.depth;
+  float* __restrict normal = out.normal;
+  std::int32_t* __restrict object_id = out.object_id;
+  std::int32_t* __restrict material = out.material;
+  float* __restrict incidence = out.incidence;
+  const Plane* planes = s.planes.data();
+  const std::uint32_t* first_plane = s.first_plane.data();
   LaneInputs in;
-  int lane_pixel[kLanes];
+  size_t lane_px[kLanes];
+  std::int32_t lane_id[kLanes], lane_material[kLanes];
   int n = 0;
-  for (int i = 0; i < h.count; ++i) {
-    const size_t px = static_cast<size_t>(h.v[i]) * out.width + h.u[i];
-    if (h.geom_id[i] == RTC_INVALID_GEOMETRY_ID) {
-      out.depth[px] = 0.0f;
-      out.normal[3 * px] = out.normal[3 * px + 1] = out.normal[3 * px + 2] = 0.0f;
-      out.object_id[px] = 0;
-      out.material[px] = -1;
-      out.incidence[px] = 0.0f;
+  const int count = h.count;
+  for (int i = 0; i < count; ++i) {
+    const int u = h.u[i], v = h.v[i];
+    const size_t px = static_cast<size_t>(v) * width + u;
+    const std::uint32_t g = h.geom_id[i];
+    if (g == RTC_INVALID_GEOMETRY_ID) {
+      depth[px] = 0.0f;
+      normal[3 * px] = normal[3 * px + 1] = normal[3 * px + 2] = 0.0f;
+      object_id[px] = 0;
+      material[px] = -1;
+      incidence[px] = 0.0f;
       continue;
     }
-    const Plane& p = s.planes[s.first_plane[h.geom_id[i]] + h.prim_id[i]];
+    const Plane& p = planes[first_plane[g] + h.prim_id[i]];
     in.n0[n] = p.n[0];
     in.n1[n] = p.n[1];
     in.n2[n] = p.n[2];
@@ -124,11 +138,13 @@ void shadeBatch(const SceneData& s, const FrameRays& f, const HitBatch& h, const
     in.dx[n] = h.dir_W[0][i];
     in.dy[n] = h.dir_W[1][i];
     in.dz[n] = h.dir_W[2][i];
-    in.x_C[n] = f.x_C[h.u[i]];
-    in.y_C[n] = f.y_C[h.v[i]];
-    in.x_sq[n] = f.x_sq[h.u[i]];
-    in.y_sq[n] = f.y_sq[h.v[i]];
-    lane_pixel[n] = i;
+    in.x_C[n] = f.x_C[u];
+    in.y_C[n] = f.y_C[v];
+    in.x_sq[n] = f.x_sq[u];
+    in.y_sq[n] = f.y_sq[v];
+    lane_px[n] = px;
+    lane_id[n] = s.object_id[g];
+    lane_material[n] = s.material[g];
     ++n;
   }
   if (n == 0) return;
@@ -141,17 +157,16 @@ void shadeBatch(const SceneData& s, const FrameRays& f, const HitBatch& h, const
   LaneOutputs r;
   shadeLanes(laneFrame(f), in, padded, r);
   for (int k = 0; k < n; ++k) {
-    const int i = lane_pixel[k];
-    const size_t px = static_cast<size_t>(h.v[i]) * out.width + h.u[i];
+    const size_t px = lane_px[k];
     std::uint64_t keep;
     std::memcpy(&keep, &r.keep[k], sizeof keep);
-    out.depth[px] = r.depth[k];
-    out.normal[3 * px] = r.n0[k];
-    out.normal[3 * px + 1] = r.n1[k];
-    out.normal[3 * px + 2] = r.n2[k];
-    out.object_id[px] = keep ? s.object_id[h.geom_id[i]] : 0;
-    out.material[px] = keep ? s.material[h.geom_id[i]] : -1;
-    out.incidence[px] = r.incidence[k];
+    depth[px] = r.depth[k];
+    normal[3 * px] = r.n0[k];
+    normal[3 * px + 1] = r.n1[k];
+    normal[3 * px + 2] = r.n2[k];
+    object_id[px] = keep ? lane_id[k] : 0;
+    material[px] = keep ? lane_material[k] : -1;
+    incidence[px] = r.incidence[k];
   }
 }
 

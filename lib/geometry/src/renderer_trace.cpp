@@ -153,15 +153,16 @@ void traceRowsPacket(const SceneData& s, const FrameRays& f, int v0, int v1, con
   int current = 0;
   bool pending = false;
 
+  const int width = f.width;  // a local: the int stores below could alias f.width
   for (int tv = v0; tv < v1; tv += T::kH) {
-    for (int tu = 0; tu < f.width; tu += T::kW) {
+    for (int tu = 0; tu < width; tu += T::kW) {
       HitBatch& h = batches[current];
-      const bool all_valid = tu + T::kW <= f.width && tv + T::kH <= v1;
+      const bool all_valid = tu + T::kW <= width && tv + T::kH <= v1;
       for (int i = 0; i < N; ++i) {
         const int u = tu + i % T::kW, v = tv + i / T::kW;
         h.u[i] = u;
         h.v[i] = v;
-        valid[i] = (u < f.width && v < v1) ? -1 : 0;
+        valid[i] = (u < width && v < v1) ? -1 : 0;
       }
       for (int i = 0; i < N; ++i) rh.ray.tfar[i] = f.tfar;
       for (int i = 0; i < N; ++i) rh.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
