@@ -212,7 +212,9 @@ void registerReplay(CLI::App& app, GlobalOptions& g) {
   sub->add_option("--out", o->out, "Write the JSON timeline here (default: stdout)");
   sub->add_option("--rate", o->rate_hz, "Policy rate [Hz of sequence time]")->capture_default_str();
   sub->add_option("--integrate", o->integrate,
-                  "latest: fuse the newest frame at each tick, skip the rest | all: fuse every frame")
+                  "latest: fuse the newest frame at each tick, skip the rest | all: fuse every frame (as the "
+                  "thesis does at the sensor rate; use it for sensor-rate recordings such as "
+                  "synth:tabletop?frames_per_view=30)")
       ->capture_default_str();
   addFusionOptions(sub, o->fusion, true);
   addGraspOptions(sub, o->grasp, " per step");
