@@ -80,9 +80,6 @@ void Renderer::build() {
   RTCDevice device = sharedDevice();
   s.scene = rtcNewScene(device);
   rtcSetSceneBuildQuality(s.scene, RTC_BUILD_QUALITY_MEDIUM);
-  size_t total = 0;
-  for (const RenderMesh& rm : s.pending) total += rm.mesh->triangles.size();
-  s.planes.reserve(total);
   for (const RenderMesh& rm : s.pending) {
     const TriangleMesh& m = *rm.mesh;
     if (m.triangles.empty()) {
@@ -104,9 +101,7 @@ void Renderer::build() {
         vb[3 * i + c] = static_cast<float>(world[i][c]);
       }
     }
-    s.first_plane.push_back(static_cast<std::uint32_t>(s.planes.size()));
-    s.object_id.push_back(rm.object_id);
-    s.material.push_back(rm.material);
+    std::vector<detail::Plane> planes(m.triangles.size());
     for (size_t i = 0; i < m.triangles.size(); ++i) {
       const auto& t = m.triangles[i];
       for (int c = 0; c < 3; ++c) {
@@ -115,17 +110,19 @@ void Renderer::build() {
       const Eigen::Vector3d n = (world[t[1]] - world[t[0]]).cross(world[t[2]] - world[t[0]]);
       const double len = n.norm();
       const Eigen::Vector3d unit = len > 0 ? Eigen::Vector3d(n / len) : Eigen::Vector3d::Zero();
-      detail::Plane plane;
-      for (int c = 0; c < 3; ++c) plane.n[c] = unit[c];
-      plane.d = unit.dot(world[t[0]]);
-      s.planes.push_back(plane);
+      for (int c = 0; c < 3; ++c) planes[i].n[c] = unit[c];
+      planes[i].d = unit.dot(world[t[0]]);
     }
     rtcCommitGeometry(geom);
     const unsigned id = rtcAttachGeometry(s.scene, geom);
     rtcReleaseGeometry(geom);
-    if (id + 1 != s.first_plane.size()) {
+    if (id != s.planes.size()) {
       throw DataError("embree: unexpected geometry id");
     }
+    s.plane_store.push_back(std::move(planes));  // moving keeps the data pointer
+    s.planes.push_back(s.plane_store.back().data());
+    s.object_id.push_back(rm.object_id);
+    s.material.push_back(rm.material);
     s.triangles += m.triangles.size();
   }
   rtcCommitScene(s.scene);

@@ -16,11 +16,12 @@ struct alignas(32) Plane {
 
 struct SceneData {
   RTCScene scene = nullptr;
-  /// All triangles' planes, geometry after geometry: triangle (geomID, primID) is
-  /// planes[first_plane[geomID] + primID]. One flat array instead of one per geometry,
-  /// so a hit costs one dependent load, not two.
-  std::vector<Plane> planes;
-  std::vector<std::uint32_t> first_plane;  ///< indexed by Embree geomID
+  /// Per geometry (Embree geomID) its triangles' planes, indexed by primID. Kept as one
+  /// vector per geometry (so that building allocates as it always did: one 3 MB block
+  /// instead made repeated builds 30 % slower through page faults), reached through a
+  /// flat pointer table, so a hit costs one dependent load for the plane's address.
+  std::vector<std::vector<Plane>> plane_store;
+  std::vector<const Plane*> planes;  ///< planes[geomID][primID]
   std::vector<std::int32_t> object_id;     ///< indexed by Embree geomID
   std::vector<std::int32_t> material;      ///< indexed by Embree geomID
 };

@@ -110,8 +110,7 @@ void shadeBatch(const SceneData& s, const FrameRays& f, const HitBatch& h, const
   std::int32_t* __restrict object_id = out.object_id;
   std::int32_t* __restrict material = out.material;
   float* __restrict incidence = out.incidence;
-  const Plane* planes = s.planes.data();
-  const std::uint32_t* first_plane = s.first_plane.data();
+  const Plane* const* planes = s.planes.data();
   LaneInputs in;
   size_t lane_px[kLanes];
   std::int32_t lane_id[kLanes], lane_material[kLanes];
@@ -129,7 +128,7 @@ void shadeBatch(const SceneData& s, const FrameRays& f, const HitBatch& h, const
       incidence[px] = 0.0f;
       continue;
     }
-    const Plane& p = planes[first_plane[g] + h.prim_id[i]];
+    const Plane& p = planes[g][h.prim_id[i]];
     in.n0[n] = p.n[0];
     in.n1[n] = p.n[1];
     in.n2[n] = p.n[2];

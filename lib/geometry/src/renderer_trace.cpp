@@ -16,7 +16,7 @@ namespace {
 void prefetchPlanes(const SceneData& s, const HitBatch& h) {
   for (int i = 0; i < h.count; ++i) {
     if (h.geom_id[i] != RTC_INVALID_GEOMETRY_ID) {
-      __builtin_prefetch(&s.planes[s.first_plane[h.geom_id[i]] + h.prim_id[i]]);
+      __builtin_prefetch(&s.planes[h.geom_id[i]][h.prim_id[i]]);
     }
   }
 }
