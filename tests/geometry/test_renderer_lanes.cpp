@@ -89,7 +89,7 @@ Reference shadeWithEigen(const Eigen::Matrix3d& R, const Eigen::Vector3d& o, dou
 }
 
 bool cpuHasAvx2() {
-#if defined(__x86_64__) && defined(__GNUC__)
+#if PROBGRASP_RENDERER_AVX2
   return __builtin_cpu_supports("avx2");
 #else
   return false;
@@ -134,7 +134,9 @@ TEST(RendererLanes, SimdShadingIsTheEigenComputationBitForBit) {
     }
     LaneOutputs sse2, avx2;
     shadeLanesSse2(lf, in, kLanes, sse2);
+#if PROBGRASP_RENDERER_AVX2
     if (cpuHasAvx2()) shadeLanesAvx2(lf, in, kLanes, avx2);
+#endif
     for (int i = 0; i < kLanes; ++i) {
       const Reference r = shadeWithEigen(R, o, lf.max_depth, n[i], in.pd[i], static_cast<float>(in.t[i]), d_C[i]);
       for (const LaneOutputs* out : {&sse2, cpuHasAvx2() ? &avx2 : &sse2}) {

@@ -5,6 +5,13 @@
 // that the linker could share with the SSE2 code.
 #include <cstdint>
 
+/// The AVX2 lanes are built with GCC's `#pragma GCC target` (x86-64 only).
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+#define PROBGRASP_RENDERER_AVX2 1
+#else
+#define PROBGRASP_RENDERER_AVX2 0
+#endif
+
 namespace probgrasp::geometry::detail {
 
 constexpr int kLanes = 16;
@@ -33,6 +40,8 @@ struct LaneOutputs {
 
 /// The arithmetic for lanes [0, count) (count rounded up to 4; the padding must be set).
 void shadeLanesSse2(const LaneFrame& f, const LaneInputs& in, int count, LaneOutputs& out);
+#if PROBGRASP_RENDERER_AVX2
 void shadeLanesAvx2(const LaneFrame& f, const LaneInputs& in, int count, LaneOutputs& out);
+#endif
 
 }  // namespace probgrasp::geometry::detail

@@ -80,7 +80,7 @@ using Baseline = Scalar;
 using ShadeLanes = void (*)(const LaneFrame&, const LaneInputs&, int, LaneOutputs&);
 
 ShadeLanes pickShadeLanes() {
-#if defined(__x86_64__) && defined(__GNUC__)
+#if PROBGRASP_RENDERER_AVX2
   if (__builtin_cpu_supports("avx2")) return shadeLanesAvx2;
 #endif
   return shadeLanesSse2;

@@ -4,7 +4,7 @@
 // shared header compiled with AVX2 could be picked by the linker for the SSE2 code too.
 #include "renderer_lanes.hpp"
 
-#if defined(__x86_64__) && defined(__GNUC__)
+#if PROBGRASP_RENDERER_AVX2
 #pragma GCC target("avx2")
 #include <immintrin.h>
 
