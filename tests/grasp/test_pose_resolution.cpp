@@ -294,3 +294,102 @@ TEST(PoseResolution, BoundedSearchFindsTheExhaustiveWinner) {
     EXPECT_GT(found, 3);
   }
 }
+
+TEST(PoseResolution, AxisPointsAreFixedByEveryPose) {
+  // The near-axis samples exist (the rubber tips' middle column) and really are read at
+  // one voxel by every pose when the TCP and axis are generic: their 19 images coincide
+  // to rounding (distance from the axis <= h/2, moved by at most that circle's chord).
+  const GripperModel g = panda();
+  const GripperSamples s = sampleGripper(g, 0.08, kH);
+  ASSERT_FALSE(s.near_axis.empty());
+  for (const std::uint32_t i : s.near_axis) {
+    EXPECT_LE(std::hypot(s.points_tcp[i].x(), s.points_tcp[i].z()), 0.5 * kH);
+    EXPECT_GT(std::abs(s.points_tcp[i].y()), 0.04 - 1e-9);  // in a finger, beyond the contact
+  }
+  const PoseParams pp;
+  const auto poses = approachPoses(Eigen::Vector3d(0.01, 0.03, 0.1), Eigen::Vector3d(0.0, -0.01, 0.09), pp);
+  for (const std::uint32_t i : s.near_axis) {
+    double spread = 0;
+    for (const auto& T : poses) spread = std::max(spread, (T * s.points_tcp[i] - poses[0] * s.points_tcp[i]).norm());
+    EXPECT_LE(spread, 2 * 0.5 * kH + 1e-12);
+  }
+}
+
+TEST(PoseResolution, AxisRejectionAndHintsMatchTheExhaustiveSearch) {
+  // A slab wider than the opening on the table, plus the box: pairs whose axis runs on
+  // inside the slab beyond a contact are rejected on the axis; every answer (found, sum,
+  // min, angle, free count when found by both) equals the exhaustive search's.
+  auto slabSdf = [](const Eigen::Vector3d& p) {
+    return std::min(sceneSdf(p), boxSdf(p, Eigen::Vector3d(0.06, 0, 0.04), Eigen::Vector3d(0.05, 0.02, 0.02)));
+  };
+  for (double xi : {kXi, 0.05}) {
+    auto vol = analyticVolume(kWorld, kH, xi, slabSdf);
+    PoseParams fast, full;
+    full.exhaustive = true;
+    const GripperModel g = panda();
+    const GripperSamples s = sampleGripper(g, 0.08, kH);
+    int on_axis = 0, found = 0, n = 0;
+    for (double x : {-0.035, -0.02, 0.0, 0.03, 0.06, 0.09})
+      for (double z : {0.03, 0.045, 0.06, 0.075})
+        for (double yaw : {0.0, 0.35, 1.1, 1.5708}) {
+          const Eigen::Vector3d d(-std::sin(yaw), std::cos(yaw), 0), c(x + 0.0011, 0.001, z + 0.0013);  // off the voxel faces
+          const Eigen::Vector3d p1 = c + 0.021 * d, p2 = c - 0.021 * d;
+          const ResolvedPose a = resolvePose(*vol, g, s, p1, p2, fast);
+          const ResolvedPose b = resolvePose(*vol, g, s, p1, p2, full);
+          EXPECT_EQ(a.found, b.found) << x << " " << z << " " << yaw;
+          EXPECT_EQ(a.sum_value, b.sum_value);
+          EXPECT_EQ(a.min_value, b.min_value);
+          EXPECT_EQ(a.approach_angle_rad, b.approach_angle_rad);
+          EXPECT_FALSE(b.rejected_on_axis);  // the exhaustive path scans every pose
+          if (a.rejected_on_axis) {
+            EXPECT_EQ(b.poses_free, 0);
+            EXPECT_EQ(a.poses_tested, 19);
+            ++on_axis;
+          }
+          // The value grid takes the same path.
+          const PoseValueGrid grid(*vol, kWorld, fast);
+          const ResolvedPose c2 = resolvePose(grid, s, p1, p2, fast);
+          EXPECT_EQ(c2.found, a.found);
+          EXPECT_EQ(c2.sum_value, a.sum_value);
+          EXPECT_EQ(c2.rejected_on_axis, a.rejected_on_axis);
+          found += b.found;
+          ++n;
+        }
+    EXPECT_GT(on_axis, 5);
+    EXPECT_GT(found, 5);
+    EXPECT_LT(on_axis + found, n);  // some pairs fail elsewhere (scan with hints)
+  }
+}
+
+TEST(PoseResolution, EveryShortcutCombinationGivesTheExhaustiveWinner) {
+  // Axis rejection, probe order and hints switched on and off one by one: the winner, its
+  // sum (bit for bit: the sum is always taken in the points' order) and minimum never move.
+  auto vol = analyticVolume(kWorld, kH, 0.05, sceneSdf);  // wide truncation: few poses read all ones
+  const GripperModel g = panda();
+  const GripperSamples s = sampleGripper(g, 0.08, kH);
+  PoseParams full;
+  full.exhaustive = true;
+  int found = 0;
+  for (int mask = 0; mask < 8; ++mask) {
+    PoseParams fast;
+    fast.axis_rejection = mask & 1;
+    fast.probe_order = mask & 2;
+    fast.hints = mask & 4;
+    for (double z : {0.031, 0.052, 0.071})
+      for (double yaw : {0.0, 0.5, 1.2}) {
+        const Eigen::Vector3d d(-std::sin(yaw), std::cos(yaw), 0), c(0.0013, 0.0021, z);
+        const ResolvedPose a = resolvePose(tableScene(), g, s, c + 0.021 * d, c - 0.021 * d, fast);
+        const ResolvedPose b = resolvePose(tableScene(), g, s, c + 0.021 * d, c - 0.021 * d, full);
+        const ResolvedPose a2 = resolvePose(*vol, g, s, c + 0.021 * d, c - 0.021 * d, fast);
+        const ResolvedPose b2 = resolvePose(*vol, g, s, c + 0.021 * d, c - 0.021 * d, full);
+        for (const auto& [x, y] : {std::pair{a, b}, std::pair{a2, b2}}) {
+          EXPECT_EQ(x.found, y.found) << mask;
+          EXPECT_EQ(x.sum_value, y.sum_value) << mask;
+          EXPECT_EQ(x.min_value, y.min_value) << mask;
+          EXPECT_EQ(x.approach_angle_rad, y.approach_angle_rad) << mask;
+          found += y.found;
+        }
+      }
+  }
+  EXPECT_GT(found, 16);
+}

@@ -12,6 +12,7 @@ namespace probgrasp::grasp {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
+constexpr std::uint32_t kNoPoint = std::numeric_limits<std::uint32_t>::max();
 
 // Eq 18 look-up of one voxel: measured -> mu, known-free -> +1, unknown / unallocated /
 // outside -> 0 (occupied: the pose fails, note 17), or +1 outside when the caller says so.
@@ -41,21 +42,18 @@ class VoxelReader {
   float outside_;
 };
 
-// Min and sum over the samples; with `stop_at_collision` it returns as soon as a value is
-// <= 0 (the pose is then rejected by eq 108 and its sum is not needed). With a finite
-// `beat`, it also returns (*complete = false) once the sum can no longer exceed `beat`:
-// every value is <= 1, so sum + remaining points is an upper bound.
+// Min and sum over the samples in their order (the reference: evaluatePose and the
+// exhaustive search); with `stop_at_collision` it returns as soon as a value is <= 0 (the
+// pose is then rejected by eq 108 and its sum is not needed).
 template <typename Reader>
 void poseValues(const fusion::TsdfVolume& vol, const Reader& reader, const GripperSamples& s,
-                const Eigen::Isometry3d& T_W_tcp, bool stop_at_collision, double* min_value, double* sum_value,
-                double beat = -std::numeric_limits<double>::infinity(), bool* complete = nullptr) {
+                const Eigen::Isometry3d& T_W_tcp, bool stop_at_collision, double* min_value, double* sum_value) {
   // Grid coordinates directly: g = A p + b with A = R / h, b = (t - origin) / h.
   const double inv_h = 1.0 / vol.voxelSize();
   const Eigen::Matrix3d A = T_W_tcp.linear() * inv_h;
   const Eigen::Vector3d b = (T_W_tcp.translation() - vol.origin()) * inv_h;
   double mn = std::numeric_limits<double>::infinity(), sum = 0.0;
   const size_t n = s.points_tcp.size();
-  if (complete) *complete = true;
   for (size_t i = 0; i < n; ++i) {
     const double v = reader.value(A * s.points_tcp[i] + b);
     sum += v;
@@ -63,14 +61,75 @@ void poseValues(const fusion::TsdfVolume& vol, const Reader& reader, const Gripp
       mn = v;
       if (stop_at_collision && mn <= 0.0) break;
     }
-    // Checked only below 1: a value of 1 leaves the bound unchanged.
-    if (v < 1.0 && sum + static_cast<double>(n - i - 1) < beat) {
-      if (complete) *complete = false;
-      break;
-    }
   }
   *min_value = n == 0 ? 0.0 : mn;
   *sum_value = sum;
+}
+
+// One pose of the bounded search. Reads the points in `order` (probe order: fingers, then
+// the palm from its front face backwards, where the object is), keeping each value at its
+// point's index in `buf`; stops at the first value <= 0 (eq 108 rejection, which does not
+// depend on the order) or once the sum can no longer exceed `beat` (every value <= 1, so
+// n - sum(1 - v over the points read) bounds it). A pose read in full is summed in the
+// points' own order, so its sum is the reference's, bit for bit. `hints` (points that
+// rejected earlier poses) are read first.
+struct PoseScan {
+  bool collided = false, complete = false;
+  std::uint32_t killer = kNoPoint;  ///< the rejecting point of a collision found by the scan
+  double min_value = 0, sum_value = 0;
+};
+
+template <typename Reader>
+PoseScan scanPose(const fusion::TsdfVolume& vol, const Reader& reader, const GripperSamples& s,
+                  const std::vector<std::uint32_t>& order, const Eigen::Isometry3d& T_W_tcp, double beat,
+                  const std::vector<std::uint32_t>& hints, std::vector<float>& buf) {
+  PoseScan r;
+  const double inv_h = 1.0 / vol.voxelSize();
+  const Eigen::Matrix3d A = T_W_tcp.linear() * inv_h;
+  const Eigen::Vector3d b = (T_W_tcp.translation() - vol.origin()) * inv_h;
+  for (const std::uint32_t i : hints)
+    if (reader.value(A * s.points_tcp[i] + b) <= 0.0f) {
+      r.collided = true;
+      return r;
+    }
+  const size_t n = s.points_tcp.size();
+  const double dn = static_cast<double>(n);
+  float mn = std::numeric_limits<float>::infinity();
+  double deficit = 0.0;
+  for (size_t k = 0; k < n; ++k) {
+    const std::uint32_t i = order.empty() ? static_cast<std::uint32_t>(k) : order[k];
+    const float v = reader.value(A * s.points_tcp[i] + b);
+    buf[i] = v;
+    if (v < mn) {
+      mn = v;
+      if (mn <= 0.0f) {
+        r.collided = true;
+        r.killer = i;
+        return r;
+      }
+    }
+    if (v < 1.0f) {
+      deficit += 1.0 - static_cast<double>(v);
+      if (dn - deficit < beat) return r;  // cannot win: incomplete
+    }
+  }
+  double sum = 0.0;
+  for (size_t i = 0; i < n; ++i) sum += static_cast<double>(buf[i]);
+  r.complete = true;
+  r.min_value = n == 0 ? 0.0 : static_cast<double>(mn);
+  r.sum_value = sum;
+  return r;
+}
+
+// Sample points on the closing axis (x = z = 0 in the TCP frame): every pose of the half
+// circle maps them to the same world point. Looser: points within `radius` of the axis,
+// whose positions under the poses of one pair may still fall into a single voxel (checked
+// per pair in axisRejects).
+std::vector<std::uint32_t> nearAxisPoints(const std::vector<Eigen::Vector3d>& pts, double radius) {
+  std::vector<std::uint32_t> out;
+  for (size_t i = 0; i < pts.size(); ++i)
+    if (std::hypot(pts[i].x(), pts[i].z()) <= radius) out.push_back(static_cast<std::uint32_t>(i));
+  return out;
 }
 
 }  // namespace
@@ -88,6 +147,15 @@ GripperSamples sampleGripper(const GripperModel& g, double opening_m, double spa
   s.points_tcp = fingers.volumePoints(opening_m, spacing_m);
   const std::vector<Eigen::Vector3d> rest = palm.volumePoints(opening_m, spacing_m);
   s.points_tcp.insert(s.points_tcp.end(), rest.begin(), rest.end());
+  // Half a voxel: beyond that the 19 positions of a point rarely share a voxel.
+  s.near_axis = nearAxisPoints(s.points_tcp, 0.5 * spacing_m);
+  // Probe order: the fingers as they are, then the palm from its front face (largest z,
+  // next to the object) backwards; the far back of the palm rarely reads below 1.
+  const size_t nf = s.points_tcp.size() - rest.size();
+  s.probe_order.resize(s.points_tcp.size());
+  for (size_t i = 0; i < s.probe_order.size(); ++i) s.probe_order[i] = static_cast<std::uint32_t>(i);
+  std::stable_sort(s.probe_order.begin() + static_cast<std::ptrdiff_t>(nf), s.probe_order.end(),
+                   [&](std::uint32_t a, std::uint32_t b) { return s.points_tcp[a].z() > s.points_tcp[b].z(); });
   return s;
 }
 
@@ -126,11 +194,41 @@ std::vector<Eigen::Isometry3d> approachPoses(const Eigen::Vector3d& p1, const Ei
 
 namespace {
 
+// Exact rejection of the whole half circle: a sample point whose grid positions under all
+// the poses fall into one voxel reads the same value in every pose (the reader depends
+// only on the voxel), so if that value is <= 0 no pose is free (eq 108). Points on the
+// closing axis are fixed by the rotation about it; points near it usually stay in their
+// voxel. The positions are computed exactly as poseValues computes them.
+template <typename Reader>
+bool axisRejects(const fusion::TsdfVolume& vol, const Reader& reader, const GripperSamples& s,
+                 const std::vector<Eigen::Isometry3d>& poses) {
+  if (s.near_axis.empty() || poses.empty()) return false;
+  const double inv_h = 1.0 / vol.voxelSize();
+  std::vector<Eigen::Matrix3d> A(poses.size());
+  for (size_t k = 0; k < poses.size(); ++k) A[k] = poses[k].linear() * inv_h;
+  const Eigen::Vector3d b = (poses[0].translation() - vol.origin()) * inv_h;  // one TCP for all
+  for (const std::uint32_t i : s.near_axis) {
+    const Eigen::Vector3d g0 = A[0] * s.points_tcp[i] + b;
+    const Eigen::Vector3d f0 = g0.array().floor();
+    bool common = true;
+    for (size_t k = 1; k < poses.size() && common; ++k)
+      common = (Eigen::Vector3d((A[k] * s.points_tcp[i] + b).array().floor()) == f0);
+    if (common && reader.value(g0) <= 0.0f) return true;
+  }
+  return false;
+}
+
 template <typename Reader>
 ResolvedPose resolveWith(const fusion::TsdfVolume& vol, const Reader& reader, const GripperSamples& samples,
                          const Eigen::Vector3d& p1, const Eigen::Vector3d& p2, const PoseParams& p) {
   ResolvedPose out;
   const std::vector<Eigen::Isometry3d> poses = approachPoses(p1, p2, p);
+  if (!p.exhaustive && p.axis_rejection && axisRejects(vol, reader, samples, poses)) {
+    // Every pose is rejected by the same point: counted as tested, none free.
+    out.poses_tested = static_cast<int>(poses.size());
+    out.rejected_on_axis = true;
+    return out;
+  }
   // Eq 109 with the tie-break "closest to straight down, then smaller k": visiting the poses
   // in that order, a later pose wins only with a strictly larger sum. So a pose may stop as
   // soon as its sum cannot exceed the best (bound: every value <= 1; a margin keeps
@@ -142,20 +240,47 @@ ResolvedPose resolveWith(const fusion::TsdfVolume& vol, const Reader& reader, co
   std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return tilt(a) < tilt(b) - 1e-12; });
   const double n = static_cast<double>(samples.points_tcp.size());
   const double margin = 1e-9 * std::max(1.0, n);
+  if (p.exhaustive) {
+    for (const int k : order) {
+      double mn = 0, sum = 0;
+      poseValues(vol, reader, samples, poses[static_cast<size_t>(k)], true, &mn, &sum);
+      ++out.poses_tested;
+      if (!(mn > 0.0)) continue;  // eq 108 collision
+      ++out.poses_free;
+      if (!out.found || sum > out.sum_value) {
+        out.found = true;
+        out.T_W_tcp = poses[static_cast<size_t>(k)];
+        out.min_value = mn;
+        out.sum_value = sum;
+        out.approach_angle_rad = static_cast<double>(k) * p.angle_step_rad;
+      }
+    }
+    out.clearance_m = out.min_value * vol.truncation();
+    return out;
+  }
+  // Points that rejected earlier poses of this pair (neighbouring approaches, 10 deg apart,
+  // usually collide at the same point): read first, most recent first.
+  constexpr size_t kMaxHints = 4;
+  std::vector<std::uint32_t> hints;
+  static const std::vector<std::uint32_t> kNoOrder;
+  const std::vector<std::uint32_t>& probe = p.probe_order ? samples.probe_order : kNoOrder;
+  std::vector<float> buf(samples.points_tcp.size());
   for (const int k : order) {
-    if (!p.exhaustive && out.found && out.sum_value >= n) break;  // all ones: unbeatable
-    double mn = 0, sum = 0;
-    bool complete = true;
-    const double beat = (!p.exhaustive && out.found) ? out.sum_value - margin : -std::numeric_limits<double>::infinity();
-    poseValues(vol, reader, samples, poses[static_cast<size_t>(k)], true, &mn, &sum, beat, &complete);
+    if (out.found && out.sum_value >= n) break;  // all ones: unbeatable
+    const double beat = out.found ? out.sum_value - margin : -std::numeric_limits<double>::infinity();
+    const PoseScan r = scanPose(vol, reader, samples, probe, poses[static_cast<size_t>(k)], beat, hints, buf);
     ++out.poses_tested;
-    if (!complete || !(mn > 0.0)) continue;  // cannot win, or eq 108 collision
+    if (p.hints && r.killer != kNoPoint) {
+      hints.insert(hints.begin(), r.killer);
+      if (hints.size() > kMaxHints) hints.pop_back();
+    }
+    if (r.collided || !r.complete || !(r.min_value > 0.0)) continue;  // eq 108 collision, or cannot win
     ++out.poses_free;
-    if (!out.found || sum > out.sum_value) {
+    if (!out.found || r.sum_value > out.sum_value) {
       out.found = true;
       out.T_W_tcp = poses[static_cast<size_t>(k)];
-      out.min_value = mn;
-      out.sum_value = sum;
+      out.min_value = r.min_value;
+      out.sum_value = r.sum_value;
       out.approach_angle_rad = static_cast<double>(k) * p.angle_step_rad;
     }
   }

@@ -13,6 +13,7 @@
 // is > 0; eq 109: among those, the largest sum wins. Beyond the truncation every voxel
 // reads 1, so poses in open space tie exactly: among equal sums the approach closest to
 // straight down (phi = pi/2) wins, then the smaller k.
+#include <cstdint>
 #include <vector>
 
 #include <Eigen/Geometry>
@@ -33,6 +34,13 @@ struct PoseParams {
   /// Evaluate every pose in full (tests, diagnostics). By default a pose stops as soon as
   /// it can no longer beat the best so far (same winner; see ResolvedPose's counters).
   bool exhaustive = false;
+  /// Exact shortcuts of the bounded search, each switchable for the ablation bench (all
+  /// give the same winner; see pose_resolution.cpp): reject the whole half circle when a
+  /// sample point in one voxel under every pose reads <= 0; read the points in
+  /// GripperSamples::probe_order; read the points that rejected earlier poses first.
+  bool axis_rejection = true;
+  bool probe_order = true;
+  bool hints = true;
 };
 
 struct ResolvedPose {
@@ -44,6 +52,9 @@ struct ResolvedPose {
   /// Poses begun, and poses evaluated in full and free. Without `exhaustive`, poses that
   /// could not win were cut short and are not counted as free.
   int poses_tested = 0, poses_free = 0;
+  /// Without `exhaustive`: a sample point whose voxel is the same under every pose of the
+  /// half circle (on or near the closing axis) reads <= 0, so no pose was scanned.
+  bool rejected_on_axis = false;
   double approach_angle_rad = 0;    ///< phi of the winner
 };
 
@@ -51,6 +62,12 @@ struct ResolvedPose {
 struct GripperSamples {
   std::vector<Eigen::Vector3d> points_tcp;
   double opening_m = 0;
+  /// Indices of the points within half a spacing of the closing axis (x = z = 0), for the
+  /// exact whole-half-circle rejection (sampleGripper fills it; empty disables it).
+  std::vector<std::uint32_t> near_axis;
+  /// The order in which the bounded search reads the points (a permutation; empty: their
+  /// own order). Sums are always taken in the points' own order.
+  std::vector<std::uint32_t> probe_order;
 };
 GripperSamples sampleGripper(const GripperModel& g, double opening_m, double spacing_m);
 
