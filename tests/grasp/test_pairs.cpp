@@ -257,3 +257,53 @@ TEST(Pairs, BadParametersAreUsageErrors) {
   EXPECT_THROW(findAntipodalPairs({}, p), UsageError);
   EXPECT_TRUE(findPairs({}, tv::testLut(), PairParams{}).empty());
 }
+
+TEST(Pairs, BestProbabilityEqualsTheBruteForceMaximum) {
+  // The bounded search's maximum is the brute force's, bit for bit, on random clouds
+  // (scaled variances give maxima far below and near 1), with and without a lower bound,
+  // and does not depend on p_threshold.
+  const stats::FcLut& lut = tv::testLut();
+  int below = 0, above = 0;
+  for (std::uint64_t seed = 1; seed <= 16; ++seed) {
+    std::vector<Contact> c = randomCloud(seed, 200 + 15 * seed);
+    const double scale = std::vector<double>{1.0, 20.0, 200.0, 0.05}[seed % 4];
+    for (Contact& k : c) k.gradient_var *= scale;
+    PairParams p;
+    p.p_threshold = seed % 2 ? 0.85 : 0.3;
+    p.min_width_m = seed % 3 == 0 ? 0.01 : 0.0;
+    p.above_grid = seed % 2 ? stats::RatioAboveGrid::Clamp : stats::RatioAboveGrid::Zero;
+    float want = 0.f;
+    PairParams all = p;
+    all.p_threshold = 0.0;
+    for (const ContactPair& q : findPairsBruteForce(c, lut, all)) want = std::max(want, q.p_fc);
+    EXPECT_EQ(bestPairProbabilityBruteForce(c, lut, p), want) << seed;
+    EXPECT_EQ(bestPairProbability(c, lut, p), want) << seed;
+    EXPECT_EQ(bestPairProbability(c, lut, p, 0.5f * want), want) << seed;
+    EXPECT_EQ(bestPairProbability(c, lut, p, 1.0f), 1.0f);  // the lower bound is kept
+    (double(want) > 0.85 ? above : below) += 1;
+  }
+  EXPECT_GT(below, 3);
+  EXPECT_GT(above, 3);
+  EXPECT_EQ(bestPairProbability({}, lut, PairParams{}), 0.f);
+}
+
+TEST(Pairs, BestProbabilityOnBoxContacts) {
+  // A box narrower than the opening: the maximum is that of its passing pairs; with a
+  // noisier surface (lower W) nothing passes and the maximum is still the brute force's.
+  const stats::FcLut& lut = tv::testLut();
+  for (float W : {300.f, 12.f}) {
+    const ContactSet box = boxContacts(Eigen::Vector3d(0.0201, 0.0303, 0.0252), W);
+    PairParams p;
+    const float want = bestPairProbabilityBruteForce(box.contacts, lut, p);
+    EXPECT_EQ(bestPairProbability(box.contacts, lut, p), want) << W;
+    const auto passing = findPairs(box.contacts, lut, p);
+    if (!passing.empty()) {
+      float m = 0.f;
+      for (const auto& q : passing) m = std::max(m, q.p_fc);
+      EXPECT_EQ(m, want);
+    } else {
+      EXPECT_GT(want, 0.f) << W;
+      EXPECT_LE(double(want), p.p_threshold);
+    }
+  }
+}

@@ -322,3 +322,47 @@ TEST(Planner, FcLutCacheBuildsOnceAndReloads) {
     unsetenv("PROBGRASP_CACHE_DIR");
   }
 }
+
+TEST(Planner, ShortcutsGiveTheExhaustiveGraspsBitForBit) {
+  // The pose resolution's bounded search with its shortcuts (axis rejection, probe order,
+  // hints) against every pose evaluated in full: same grasps, same order, same numbers.
+  for (const FusedScene* s : {&narrowBox(), &cylinder(), &flatBox(), &fusedNarrowBox()}) {
+    GraspParams fast, full;
+    fast.pairs.p_threshold = full.pairs.p_threshold = s == &fusedNarrowBox() ? 0.0 : 0.85;
+    fast.max_grasps = full.max_grasps = 8;
+    fast.max_pairs_resolved = full.max_pairs_resolved = 300;
+    full.poses.exhaustive = true;
+    const GraspResult a = plan(*s, fast), b = plan(*s, full);
+    ASSERT_EQ(a.grasps.size(), b.grasps.size());
+    EXPECT_EQ(a.pairs_resolved, b.pairs_resolved);
+    EXPECT_EQ(a.collision_free, b.collision_free);
+    EXPECT_EQ(toJson(a).dump(), toJson(b).dump());
+    for (size_t i = 0; i < a.grasps.size(); ++i) {
+      EXPECT_EQ(a.grasps[i].tsdf_sum, b.grasps[i].tsdf_sum);
+      EXPECT_EQ(a.grasps[i].clearance_m, b.grasps[i].clearance_m);
+      EXPECT_TRUE(a.grasps[i].T_W_tcp.matrix() == b.grasps[i].T_W_tcp.matrix());
+    }
+  }
+}
+
+TEST(Planner, BestPfcIsTheMaximumOverAllPairsEvenBelowTheThreshold) {
+  // The fused box (24 views) has no pair above 0.85: best_p_fc is still the largest P_fc
+  // of any pair within the opening (brute force over the same contacts), below P_thr.
+  const FusedScene& s = fusedNarrowBox();
+  GraspParams p;
+  const GraspResult r = plan(s, p);
+  EXPECT_EQ(r.pairs, 0u);
+  const ContactSet cs = extractContacts(s.volume(), s.params, kTarget, p.contacts);
+  PairParams pp = p.pairs;
+  pp.max_width_m = std::min(pp.max_width_m, panda().max_opening_m);
+  const float want = bestPairProbabilityBruteForce(cs.contacts, lut(), pp);
+  EXPECT_GT(want, 0.f);
+  EXPECT_EQ(r.best_p_fc, double(want));
+  EXPECT_LE(r.best_p_fc, 0.85);
+  EXPECT_EQ(toJson(r).at("stats").at("best_p_fc").get<double>(), double(want));
+  // With a threshold below that maximum the same pair passes and is the best one.
+  p.pairs.p_threshold = 0.5 * want;
+  const GraspResult low = plan(s, p);
+  EXPECT_GT(low.pairs, 0u);
+  EXPECT_EQ(low.best_p_fc, double(want));
+}

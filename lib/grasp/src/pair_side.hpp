@@ -30,7 +30,9 @@ inline float sideProbability(const stats::FcLut& lut, const Side& s, const Eigen
 /// For fixed ratio the bilinear table is piecewise linear in the angle between angle nodes,
 /// so the largest node index i whose value exceeds the threshold bounds the cone: beyond
 /// node i + 1 no value can exceed it. A small margin absorbs rounding in the interpolation.
-inline Side makeSide(const Contact& c, const stats::FcLut& lut, const PairParams& pp) {
+/// The partner-independent part of a side (position, gradient, ||mu_g||, ratio), without
+/// the cone (possible = false, alpha = 0).
+inline Side makeSideBasic(const Contact& c, const stats::FcLut& lut, const PairParams& pp) {
   Side s;
   s.p = c.position;
   s.g = c.gradient;
@@ -40,11 +42,16 @@ inline Side makeSide(const Contact& c, const stats::FcLut& lut, const PairParams
   double ratio = var_m > 0.0 ? s.gn / std::sqrt(var_m) : (var_m == 0.0 ? HUGE_VAL : std::nan(""));
   if (pp.above_grid == stats::RatioAboveGrid::Clamp && ratio > lut.params().ratio_max) ratio = lut.params().ratio_max;
   s.ratio = ratio;
+  return s;
+}
+
+inline Side makeSide(const Contact& c, const stats::FcLut& lut, const PairParams& pp) {
+  Side s = makeSideBasic(c, lut, pp);
   if (!(s.gn > 0.0)) return s;
   const int na = lut.params().n_angle;
   int last = -1;
   for (int i = na - 1; i >= 0; --i)
-    if (double(lut.probability(lut.angleAt(i), ratio)) > pp.p_threshold - 1e-5) {
+    if (double(lut.probability(lut.angleAt(i), s.ratio)) > pp.p_threshold - 1e-5) {
       last = i;
       break;
     }

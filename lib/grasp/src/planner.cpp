@@ -101,10 +101,16 @@ GraspResult planGrasps(const fusion::TsdfVolume& vol, const fusion::FusionParams
     pp.max_width_m = std::min(pp.max_width_m, gripper.max_opening_m);
     pairs = p.evaluator == Evaluator::Probabilistic ? findPairs(c, lut, pp) : findAntipodalPairs(c, pp);
     order.resize(pairs.size());
+    float best = 0.f;
     for (size_t i = 0; i < pairs.size(); ++i) {
       order[i] = {i, preScore(p.evaluator, pairs[i], c, p)};
-      out.best_p_fc = std::max(out.best_p_fc, static_cast<double>(pairs[i].p_fc));
+      best = std::max(best, pairs[i].p_fc);
     }
+    // The true maximum over all pairs within the opening: every pair above P_thr passed,
+    // so only when none did is there something to search (the replay timeline shows the
+    // best P_fc rising towards P_thr). The deterministic evaluators have no P_fc.
+    if (p.evaluator == Evaluator::Probabilistic && pairs.empty()) best = bestPairProbability(c, lut, pp);
+    out.best_p_fc = static_cast<double>(best);
     // Pairs come sorted by (a, b); the stable sort keeps that order among equal keys.
     std::stable_sort(order.begin(), order.end(), [](const RankedPair& x, const RankedPair& y) { return x.key > y.key; });
   }

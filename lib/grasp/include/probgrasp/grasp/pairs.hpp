@@ -52,6 +52,14 @@ std::vector<ContactPair> findPairsBruteForce(const std::vector<Contact>& c, cons
 /// Accelerated search; the same pairs in the same order as findPairsBruteForce.
 std::vector<ContactPair> findPairs(const std::vector<Contact>& c, const stats::FcLut& lut, const PairParams& p,
                                    PairStats* stats = nullptr);
+/// The largest P_fc (as ContactPair::p_fc holds it) over every pair within
+/// [min_width, max_width], whatever p_threshold says; 0 when no pair has P_fc > 0.
+/// `at_least`, a P_fc known to be reached (e.g. the best pair that passed), only narrows
+/// the search: the result is max(at_least, the true maximum). Sequential and exact (the
+/// same per-side operations as findPairs; tested against the brute force).
+float bestPairProbability(const std::vector<Contact>& c, const stats::FcLut& lut, const PairParams& p,
+                          float at_least = 0.f);
+float bestPairProbabilityBruteForce(const std::vector<Contact>& c, const stats::FcLut& lut, const PairParams& p);
 /// Eq 11 pairs with the normals (no uncertainty), width in [min, max]; sorted (a, b).
 std::vector<ContactPair> findAntipodalPairs(const std::vector<Contact>& c, const PairParams& p,
                                             PairStats* stats = nullptr);

@@ -85,7 +85,11 @@ struct GraspResult {
   size_t pairs = 0;              ///< pairs passing the evaluator's test (P_fc > P_thr, eq 11)
   size_t pairs_resolved = 0;
   size_t collision_free = 0, reachable = 0;
-  double best_p_fc = 0;          ///< over the pairs that passed (before pose resolution); 0 when none did
+  /// Probabilistic evaluator: the largest P_fc over every contact pair within the opening
+  /// (before pose resolution), whether or not it passed P_thr (> P_thr exactly when
+  /// `pairs` > 0); 0 when no pair has P_fc > 0. Deterministic evaluators: 1 when some
+  /// pair passed eq 11, else 0.
+  double best_p_fc = 0;
 };
 
 /// Plans grasps on the volume (fp = the fusion parameters it was fused with) for the
