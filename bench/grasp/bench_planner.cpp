@@ -1,9 +1,15 @@
-// planGrasps time versus the number of surface points, on objects fused noise-free at the
-// simulation scale (0.3 m cube, 80^3 voxels, Table 9): procedural shapes always, YCB meshes
-// from $PROBGRASP_SHARED_DIR/datasets/ycb when present (visual mesh, else the collision
-// mesh, with the URDF's mesh scale). One thread (the target: median < 10 ms on one
-// core for a single YCB object). Counters: the planner's stage medians [ms], surface
-// crossings in the box, contacts kept, pairs, pose resolutions.
+// planGrasps time versus the number of surface points, on objects fused at the simulation
+// scale (0.3 m cube, 80^3 voxels, Table 9): procedural shapes always, YCB meshes from
+// $PROBGRASP_SHARED_DIR/datasets/ycb when present (visual mesh, else the collision mesh,
+// with the URDF's mesh scale). One thread (the target: median < 10 ms on one core
+// for a single YCB object). Counters: the planner's stage times per call [ms], surface
+// crossings in the box, contacts kept, pairs, pose resolutions, best P_fc.
+//
+// Series: `PlanRate/<object>/exact|noisy` fuses 16 views x 30 frames at sensor rate
+// (bench_sensor_rate_scene.hpp; noise-free repeated frames, or a D435 noise draw per frame),
+// like the thesis's input, so that pairs pass the default P_thr; `Plan/<object>` is the
+// older series, 24 views fused once each and noise-free (no pair passes 0.85 there, so it
+// is measured at P_thr 0.05 too). Scenes are fused on first use (filter to save time).
 //
 // Baseline in the same process: the pose resolution of one pair with the eq 108 early exit
 // (fingers first) against evaluating every pose of the half circle in full.
@@ -11,7 +17,9 @@
 //   build-X/bench/grasp/bench_grasp --benchmark_filter=Plan
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <memory>
+#include <optional>
 #include <regex>
 #include <sstream>
 #include <string>
@@ -21,6 +29,7 @@
 #include <tbb/global_control.h>
 
 #include "../../tests/grasp/planner_test_scenes.hpp"
+#include "bench_sensor_rate_scene.hpp"
 #include "probgrasp/core/error.hpp"
 #include "probgrasp/core/stage_timer.hpp"
 #include "probgrasp/geometry/mesh_io.hpp"
@@ -40,8 +49,14 @@ std::string configDir() {
 struct BenchScene {
   std::string name;
   TriangleMesh mesh;  // placed: standing on z = 0, centred on the z axis
-  grasp_test::FusedScene fused;
   Eigen::AlignedBox3d target;
+  std::function<grasp_test::FusedScene(const TriangleMesh&)> fuse;
+  std::optional<grasp_test::FusedScene> fused_;
+  // Fused on first use, so that a filtered run pays only for its scenes.
+  const grasp_test::FusedScene& fused() {
+    if (!fused_) fused_.emplace(fuse(mesh));
+    return *fused_;
+  }
 };
 
 // Mesh standing on the table: bottom at z = 0, bounding-box centre on the z axis.
@@ -68,11 +83,12 @@ std::vector<std::unique_ptr<BenchScene>>& scenes() {
   return s;
 }
 
-void addScene(const std::string& name, const TriangleMesh& object) {
+void addScene(const std::string& name, const TriangleMesh& object,
+              std::function<grasp_test::FusedScene(const TriangleMesh&)> fuse) {
   auto s = std::make_unique<BenchScene>();
   s->name = name;
   s->mesh = placeOnTable(object);
-  s->fused = grasp_test::fuseObject(s->mesh, Transform::Identity());
+  s->fuse = std::move(fuse);
   Eigen::AlignedBox3d b = s->mesh.bounds();
   b.min() -= Eigen::Vector3d::Constant(0.01);
   b.max() += Eigen::Vector3d::Constant(0.01);
@@ -94,13 +110,20 @@ const stats::FcLut& lut() {
 // state.range(0) = P_thr in percent: 85 is the default; noise-free fusion from a few dozen
 // views leaves P_fc well below it (the proposed variant's prior dominates), so a low
 // threshold is measured as well to exercise the pose resolution on the same volume.
-void BM_Plan(benchmark::State& state, const BenchScene* s) {
+void BM_Plan(benchmark::State& state, BenchScene* s) {
   grasp::GraspParams p;
   p.pairs.p_threshold = static_cast<double>(state.range(0)) / 100.0;
+  // range(1): the pose-resolution shortcuts on (bit 0 axis rejection, 1 probe order,
+  // 2 hints); 7 = the default, 0 = the plain bounded search (ablation, same results).
+  const long mask = state.range(1);
+  p.poses.axis_rejection = mask & 1;
+  p.poses.probe_order = mask & 2;
+  p.poses.hints = mask & 4;
+  s->fused();  // fuse outside the timed loop
   StageTimer timer;
   grasp::GraspResult r;
   for (auto _ : state) {
-    r = grasp::planGrasps(s->fused.volume(), s->fused.params, s->target, gripper(), lut(), p, nullptr, &timer);
+    r = grasp::planGrasps(s->fused().volume(), s->fused().params, s->target, gripper(), lut(), p, nullptr, &timer);
     benchmark::DoNotOptimize(r.grasps.data());
   }
   for (const char* stage : {"contacts", "pairs", "poses"}) {
@@ -116,31 +139,32 @@ void BM_Plan(benchmark::State& state, const BenchScene* s) {
   state.counters["resolved"] = static_cast<double>(r.pairs_resolved);
   state.counters["grasps"] = static_cast<double>(r.grasps.size());
   state.counters["best_p_fc"] = r.best_p_fc;
+  state.counters["free"] = static_cast<double>(r.collision_free);
 }
 
 // One pair on the procedural box (its two x faces, 1 cm below the top).
-void BM_ResolvePoseEarlyExit(benchmark::State& state, const BenchScene* s) {
+void BM_ResolvePoseEarlyExit(benchmark::State& state, BenchScene* s) {
   const grasp::PoseParams pp;
-  const auto samples = grasp::sampleGripper(gripper(), gripper().max_opening_m, s->fused.params.voxel_size_m);
+  const auto samples = grasp::sampleGripper(gripper(), gripper().max_opening_m, s->fused().params.voxel_size_m);
   const Eigen::Vector3d top(0, 0, s->mesh.bounds().max().z() - 0.01);
   const Eigen::Vector3d half(s->mesh.bounds().sizes().x() / 2, 0, 0);
   for (auto _ : state) {
-    const auto r = grasp::resolvePose(s->fused.volume(), gripper(), samples, top + half, top - half, pp);
+    const auto r = grasp::resolvePose(s->fused().volume(), gripper(), samples, top + half, top - half, pp);
     benchmark::DoNotOptimize(r.sum_value);
   }
   state.counters["points"] = static_cast<double>(samples.points_tcp.size());
 }
 
-void BM_EvaluateEveryPoseInFull(benchmark::State& state, const BenchScene* s) {
+void BM_EvaluateEveryPoseInFull(benchmark::State& state, BenchScene* s) {
   const grasp::PoseParams pp;
-  const auto samples = grasp::sampleGripper(gripper(), gripper().max_opening_m, s->fused.params.voxel_size_m);
+  const auto samples = grasp::sampleGripper(gripper(), gripper().max_opening_m, s->fused().params.voxel_size_m);
   const Eigen::Vector3d top(0, 0, s->mesh.bounds().max().z() - 0.01);
   const Eigen::Vector3d half(s->mesh.bounds().sizes().x() / 2, 0, 0);
   const auto poses = grasp::approachPoses(top + half, top - half, pp);
   for (auto _ : state) {
     double best = -1, mn = 0, sum = 0;
     for (const auto& T : poses) {
-      grasp::evaluatePose(s->fused.volume(), samples, T, pp, &mn, &sum);
+      grasp::evaluatePose(s->fused().volume(), samples, T, pp, &mn, &sum);
       if (mn > 0 && sum > best) best = sum;
     }
     benchmark::DoNotOptimize(best);
@@ -152,9 +176,10 @@ void BM_EvaluateEveryPoseInFull(benchmark::State& state, const BenchScene* s) {
 int main(int argc, char** argv) {
   lut();  // the default table: built (all cores) and cached on the first run, then loaded
   tbb::global_control one_thread(tbb::global_control::max_allowed_parallelism, 1);
-  addScene("box_4x6x8cm", geometry::makeBox({0.04, 0.06, 0.08}));
-  addScene("cylinder_r2.5_h10cm", geometry::makeCylinder(0.025, 0.10, 64));
-  addScene("sphere_r3cm", geometry::makeSphere(0.03));
+  std::vector<std::pair<std::string, TriangleMesh>> objects;
+  objects.emplace_back("box_4x6x8cm", geometry::makeBox({0.04, 0.06, 0.08}));
+  objects.emplace_back("cylinder_r2.5_h10cm", geometry::makeCylinder(0.025, 0.10, 64));
+  objects.emplace_back("sphere_r3cm", geometry::makeSphere(0.03));
   const fs::path ycb = fs::path(PROBGRASP_SHARED_DIR) / "datasets" / "ycb";
   for (const char* name : {"YcbMustardBottle", "YcbTomatoSoupCan", "YcbGelatinBox", "YcbPottedMeatCan", "YcbBanana",
                            "YcbPowerDrill"}) {
@@ -163,19 +188,30 @@ int main(int argc, char** argv) {
     const fs::path visual = dir / "textured_simple_reoriented.obj";
     const fs::path mesh = fs::exists(visual) ? visual : dir / "collision_vhacd.obj";
     try {
-      addScene(name, geometry::loadMesh(mesh.string(), urdfScale(dir / "model.urdf")));
+      objects.emplace_back(name, geometry::loadMesh(mesh.string(), urdfScale(dir / "model.urdf")));
     } catch (const Error& e) {
       std::fprintf(stderr, "skipping %s: %s\n", name, e.what());
     }
   }
-  for (const auto& s : scenes())
-    benchmark::RegisterBenchmark(("Plan/" + s->name).c_str(), BM_Plan, s.get())
-        ->ArgName("p_thr_pct")
-        ->Arg(85)
-        ->Arg(5)
-        ->Unit(benchmark::kMillisecond)
-        ->Repetitions(5)
-        ->ReportAggregatesOnly(true);
+  // The older series first (scenes()[0] is the box of the ResolvePose benches).
+  for (const auto& [name, mesh] : objects)
+    addScene("Plan/" + name, mesh, [](const TriangleMesh& m) { return grasp_test::fuseObject(m, Transform::Identity()); });
+  const size_t old_series = scenes().size();
+  for (const bool noisy : {false, true})
+    for (const auto& [name, mesh] : objects)
+      addScene("PlanRate/" + name + (noisy ? "/noisy" : "/exact"), mesh, [noisy](const TriangleMesh& m) {
+        grasp_bench::SensorRateOptions o;
+        o.noisy = noisy;
+        return grasp_bench::fuseAtSensorRate(m, Transform::Identity(), o);
+      });
+  for (size_t i = 0; i < scenes().size(); ++i) {
+    auto* b = benchmark::RegisterBenchmark(scenes()[i]->name.c_str(), BM_Plan, scenes()[i].get())
+                  ->ArgNames({"p_thr_pct", "shortcuts"})
+                  ->Args({85, 7});
+    if (i < old_series) b->Args({5, 7});
+    if (i >= old_series) b->Args({85, 0})->Args({85, 1})->Args({85, 2})->Args({85, 4});
+    b->Unit(benchmark::kMillisecond)->Repetitions(5)->ReportAggregatesOnly(true);
+  }
   benchmark::RegisterBenchmark("ResolvePose/early_exit/box", BM_ResolvePoseEarlyExit, scenes()[0].get())
       ->Unit(benchmark::kMicrosecond);
   benchmark::RegisterBenchmark("ResolvePose/every_pose_in_full/box", BM_EvaluateEveryPoseInFull, scenes()[0].get())
