@@ -64,9 +64,10 @@ float bestPairProbability(const std::vector<Contact>& c, const stats::FcLut& lut
   const SideBound bound(lut);
   std::vector<double> u(n);
   for (size_t i = 0; i < n; ++i) u[i] = bound(sides[i]);
-  // Contacts by decreasing bound: P_fc = p_a p_b <= min(u_a, u_b), so a pair is found from
-  // whichever of its contacts comes first, and the search ends at the first contact whose
-  // bound cannot beat the best.
+  // Contacts by decreasing bound u: P_fc = p_a p_b <= u_a u_b. A pair is found from
+  // whichever of its contacts comes first; the partners still to come have u_b <= u_a, so
+  // the search ends at the first contact with u_a^2 <= best, a partner needs u_a u_b > best,
+  // and a's own side must exceed best / u_a (its cone) and best / u_b (per partner).
   std::vector<uint32_t> order(n);
   std::iota(order.begin(), order.end(), 0u);
   std::stable_sort(order.begin(), order.end(), [&](uint32_t x, uint32_t y) { return u[x] > u[y]; });
@@ -76,19 +77,19 @@ float bestPairProbability(const std::vector<Contact>& c, const stats::FcLut& lut
   std::vector<char> done(n, 0);
   const double max2 = p.max_width_m * p.max_width_m * (1 + 1e-9);
   for (const uint32_t a : order) {
-    if (!(u[a] > best)) break;
+    if (!(u[a] * u[a] > best)) break;
     done[a] = 1;
-    // a's cone for the current best (makeSide with P_thr = best: beyond it a's side cannot
-    // exceed the best, so neither can the pair).
+    // a's cone for the current best: beyond it a's side is <= best / u_a, so the pair
+    // cannot beat the best.
     PairParams pa_params = all;
-    pa_params.p_threshold = std::min(double(best), 0.999999);
+    pa_params.p_threshold = std::min(double(best) / u[a], 0.999999);
     const detail::Side sa = detail::makeSide(c[a], lut, pa_params);
     if (!sa.possible) continue;
     const double cos2a = sa.cos_alpha * sa.cos_alpha;
     grid.visitCone(sa.p, -sa.n, sa.alpha, p.max_width_m, [&](uint32_t k0, uint32_t k1) {
       for (uint32_t k = k0; k < k1; ++k) {
         const uint32_t b = grid.item(k);
-        if (done[b] || !(u[b] > best)) continue;
+        if (done[b] || !(u[a] * u[b] > best)) continue;
         const Eigen::Vector3d line = sa.p - sides[b].p;
         const double d2 = line.squaredNorm();
         if (d2 > max2) continue;
@@ -98,9 +99,9 @@ float bestPairProbability(const std::vector<Contact>& c, const stats::FcLut& lut
         if (!(w >= p.min_width_m && w <= p.max_width_m)) continue;
         // The same operations as findPairs (each side's line points away from the partner).
         const float pa = detail::sideProbability(lut, sa, line, w);
-        if (!(pa > best)) continue;
+        if (!(double(pa) * u[b] > best)) continue;
         const float pb = detail::sideProbability(lut, sides[b], -line, w);
-        if (!(pb > best)) continue;
+        if (!(double(pa) * double(pb) > best)) continue;
         const float q = static_cast<float>(double(pa) * double(pb));
         if (q > best) best = q;
       }

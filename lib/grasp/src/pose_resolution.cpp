@@ -333,17 +333,10 @@ PoseValueGrid::PoseValueGrid(const fusion::TsdfVolume& vol, const Eigen::Aligned
       }
 }
 
-float PoseValueGrid::value(const Eigen::Vector3d& g) const {
-  const int i = static_cast<int>(std::floor(g.x())) - lo_.x(), j = static_cast<int>(std::floor(g.y())) - lo_.y(),
-            k = static_cast<int>(std::floor(g.z())) - lo_.z();
-  if (static_cast<unsigned>(i) < static_cast<unsigned>(dims_.x()) &&
-      static_cast<unsigned>(j) < static_cast<unsigned>(dims_.y()) &&
-      static_cast<unsigned>(k) < static_cast<unsigned>(dims_.z()))
-    return values_[static_cast<size_t>(i) + static_cast<size_t>(dims_.x()) * (static_cast<size_t>(j) +
-                                                                              static_cast<size_t>(dims_.y()) * k)];
+float PoseValueGrid::valueOutside(const Eigen::Vector3d& g) const {
   PoseParams p;
   p.outside_is_occupied = outside_ == 0.0f;
-  return VoxelReader(*vol_, p).value(g);  // outside the copied region: the volume itself
+  return VoxelReader(*vol_, p).value(g);
 }
 
 ResolvedPose resolvePose(const PoseValueGrid& grid, const GripperSamples& samples, const Eigen::Vector3d& p1,

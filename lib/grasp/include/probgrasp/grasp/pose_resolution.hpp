@@ -13,6 +13,7 @@
 // is > 0; eq 109: among those, the largest sum wins. Beyond the truncation every voxel
 // reads 1, so poses in open space tie exactly: among equal sums the approach closest to
 // straight down (phi = pi/2) wins, then the smaller k.
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
@@ -92,10 +93,21 @@ class PoseValueGrid {
   PoseValueGrid(const fusion::TsdfVolume& vol, const Eigen::AlignedBox3d& region, const PoseParams& p);
   const fusion::TsdfVolume& volume() const { return *vol_; }
   size_t voxels() const { return values_.size(); }
-  /// Eq 18 value at grid coordinates g (voxel units from the volume's origin).
-  float value(const Eigen::Vector3d& g) const;
+  /// Eq 18 value at grid coordinates g (voxel units from the volume's origin). Inline: it
+  /// is the pose resolution's innermost operation.
+  float value(const Eigen::Vector3d& g) const {
+    const int i = static_cast<int>(std::floor(g.x())) - lo_.x(), j = static_cast<int>(std::floor(g.y())) - lo_.y(),
+              k = static_cast<int>(std::floor(g.z())) - lo_.z();
+    if (static_cast<unsigned>(i) < static_cast<unsigned>(dims_.x()) &&
+        static_cast<unsigned>(j) < static_cast<unsigned>(dims_.y()) &&
+        static_cast<unsigned>(k) < static_cast<unsigned>(dims_.z()))
+      return values_[static_cast<size_t>(i) +
+                     static_cast<size_t>(dims_.x()) * (static_cast<size_t>(j) + static_cast<size_t>(dims_.y()) * k)];
+    return valueOutside(g);
+  }
 
  private:
+  float valueOutside(const Eigen::Vector3d& g) const;  ///< outside the copied region: the volume itself
   const fusion::TsdfVolume* vol_;
   Eigen::Vector3i lo_, dims_, grid_dims_;
   std::vector<float> values_;
