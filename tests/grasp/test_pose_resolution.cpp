@@ -393,3 +393,33 @@ TEST(PoseResolution, EveryShortcutCombinationGivesTheExhaustiveWinner) {
   }
   EXPECT_GT(found, 16);
 }
+
+TEST(PoseResolution, HintsCarriedFromPairToPairChangeNothing) {
+  // One PoseHints over many pairs (as the planner does), including stale indices from a
+  // larger sample set: every answer equals the answer without hints.
+  const GripperModel g = panda();
+  const GripperSamples s = sampleGripper(g, 0.08, kH), small = sampleGripper(g, 0.05, kH);
+  const PoseValueGrid grid(tableScene(), kWorld, PoseParams{});
+  PoseHints hints;
+  hints.points = {static_cast<std::uint32_t>(s.points_tcp.size() + 5)};  // out of range: ignored
+  int found = 0, rejected = 0;
+  for (double z : {0.024, 0.031, 0.052, 0.071, 0.079})
+    for (double yaw : {0.0, 0.5, 1.2})
+      for (const GripperSamples* samples : {&s, &small}) {
+        const Eigen::Vector3d d(-std::sin(yaw), std::cos(yaw), 0), c(0.0013, 0.0021, z);
+        const ResolvedPose a = resolvePose(grid, *samples, c + 0.021 * d, c - 0.021 * d, PoseParams{}, hints);
+        const ResolvedPose b = resolvePose(grid, *samples, c + 0.021 * d, c - 0.021 * d, PoseParams{});
+        EXPECT_EQ(a.found, b.found);
+        EXPECT_EQ(a.sum_value, b.sum_value);
+        EXPECT_EQ(a.min_value, b.min_value);
+        EXPECT_EQ(a.approach_angle_rad, b.approach_angle_rad);
+        const ResolvedPose v = resolvePose(tableScene(), *samples, c + 0.021 * d, c - 0.021 * d, PoseParams{}, hints);
+        EXPECT_EQ(v.found, b.found);
+        EXPECT_EQ(v.sum_value, b.sum_value);
+        found += b.found;
+        rejected += !b.found;
+      }
+  EXPECT_GT(found, 5);
+  EXPECT_GT(rejected, 2);
+  EXPECT_FALSE(hints.points.empty());
+}

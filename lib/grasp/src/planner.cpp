@@ -132,9 +132,11 @@ GraspResult planGrasps(const fusion::TsdfVolume& vol, const fusion::FusionParams
   // Built on the first resolution (nothing to pay when no pair passes).
   std::optional<PoseValueGrid> grid;
   const bool use_grid = !region.isEmpty() && region.volume() / (h * h * h) <= kMaxGridVoxels;
+  // Rejecting points carried from pair to pair (same samples at the maximum opening).
+  PoseHints hints;
   auto resolve = [&](const GripperSamples& samples, const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
     if (use_grid && !grid) grid.emplace(vol, region, p.poses);
-    return grid ? resolvePose(*grid, samples, a, b, p.poses) : resolvePose(vol, gripper, samples, a, b, p.poses);
+    return grid ? resolvePose(*grid, samples, a, b, p.poses, hints) : resolvePose(vol, samples, a, b, p.poses, hints);
   };
   int feasible = 0;
   for (const RankedPair& rp : order) {

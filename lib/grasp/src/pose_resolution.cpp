@@ -88,7 +88,7 @@ PoseScan scanPose(const fusion::TsdfVolume& vol, const Reader& reader, const Gri
   const Eigen::Matrix3d A = T_W_tcp.linear() * inv_h;
   const Eigen::Vector3d b = (T_W_tcp.translation() - vol.origin()) * inv_h;
   for (const std::uint32_t i : hints)
-    if (reader.value(A * s.points_tcp[i] + b) <= 0.0f) {
+    if (i < s.points_tcp.size() && reader.value(A * s.points_tcp[i] + b) <= 0.0f) {
       r.collided = true;
       return r;
     }
@@ -220,7 +220,8 @@ bool axisRejects(const fusion::TsdfVolume& vol, const Reader& reader, const Grip
 
 template <typename Reader>
 ResolvedPose resolveWith(const fusion::TsdfVolume& vol, const Reader& reader, const GripperSamples& samples,
-                         const Eigen::Vector3d& p1, const Eigen::Vector3d& p2, const PoseParams& p) {
+                         const Eigen::Vector3d& p1, const Eigen::Vector3d& p2, const PoseParams& p,
+                         PoseHints* carry = nullptr) {
   ResolvedPose out;
   const std::vector<Eigen::Isometry3d> poses = approachPoses(p1, p2, p);
   if (!p.exhaustive && p.axis_rejection && axisRejects(vol, reader, samples, poses)) {
@@ -262,6 +263,7 @@ ResolvedPose resolveWith(const fusion::TsdfVolume& vol, const Reader& reader, co
   // usually collide at the same point): read first, most recent first.
   constexpr size_t kMaxHints = 4;
   std::vector<std::uint32_t> hints;
+  if (carry && p.hints) hints = carry->points;
   static const std::vector<std::uint32_t> kNoOrder;
   const std::vector<std::uint32_t>& probe = p.probe_order ? samples.probe_order : kNoOrder;
   std::vector<float> buf(samples.points_tcp.size());
@@ -284,6 +286,7 @@ ResolvedPose resolveWith(const fusion::TsdfVolume& vol, const Reader& reader, co
       out.approach_angle_rad = static_cast<double>(k) * p.angle_step_rad;
     }
   }
+  if (carry && p.hints) carry->points = hints;
   out.clearance_m = out.min_value * vol.truncation();
   return out;
 }
@@ -342,6 +345,16 @@ float PoseValueGrid::valueOutside(const Eigen::Vector3d& g) const {
 ResolvedPose resolvePose(const PoseValueGrid& grid, const GripperSamples& samples, const Eigen::Vector3d& p1,
                          const Eigen::Vector3d& p2, const PoseParams& p) {
   return resolveWith(grid.volume(), grid, samples, p1, p2, p);
+}
+
+ResolvedPose resolvePose(const PoseValueGrid& grid, const GripperSamples& samples, const Eigen::Vector3d& p1,
+                         const Eigen::Vector3d& p2, const PoseParams& p, PoseHints& hints) {
+  return resolveWith(grid.volume(), grid, samples, p1, p2, p, &hints);
+}
+
+ResolvedPose resolvePose(const fusion::TsdfVolume& vol, const GripperSamples& samples, const Eigen::Vector3d& p1,
+                         const Eigen::Vector3d& p2, const PoseParams& p, PoseHints& hints) {
+  return resolveWith(vol, VoxelReader(vol, p), samples, p1, p2, p, &hints);
 }
 
 void evaluatePose(const PoseValueGrid& grid, const GripperSamples& samples, const Eigen::Isometry3d& T_W_tcp,

@@ -118,4 +118,16 @@ ResolvedPose resolvePose(const PoseValueGrid& grid, const GripperSamples& sample
 void evaluatePose(const PoseValueGrid& grid, const GripperSamples& samples, const Eigen::Isometry3d& T_W_tcp,
                   const PoseParams& p, double* min_value, double* sum_value);
 
+/// Sample indices that rejected recent poses, carried from pair to pair (the planner resolves
+/// many pairs with the same samples; nearby pairs tend to collide at the same gripper
+/// point). They only decide which points are read first: the results are those of the
+/// overloads without hints. Indices beyond the samples are ignored.
+struct PoseHints {
+  std::vector<std::uint32_t> points;
+};
+ResolvedPose resolvePose(const PoseValueGrid& grid, const GripperSamples& samples, const Eigen::Vector3d& p1,
+                         const Eigen::Vector3d& p2, const PoseParams& p, PoseHints& hints);
+ResolvedPose resolvePose(const fusion::TsdfVolume& vol, const GripperSamples& samples, const Eigen::Vector3d& p1,
+                         const Eigen::Vector3d& p2, const PoseParams& p, PoseHints& hints);
+
 }  // namespace probgrasp::grasp
