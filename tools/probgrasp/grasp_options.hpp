@@ -29,6 +29,7 @@ struct GraspCliOptions {
   double ik_budget_s = 0.005;
   double map_min_distance_rad = 0.0;
   std::optional<double> max_width_m;
+  std::optional<double> pose_min_weight;
 };
 
 /// `per` completes the help of the per-call limits ("" for grasp, " per step" for replay).
@@ -53,6 +54,11 @@ inline void addGraspOptions(CLI::App* sub, GraspCliOptions& o, const std::string
   sub->add_option("--opening-margin", o.opening_margin_m, "Margin per finger with --open-to-width [m]")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
+  sub->add_option("--pose-min-weight", o.pose_min_weight,
+                  "Eq 108 check: measured voxels with 0 < W < this read as free (unreliable, not part of the "
+                  "reconstruction); never observed voxels stay occupied. 0 = literal eq 108 (default: the "
+                  "volume's extraction threshold in weight units)")
+      ->check(CLI::NonNegativeNumber);
   sub->add_option("--robot", o.robot, "Check reachability with this robot: panda | jaco7 | jaco6 | model.yaml");
   sub->add_option("--robot-base", o.robot_base, "Robot base in world: x,y,z[,qx,qy,qz,qw] [m] (default identity)");
   sub->add_option("--collision-map", o.collision_map, "Joint-space collision map file (robot collision-map build)");
@@ -125,6 +131,7 @@ inline void resolveGraspSetup(const GraspCliOptions& o, GlobalOptions& g, GraspS
   p.poses.angle_step_rad = o.angle_step_deg * M_PI / 180.0;
   p.poses.open_to_max = !o.open_to_width;
   p.poses.opening_margin_m = o.opening_margin_m;
+  if (o.pose_min_weight) p.poses.min_weight = *o.pose_min_weight;
   s.gripper = grasp::loadGripperByName(o.gripper, configDir());
   p.pairs.max_width_m = o.max_width_m ? std::min(*o.max_width_m, s.gripper.max_opening_m) : s.gripper.max_opening_m;
   p.cluster.contact_length_m = s.gripper.finger_contact_length_m;

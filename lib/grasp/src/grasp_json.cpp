@@ -94,7 +94,8 @@ nlohmann::json GraspParams::toJson() const {
                 {"up", vec(poses.up)},
                 {"open_to_max", poses.open_to_max},
                 {"opening_margin_m", poses.opening_margin_m},
-                {"outside_is_occupied", poses.outside_is_occupied}};
+                {"outside_is_occupied", poses.outside_is_occupied},
+                {"min_weight", poses.min_weight}};
   j["energy"] = {{"kappa_n_per_m", energy.kappa_n_per_m}};
   j["cluster"] = {{"sigma_per_pair", cluster.sigma},
                   {"contact_length_m", cluster.contact_length_m},

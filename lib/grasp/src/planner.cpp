@@ -5,6 +5,7 @@
 #include <cmath>
 #include <numeric>
 
+#include "contact_crossings.hpp"
 #include "probgrasp/core/error.hpp"
 #include "probgrasp/robot/kinematics.hpp"
 
@@ -134,9 +135,16 @@ GraspResult planGrasps(const fusion::TsdfVolume& vol, const fusion::FusionParams
   const bool use_grid = !region.isEmpty() && region.volume() / (h * h * h) <= kMaxGridVoxels;
   // Rejecting points carried from pair to pair (same samples at the maximum opening).
   PoseHints hints;
+  // The low-weight gate defaults to the extraction's reliability threshold in weight units
+  // (1/sigma_thr^2 for proposed / sensor-model, W_thr otherwise; PoseParams::min_weight).
+  PoseParams poses = p.poses;
+  if (poses.min_weight < 0) {
+    const double w = detail::ThresholdRule::of(fp, true).w_min;
+    poses.min_weight = std::isfinite(w) && w > 0 ? w : 0.0;
+  }
   auto resolve = [&](const GripperSamples& samples, const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
-    if (use_grid && !grid) grid.emplace(vol, region, p.poses);
-    return grid ? resolvePose(*grid, samples, a, b, p.poses, hints) : resolvePose(vol, samples, a, b, p.poses, hints);
+    if (use_grid && !grid) grid.emplace(vol, region, poses);
+    return grid ? resolvePose(*grid, samples, a, b, poses, hints) : resolvePose(vol, samples, a, b, poses, hints);
   };
   int feasible = 0;
   for (const RankedPair& rp : order) {

@@ -14,13 +14,25 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 constexpr std::uint32_t kNoPoint = std::numeric_limits<std::uint32_t>::max();
 
+// The PoseParams::min_weight gate as the readers use it (negative: not resolved, literal).
+float gateWeight(const PoseParams& p) { return p.min_weight > 0 ? static_cast<float>(p.min_weight) : 0.0f; }
+
+// Eq 18 value of a voxel: known-free (NaN) -> +1, never observed (W = 0) -> 0 (occupied),
+// measured below the reliability gate -> +1 (PoseParams::min_weight), else mu.
+inline float eq18Value(float mu, float W, float min_weight) {
+  if (std::isnan(mu)) return 1.0f;
+  if (!(W > 0.0f)) return 0.0f;
+  return W < min_weight ? 1.0f : mu;
+}
+
 // Eq 18 look-up of one voxel: measured -> mu, known-free -> +1, unknown / unallocated /
 // outside -> 0 (occupied: the pose fails, note 17), or +1 outside when the caller says so.
 // Written against the block table directly: this is the planner's innermost loop.
 class VoxelReader {
  public:
   VoxelReader(const fusion::TsdfVolume& vol, const PoseParams& p)
-      : vol_(vol), dims_(vol.voxelDims()), outside_(p.outside_is_occupied ? 0.0f : 1.0f) {}
+      : vol_(vol), dims_(vol.voxelDims()), outside_(p.outside_is_occupied ? 0.0f : 1.0f),
+        min_weight_(gateWeight(p)) {}
 
   float value(const Eigen::Vector3d& g) const {  // g = grid coordinates (voxel units)
     const int i = static_cast<int>(std::floor(g.x())), j = static_cast<int>(std::floor(g.y())),
@@ -31,15 +43,14 @@ class VoxelReader {
     if (id < 0) return 0.0f;
     const int off = fusion::voxelOffset(i - bx * fusion::kBlockSide, j - by * fusion::kBlockSide,
                                         k - bz * fusion::kBlockSide);
-    const float mu = vol_.channel(id, 0)[off];
-    if (std::isnan(mu)) return 1.0f;
-    return vol_.channel(id, 1)[off] > 0.0f ? mu : 0.0f;
+    return eq18Value(vol_.channel(id, 0)[off], vol_.channel(id, 1)[off], min_weight_);
   }
 
  private:
   const fusion::TsdfVolume& vol_;
   Eigen::Vector3i dims_;
   float outside_;
+  float min_weight_;
 };
 
 // Min and sum over the samples in their order (the reference: evaluatePose and the
@@ -300,7 +311,8 @@ ResolvedPose resolvePose(const fusion::TsdfVolume& vol, const GripperModel& g, c
 }
 
 PoseValueGrid::PoseValueGrid(const fusion::TsdfVolume& vol, const Eigen::AlignedBox3d& region, const PoseParams& p)
-    : vol_(&vol), grid_dims_(vol.voxelDims()), outside_(p.outside_is_occupied ? 0.0f : 1.0f) {
+    : vol_(&vol), grid_dims_(vol.voxelDims()), outside_(p.outside_is_occupied ? 0.0f : 1.0f),
+      min_weight_(gateWeight(p)) {
   const VoxelReader reader(vol, p);
   Eigen::Vector3i hi;
   for (int a = 0; a < 3; ++a) {
@@ -331,7 +343,7 @@ PoseValueGrid::PoseValueGrid(const fusion::TsdfVolume& vol, const Eigen::Aligned
               values_[static_cast<size_t>(x - lo_.x()) +
                       static_cast<size_t>(dims_.x()) * (static_cast<size_t>(y - lo_.y()) +
                                                         static_cast<size_t>(dims_.y()) * (z - lo_.z()))] =
-                  std::isnan(m) ? 1.0f : (W[off] > 0.0f ? m : 0.0f);
+                  eq18Value(m, W[off], min_weight_);
             }
       }
 }
@@ -339,6 +351,7 @@ PoseValueGrid::PoseValueGrid(const fusion::TsdfVolume& vol, const Eigen::Aligned
 float PoseValueGrid::valueOutside(const Eigen::Vector3d& g) const {
   PoseParams p;
   p.outside_is_occupied = outside_ == 0.0f;
+  p.min_weight = min_weight_;
   return VoxelReader(*vol_, p).value(g);
 }
 

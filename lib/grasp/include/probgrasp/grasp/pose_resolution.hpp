@@ -32,6 +32,15 @@ struct PoseParams {
   bool open_to_max = true;
   double opening_margin_m = 0.01;
   bool outside_is_occupied = true;   ///< points outside the volume's box count as unknown
+  /// Measured voxels with 0 < W < min_weight read like known-free ones (+1): below the
+  /// extraction's reliability threshold they are not part of the reconstruction. Never
+  /// observed voxels (W = 0) stay occupied. 0 = the literal eq 108; a negative value means
+  /// "the fusion's weight_threshold" and is resolved by planGrasps (0 when called directly).
+  /// Why: with the D435 model, grazing-incidence pixels (sigma of centimetres) land in the
+  /// truncation band in free space and turn known-free voxels into measured ones with
+  /// W ~ 1e-3 and any sign; on a noisy sensor-rate recording thousands of them surround the
+  /// object and block every approach (lib/grasp/README.md, "Low-weight voxels").
+  double min_weight = -1;
   /// Evaluate every pose in full (tests, diagnostics). By default a pose stops as soon as
   /// it can no longer beat the best so far (same winner; see ResolvedPose's counters).
   bool exhaustive = false;
@@ -112,6 +121,7 @@ class PoseValueGrid {
   Eigen::Vector3i lo_, dims_, grid_dims_;
   std::vector<float> values_;
   float outside_;
+  float min_weight_;
 };
 ResolvedPose resolvePose(const PoseValueGrid& grid, const GripperSamples& samples, const Eigen::Vector3d& p1,
                          const Eigen::Vector3d& p2, const PoseParams& p);

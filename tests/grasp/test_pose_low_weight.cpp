@@ -1,0 +1,101 @@
+// Low-weight measurements in the eq 108 check (PoseParams::min_weight): a measured voxel
+// whose weight is below min_weight is read like a known-free one, so near-zero-information
+// in-band measurements (the D435 model's grazing-incidence pixels, sigma of centimetres)
+// do not block poses, while never-observed (unknown) space still does. min_weight = 0 is
+// the literal eq 108.
+#include <cmath>
+#include <limits>
+
+#include <gtest/gtest.h>
+
+#include "planner_test_scenes.hpp"
+#include "probgrasp/grasp/pose_resolution.hpp"
+
+using namespace probgrasp;
+using namespace probgrasp::grasp;
+
+namespace {
+
+constexpr double kH = 0.00375, kXi = 0.01125;
+const Eigen::AlignedBox3d kWorld(Eigen::Vector3d(-0.15, -0.15, 0.0), Eigen::Vector3d(0.15, 0.15, 0.3));
+const Eigen::Vector3d kBoxCentre(0, 0, 0.05), kBoxHalf(0.02, 0.02, 0.03);
+// The space above the box, where the top approach's palm and fingers go.
+const Eigen::AlignedBox3d kAbove(Eigen::Vector3d(-0.06, -0.1, 0.1), Eigen::Vector3d(0.06, 0.1, 0.3));
+
+double sceneSdf(const Eigen::Vector3d& p) {
+  return std::min(grasp_test::tableSdf(p, 0.02), grasp_test::boxSdf(p, kBoxCentre, kBoxHalf));
+}
+
+// Every voxel measured with W = 10, then `region` overwritten with `value`.
+std::unique_ptr<fusion::TsdfVolume> sceneWith(const Eigen::AlignedBox3d& region, const fusion::VoxelValue& value) {
+  auto vol = grasp_test::analyticVolume(kWorld, kH, kXi, sceneSdf, 10.f);
+  const Eigen::Vector3i n = vol->voxelDims();
+  for (int k = 0; k < n.z(); ++k)
+    for (int j = 0; j < n.y(); ++j)
+      for (int i = 0; i < n.x(); ++i)
+        if (region.contains(vol->voxelCenter({i, j, k}))) vol->setVoxel({i, j, k}, value);
+  return vol;
+}
+
+struct Outcome {
+  ResolvedPose pose;
+  ResolvedPose grid_pose;  // through PoseValueGrid: must agree
+};
+
+Outcome resolve(const fusion::TsdfVolume& vol, double min_weight) {
+  const GripperModel g = loadGripperByName("panda_hand", std::string(PROBGRASP_SOURCE_DIR) + "/configs");
+  const GripperSamples s = sampleGripper(g, 0.08, kH);
+  PoseParams pp;
+  pp.exhaustive = true;
+  pp.min_weight = min_weight;
+  const Eigen::Vector3d p1(0, 0.02, 0.07), p2(0, -0.02, 0.07);
+  const PoseValueGrid grid(vol, kWorld, pp);
+  return {resolvePose(vol, g, s, p1, p2, pp), resolvePose(grid, s, p1, p2, pp)};
+}
+
+void expectSame(const ResolvedPose& a, const ResolvedPose& b) {
+  EXPECT_EQ(a.found, b.found);
+  EXPECT_EQ(a.poses_free, b.poses_free);
+  EXPECT_EQ(a.min_value, b.min_value);
+  EXPECT_EQ(a.sum_value, b.sum_value);
+  EXPECT_EQ(a.approach_angle_rad, b.approach_angle_rad);
+}
+
+}  // namespace
+
+TEST(PoseLowWeight, PhantomsBlockOnlyInTheLiteralRule) {
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  const auto free_above = sceneWith(kAbove, fusion::VoxelValue{nan, 0.f, 0.f, 0.f});
+  const auto phantoms = sceneWith(kAbove, fusion::VoxelValue{-0.5f, 0.01f, 0.f, 0.f});
+  const Outcome reference = resolve(*free_above, 0.0);
+  ASSERT_TRUE(reference.pose.found);
+  EXPECT_NEAR(reference.pose.approach_angle_rad, M_PI / 2, 1e-9);  // straight down over the box
+  expectSame(reference.pose, reference.grid_pose);
+
+  // Literal eq 108: the phantoms (mu < 0) above the box block the top approaches.
+  const Outcome literal = resolve(*phantoms, 0.0);
+  EXPECT_LT(literal.pose.poses_free, reference.pose.poses_free);
+  expectSame(literal.pose, literal.grid_pose);
+  // Below min_weight they read as known-free: the same answer as the free volume, exactly.
+  const Outcome gated = resolve(*phantoms, 3.0);
+  expectSame(gated.pose, reference.pose);
+  expectSame(gated.grid_pose, reference.pose);
+  // The gate is strict: at W = min_weight the measurement counts again.
+  const Outcome at_gate = resolve(*phantoms, 0.01);
+  expectSame(at_gate.pose, literal.pose);
+}
+
+TEST(PoseLowWeight, WellMeasuredAndUnknownSpaceStillBlock) {
+  // Negative voxels with W above the gate are the reconstruction: they block.
+  const auto solid = sceneWith(kAbove, fusion::VoxelValue{-0.5f, 5.f, 0.f, 0.f});
+  const Outcome free_ref = resolve(*sceneWith(kAbove, fusion::VoxelValue{1.f, 10.f, 0.f, 0.f}), 0.0);
+  const Outcome s = resolve(*solid, 3.0);
+  EXPECT_LT(s.pose.poses_free, free_ref.pose.poses_free);
+  expectSame(s.pose, s.grid_pose);
+  // Never observed (W = 0, mu finite): unknown counts as occupied whatever the gate.
+  const auto unknown = sceneWith(kAbove, fusion::VoxelValue{0.f, 0.f, 0.f, 0.f});
+  const Outcome u0 = resolve(*unknown, 0.0), u3 = resolve(*unknown, 3.0);
+  EXPECT_LT(u3.pose.poses_free, free_ref.pose.poses_free);
+  expectSame(u0.pose, u3.pose);
+  expectSame(u3.pose, u3.grid_pose);
+}
