@@ -25,17 +25,9 @@ struct SensorRateOptions {
 
 inline grasp_test::FusedScene fuseAtSensorRate(const TriangleMesh& object, const Transform& T_W_O,
                                                const SensorRateOptions& o) {
-  static const TriangleMesh table = geometry::makePlane(0.6);
   geometry::Renderer r;
-  r.add({&table, Transform::Identity(), -1, 0});
-  r.add({&object, T_W_O, 1, 0});
-  r.build();
-  Intrinsics k;
-  k.width = 320;
-  k.height = 240;
-  k.fx = k.fy = 300;
-  k.cx = 159.5;
-  k.cy = 119.5;
+  grasp_test::addTableAndObject(r, object, T_W_O);
+  const Intrinsics k = grasp_test::sceneIntrinsics();
   grasp_test::FusedScene s;
   s.params = grasp_test::simulationParams();
   const auto noise = sensor::makeNoiseModel(s.params.sensor);
@@ -43,15 +35,11 @@ inline grasp_test::FusedScene fuseAtSensorRate(const TriangleMesh& object, const
   sensor::DepthNoiseParams np;
   np.material_noise = false;  // one plain material: the D435 model's own sigma only
   np.max_sigma_m = 0.02;
-  const Eigen::Vector3d target(0, 0, 0.04);
   RenderedView view;
   int index = 0;
   for (double elevation : o.elevations_deg)
     for (int v = 0; v < o.views_per_ring; ++v) {
-      const double az = 2 * M_PI * v / o.views_per_ring, el = elevation * M_PI / 180;
-      const Eigen::Vector3d eye =
-          target + 0.45 * Eigen::Vector3d(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
-      const Transform T_W_C = grasp_test::lookAt(eye, target);
+      const Transform T_W_C = grasp_test::ringCamera(elevation * M_PI / 180, 2 * M_PI * v / o.views_per_ring);
       r.renderInto(k, T_W_C, view, 2.0);
       for (int j = 0; j < o.frames_per_view; ++j) {
         DepthFrame f;

@@ -125,37 +125,53 @@ inline FusedScene analyticScene(const std::function<double(const Eigen::Vector3d
   return s;
 }
 
-/// Renders `object` (placed by T_W_O) standing on a 0.6 m table plane at z = 0 from rings
-/// of `views_per_ring` cameras 0.45 m from (0, 0, 0.04) at each of `elevations_deg`,
-/// azimuths spread over [az0, az0 + span), and fuses the exact depth (no noise).
-inline FusedScene fuseObject(const TriangleMesh& object, const Transform& T_W_O, int views_per_ring = 12,
-                             std::vector<double> elevations_deg = {25, 55}, double az0_deg = 0,
-                             double span_deg = 360) {
+/// The renderer of the fused test scenes: `object` (placed by T_W_O) on a 0.6 m table plane at z = 0.
+inline void addTableAndObject(geometry::Renderer& r, const TriangleMesh& object, const Transform& T_W_O) {
   static const TriangleMesh table = geometry::makePlane(0.6);
-  geometry::Renderer r;
   r.add({&table, Transform::Identity(), -1, 0});
   r.add({&object, T_W_O, 1, 0});
   r.build();
+}
+
+/// The small camera of the fused test scenes (320 x 240, f = 300 px).
+inline Intrinsics sceneIntrinsics() {
   Intrinsics k;
   k.width = 320;
   k.height = 240;
   k.fx = k.fy = 300;
   k.cx = 159.5;
   k.cy = 119.5;
+  return k;
+}
+
+/// A ring camera 0.45 m from (0, 0, 0.04), looking at it, at elevation and azimuth [rad].
+inline Transform ringCamera(double elevation_rad, double azimuth_rad) {
+  const Eigen::Vector3d target(0, 0, 0.04);
+  const double el = elevation_rad, az = azimuth_rad;
+  const Eigen::Vector3d eye =
+      target + 0.45 * Eigen::Vector3d(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
+  return lookAt(eye, target);
+}
+
+/// Renders `object` (placed by T_W_O) standing on a 0.6 m table plane at z = 0 from rings
+/// of `views_per_ring` cameras 0.45 m from (0, 0, 0.04) at each of `elevations_deg`,
+/// azimuths spread over [az0, az0 + span), and fuses the exact depth (no noise).
+inline FusedScene fuseObject(const TriangleMesh& object, const Transform& T_W_O, int views_per_ring = 12,
+                             std::vector<double> elevations_deg = {25, 55}, double az0_deg = 0,
+                             double span_deg = 360) {
+  geometry::Renderer r;
+  addTableAndObject(r, object, T_W_O);
+  const Intrinsics k = sceneIntrinsics();
   FusedScene s;
   s.params = simulationParams();
   const auto noise = sensor::makeNoiseModel(s.params.sensor);
   s.integrator = fusion::makeIntegrator(s.params, *noise);
-  const Eigen::Vector3d target(0, 0, 0.04);
   int index = 0;
   for (double elevation : elevations_deg)
     for (int v = 0; v < views_per_ring; ++v) {
-      const double az = (az0_deg + span_deg * v / views_per_ring) * M_PI / 180, el = elevation * M_PI / 180;
-      const Eigen::Vector3d eye =
-          target + 0.45 * Eigen::Vector3d(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
       DepthFrame f;
       f.index = index++;
-      f.T_W_C = lookAt(eye, target);
+      f.T_W_C = ringCamera(elevation * M_PI / 180, (az0_deg + span_deg * v / views_per_ring) * M_PI / 180);
       f.depth = r.render(k, f.T_W_C, 2.0).depth;
       s.integrator->integrate(f, k);
     }
