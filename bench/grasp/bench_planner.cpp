@@ -114,11 +114,13 @@ void BM_Plan(benchmark::State& state, BenchScene* s) {
   grasp::GraspParams p;
   p.pairs.p_threshold = static_cast<double>(state.range(0)) / 100.0;
   // range(1): the pose-resolution shortcuts on (bit 0 axis rejection, 1 probe order,
-  // 2 hints); 7 = the default, 0 = the plain bounded search (ablation, same results).
+  // 2 hints, 3 brick skipping); 15 = the default, 0 = the plain bounded search (ablation,
+  // same results).
   const long mask = state.range(1);
   p.poses.axis_rejection = mask & 1;
   p.poses.probe_order = mask & 2;
   p.poses.hints = mask & 4;
+  p.poses.brick_skipping = mask & 8;
   s->fused();  // fuse outside the timed loop
   StageTimer timer;
   grasp::GraspResult r;
@@ -126,7 +128,7 @@ void BM_Plan(benchmark::State& state, BenchScene* s) {
     r = grasp::planGrasps(s->fused().volume(), s->fused().params, s->target, gripper(), lut(), p, nullptr, &timer);
     benchmark::DoNotOptimize(r.grasps.data());
   }
-  for (const char* stage : {"contacts", "pairs", "poses"}) {
+  for (const char* stage : {"contacts", "pairs", "ranking", "samples", "poses"}) {
     const auto v = timer.samples(stage);
     double total = 0;
     for (double x : v) total += x;
@@ -207,9 +209,9 @@ int main(int argc, char** argv) {
   for (size_t i = 0; i < scenes().size(); ++i) {
     auto* b = benchmark::RegisterBenchmark(scenes()[i]->name.c_str(), BM_Plan, scenes()[i].get())
                   ->ArgNames({"p_thr_pct", "shortcuts"})
-                  ->Args({85, 7});
-    if (i < old_series) b->Args({5, 7});
-    if (i >= old_series) b->Args({85, 0})->Args({85, 1})->Args({85, 2})->Args({85, 4});
+                  ->Args({85, 15});
+    if (i < old_series) b->Args({5, 15});
+    if (i >= old_series) b->Args({85, 0})->Args({85, 1})->Args({85, 2})->Args({85, 4})->Args({85, 7})->Args({85, 8});
     b->Unit(benchmark::kMillisecond)->Repetitions(5)->ReportAggregatesOnly(true);
   }
   benchmark::RegisterBenchmark("ResolvePose/early_exit/box", BM_ResolvePoseEarlyExit, scenes()[0].get())

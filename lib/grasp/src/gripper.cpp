@@ -13,7 +13,7 @@ namespace {
 // Points (TCP frame) filling one box: n = max(1, round(size / spacing)) cells per axis, one
 // point at each cell centre, so the points sit symmetrically in the box at (close to) the
 // requested spacing and a box thinner than the spacing still gets one layer.
-void appendBoxPoints(const GripperBox& b, double spacing, std::vector<Eigen::Vector3d>& out) {
+Eigen::Vector3i appendBoxPoints(const GripperBox& b, double spacing, std::vector<Eigen::Vector3d>& out) {
   int n[3];
   for (int a = 0; a < 3; ++a) n[a] = std::max(1, static_cast<int>(std::lround(b.size_m[a] / spacing)));
   for (int k = 0; k < n[2]; ++k)
@@ -22,6 +22,7 @@ void appendBoxPoints(const GripperBox& b, double spacing, std::vector<Eigen::Vec
         const Eigen::Vector3d local((i + 0.5) / n[0] - 0.5, (j + 0.5) / n[1] - 0.5, (k + 0.5) / n[2] - 0.5);
         out.push_back(b.T_tcp_box * local.cwiseProduct(b.size_m));
       }
+  return {n[0], n[1], n[2]};
 }
 
 }  // namespace
@@ -35,10 +36,15 @@ std::vector<GripperBox> GripperModel::boxesAt(double opening_m) const {
   return out;
 }
 
-std::vector<Eigen::Vector3d> GripperModel::volumePoints(double opening_m, double spacing_m) const {
+std::vector<Eigen::Vector3d> GripperModel::volumePoints(double opening_m, double spacing_m,
+                                                       std::vector<Eigen::Vector3i>* lattice) const {
   if (!(spacing_m > 0.0)) throwUsageError("spacing", "must be > 0 m");
   std::vector<Eigen::Vector3d> pts;
-  for (const GripperBox& b : boxesAt(opening_m)) appendBoxPoints(b, spacing_m, pts);
+  if (lattice) lattice->clear();
+  for (const GripperBox& b : boxesAt(opening_m)) {
+    const Eigen::Vector3i n = appendBoxPoints(b, spacing_m, pts);
+    if (lattice) lattice->push_back(n);
+  }
   return pts;
 }
 

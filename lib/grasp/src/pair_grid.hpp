@@ -73,6 +73,9 @@ class PairGrid {
     for (int z = c0.z(); z <= c1.z(); ++z)
       for (int y = c0.y(); y <= c1.y(); ++y)
         for (int x = c0.x(); x <= c1.x(); ++x) {
+          // Most cells of the box are empty (contacts lie on a surface): test that first.
+          const size_t c = linear({x, y, z});
+          if (!(start_[c] < start_[c + 1])) continue;
           const Eigen::Vector3d centre = lo_ + (Eigen::Vector3d(x, y, z) + Eigen::Vector3d::Constant(0.5)) * h_;
           const Eigen::Vector3d v = centre - apex;
           const double d2 = v.squaredNorm();
@@ -86,8 +89,7 @@ class PairGrid {
             if (t * ca + r * sa < 0) continue;
             if (r * ca - t * sa > rho) continue;
           }
-          const size_t c = linear({x, y, z});
-          if (start_[c] < start_[c + 1]) f(start_[c], start_[c + 1]);
+          f(start_[c], start_[c + 1]);
         }
   }
 

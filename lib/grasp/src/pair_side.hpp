@@ -5,6 +5,7 @@
 // and the accelerated search returns exactly the brute-force pairs.
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include "probgrasp/grasp/pairs.hpp"
 #include "probgrasp/stats/fc_lut.hpp"
@@ -45,12 +46,50 @@ inline Side makeSideBasic(const Contact& c, const stats::FcLut& lut, const PairP
   return s;
 }
 
-inline Side makeSide(const Contact& c, const stats::FcLut& lut, const PairParams& pp) {
+/// Where makeSide's downward scan over the angle nodes may start, per ratio column: the
+/// look-up at angle node i and ratio r is a convex combination of the nodes at angles
+/// i - 1 .. i + 1 and of the two ratio columns around r (or the ratio -> 0 limit and the
+/// first column), so above the largest node index whose value exceeds the threshold (less
+/// a margin far above rounding) plus one, no look-up can exceed the threshold.
+class SideScanStart {
+ public:
+  SideScanStart(const stats::FcLut& lut, double p_threshold) : lut_(&lut) {
+    const auto& q = lut.params();
+    const double t = p_threshold - 1e-5 - 1e-6;
+    last_.assign(static_cast<size_t>(q.n_ratio), -1);
+    for (int j = 0; j < q.n_ratio; ++j)
+      for (int i = q.n_angle - 1; i >= 0; --i)
+        if (double(lut.node(i, j)) > t) {
+          last_[static_cast<size_t>(j)] = i;
+          break;
+        }
+    zero_ = double(lut.zeroRatioLimit()) > t ? q.n_angle - 1 : -1;
+  }
+  /// The first node index to test for this ratio (n_angle - 1 when in doubt).
+  int start(double ratio) const {
+    const auto& q = lut_->params();
+    if (!(ratio > 0.0 && ratio <= q.ratio_max)) return q.n_angle - 1;  // look-ups give 0; keep the scan
+    // Columns j - 1 .. j + 1 around the ratio's own (a column either side absorbs rounding
+    // in the table's index computation); below the first column also the zero limit.
+    const int j = static_cast<int>(ratio * q.n_ratio / q.ratio_max) - 1;
+    int last = j <= 0 ? zero_ : -1;
+    for (int k = std::max(0, j - 1); k <= std::min(q.n_ratio - 1, j + 2); ++k) last = std::max(last, last_[size_t(k)]);
+    return std::min(q.n_angle - 1, last + 1);
+  }
+
+ private:
+  const stats::FcLut* lut_;
+  std::vector<int> last_;
+  int zero_ = -1;
+};
+
+inline Side makeSide(const Contact& c, const stats::FcLut& lut, const PairParams& pp,
+                     const SideScanStart* scan = nullptr) {
   Side s = makeSideBasic(c, lut, pp);
   if (!(s.gn > 0.0)) return s;
   const int na = lut.params().n_angle;
   int last = -1;
-  for (int i = na - 1; i >= 0; --i)
+  for (int i = scan ? scan->start(s.ratio) : na - 1; i >= 0; --i)
     if (double(lut.probability(lut.angleAt(i), s.ratio)) > pp.p_threshold - 1e-5) {
       last = i;
       break;

@@ -104,7 +104,8 @@ std::vector<ContactPair> findPairs(const std::vector<Contact>& c, const stats::F
                                    PairStats* stats) {
   validate(p);
   std::vector<detail::Side> sides(c.size());
-  for (size_t i = 0; i < c.size(); ++i) sides[i] = detail::makeSide(c[i], lut, p);
+  const detail::SideScanStart scan(lut, p.p_threshold);
+  for (size_t i = 0; i < c.size(); ++i) sides[i] = detail::makeSide(c[i], lut, p, &scan);
   const detail::PairGrid grid(positions(c), cellSize(p));
   // The partner's data in cell order: the candidate loop then reads memory in sequence.
   struct Slot {
@@ -127,9 +128,11 @@ std::vector<ContactPair> findPairs(const std::vector<Contact>& c, const stats::F
     const size_t first = out.size();
     // b must lie in the cone around -n_a: a's line p_a - p_b within alpha_a of g_a.
     grid.visitCone(sa.p, -sa.n, sa.alpha, p.max_width_m, [&](uint32_t k0, uint32_t k1) {
-      for (uint32_t k = k0; k < k1; ++k) {
+      // A cell lists its contacts in ascending index: from the back, stop at b <= a.
+      for (uint32_t k = k1; k-- > k0;) {
         const Slot& sb = slots[k];
-        if (sb.idx <= a || !sb.possible) continue;
+        if (sb.idx <= a) break;
+        if (!sb.possible) continue;
         const Eigen::Vector3d line = sa.p - sb.p;
         const double d2 = line.squaredNorm();
         if (d2 > max2) continue;

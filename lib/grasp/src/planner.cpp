@@ -7,6 +7,7 @@
 
 #include "contact_crossings.hpp"
 #include "probgrasp/core/error.hpp"
+#include "probgrasp/core/incremental_sort.hpp"
 #include "probgrasp/robot/kinematics.hpp"
 
 namespace probgrasp::grasp {
@@ -112,14 +113,16 @@ GraspResult planGrasps(const fusion::TsdfVolume& vol, const fusion::FusionParams
     // best P_fc rising towards P_thr). The deterministic evaluators have no P_fc.
     if (p.evaluator == Evaluator::Probabilistic && pairs.empty()) best = bestPairProbability(c, lut, pp);
     out.best_p_fc = static_cast<double>(best);
-    // Pairs come sorted by (a, b); the stable sort keeps that order among equal keys.
-    std::stable_sort(order.begin(), order.end(), [](const RankedPair& x, const RankedPair& y) { return x.key > y.key; });
   }
   out.pairs = pairs.size();
 
   std::vector<Grasp> found;
   const double h = vol.voxelSize();
-  const GripperSamples max_open = sampleGripper(gripper, gripper.max_opening_m, h);
+  GripperSamples max_open;
+  {
+    StageTimer::Scope s(timer, "samples");
+    max_open = sampleGripper(gripper, gripper.max_opening_m, h);
+  }
   // Every TCP lies in the box (it is the midpoint of two contacts inside it), so the
   // gripper's points stay within the box grown by their largest distance from the TCP:
   // copy that region's eq 18 values once (PoseValueGrid) unless it would be huge (fine
@@ -147,8 +150,20 @@ GraspResult planGrasps(const fusion::TsdfVolume& vol, const fusion::FusionParams
     return grid ? resolvePose(*grid, samples, a, b, poses, hints) : resolvePose(vol, samples, a, b, poses, hints);
   };
   int feasible = 0;
-  for (const RankedPair& rp : order) {
+  // Resolution order: key descending, then pair index (pairs come sorted by (a, b)), i.e.
+  // a stable sort by key. The loop stops after max_grasps feasible grasps, so only the
+  // front is sorted, on demand.
+  auto before = [](const RankedPair& x, const RankedPair& y) {
+    return x.key != y.key ? x.key > y.key : x.pair < y.pair;
+  };
+  IncrementalSort<RankedPair, decltype(before)> ranked(std::move(order), before);
+  for (size_t next = 0; next < ranked.size(); ++next) {
     if (feasible >= p.max_grasps || out.pairs_resolved >= static_cast<size_t>(p.max_pairs_resolved)) break;
+    RankedPair rp;
+    {
+      StageTimer::Scope s(timer, "ranking");
+      rp = ranked.at(next);
+    }
     const ContactPair& pr = pairs[rp.pair];
     const Contact& ca = c[pr.a];
     const Contact& cb = c[pr.b];

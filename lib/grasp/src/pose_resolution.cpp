@@ -4,7 +4,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <array>
 #include <limits>
+#include <type_traits>
+#include <utility>
 
 #include "probgrasp/core/error.hpp"
 
@@ -132,6 +135,122 @@ PoseScan scanPose(const fusion::TsdfVolume& vol, const Reader& reader, const Gri
   return r;
 }
 
+// Bricks of sample points: each box's lattice (GripperModel::volumePoints) cut into cubes
+// of kBrickSpacings^3 points, each brick with its points' bounding box. Bricks of the boxes
+// from `first_point` on, in box order, or (palm) front face first.
+constexpr int kBrickSpacings = 4;
+
+void appendBricks(const std::vector<Eigen::Vector3d>& pts, size_t first_point,
+                  const std::vector<Eigen::Vector3i>& lattice, bool front_first, GripperSamples& s) {
+  const size_t first_brick = s.bricks.size();
+  size_t base = first_point;
+  std::vector<std::vector<std::uint32_t>> members;
+  for (const Eigen::Vector3i& n : lattice) {
+    const int B = kBrickSpacings;
+    for (int k0 = 0; k0 < n.z(); k0 += B)
+      for (int j0 = 0; j0 < n.y(); j0 += B)
+        for (int i0 = 0; i0 < n.x(); i0 += B) {
+          std::vector<std::uint32_t> m;
+          for (int k = k0; k < std::min(n.z(), k0 + B); ++k)
+            for (int j = j0; j < std::min(n.y(), j0 + B); ++j)
+              for (int i = i0; i < std::min(n.x(), i0 + B); ++i)
+                m.push_back(static_cast<std::uint32_t>(base + i + size_t(n.x()) * (j + size_t(n.y()) * k)));
+          GripperSamples::Brick b;
+          Eigen::Vector3d lo = pts[m[0]], hi = lo;
+          for (const std::uint32_t i : m) {
+            lo = lo.cwiseMin(pts[i]);
+            hi = hi.cwiseMax(pts[i]);
+          }
+          b.centre = 0.5 * (lo + hi);
+          b.half = 0.5 * (hi - lo);
+          s.bricks.push_back(b);
+          members.push_back(std::move(m));
+        }
+    base += size_t(n.x()) * n.y() * n.z();
+  }
+  std::vector<size_t> order(members.size());
+  for (size_t j = 0; j < order.size(); ++j) order[j] = j;
+  if (front_first)
+    std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) {
+      return s.bricks[first_brick + a].centre.z() > s.bricks[first_brick + b].centre.z();
+    });
+  std::vector<GripperSamples::Brick> sorted;
+  for (const size_t j : order) {
+    GripperSamples::Brick b = s.bricks[first_brick + j];
+    b.begin = static_cast<std::uint32_t>(s.brick_points.size());
+    s.brick_points.insert(s.brick_points.end(), members[j].begin(), members[j].end());
+    b.end = static_cast<std::uint32_t>(s.brick_points.size());
+    sorted.push_back(b);
+  }
+  s.bricks.resize(first_brick);
+  s.bricks.insert(s.bricks.end(), sorted.begin(), sorted.end());
+}
+
+// The bounded scan of one pose brick by brick against a PoseValueGrid (same contract and
+// results as scanPose): a brick whose box maps into voxels that all read 1 is not read.
+// Its points would each read 1, which lowers neither the minimum nor the bound; a complete
+// pose writes 1 for them and sums every point in its own order, as scanPose does.
+PoseScan scanPoseBricks(const PoseValueGrid& grid, const GripperSamples& s, const Eigen::Isometry3d& T_W_tcp,
+                        double beat, const std::vector<std::uint32_t>& hints, std::vector<float>& buf,
+                        std::vector<std::uint32_t>& skipped) {
+  PoseScan r;
+  const fusion::TsdfVolume& vol = grid.volume();
+  const double inv_h = 1.0 / vol.voxelSize();
+  const Eigen::Matrix3d A = T_W_tcp.linear() * inv_h;
+  const Eigen::Matrix3d absA = A.cwiseAbs();
+  const Eigen::Vector3d b = (T_W_tcp.translation() - vol.origin()) * inv_h;
+  for (const std::uint32_t i : hints)
+    if (i < s.points_tcp.size() && grid.value(A * s.points_tcp[i] + b) <= 0.0f) {
+      r.collided = true;
+      return r;
+    }
+  const size_t n = s.points_tcp.size();
+  const double dn = static_cast<double>(n);
+  // A point's grid coordinate A p + b lies within |A| half of the brick centre's; the
+  // margin covers the rounding of either computation (far below a voxel).
+  constexpr double kMargin = 1e-6;
+  float mn = std::numeric_limits<float>::infinity();
+  double deficit = 0.0;
+  skipped.clear();
+  for (std::uint32_t j = 0; j < s.bricks.size(); ++j) {
+    const GripperSamples::Brick& br = s.bricks[j];
+    const Eigen::Vector3d c = A * br.centre + b;
+    const Eigen::Vector3d e = (absA * br.half).array() + kMargin;
+    const Eigen::Vector3i lo = (c - e).array().floor().cast<int>(), hi = (c + e).array().floor().cast<int>();
+    if (grid.allOne(lo, hi)) {
+      skipped.push_back(j);
+      continue;
+    }
+    for (std::uint32_t k = br.begin; k < br.end; ++k) {
+      const std::uint32_t i = s.brick_points[k];
+      const float v = grid.value(A * s.points_tcp[i] + b);
+      buf[i] = v;
+      if (v < mn) {
+        mn = v;
+        if (mn <= 0.0f) {
+          r.collided = true;
+          r.killer = i;
+          return r;
+        }
+      }
+      if (v < 1.0f) {
+        deficit += 1.0 - static_cast<double>(v);
+        if (dn - deficit < beat) return r;  // cannot win: incomplete
+      }
+    }
+  }
+  for (const std::uint32_t j : skipped) {
+    for (std::uint32_t k = s.bricks[j].begin; k < s.bricks[j].end; ++k) buf[s.brick_points[k]] = 1.0f;
+    mn = std::min(mn, 1.0f);
+  }
+  double sum = 0.0;
+  for (size_t i = 0; i < n; ++i) sum += static_cast<double>(buf[i]);
+  r.complete = true;
+  r.min_value = n == 0 ? 0.0 : static_cast<double>(mn);
+  r.sum_value = sum;
+  return r;
+}
+
 // Sample points on the closing axis (x = z = 0 in the TCP frame): every pose of the half
 // circle maps them to the same world point. Looser: points within `radius` of the axis,
 // whose positions under the poses of one pair may still fall into a single voxel (checked
@@ -155,8 +274,9 @@ GripperSamples sampleGripper(const GripperModel& g, double opening_m, double spa
   fingers.boxes.clear();
   palm.boxes.clear();
   for (const GripperBox& b : g.boxes) (b.finger != 0 ? fingers : palm).boxes.push_back(b);
-  s.points_tcp = fingers.volumePoints(opening_m, spacing_m);
-  const std::vector<Eigen::Vector3d> rest = palm.volumePoints(opening_m, spacing_m);
+  std::vector<Eigen::Vector3i> finger_lattice, palm_lattice;
+  s.points_tcp = fingers.volumePoints(opening_m, spacing_m, &finger_lattice);
+  const std::vector<Eigen::Vector3d> rest = palm.volumePoints(opening_m, spacing_m, &palm_lattice);
   s.points_tcp.insert(s.points_tcp.end(), rest.begin(), rest.end());
   // Half a voxel: beyond that the 19 positions of a point rarely share a voxel.
   s.near_axis = nearAxisPoints(s.points_tcp, 0.5 * spacing_m);
@@ -167,6 +287,8 @@ GripperSamples sampleGripper(const GripperModel& g, double opening_m, double spa
   for (size_t i = 0; i < s.probe_order.size(); ++i) s.probe_order[i] = static_cast<std::uint32_t>(i);
   std::stable_sort(s.probe_order.begin() + static_cast<std::ptrdiff_t>(nf), s.probe_order.end(),
                    [&](std::uint32_t a, std::uint32_t b) { return s.points_tcp[a].z() > s.points_tcp[b].z(); });
+  appendBricks(s.points_tcp, 0, finger_lattice, false, s);
+  appendBricks(s.points_tcp, nf, palm_lattice, true, s);
   return s;
 }
 
@@ -278,10 +400,18 @@ ResolvedPose resolveWith(const fusion::TsdfVolume& vol, const Reader& reader, co
   static const std::vector<std::uint32_t> kNoOrder;
   const std::vector<std::uint32_t>& probe = p.probe_order ? samples.probe_order : kNoOrder;
   std::vector<float> buf(samples.points_tcp.size());
+  std::vector<std::uint32_t> skipped;
   for (const int k : order) {
     if (out.found && out.sum_value >= n) break;  // all ones: unbeatable
     const double beat = out.found ? out.sum_value - margin : -std::numeric_limits<double>::infinity();
-    const PoseScan r = scanPose(vol, reader, samples, probe, poses[static_cast<size_t>(k)], beat, hints, buf);
+    const Eigen::Isometry3d& T = poses[static_cast<size_t>(k)];
+    PoseScan r;
+    if constexpr (std::is_same_v<Reader, PoseValueGrid>) {
+      r = p.brick_skipping && !samples.bricks.empty() ? scanPoseBricks(reader, samples, T, beat, hints, buf, skipped)
+                                                      : scanPose(vol, reader, samples, probe, T, beat, hints, buf);
+    } else {
+      r = scanPose(vol, reader, samples, probe, T, beat, hints, buf);
+    }
     ++out.poses_tested;
     if (p.hints && r.killer != kNoPoint) {
       hints.insert(hints.begin(), r.killer);
@@ -346,6 +476,27 @@ PoseValueGrid::PoseValueGrid(const fusion::TsdfVolume& vol, const Eigen::Aligned
                   eq18Value(m, W[off], min_weight_);
             }
       }
+  // Tiles holding a value other than 1, as prefix sums (allOne's summed table).
+  tiles_ = (dims_ + Eigen::Vector3i::Constant(kTile - 1)) / kTile;
+  const size_t tx = static_cast<size_t>(tiles_.x()), ty = static_cast<size_t>(tiles_.y());
+  std::vector<std::uint8_t> busy(tx * ty * static_cast<size_t>(tiles_.z()), 0);
+  size_t v = 0;
+  for (int z = 0; z < dims_.z(); ++z)
+    for (int y = 0; y < dims_.y(); ++y) {
+      std::uint8_t* row = busy.data() + tx * (static_cast<size_t>(y / kTile) + ty * static_cast<size_t>(z / kTile));
+      for (int x = 0; x < dims_.x(); ++x, ++v)
+        if (values_[v] != 1.0f) row[x / kTile] = 1;
+    }
+  const size_t sx = tx + 1, sy = ty + 1;
+  sat_.assign(sx * sy * static_cast<size_t>(tiles_.z() + 1), 0);
+  for (size_t z = 1; z <= static_cast<size_t>(tiles_.z()); ++z)
+    for (size_t y = 1; y <= ty; ++y)
+      for (size_t x = 1; x <= tx; ++x)
+        sat_[x + sx * (y + sy * z)] = busy[(x - 1) + tx * ((y - 1) + ty * (z - 1))] + sat_[(x - 1) + sx * (y + sy * z)] +
+                                      sat_[x + sx * ((y - 1) + sy * z)] + sat_[x + sx * (y + sy * (z - 1))] -
+                                      sat_[(x - 1) + sx * ((y - 1) + sy * z)] - sat_[(x - 1) + sx * (y + sy * (z - 1))] -
+                                      sat_[x + sx * ((y - 1) + sy * (z - 1))] +
+                                      sat_[(x - 1) + sx * ((y - 1) + sy * (z - 1))];
 }
 
 float PoseValueGrid::valueOutside(const Eigen::Vector3d& g) const {

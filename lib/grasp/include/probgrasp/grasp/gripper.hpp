@@ -40,7 +40,10 @@ struct GripperModel {
   std::vector<GripperBox> boxesAt(double opening_m) const;
   /// Points filling the gripper volume at `opening_m`, on a grid of `spacing_m` in each box
   /// (box centres of spacing-sized cells; at least one point per box axis), TCP frame.
-  std::vector<Eigen::Vector3d> volumePoints(double opening_m, double spacing_m) const;
+  /// `lattice`, when given, receives each box's point counts along its own x, y, z (the
+  /// box's points are consecutive, x fastest).
+  std::vector<Eigen::Vector3d> volumePoints(double opening_m, double spacing_m,
+                                            std::vector<Eigen::Vector3i>* lattice = nullptr) const;
   /// The boxes as a closed triangle mesh (12 triangles each), TCP frame.
   TriangleMesh mesh(double opening_m) const;
   nlohmann::json toJson() const;

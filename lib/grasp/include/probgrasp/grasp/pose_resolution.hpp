@@ -51,6 +51,11 @@ struct PoseParams {
   bool axis_rejection = true;
   bool probe_order = true;
   bool hints = true;
+  /// With a PoseValueGrid: skip the bricks of sample points (GripperSamples::bricks) whose
+  /// box maps into grid tiles that read exactly 1 everywhere (free space beyond the
+  /// truncation): each of their points would read 1, which neither lowers the minimum nor
+  /// the bound, and the sum of a complete pose still adds them in the points' order.
+  bool brick_skipping = true;
 };
 
 struct ResolvedPose {
@@ -78,6 +83,15 @@ struct GripperSamples {
   /// The order in which the bounded search reads the points (a permutation; empty: their
   /// own order). Sums are always taken in the points' own order.
   std::vector<std::uint32_t> probe_order;
+  /// The points grouped into small bricks (a few spacings wide, fingers and palm apart) with
+  /// each brick's bounding box in the TCP frame, in probe order (fingers, then the palm from
+  /// its front face backwards); brick_points lists the point indices brick after brick.
+  struct Brick {
+    Eigen::Vector3d centre = Eigen::Vector3d::Zero(), half = Eigen::Vector3d::Zero();
+    std::uint32_t begin = 0, end = 0;  ///< range in brick_points
+  };
+  std::vector<Brick> bricks;
+  std::vector<std::uint32_t> brick_points;
 };
 GripperSamples sampleGripper(const GripperModel& g, double opening_m, double spacing_m);
 
@@ -104,6 +118,24 @@ class PoseValueGrid {
   size_t voxels() const { return values_.size(); }
   /// Eq 18 value at grid coordinates g (voxel units from the volume's origin). Inline: it
   /// is the pose resolution's innermost operation.
+  /// True when every voxel of [lo, hi] (volume voxel coordinates, inclusive) lies in the
+  /// copied region and reads exactly 1 (a summed table over tiles of kTile^3 voxels that
+  /// hold a value other than 1; conservative at the tiles' granularity).
+  bool allOne(const Eigen::Vector3i& lo, const Eigen::Vector3i& hi) const {
+    const Eigen::Vector3i l = lo - lo_, h = hi - lo_;
+    if ((l.array() < 0).any() || (h.array() >= dims_.array()).any() || tiles_.x() == 0) return false;
+    const int x0 = l.x() / kTile, y0 = l.y() / kTile, z0 = l.z() / kTile;
+    const int x1 = h.x() / kTile + 1, y1 = h.y() / kTile + 1, z1 = h.z() / kTile + 1;
+    auto at = [&](int x, int y, int z) {
+      return sat_[static_cast<size_t>(x) + static_cast<size_t>(tiles_.x() + 1) *
+                                              (static_cast<size_t>(y) + static_cast<size_t>(tiles_.y() + 1) * z)];
+    };
+    const std::int64_t n = std::int64_t(at(x1, y1, z1)) - at(x0, y1, z1) - at(x1, y0, z1) - at(x1, y1, z0) +
+                           at(x0, y0, z1) + at(x0, y1, z0) + at(x1, y0, z0) - at(x0, y0, z0);
+    return n == 0;
+  }
+  static constexpr int kTile = 2;
+
   float value(const Eigen::Vector3d& g) const {
     const int i = static_cast<int>(std::floor(g.x())) - lo_.x(), j = static_cast<int>(std::floor(g.y())) - lo_.y(),
               k = static_cast<int>(std::floor(g.z())) - lo_.z();
@@ -120,6 +152,8 @@ class PoseValueGrid {
   const fusion::TsdfVolume* vol_;
   Eigen::Vector3i lo_, dims_, grid_dims_;
   std::vector<float> values_;
+  Eigen::Vector3i tiles_ = Eigen::Vector3i::Zero();
+  std::vector<std::int32_t> sat_;  ///< (tiles + 1)^3 prefix sums of "tile holds a value != 1"
   float outside_;
   float min_weight_;
 };
