@@ -4,5 +4,5 @@ file(GLOB GRASP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 probgrasp_add_module(NAME grasp
   SOURCES ${GRASP_SOURCES}
   PUBLIC_DEPS probgrasp::core probgrasp::fusion probgrasp::stats probgrasp::robot Eigen3::Eigen nlohmann_json::nlohmann_json
-  PRIVATE_DEPS yaml-cpp::yaml-cpp TBB::tbb)
+  PRIVATE_DEPS yaml-cpp::yaml-cpp TBB::tbb VTK::CommonDataModel)
 target_include_directories(probgrasp_grasp PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)

@@ -42,5 +42,8 @@ struct NeighbourAngles {
 };
 NeighbourAngles meshNeighbourAngles(const fusion::TsdfVolume& vol, const fusion::FusionParams& fp, bool apply_threshold,
                                     const std::vector<Crossing>& crossings);
+/// The same pairs from the marching-cubes case table directly (no mesh; the default).
+NeighbourAngles meshNeighbourAnglesFromCases(const fusion::TsdfVolume& vol, const fusion::FusionParams& fp,
+                                             bool apply_threshold, const std::vector<Crossing>& crossings);
 
 }  // namespace probgrasp::grasp::detail

@@ -169,7 +169,9 @@ ContactSet extractContacts(const fusion::TsdfVolume& vol, const fusion::FusionPa
   ContactSet out;
   out.stats.crossings = crossings.size();
   detail::NeighbourAngles nb;
-  if (p.neighbour_consistency) nb = detail::meshNeighbourAngles(vol, fp, p.apply_threshold, crossings);
+  if (p.neighbour_consistency)
+    nb = p.neighbours_from_mesh ? detail::meshNeighbourAngles(vol, fp, p.apply_threshold, crossings)
+                                : detail::meshNeighbourAnglesFromCases(vol, fp, p.apply_threshold, crossings);
   const Eigen::Vector3d up = p.up.normalized();
   const double cos_n = std::cos(p.theta_n_rad);
   for (size_t i = 0; i < crossings.size(); ++i) {

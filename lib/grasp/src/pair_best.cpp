@@ -86,7 +86,7 @@ float bestPairProbability(const std::vector<Contact>& c, const stats::FcLut& lut
     const detail::Side sa = detail::makeSide(c[a], lut, pa_params);
     if (!sa.possible) continue;
     const double cos2a = sa.cos_alpha * sa.cos_alpha;
-    grid.visitCone(sa.p, -sa.n, sa.alpha, p.max_width_m, [&](uint32_t k0, uint32_t k1) {
+    grid.visitCone(sa.p, -sa.n, sa.cos_alpha, sa.sin_alpha, p.max_width_m, [&](uint32_t k0, uint32_t k1) {
       for (uint32_t k = k0; k < k1; ++k) {
         const uint32_t b = grid.item(k);
         if (done[b] || !(u[a] * u[b] > best)) continue;

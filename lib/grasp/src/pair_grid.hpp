@@ -4,6 +4,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstddef>
+#include <type_traits>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -42,9 +45,31 @@ class PairGrid {
     items_.resize(pts.size());
     std::vector<uint32_t> fill(start_.begin(), start_.end() - 1);
     for (size_t i = 0; i < pts.size(); ++i) items_[fill[cell_of[i]]++] = static_cast<uint32_t>(i);
+    // The non-empty cells row by row (x ascending within a row of fixed y, z): contacts lie
+    // on a surface, so most cells of a cone's box are empty and a row holds few cells.
+    const size_t rows = static_cast<size_t>(dims_.y()) * static_cast<size_t>(dims_.z());
+    row_start_.assign(rows + 1, 0);
+    for (size_t r = 0; r < rows; ++r) {
+      row_start_[r] = static_cast<uint32_t>(occupied_.size());
+      for (int x = 0; x < dims_.x(); ++x) {
+        const size_t c = static_cast<size_t>(x) + size_t(dims_.x()) * r;
+        if (start_[c] < start_[c + 1]) {
+          const int y = static_cast<int>(r % size_t(dims_.y())), z = static_cast<int>(r / size_t(dims_.y()));
+          const Eigen::Vector3d centre = lo_ + (Eigen::Vector3d(x, y, z) + Eigen::Vector3d::Constant(0.5)) * h_;
+          occupied_.push_back({centre, x, start_[c], start_[c + 1], items_[start_[c + 1] - 1]});
+        }
+      }
+    }
+    row_start_[rows] = static_cast<uint32_t>(occupied_.size());
   }
 
   double cellSize() const { return h_; }
+  /// Radius of the sphere around a cell's centre that holds the whole cell.
+  double cellRadius() const { return 0.5 * std::sqrt(3.0) * h_ * (1 + 1e-9); }
+  /// The non-empty cells (visitCone passes their index in this list): slot range [begin, end).
+  size_t occupiedCells() const { return occupied_.size(); }
+  uint32_t cellBegin(size_t o) const { return occupied_[o].begin; }
+  uint32_t cellEnd(size_t o) const { return occupied_[o].end; }
   /// Slot k of the cell-ordered list holds point item(k); cells list their points in
   /// ascending index.
   uint32_t item(size_t k) const { return items_[k]; }
@@ -55,29 +80,39 @@ class PairGrid {
   /// alpha < pi/2). Conservative: each cell's bounding sphere is tested against the cone.
   template <typename F>
   void visitCone(const Eigen::Vector3d& apex, const Eigen::Vector3d& axis, double alpha, double length, F&& f) const {
+    visitCone(apex, axis, std::cos(alpha), std::sin(alpha), length, std::forward<F>(f));
+  }
+  /// The same with the half-angle given by its cosine and sine (precomputed per contact);
+  /// cells whose points all have an index <= `after` are skipped (pairs a < b).
+  template <typename F>
+  void visitCone(const Eigen::Vector3d& apex, const Eigen::Vector3d& axis, double ca, double sa, double length,
+                 F&& f, int64_t after = -1) const {
     if (items_.empty()) return;
-    // Exact box of the cone cut by the sphere: apex plus the extremes of the spherical cap.
+    // Box of the cone cut by the sphere: apex plus the extremes of the spherical cap. Along
+    // axis i, with th = angle(axis, e_i): the largest extent is cos(max(0, th - alpha)), the
+    // smallest -cos(max(0, pi - th - alpha)), written with the angle-sum formula (no acos).
+    // A margin far below the cells' size absorbs rounding.
     Eigen::Vector3d bmin, bmax;
     for (int i = 0; i < 3; ++i) {
-      const double th = std::acos(std::clamp(axis[i], -1.0, 1.0));
-      const double wmax = std::cos(std::max(0.0, th - alpha));
-      const double wmin = -std::cos(std::max(0.0, (3.14159265358979323846 - th) - alpha));
-      bmin[i] = apex[i] + length * std::min(0.0, wmin);
-      bmax[i] = apex[i] + length * std::max(0.0, wmax);
+      const double c = std::clamp(axis[i], -1.0, 1.0), s = std::sqrt(std::max(0.0, 1.0 - c * c));
+      const double wmax = c >= ca ? 1.0 : c * ca + s * sa;
+      const double wmin = -c >= ca ? -1.0 : c * ca - s * sa;
+      bmin[i] = apex[i] + length * std::min(0.0, wmin) - 1e-9;
+      bmax[i] = apex[i] + length * std::max(0.0, wmax) + 1e-9;
     }
     const Eigen::Vector3i c0 = cellOf(bmin).cwiseMax(0);
     const Eigen::Vector3i c1 = cellOf(bmax).cwiseMin(dims_ - Eigen::Vector3i::Ones());
-    const double rho = 0.5 * std::sqrt(3.0) * h_ * (1 + 1e-9);
+    const double rho = cellRadius();
     const double reach2 = (length + rho) * (length + rho), rho2 = rho * rho;
-    const double ca = std::cos(alpha), sa = std::sin(alpha);
     for (int z = c0.z(); z <= c1.z(); ++z)
-      for (int y = c0.y(); y <= c1.y(); ++y)
-        for (int x = c0.x(); x <= c1.x(); ++x) {
-          // Most cells of the box are empty (contacts lie on a surface): test that first.
-          const size_t c = linear({x, y, z});
-          if (!(start_[c] < start_[c + 1])) continue;
-          const Eigen::Vector3d centre = lo_ + (Eigen::Vector3d(x, y, z) + Eigen::Vector3d::Constant(0.5)) * h_;
-          const Eigen::Vector3d v = centre - apex;
+      for (int y = c0.y(); y <= c1.y(); ++y) {
+        const size_t r = static_cast<size_t>(y) + size_t(dims_.y()) * size_t(z);
+        for (uint32_t o = row_start_[r]; o < row_start_[r + 1]; ++o) {
+          const Occupied& cell = occupied_[o];
+          if (cell.x < c0.x()) continue;
+          if (cell.x > c1.x()) break;
+          if (int64_t(cell.last_item) <= after) continue;
+          const Eigen::Vector3d v = cell.centre - apex;
           const double d2 = v.squaredNorm();
           if (d2 > reach2) continue;  // beyond the length (plus the cell's radius)
           if (d2 > rho2) {
@@ -85,12 +120,17 @@ class PairGrid {
             // r cos(alpha) - t sin(alpha) where the nearest point is on the cone's side,
             // else the distance to the apex (> rho here).
             const double t = axis.dot(v);
-            const double r = std::sqrt(std::max(0.0, d2 - t * t));
-            if (t * ca + r * sa < 0) continue;
-            if (r * ca - t * sa > rho) continue;
+            const double rr = std::sqrt(std::max(0.0, d2 - t * t));
+            if (t * ca + rr * sa < 0) continue;
+            if (rr * ca - t * sa > rho) continue;
           }
-          f(start_[c], start_[c + 1]);
+          if constexpr (std::is_invocable_v<F, uint32_t, uint32_t, uint32_t, const Eigen::Vector3d&>) {
+            f(cell.begin, cell.end, o, v);  // with the cell's index and its centre - apex
+          } else {
+            f(cell.begin, cell.end);
+          }
         }
+      }
   }
 
  private:
@@ -105,8 +145,16 @@ class PairGrid {
   Eigen::Vector3d lo_ = Eigen::Vector3d::Zero();
   double h_ = 1.0;
   Eigen::Vector3i dims_ = Eigen::Vector3i::Zero();
+  struct Occupied {
+    Eigen::Vector3d centre;
+    int x;
+    uint32_t begin, end;  ///< slot range
+    uint32_t last_item;   ///< the largest point index in the cell (items ascend)
+  };
   std::vector<uint32_t> start_;
   std::vector<uint32_t> items_;
+  std::vector<uint32_t> row_start_;  ///< per row (y, z): its first entry in occupied_
+  std::vector<Occupied> occupied_;
 };
 
 }  // namespace probgrasp::grasp::detail

@@ -18,7 +18,7 @@ struct Side {
   double ratio = 0;         ///< ||mu_g|| / sigma_m (eq 103), clamped per RatioAboveGrid
   bool possible = false;    ///< some direction gives a probability above the threshold
   double alpha = 0;         ///< angle(g, line) beyond which the probability is <= threshold
-  double cos_alpha = 1;
+  double cos_alpha = 1, sin_alpha = 0;
 };
 
 /// Probability that the contact's gradient lies in the friction cone around d (||d|| = dn).
@@ -98,7 +98,70 @@ inline Side makeSide(const Contact& c, const stats::FcLut& lut, const PairParams
   s.possible = true;
   s.alpha = lut.angleAt(std::min(last + 1, na - 1)) + 1e-6;
   s.cos_alpha = std::cos(s.alpha);
+  s.sin_alpha = std::sin(s.alpha);
   return s;
 }
+
+/// Per non-empty grid cell, a bound on its contacts' b-side cones: the normalized mean m of
+/// the unit gradients of its possible sides, gamma = the largest angle(m, n_b) plus the
+/// largest alpha_b. A partner b of a (the pair's b-side test: angle(n_b, p_b - p_a) <=
+/// alpha_b) in a cell whose points a sees within beta = asin(rho / |c - p_a|) of the
+/// direction to the centre c needs angle(m, c - p_a) <= gamma + beta (triangle inequality
+/// on the sphere). excludes() says when that fails, so no contact of the cell can pass.
+class CellNormalCones {
+ public:
+  template <typename Grid>
+  CellNormalCones(const Grid& grid, const std::vector<Side>& sides) {
+    const size_t n = grid.occupiedCells();
+    m_.resize(n);
+    cos_g_.assign(n, -2.0);
+    sin_g_.assign(n, 0.0);
+    for (size_t o = 0; o < n; ++o) {
+      Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+      double alpha = 0;
+      bool any = false;
+      for (uint32_t k = grid.cellBegin(o); k < grid.cellEnd(o); ++k) {
+        const Side& s = sides[grid.item(k)];
+        if (!s.possible) continue;
+        sum += s.n;
+        alpha = std::max(alpha, s.alpha);
+        any = true;
+      }
+      if (!any) {
+        cos_g_[o] = 2.0;  // nothing possible here: always excluded
+        continue;
+      }
+      if (!(sum.norm() > 1e-6)) continue;  // normals cancel: no bound (never excluded)
+      m_[o] = sum.normalized();
+      double min_dot = 1.0;
+      for (uint32_t k = grid.cellBegin(o); k < grid.cellEnd(o); ++k) {
+        const Side& s = sides[grid.item(k)];
+        if (s.possible) min_dot = std::min(min_dot, m_[o].dot(s.n));
+      }
+      // A margin far above rounding keeps the bound conservative.
+      const double gamma = std::acos(std::clamp(min_dot, -1.0, 1.0)) + alpha + 1e-7;
+      if (gamma >= 1.5707963267948966) continue;  // too wide to bound (gamma + beta may pass pi)
+      cos_g_[o] = std::cos(gamma);
+      sin_g_[o] = std::sin(gamma);
+    }
+  }
+
+  /// True when no contact of cell `o` can be a's partner; `to_cell` = centre - p_a.
+  bool excludes(uint32_t o, const Eigen::Vector3d& to_cell, double rho) const {
+    const double cg = cos_g_[o];
+    if (cg > 1.0) return true;
+    if (cg < -1.0) return false;
+    const double d2 = to_cell.squaredNorm();
+    if (!(d2 > rho * rho * (1 + 1e-6))) return false;  // a inside or next to the cell
+    const double d = std::sqrt(d2), sb = rho / d, cb = std::sqrt(1.0 - sb * sb);
+    // cos(gamma + beta), both angles in [0, pi/2]
+    const double bound = cg * cb - sin_g_[o] * sb;
+    return m_[o].dot(to_cell) < (bound - 1e-9) * d;
+  }
+
+ private:
+  std::vector<Eigen::Vector3d> m_;
+  std::vector<double> cos_g_, sin_g_;  ///< cos_g_ > 1: exclude always; < -1: never
+};
 
 }  // namespace probgrasp::grasp::detail

@@ -119,6 +119,8 @@ std::vector<ContactPair> findPairs(const std::vector<Contact>& c, const stats::F
     const uint32_t i = grid.item(k);
     slots[k] = {sides[i].p, sides[i].n, sides[i].cos_alpha * sides[i].cos_alpha, i, sides[i].possible};
   }
+  const detail::CellNormalCones cones(grid, sides);
+  const double rho = grid.cellRadius();
   const double thr = p.p_threshold;
   const double max2 = p.max_width_m * p.max_width_m * (1 + 1e-9);
   return perContact(c.size(), stats, [&](size_t a, std::vector<ContactPair>& out, size_t& visited) {
@@ -127,7 +129,9 @@ std::vector<ContactPair> findPairs(const std::vector<Contact>& c, const stats::F
     const double cos2a = sa.cos_alpha * sa.cos_alpha;
     const size_t first = out.size();
     // b must lie in the cone around -n_a: a's line p_a - p_b within alpha_a of g_a.
-    grid.visitCone(sa.p, -sa.n, sa.alpha, p.max_width_m, [&](uint32_t k0, uint32_t k1) {
+    grid.visitCone(sa.p, -sa.n, sa.cos_alpha, sa.sin_alpha, p.max_width_m,
+                   [&](uint32_t k0, uint32_t k1, uint32_t cell, const Eigen::Vector3d& to_cell) {
+      if (cones.excludes(cell, to_cell, rho)) return;
       // A cell lists its contacts in ascending index: from the back, stop at b <= a.
       for (uint32_t k = k1; k-- > k0;) {
         const Slot& sb = slots[k];
@@ -148,7 +152,7 @@ std::vector<ContactPair> findPairs(const std::vector<Contact>& c, const stats::F
         if (!(pb > thr)) continue;
         if (double(pa) * double(pb) > thr) out.push_back(makePair(a, sb.idx, pa, pb, w));
       }
-    });
+    }, static_cast<int64_t>(a));
     std::sort(out.begin() + static_cast<std::ptrdiff_t>(first), out.end(),
               [](const ContactPair& x, const ContactPair& y) { return x.b < y.b; });
   });

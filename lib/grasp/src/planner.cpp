@@ -76,6 +76,33 @@ void checkReachability(const Reachability& reach, Grasp& g, const GripperModel& 
   }
 }
 
+// The samples depend only on the boxes, the opening and the spacing; a replay plans every
+// step with the same gripper and volume, so the last set is kept per thread (about 0.4 ms
+// per call for the Panda hand at 3.75 mm).
+bool sameBoxes(const std::vector<GripperBox>& a, const std::vector<GripperBox>& b) {
+  if (a.size() != b.size()) return false;
+  for (size_t i = 0; i < a.size(); ++i)
+    if (a[i].finger != b[i].finger || a[i].size_m != b[i].size_m || !(a[i].T_tcp_box.matrix() == b[i].T_tcp_box.matrix()))
+      return false;
+  return true;
+}
+
+const GripperSamples& cachedSamples(const GripperModel& g, double opening_m, double spacing_m) {
+  struct Entry {
+    std::vector<GripperBox> boxes;
+    double opening = -1, spacing = -1;
+    GripperSamples samples;
+  };
+  thread_local Entry last;
+  if (!(last.opening == opening_m && last.spacing == spacing_m && sameBoxes(last.boxes, g.boxes))) {
+    last.samples = sampleGripper(g, opening_m, spacing_m);
+    last.boxes = g.boxes;
+    last.opening = opening_m;
+    last.spacing = spacing_m;
+  }
+  return last.samples;
+}
+
 }  // namespace
 
 GraspResult planGrasps(const fusion::TsdfVolume& vol, const fusion::FusionParams& fp, const Eigen::AlignedBox3d& box,
@@ -118,11 +145,12 @@ GraspResult planGrasps(const fusion::TsdfVolume& vol, const fusion::FusionParams
 
   std::vector<Grasp> found;
   const double h = vol.voxelSize();
-  GripperSamples max_open;
+  const GripperSamples* max_open_ptr = nullptr;
   {
     StageTimer::Scope s(timer, "samples");
-    max_open = sampleGripper(gripper, gripper.max_opening_m, h);
+    max_open_ptr = &cachedSamples(gripper, gripper.max_opening_m, h);
   }
+  const GripperSamples& max_open = *max_open_ptr;
   // Every TCP lies in the box (it is the midpoint of two contacts inside it), so the
   // gripper's points stay within the box grown by their largest distance from the TCP:
   // copy that region's eq 18 values once (PoseValueGrid) unless it would be huge (fine

@@ -258,7 +258,7 @@ PoseScan scanPoseBricks(const PoseValueGrid& grid, const GripperSamples& s, cons
 std::vector<std::uint32_t> nearAxisPoints(const std::vector<Eigen::Vector3d>& pts, double radius) {
   std::vector<std::uint32_t> out;
   for (size_t i = 0; i < pts.size(); ++i)
-    if (std::hypot(pts[i].x(), pts[i].z()) <= radius) out.push_back(static_cast<std::uint32_t>(i));
+    if (pts[i].x() * pts[i].x() + pts[i].z() * pts[i].z() <= radius * radius) out.push_back(static_cast<std::uint32_t>(i));
   return out;
 }
 
@@ -281,12 +281,29 @@ GripperSamples sampleGripper(const GripperModel& g, double opening_m, double spa
   // Half a voxel: beyond that the 19 positions of a point rarely share a voxel.
   s.near_axis = nearAxisPoints(s.points_tcp, 0.5 * spacing_m);
   // Probe order: the fingers as they are, then the palm from its front face (largest z,
-  // next to the object) backwards; the far back of the palm rarely reads below 1.
+  // next to the object) backwards, layer by layer of one spacing (a counting sort: the
+  // order only decides how soon a pose is rejected); the far back of the palm rarely reads
+  // below 1.
   const size_t nf = s.points_tcp.size() - rest.size();
   s.probe_order.resize(s.points_tcp.size());
-  for (size_t i = 0; i < s.probe_order.size(); ++i) s.probe_order[i] = static_cast<std::uint32_t>(i);
-  std::stable_sort(s.probe_order.begin() + static_cast<std::ptrdiff_t>(nf), s.probe_order.end(),
-                   [&](std::uint32_t a, std::uint32_t b) { return s.points_tcp[a].z() > s.points_tcp[b].z(); });
+  for (size_t i = 0; i < nf; ++i) s.probe_order[i] = static_cast<std::uint32_t>(i);
+  if (nf < s.points_tcp.size()) {
+    double z_max = -std::numeric_limits<double>::infinity(), z_min = -z_max;
+    for (size_t i = nf; i < s.points_tcp.size(); ++i) {
+      z_max = std::max(z_max, s.points_tcp[i].z());
+      z_min = std::min(z_min, s.points_tcp[i].z());
+    }
+    const size_t layers = static_cast<size_t>(std::floor((z_max - z_min) / spacing_m)) + 1;
+    std::vector<std::uint32_t> layer_of(s.points_tcp.size() - nf), start(layers + 1, 0);
+    for (size_t i = nf; i < s.points_tcp.size(); ++i) {
+      const double l = std::floor((z_max - s.points_tcp[i].z()) / spacing_m);
+      layer_of[i - nf] = static_cast<std::uint32_t>(std::min(double(layers - 1), std::max(0.0, l)));
+      ++start[layer_of[i - nf] + 1];
+    }
+    for (size_t l = 0; l < layers; ++l) start[l + 1] += start[l];
+    for (size_t i = nf; i < s.points_tcp.size(); ++i)
+      s.probe_order[nf + start[layer_of[i - nf]]++] = static_cast<std::uint32_t>(i);
+  }
   appendBricks(s.points_tcp, 0, finger_lattice, false, s);
   appendBricks(s.points_tcp, nf, palm_lattice, true, s);
   return s;

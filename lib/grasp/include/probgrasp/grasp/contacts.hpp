@@ -54,6 +54,10 @@ struct ContactParams {
   bool semi_horizontal = true;                 ///< apply eq 95
   bool neighbour_consistency = true;           ///< apply eq 96
   bool apply_threshold = true;                 ///< the variant's extraction threshold (note 5/6)
+  /// Eq 96 neighbours from a mesh built by fusion::extractMesh and matched back to the
+  /// crossings (the reference, for tests) instead of from the marching-cubes case table
+  /// directly (default; the same pairs, several times faster).
+  bool neighbours_from_mesh = false;
 };
 
 struct ContactStats {
