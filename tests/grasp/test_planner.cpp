@@ -286,8 +286,17 @@ TEST(Planner, JsonAndDeterminism) {
   EXPECT_EQ(g.at("contacts").size(), 2u);
   EXPECT_NEAR(g.at("width_m").get<double>(), a.grasps[0].width_m, 1e-15);
   const auto& st = ja.at("stats");
-  for (const char* key : {"contacts", "pairs", "pairs_resolved", "collision_free", "reachable", "best_p_fc"})
+  for (const char* key : {"contacts", "pairs", "pairs_resolved", "collision_free", "reachable", "best_p_fc",
+                          "pose_min_weight"})
     EXPECT_TRUE(st.contains(key)) << key;
+  // The eq 108 gate as applied: the default -1 resolves to the extraction's weight threshold.
+  const fusion::FusionParams& fp = narrowBox().params;
+  const double gate = fusion::usesSigmaThreshold(fp.variant) ? 1.0 / (fp.sigma_threshold * fp.sigma_threshold)
+                                                             : fp.weight_threshold;
+  EXPECT_DOUBLE_EQ(st.at("pose_min_weight").get<double>(), gate);
+  GraspParams literal = p;
+  literal.poses.min_weight = 0;
+  EXPECT_EQ(plan(narrowBox(), literal).pose_min_weight, 0.0);
   EXPECT_EQ(p.toJson().at("evaluator"), "probabilistic");
   EXPECT_THROW(planGrasps(narrowBox().volume(), narrowBox().params, Eigen::AlignedBox3d(), panda(), lut(), p),
                UsageError);

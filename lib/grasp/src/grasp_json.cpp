@@ -66,6 +66,7 @@ nlohmann::json toJson(const GraspResult& r) {
   s["collision_free"] = r.collision_free;
   s["reachable"] = r.reachable;
   s["best_p_fc"] = r.best_p_fc;
+  s["pose_min_weight"] = r.pose_min_weight;
   s["grasps"] = r.grasps.size();
   size_t feasible = 0;
   for (const Grasp& g : r.grasps) feasible += g.feasible ? 1 : 0;

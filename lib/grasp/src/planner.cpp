@@ -173,6 +173,7 @@ GraspResult planGrasps(const fusion::TsdfVolume& vol, const fusion::FusionParams
     const double w = detail::ThresholdRule::of(fp, true).w_min;
     poses.min_weight = std::isfinite(w) && w > 0 ? w : 0.0;
   }
+  out.pose_min_weight = std::max(0.0, poses.min_weight);
   auto resolve = [&](const GripperSamples& samples, const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
     if (use_grid && !grid) grid.emplace(vol, region, poses);
     return grid ? resolvePose(*grid, samples, a, b, poses, hints) : resolvePose(vol, samples, a, b, poses, hints);

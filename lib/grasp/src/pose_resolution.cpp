@@ -7,9 +7,13 @@
 #include <array>
 #include <limits>
 #include <type_traits>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 #include <utility>
 
 #include "probgrasp/core/error.hpp"
+#include "probgrasp/core/exact_ones.hpp"
 
 namespace probgrasp::grasp {
 namespace {
@@ -26,6 +30,35 @@ inline float eq18Value(float mu, float W, float min_weight) {
   if (std::isnan(mu)) return 1.0f;
   if (!(W > 0.0f)) return 0.0f;
   return W < min_weight ? 1.0f : mu;
+}
+
+// Eq 18 values of voxels [x0, x1) of one row (mu, W indexed like out) into out, and the
+// row's tiles (kTile voxels along x) marked busy where a value is not 1. Four voxels per
+// SSE2 instruction where available: the same selections as eq18Value, so the same floats.
+void eq18Row(const float* mu, const float* W, float min_weight, int x0, int x1, float* out, std::uint8_t* busy) {
+  constexpr int T = PoseValueGrid::kTile;
+  int x = x0;
+#if defined(__SSE2__)
+  const __m128 one = _mm_set1_ps(1.0f), zero = _mm_setzero_ps(), gate = _mm_set1_ps(min_weight);
+  for (; x + 4 <= x1; x += 4) {
+    const __m128 m = _mm_loadu_ps(mu + x), w = _mm_loadu_ps(W + x);
+    const __m128 nan = _mm_cmpunord_ps(m, m);
+    const __m128 measured = _mm_cmpgt_ps(w, zero);  // false for NaN W
+    const __m128 low = _mm_cmplt_ps(w, gate);
+    // measured ? (low ? 1 : mu) : 0, then NaN mu -> 1
+    __m128 v = _mm_or_ps(_mm_and_ps(low, one), _mm_andnot_ps(low, m));
+    v = _mm_and_ps(measured, v);
+    v = _mm_or_ps(_mm_and_ps(nan, one), _mm_andnot_ps(nan, v));
+    _mm_storeu_ps(out + x, v);
+    const int not_one = _mm_movemask_ps(_mm_cmpneq_ps(v, one));
+    for (int k = 0; k < 4; ++k) busy[(x + k) / T] |= static_cast<std::uint8_t>((not_one >> k) & 1);
+  }
+#endif
+  for (; x < x1; ++x) {
+    const float v = eq18Value(mu[x], W[x], min_weight);
+    out[x] = v;
+    busy[x / T] |= static_cast<std::uint8_t>(v != 1.0f);
+  }
 }
 
 // Eq 18 look-up of one voxel: measured -> mu, known-free -> +1, unknown / unallocated /
@@ -243,8 +276,19 @@ PoseScan scanPoseBricks(const PoseValueGrid& grid, const GripperSamples& s, cons
     for (std::uint32_t k = s.bricks[j].begin; k < s.bricks[j].end; ++k) buf[s.brick_points[k]] = 1.0f;
     mn = std::min(mn, 1.0f);
   }
+  // The sum in the points' order, bit for bit the sequential one; every value is > 0 here
+  // and most are exactly 1 (free space), which addOnesSequentially adds a run at a time.
   double sum = 0.0;
-  for (size_t i = 0; i < n; ++i) sum += static_cast<double>(buf[i]);
+  for (size_t i = 0; i < n;) {
+    if (buf[i] != 1.0f) {
+      sum += static_cast<double>(buf[i++]);
+      continue;
+    }
+    size_t j = i + 1;
+    while (j < n && buf[j] == 1.0f) ++j;
+    sum = addOnesSequentially(sum, j - i);
+    i = j;
+  }
   r.complete = true;
   r.min_value = n == 0 ? 0.0 : static_cast<double>(mn);
   r.sum_value = sum;
@@ -472,38 +516,41 @@ PoseValueGrid::PoseValueGrid(const fusion::TsdfVolume& vol, const Eigen::Aligned
   values_.assign(static_cast<size_t>(dims_.x()) * dims_.y() * dims_.z(), 0.0f);  // unallocated: unknown
   if (values_.empty()) return;
   (void)reader;
-  // Block by block (one table look-up per block), the same eq 18 rule as VoxelReader.
+  // Tiles holding a value other than 1 (allOne's summed table); unallocated voxels read 0.
+  tiles_ = (dims_ + Eigen::Vector3i::Constant(kTile - 1)) / kTile;
+  const size_t tx = static_cast<size_t>(tiles_.x()), ty = static_cast<size_t>(tiles_.y());
+  std::vector<std::uint8_t> busy(tx * ty * static_cast<size_t>(tiles_.z()), 0);
+  auto tileOf = [&](int x, int y, int z) {  // grid-local voxel -> tile
+    return static_cast<size_t>(x / kTile) + tx * (static_cast<size_t>(y / kTile) + ty * static_cast<size_t>(z / kTile));
+  };
+  // Block by block (one table look-up per block), a row of voxels at a time, the same eq 18
+  // rule as VoxelReader.
   constexpr int B = fusion::kBlockSide;
   const Eigen::Vector3i b0 = lo_ / B, b1 = (hi - Eigen::Vector3i::Ones()) / B;
   for (int bz = b0.z(); bz <= b1.z(); ++bz)
     for (int by = b0.y(); by <= b1.y(); ++by)
       for (int bx = b0.x(); bx <= b1.x(); ++bx) {
         const int32_t id = vol.blockId(Eigen::Vector3i(bx, by, bz));
-        if (id < 0) continue;
+        const Eigen::Vector3i v0 = Eigen::Vector3i(bx, by, bz) * B;
+        const Eigen::Vector3i l = v0.cwiseMax(lo_) - lo_, h = (v0 + Eigen::Vector3i::Constant(B)).cwiseMin(hi) - lo_;
+        if (id < 0) {  // unknown: every tile it touches reads 0 somewhere
+          for (int z = l.z() / kTile; z <= (h.z() - 1) / kTile; ++z)
+            for (int y = l.y() / kTile; y <= (h.y() - 1) / kTile; ++y)
+              for (int x = l.x() / kTile; x <= (h.x() - 1) / kTile; ++x) busy[tileOf(x * kTile, y * kTile, z * kTile)] = 1;
+          continue;
+        }
         const float* mu = vol.channel(id, 0);
         const float* W = vol.channel(id, 1);
-        for (int z = std::max(lo_.z(), bz * B); z < std::min(hi.z(), bz * B + B); ++z)
-          for (int y = std::max(lo_.y(), by * B); y < std::min(hi.y(), by * B + B); ++y)
-            for (int x = std::max(lo_.x(), bx * B); x < std::min(hi.x(), bx * B + B); ++x) {
-              const int off = fusion::voxelOffset(x - bx * B, y - by * B, z - bz * B);
-              const float m = mu[off];
-              values_[static_cast<size_t>(x - lo_.x()) +
-                      static_cast<size_t>(dims_.x()) * (static_cast<size_t>(y - lo_.y()) +
-                                                        static_cast<size_t>(dims_.y()) * (z - lo_.z()))] =
-                  eq18Value(m, W[off], min_weight_);
-            }
+        for (int z = l.z(); z < h.z(); ++z)
+          for (int y = l.y(); y < h.y(); ++y) {
+            // Block offset of voxel (lo_.x() + x, lo_.y() + y, lo_.z() + z) is off + x.
+            const int off = fusion::voxelOffset(0, y + lo_.y() - v0.y(), z + lo_.z() - v0.z()) + lo_.x() - v0.x();
+            float* row = values_.data() + static_cast<size_t>(dims_.x()) *
+                                              (static_cast<size_t>(y) + static_cast<size_t>(dims_.y()) * static_cast<size_t>(z));
+            std::uint8_t* brow = busy.data() + tileOf(0, y, z);
+            eq18Row(mu + off, W + off, min_weight_, l.x(), h.x(), row, brow);
+          }
       }
-  // Tiles holding a value other than 1, as prefix sums (allOne's summed table).
-  tiles_ = (dims_ + Eigen::Vector3i::Constant(kTile - 1)) / kTile;
-  const size_t tx = static_cast<size_t>(tiles_.x()), ty = static_cast<size_t>(tiles_.y());
-  std::vector<std::uint8_t> busy(tx * ty * static_cast<size_t>(tiles_.z()), 0);
-  size_t v = 0;
-  for (int z = 0; z < dims_.z(); ++z)
-    for (int y = 0; y < dims_.y(); ++y) {
-      std::uint8_t* row = busy.data() + tx * (static_cast<size_t>(y / kTile) + ty * static_cast<size_t>(z / kTile));
-      for (int x = 0; x < dims_.x(); ++x, ++v)
-        if (values_[v] != 1.0f) row[x / kTile] = 1;
-    }
   const size_t sx = tx + 1, sy = ty + 1;
   sat_.assign(sx * sy * static_cast<size_t>(tiles_.z() + 1), 0);
   for (size_t z = 1; z <= static_cast<size_t>(tiles_.z()); ++z)

@@ -90,10 +90,14 @@ struct GraspResult {
   /// `pairs` > 0); 0 when no pair has P_fc > 0. Deterministic evaluators: 1 when some
   /// pair passed eq 11, else 0.
   double best_p_fc = 0;
+  /// The eq 108 low-weight gate as applied (PoseParams::min_weight after resolving the
+  /// default -1 to the extraction's weight threshold; 0 = the literal eq 108).
+  double pose_min_weight = 0;
 };
 
 /// Plans grasps on the volume (fp = the fusion parameters it was fused with) for the
-/// object inside `box`. `timer` receives stages "contacts", "pairs", "poses", "ik".
+/// object inside `box`. `timer` receives stages "contacts", "pairs", "samples" (gripper
+/// points, cached per thread), "ranking" (the incremental sort), "poses" and "ik".
 GraspResult planGrasps(const fusion::TsdfVolume& vol, const fusion::FusionParams& fp, const Eigen::AlignedBox3d& box,
                        const GripperModel& gripper, const stats::FcLut& lut, const GraspParams& p,
                        const Reachability* reach = nullptr, StageTimer* timer = nullptr);
