@@ -15,11 +15,31 @@ namespace probgrasp::grasp {
 namespace detail {
 namespace {
 
+/// The block being scanned: its voxels are read without a block-table look-up.
+struct BlockView {
+  Eigen::Vector3i base = Eigen::Vector3i::Zero();  ///< voxel coordinates of its corner
+  const float* mu = nullptr;
+  const float* W = nullptr;
+};
+
 /// Measured voxels only (W > 0, mu finite), as fusion::extractSurface reads them.
 struct Reader {
   const fusion::TsdfVolume& vol;
   Eigen::Vector3i dims;
+  BlockView here;  ///< the scanned block (the same values as the table look-up would give)
   bool get(const Eigen::Vector3i& ijk, float& mu, float& W) const {
+    const Eigen::Vector3i l = ijk - here.base;
+    if (here.mu && static_cast<unsigned>(l.x()) < unsigned(fusion::kBlockSide) &&
+        static_cast<unsigned>(l.y()) < unsigned(fusion::kBlockSide) &&
+        static_cast<unsigned>(l.z()) < unsigned(fusion::kBlockSide)) {
+      const int off = fusion::voxelOffset(l.x(), l.y(), l.z());
+      mu = here.mu[off];
+      W = here.W[off];
+      return W > 0.f && std::isfinite(mu);
+    }
+    return getFromTable(ijk, mu, W);
+  }
+  bool getFromTable(const Eigen::Vector3i& ijk, float& mu, float& W) const {
     if ((ijk.array() < 0).any() || (ijk.array() >= dims.array()).any()) return false;
     const int32_t id = vol.blockId(Eigen::Vector3i(ijk.x() >> 3, ijk.y() >> 3, ijk.z() >> 3));
     if (id < 0) return false;
@@ -98,16 +118,17 @@ std::vector<Crossing> findCrossings(const fusion::TsdfVolume& vol, const Thresho
     const Eigen::Vector3i& bc = vol.blockCoord(id);
     if ((bc.array() >= blo.array()).all() && (bc.array() <= bhi.array()).all()) ids.push_back(id);
   }
-  const Reader rd{vol, vol.voxelDims()};
   const size_t grain = 8;
   std::vector<std::vector<Crossing>> parts((ids.size() + grain - 1) / grain);
   parallelForChunks(ids.size(), grain, [&](size_t b0, size_t b1) {
     std::vector<Crossing>& out = parts[b0 / grain];
+    Reader rd{vol, vol.voxelDims(), {}};
     for (size_t b = b0; b < b1; ++b) {
       const int32_t id = ids[b];
       const Eigen::Vector3i base = vol.blockCoord(id) * fusion::kBlockSide;
       const float* mu = vol.channel(id, 0);
       const float* W = vol.channel(id, 1);
+      rd.here = {base, mu, W};
       for (int z = 0; z < fusion::kBlockSide; ++z)
         for (int y = 0; y < fusion::kBlockSide; ++y)
           for (int x = 0; x < fusion::kBlockSide; ++x) {
