@@ -1,6 +1,7 @@
 #pragma once
 // Private to contacts*.cpp: the zero crossings of a volume with their Gaussian gradient
 // (eq 91-94) before the filters of eq 95-96, and the mesh neighbourhood of eq 96.
+#include <algorithm>
 #include <cstdint>
 #include <vector>
 
@@ -39,6 +40,15 @@ std::vector<Crossing> findCrossings(const fusion::TsdfVolume& vol, const Thresho
 struct NeighbourAngles {
   std::vector<double> min_cos;
   std::vector<char> has_neighbour;
+  /// Crossings i and j share a triangle edge (indices < 0 or i == j: nothing to record).
+  void link(std::int64_t i, std::int64_t j, const std::vector<Crossing>& crossings) {
+    if (i < 0 || j < 0 || i == j) return;
+    const double cs = crossings[size_t(i)].contact.normal.dot(crossings[size_t(j)].contact.normal);
+    for (const std::int64_t m : {i, j}) {
+      min_cos[size_t(m)] = std::min(min_cos[size_t(m)], cs);
+      has_neighbour[size_t(m)] = 1;
+    }
+  }
 };
 NeighbourAngles meshNeighbourAngles(const fusion::TsdfVolume& vol, const fusion::FusionParams& fp, bool apply_threshold,
                                     const std::vector<Crossing>& crossings);

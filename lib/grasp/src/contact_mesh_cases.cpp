@@ -111,15 +111,7 @@ NeighbourAngles meshNeighbourAnglesFromCases(const fusion::TsdfVolume& vol, cons
         for (const int* t = cases[index].edges; t[0] > -1; t += 3) {
           const int32_t v[3] = {on_edge[t[0]], on_edge[t[1]], on_edge[t[2]]};
           if (v[0] == -2 || v[1] == -2 || v[2] == -2) continue;
-          for (int k = 0; k < 3; ++k) {
-            const int32_t i = v[k], j = v[(k + 1) % 3];
-            if (i < 0 || j < 0 || i == j) continue;
-            const double cs = crossings[size_t(i)].contact.normal.dot(crossings[size_t(j)].contact.normal);
-            for (const int32_t m : {i, j}) {
-              out.min_cos[size_t(m)] = std::min(out.min_cos[size_t(m)], cs);
-              out.has_neighbour[size_t(m)] = 1;
-            }
-          }
+          for (int k = 0; k < 3; ++k) out.link(v[k], v[(k + 1) % 3], crossings);
         }
       }
   }

@@ -108,15 +108,8 @@ NeighbourAngles meshNeighbourAngles(const fusion::TsdfVolume& vol, const fusion:
     }
   }
   for (const Eigen::Vector3i& t : mesh.mesh.triangles)
-    for (int k = 0; k < 3; ++k) {
-      const int64_t i = vertex_crossing[static_cast<size_t>(t[k])], j = vertex_crossing[static_cast<size_t>(t[(k + 1) % 3])];
-      if (i < 0 || j < 0 || i == j) continue;
-      const double cs = crossings[size_t(i)].contact.normal.dot(crossings[size_t(j)].contact.normal);
-      for (const int64_t m : {i, j}) {
-        out.min_cos[size_t(m)] = std::min(out.min_cos[size_t(m)], cs);
-        out.has_neighbour[size_t(m)] = 1;
-      }
-    }
+    for (int k = 0; k < 3; ++k)
+      out.link(vertex_crossing[static_cast<size_t>(t[k])], vertex_crossing[static_cast<size_t>(t[(k + 1) % 3])], crossings);
   return out;
 }
 

@@ -126,6 +126,30 @@ struct PoseScan {
   double min_value = 0, sum_value = 0;
 };
 
+// The running minimum and bound of a bounded scan. take() records point i's value and
+// says whether the scan must stop: a value <= 0 (eq 108 collision, `r` marked), or a sum
+// that can no longer exceed `beat` (every value <= 1: n - sum(1 - v) bounds it).
+struct ScanBound {
+  double dn, beat;
+  float mn = std::numeric_limits<float>::infinity();
+  double deficit = 0.0;
+  bool take(float v, std::uint32_t i, PoseScan& r) {
+    if (v < mn) {
+      mn = v;
+      if (mn <= 0.0f) {
+        r.collided = true;
+        r.killer = i;
+        return true;
+      }
+    }
+    if (v < 1.0f) {
+      deficit += 1.0 - static_cast<double>(v);
+      if (dn - deficit < beat) return true;  // cannot win: incomplete
+    }
+    return false;
+  }
+};
+
 template <typename Reader>
 PoseScan scanPose(const fusion::TsdfVolume& vol, const Reader& reader, const GripperSamples& s,
                   const std::vector<std::uint32_t>& order, const Eigen::Isometry3d& T_W_tcp, double beat,
@@ -140,26 +164,14 @@ PoseScan scanPose(const fusion::TsdfVolume& vol, const Reader& reader, const Gri
       return r;
     }
   const size_t n = s.points_tcp.size();
-  const double dn = static_cast<double>(n);
-  float mn = std::numeric_limits<float>::infinity();
-  double deficit = 0.0;
+  ScanBound bound{static_cast<double>(n), beat};
   for (size_t k = 0; k < n; ++k) {
     const std::uint32_t i = order.empty() ? static_cast<std::uint32_t>(k) : order[k];
     const float v = reader.value(A * s.points_tcp[i] + b);
     buf[i] = v;
-    if (v < mn) {
-      mn = v;
-      if (mn <= 0.0f) {
-        r.collided = true;
-        r.killer = i;
-        return r;
-      }
-    }
-    if (v < 1.0f) {
-      deficit += 1.0 - static_cast<double>(v);
-      if (dn - deficit < beat) return r;  // cannot win: incomplete
-    }
+    if (bound.take(v, i, r)) return r;
   }
+  const float mn = bound.mn;
   double sum = 0.0;
   for (size_t i = 0; i < n; ++i) sum += static_cast<double>(buf[i]);
   r.complete = true;
@@ -238,12 +250,10 @@ PoseScan scanPoseBricks(const PoseValueGrid& grid, const GripperSamples& s, cons
       return r;
     }
   const size_t n = s.points_tcp.size();
-  const double dn = static_cast<double>(n);
   // A point's grid coordinate A p + b lies within |A| half of the brick centre's; the
   // margin covers the rounding of either computation (far below a voxel).
   constexpr double kMargin = 1e-6;
-  float mn = std::numeric_limits<float>::infinity();
-  double deficit = 0.0;
+  ScanBound bound{static_cast<double>(n), beat};
   skipped.clear();
   for (std::uint32_t j = 0; j < s.bricks.size(); ++j) {
     const GripperSamples::Brick& br = s.bricks[j];
@@ -258,20 +268,10 @@ PoseScan scanPoseBricks(const PoseValueGrid& grid, const GripperSamples& s, cons
       const std::uint32_t i = s.brick_points[k];
       const float v = grid.value(A * s.points_tcp[i] + b);
       buf[i] = v;
-      if (v < mn) {
-        mn = v;
-        if (mn <= 0.0f) {
-          r.collided = true;
-          r.killer = i;
-          return r;
-        }
-      }
-      if (v < 1.0f) {
-        deficit += 1.0 - static_cast<double>(v);
-        if (dn - deficit < beat) return r;  // cannot win: incomplete
-      }
+      if (bound.take(v, i, r)) return r;
     }
   }
+  float mn = bound.mn;
   for (const std::uint32_t j : skipped) {
     for (std::uint32_t k = s.bricks[j].begin; k < s.bricks[j].end; ++k) buf[s.brick_points[k]] = 1.0f;
     mn = std::min(mn, 1.0f);
