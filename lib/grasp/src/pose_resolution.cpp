@@ -504,7 +504,6 @@ ResolvedPose resolvePose(const fusion::TsdfVolume& vol, const GripperModel& g, c
 PoseValueGrid::PoseValueGrid(const fusion::TsdfVolume& vol, const Eigen::AlignedBox3d& region, const PoseParams& p)
     : vol_(&vol), grid_dims_(vol.voxelDims()), outside_(p.outside_is_occupied ? 0.0f : 1.0f),
       min_weight_(gateWeight(p)) {
-  const VoxelReader reader(vol, p);
   Eigen::Vector3i hi;
   for (int a = 0; a < 3; ++a) {
     lo_[a] = std::clamp(static_cast<int>(std::floor((region.min()[a] - vol.origin()[a]) / vol.voxelSize())), 0,
@@ -515,7 +514,6 @@ PoseValueGrid::PoseValueGrid(const fusion::TsdfVolume& vol, const Eigen::Aligned
   dims_ = (hi - lo_).cwiseMax(0);
   values_.assign(static_cast<size_t>(dims_.x()) * dims_.y() * dims_.z(), 0.0f);  // unallocated: unknown
   if (values_.empty()) return;
-  (void)reader;
   // Tiles holding a value other than 1 (allOne's summed table); unallocated voxels read 0.
   tiles_ = (dims_ + Eigen::Vector3i::Constant(kTile - 1)) / kTile;
   const size_t tx = static_cast<size_t>(tiles_.x()), ty = static_cast<size_t>(tiles_.y());
