@@ -35,15 +35,15 @@ class PairGrid {
       h_ *= 1.5;
     }
     const size_t cells = static_cast<size_t>(dims_.prod());
-    start_.assign(cells + 1, 0);
+    std::vector<uint32_t> start(cells + 1, 0);  // slot range of cell c: [start[c], start[c + 1])
     std::vector<uint32_t> cell_of(pts.size());
     for (size_t i = 0; i < pts.size(); ++i) {
       cell_of[i] = static_cast<uint32_t>(linear(cellOf(pts[i])));
-      ++start_[cell_of[i] + 1];
+      ++start[cell_of[i] + 1];
     }
-    for (size_t c = 0; c < cells; ++c) start_[c + 1] += start_[c];
+    for (size_t c = 0; c < cells; ++c) start[c + 1] += start[c];
     items_.resize(pts.size());
-    std::vector<uint32_t> fill(start_.begin(), start_.end() - 1);
+    std::vector<uint32_t> fill(start.begin(), start.end() - 1);
     for (size_t i = 0; i < pts.size(); ++i) items_[fill[cell_of[i]]++] = static_cast<uint32_t>(i);
     // The non-empty cells row by row (x ascending within a row of fixed y, z): contacts lie
     // on a surface, so most cells of a cone's box are empty and a row holds few cells.
@@ -53,10 +53,10 @@ class PairGrid {
       row_start_[r] = static_cast<uint32_t>(occupied_.size());
       for (int x = 0; x < dims_.x(); ++x) {
         const size_t c = static_cast<size_t>(x) + size_t(dims_.x()) * r;
-        if (start_[c] < start_[c + 1]) {
+        if (start[c] < start[c + 1]) {
           const int y = static_cast<int>(r % size_t(dims_.y())), z = static_cast<int>(r / size_t(dims_.y()));
           const Eigen::Vector3d centre = lo_ + (Eigen::Vector3d(x, y, z) + Eigen::Vector3d::Constant(0.5)) * h_;
-          occupied_.push_back({centre, x, start_[c], start_[c + 1], items_[start_[c + 1] - 1]});
+          occupied_.push_back({centre, x, start[c], start[c + 1], items_[start[c + 1] - 1]});
         }
       }
     }
@@ -151,7 +151,6 @@ class PairGrid {
     uint32_t begin, end;  ///< slot range
     uint32_t last_item;   ///< the largest point index in the cell (items ascend)
   };
-  std::vector<uint32_t> start_;
   std::vector<uint32_t> items_;
   std::vector<uint32_t> row_start_;  ///< per row (y, z): its first entry in occupied_
   std::vector<Occupied> occupied_;

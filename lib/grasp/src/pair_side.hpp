@@ -12,6 +12,10 @@
 
 namespace probgrasp::grasp::detail {
 
+/// How far below p_threshold a node may lie and still widen a side's cone (absorbs rounding
+/// in the interpolation, so the cone stays conservative).
+constexpr double kConeMargin = 1e-5;
+
 struct Side {
   Eigen::Vector3d p, g, n;  ///< position, gradient mean, unit gradient
   double gn = 0;            ///< ||mu_g||
@@ -55,7 +59,7 @@ class SideScanStart {
  public:
   SideScanStart(const stats::FcLut& lut, double p_threshold) : lut_(&lut) {
     const auto& q = lut.params();
-    const double t = p_threshold - 1e-5 - 1e-6;
+    const double t = p_threshold - kConeMargin - 1e-6;
     last_.assign(static_cast<size_t>(q.n_ratio), -1);
     for (int j = 0; j < q.n_ratio; ++j)
       for (int i = q.n_angle - 1; i >= 0; --i)
@@ -69,8 +73,8 @@ class SideScanStart {
   int start(double ratio) const {
     const auto& q = lut_->params();
     if (!(ratio > 0.0 && ratio <= q.ratio_max)) return q.n_angle - 1;  // look-ups give 0; keep the scan
-    // Columns j - 1 .. j + 1 around the ratio's own (a column either side absorbs rounding
-    // in the table's index computation); below the first column also the zero limit.
+    // The look-up mixes columns j and j + 1; one more on either side absorbs rounding in
+    // the table's index computation. Below the first column it mixes in the zero limit.
     const int j = static_cast<int>(ratio * q.n_ratio / q.ratio_max) - 1;
     int last = j <= 0 ? zero_ : -1;
     for (int k = std::max(0, j - 1); k <= std::min(q.n_ratio - 1, j + 2); ++k) last = std::max(last, last_[size_t(k)]);
@@ -90,7 +94,7 @@ inline Side makeSide(const Contact& c, const stats::FcLut& lut, const PairParams
   const int na = lut.params().n_angle;
   int last = -1;
   for (int i = scan ? scan->start(s.ratio) : na - 1; i >= 0; --i)
-    if (double(lut.probability(lut.angleAt(i), s.ratio)) > pp.p_threshold - 1e-5) {
+    if (double(lut.probability(lut.angleAt(i), s.ratio)) > pp.p_threshold - kConeMargin) {
       last = i;
       break;
     }

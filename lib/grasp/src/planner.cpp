@@ -145,12 +145,10 @@ GraspResult planGrasps(const fusion::TsdfVolume& vol, const fusion::FusionParams
 
   std::vector<Grasp> found;
   const double h = vol.voxelSize();
-  const GripperSamples* max_open_ptr = nullptr;
-  {
+  const GripperSamples& max_open = [&]() -> const GripperSamples& {
     StageTimer::Scope s(timer, "samples");
-    max_open_ptr = &cachedSamples(gripper, gripper.max_opening_m, h);
-  }
-  const GripperSamples& max_open = *max_open_ptr;
+    return cachedSamples(gripper, gripper.max_opening_m, h);
+  }();
   // Every TCP lies in the box (it is the midpoint of two contacts inside it), so the
   // gripper's points stay within the box grown by their largest distance from the TCP:
   // copy that region's eq 18 values once (PoseValueGrid) unless it would be huge (fine

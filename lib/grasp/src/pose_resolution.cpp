@@ -4,13 +4,11 @@
 
 #include <algorithm>
 #include <cmath>
-#include <array>
 #include <limits>
 #include <type_traits>
 #if defined(__SSE2__)
 #include <emmintrin.h>
 #endif
-#include <utility>
 
 #include "probgrasp/core/error.hpp"
 #include "probgrasp/core/exact_ones.hpp"
@@ -89,16 +87,26 @@ class VoxelReader {
   float min_weight_;
 };
 
+// A pose in grid coordinates: a sample p maps to A p + b (A = R / h, b = (t - origin) / h).
+struct GridPose {
+  Eigen::Matrix3d A;
+  Eigen::Vector3d b;
+  GridPose(const fusion::TsdfVolume& vol, const Eigen::Isometry3d& T_W_tcp) {
+    const double inv_h = 1.0 / vol.voxelSize();  // the same products in every reader
+    A = T_W_tcp.linear() * inv_h;
+    b = (T_W_tcp.translation() - vol.origin()) * inv_h;
+  }
+};
+
 // Min and sum over the samples in their order (the reference: evaluatePose and the
 // exhaustive search); with `stop_at_collision` it returns as soon as a value is <= 0 (the
 // pose is then rejected by eq 108 and its sum is not needed).
 template <typename Reader>
 void poseValues(const fusion::TsdfVolume& vol, const Reader& reader, const GripperSamples& s,
                 const Eigen::Isometry3d& T_W_tcp, bool stop_at_collision, double* min_value, double* sum_value) {
-  // Grid coordinates directly: g = A p + b with A = R / h, b = (t - origin) / h.
-  const double inv_h = 1.0 / vol.voxelSize();
-  const Eigen::Matrix3d A = T_W_tcp.linear() * inv_h;
-  const Eigen::Vector3d b = (T_W_tcp.translation() - vol.origin()) * inv_h;
+  const GridPose g(vol, T_W_tcp);
+  const Eigen::Matrix3d& A = g.A;
+  const Eigen::Vector3d& b = g.b;
   double mn = std::numeric_limits<double>::infinity(), sum = 0.0;
   const size_t n = s.points_tcp.size();
   for (size_t i = 0; i < n; ++i) {
@@ -150,19 +158,27 @@ struct ScanBound {
   }
 };
 
+// The points that rejected earlier poses, read first: true when one of them reads <= 0.
+template <typename Reader>
+bool hintCollides(const Reader& reader, const GripperSamples& s, const GridPose& g,
+                  const std::vector<std::uint32_t>& hints) {
+  for (const std::uint32_t i : hints)
+    if (i < s.points_tcp.size() && reader.value(g.A * s.points_tcp[i] + g.b) <= 0.0f) return true;
+  return false;
+}
+
 template <typename Reader>
 PoseScan scanPose(const fusion::TsdfVolume& vol, const Reader& reader, const GripperSamples& s,
                   const std::vector<std::uint32_t>& order, const Eigen::Isometry3d& T_W_tcp, double beat,
                   const std::vector<std::uint32_t>& hints, std::vector<float>& buf) {
   PoseScan r;
-  const double inv_h = 1.0 / vol.voxelSize();
-  const Eigen::Matrix3d A = T_W_tcp.linear() * inv_h;
-  const Eigen::Vector3d b = (T_W_tcp.translation() - vol.origin()) * inv_h;
-  for (const std::uint32_t i : hints)
-    if (i < s.points_tcp.size() && reader.value(A * s.points_tcp[i] + b) <= 0.0f) {
-      r.collided = true;
-      return r;
-    }
+  const GridPose g(vol, T_W_tcp);
+  const Eigen::Matrix3d& A = g.A;
+  const Eigen::Vector3d& b = g.b;
+  if (hintCollides(reader, s, g, hints)) {
+    r.collided = true;
+    return r;
+  }
   const size_t n = s.points_tcp.size();
   ScanBound bound{static_cast<double>(n), beat};
   for (size_t k = 0; k < n; ++k) {
@@ -187,11 +203,11 @@ constexpr int kBrickSpacings = 4;
 
 void appendBricks(const std::vector<Eigen::Vector3d>& pts, size_t first_point,
                   const std::vector<Eigen::Vector3i>& lattice, bool front_first, GripperSamples& s) {
-  const size_t first_brick = s.bricks.size();
+  const int B = kBrickSpacings;
+  std::vector<GripperSamples::Brick> boxes;          // begin/end filled when appended
+  std::vector<std::vector<std::uint32_t>> members;  // each ascending
   size_t base = first_point;
-  std::vector<std::vector<std::uint32_t>> members;
   for (const Eigen::Vector3i& n : lattice) {
-    const int B = kBrickSpacings;
     for (int k0 = 0; k0 < n.z(); k0 += B)
       for (int j0 = 0; j0 < n.y(); j0 += B)
         for (int i0 = 0; i0 < n.x(); i0 += B) {
@@ -200,35 +216,31 @@ void appendBricks(const std::vector<Eigen::Vector3d>& pts, size_t first_point,
             for (int j = j0; j < std::min(n.y(), j0 + B); ++j)
               for (int i = i0; i < std::min(n.x(), i0 + B); ++i)
                 m.push_back(static_cast<std::uint32_t>(base + i + size_t(n.x()) * (j + size_t(n.y()) * k)));
-          GripperSamples::Brick b;
           Eigen::Vector3d lo = pts[m[0]], hi = lo;
           for (const std::uint32_t i : m) {
             lo = lo.cwiseMin(pts[i]);
             hi = hi.cwiseMax(pts[i]);
           }
+          GripperSamples::Brick b;
           b.centre = 0.5 * (lo + hi);
           b.half = 0.5 * (hi - lo);
-          s.bricks.push_back(b);
+          boxes.push_back(b);
           members.push_back(std::move(m));
         }
     base += size_t(n.x()) * n.y() * n.z();
   }
-  std::vector<size_t> order(members.size());
+  std::vector<size_t> order(boxes.size());
   for (size_t j = 0; j < order.size(); ++j) order[j] = j;
   if (front_first)
-    std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) {
-      return s.bricks[first_brick + a].centre.z() > s.bricks[first_brick + b].centre.z();
-    });
-  std::vector<GripperSamples::Brick> sorted;
+    std::stable_sort(order.begin(), order.end(),
+                     [&](size_t a, size_t b) { return boxes[a].centre.z() > boxes[b].centre.z(); });
   for (const size_t j : order) {
-    GripperSamples::Brick b = s.bricks[first_brick + j];
+    GripperSamples::Brick b = boxes[j];
     b.begin = static_cast<std::uint32_t>(s.brick_points.size());
     s.brick_points.insert(s.brick_points.end(), members[j].begin(), members[j].end());
     b.end = static_cast<std::uint32_t>(s.brick_points.size());
-    sorted.push_back(b);
+    s.bricks.push_back(b);
   }
-  s.bricks.resize(first_brick);
-  s.bricks.insert(s.bricks.end(), sorted.begin(), sorted.end());
 }
 
 // The bounded scan of one pose brick by brick against a PoseValueGrid (same contract and
@@ -239,16 +251,14 @@ PoseScan scanPoseBricks(const PoseValueGrid& grid, const GripperSamples& s, cons
                         double beat, const std::vector<std::uint32_t>& hints, std::vector<float>& buf,
                         std::vector<std::uint32_t>& skipped) {
   PoseScan r;
-  const fusion::TsdfVolume& vol = grid.volume();
-  const double inv_h = 1.0 / vol.voxelSize();
-  const Eigen::Matrix3d A = T_W_tcp.linear() * inv_h;
+  const GridPose g(grid.volume(), T_W_tcp);
+  const Eigen::Matrix3d& A = g.A;
+  const Eigen::Vector3d& b = g.b;
   const Eigen::Matrix3d absA = A.cwiseAbs();
-  const Eigen::Vector3d b = (T_W_tcp.translation() - vol.origin()) * inv_h;
-  for (const std::uint32_t i : hints)
-    if (i < s.points_tcp.size() && grid.value(A * s.points_tcp[i] + b) <= 0.0f) {
-      r.collided = true;
-      return r;
-    }
+  if (hintCollides(grid, s, g, hints)) {
+    r.collided = true;
+    return r;
+  }
   const size_t n = s.points_tcp.size();
   // A point's grid coordinate A p + b lies within |A| half of the brick centre's; the
   // margin covers the rounding of either computation (far below a voxel).
@@ -325,29 +335,12 @@ GripperSamples sampleGripper(const GripperModel& g, double opening_m, double spa
   // Half a voxel: beyond that the 19 positions of a point rarely share a voxel.
   s.near_axis = nearAxisPoints(s.points_tcp, 0.5 * spacing_m);
   // Probe order: the fingers as they are, then the palm from its front face (largest z,
-  // next to the object) backwards, layer by layer of one spacing (a counting sort: the
-  // order only decides how soon a pose is rejected); the far back of the palm rarely reads
-  // below 1.
+  // next to the object) backwards; the far back of the palm rarely reads below 1.
   const size_t nf = s.points_tcp.size() - rest.size();
   s.probe_order.resize(s.points_tcp.size());
-  for (size_t i = 0; i < nf; ++i) s.probe_order[i] = static_cast<std::uint32_t>(i);
-  if (nf < s.points_tcp.size()) {
-    double z_max = -std::numeric_limits<double>::infinity(), z_min = -z_max;
-    for (size_t i = nf; i < s.points_tcp.size(); ++i) {
-      z_max = std::max(z_max, s.points_tcp[i].z());
-      z_min = std::min(z_min, s.points_tcp[i].z());
-    }
-    const size_t layers = static_cast<size_t>(std::floor((z_max - z_min) / spacing_m)) + 1;
-    std::vector<std::uint32_t> layer_of(s.points_tcp.size() - nf), start(layers + 1, 0);
-    for (size_t i = nf; i < s.points_tcp.size(); ++i) {
-      const double l = std::floor((z_max - s.points_tcp[i].z()) / spacing_m);
-      layer_of[i - nf] = static_cast<std::uint32_t>(std::min(double(layers - 1), std::max(0.0, l)));
-      ++start[layer_of[i - nf] + 1];
-    }
-    for (size_t l = 0; l < layers; ++l) start[l + 1] += start[l];
-    for (size_t i = nf; i < s.points_tcp.size(); ++i)
-      s.probe_order[nf + start[layer_of[i - nf]]++] = static_cast<std::uint32_t>(i);
-  }
+  for (size_t i = 0; i < s.probe_order.size(); ++i) s.probe_order[i] = static_cast<std::uint32_t>(i);
+  std::stable_sort(s.probe_order.begin() + static_cast<std::ptrdiff_t>(nf), s.probe_order.end(),
+                   [&](std::uint32_t a, std::uint32_t b) { return s.points_tcp[a].z() > s.points_tcp[b].z(); });
   appendBricks(s.points_tcp, 0, finger_lattice, false, s);
   appendBricks(s.points_tcp, nf, palm_lattice, true, s);
   return s;
