@@ -36,7 +36,7 @@ endif()
 configure_file(cmake/version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/probgrasp/version.hpp @ONLY)
 
 # One folder and target per capability; order does not matter for linking.
-set(PROBGRASP_MODULES core geometry sensor io synth fusion eval stats robot control grasp explore calib sim)
+set(PROBGRASP_MODULES core geometry sensor io synth fusion eval stats robot control grasp explore calib sim report)
 foreach(module IN LISTS PROBGRASP_MODULES)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/lib/${module}/CMakeLists.txt)
     add_subdirectory(lib/${module})

@@ -3,6 +3,8 @@
 // Output: without --out / --json, Tables 4 and 5 in Markdown on stdout; --json prints the
 // results JSON on stdout instead; --out writes it to a file (stdout then stays quiet
 // unless --print-tables).
+#include <algorithm>
+#include <filesystem>
 #include <iostream>
 #include <sstream>
 
@@ -11,6 +13,7 @@
 #include "probgrasp/core/progress.hpp"
 #include "probgrasp/eval/pipeline.hpp"
 #include "probgrasp/eval/table.hpp"
+#include "probgrasp/report/report.hpp"
 
 namespace probgrasp::cli {
 namespace {
@@ -29,7 +32,31 @@ struct EvalArgs {
   double inlier_threshold_m = 0, object_distance_m = 0, tt_voxel_m = -1;
   std::string aggregate = "pooled";
   std::string refine_poses;
+  std::string report;
 };
+
+/// `--report DIR`: the results (and the clouds of --export-ply: unthresholded with sigma
+/// and error, and the ground truth) as `probgrasp report` shows them.
+void writeEvalReport(const EvalArgs& a, const nlohmann::json& result) {
+  report::ReportParams rp;
+  rp.out_dir = a.report;
+  rp.config_dir = configDir();
+  rp.title = "probgrasp eval report";
+  rp.documents.push_back({a.out.empty() ? "probgrasp eval (this run)" : a.out, result});
+  if (!a.export_ply.empty()) {
+    std::vector<std::string> plys;
+    for (const auto& e : std::filesystem::directory_iterator(a.export_ply)) {
+      const std::string name = e.path().filename().string();
+      const auto ends = [&](const std::string& suffix) {
+        return name.size() > suffix.size() && name.compare(name.size() - suffix.size(), suffix.size(), suffix) == 0;
+      };
+      if (ends("_sigma_unthresholded.ply") || ends("_gt.ply")) plys.push_back(e.path().string());
+    }
+    std::sort(plys.begin(), plys.end());
+    rp.inputs = plys;
+  }
+  report::writeReport(rp);
+}
 
 std::vector<fusion::Variant> parseVariants(const std::string& text) {
   if (text == "all") return fusion::allVariants();
@@ -82,6 +109,9 @@ void registerEval(CLI::App& app, GlobalOptions& g) {
   sub->add_option("--aggregate", a->aggregate, "How printed tables combine scenes: pooled | scene-mean")
       ->check(CLI::IsMember({"pooled", "scene-mean"}))
       ->capture_default_str();
+  sub->add_option("--report", a->report,
+                  "Also write an HTML report (probgrasp report) of the results and of the --export-ply clouds into "
+                  "this folder");
   sub->callback([a, &g] {
     setAction([a, &g] {
       eval::EvalParams p;
@@ -133,6 +163,7 @@ void registerEval(CLI::App& app, GlobalOptions& g) {
       const bool tables = a->out.empty() ? !a->json : a->print_tables;
       if (!a->out.empty()) emitResult(result, a->out, g);
       if (a->json && a->out.empty()) emitResult(result, "", g);
+      if (!a->report.empty()) writeEvalReport(*a, result);
       if (tables) {
         // Rendered from the JSON round trip so that `probgrasp table R.json` prints the same bytes.
         const auto rs = eval::resultsFromJson(nlohmann::json::parse(result.dump()), "results");

@@ -22,6 +22,7 @@
 #include "probgrasp/fusion/fusion.hpp"
 #include "probgrasp/grasp/planner.hpp"
 #include "probgrasp/io/dataset_spec.hpp"
+#include "probgrasp/report/report.hpp"
 #include "probgrasp/robot/collision_map.hpp"
 #include "probgrasp/sensor/noise_model.hpp"
 
@@ -31,7 +32,7 @@ namespace probgrasp::cli {
 namespace {
 
 struct ReplayOptions {
-  std::string spec, bbox, out, integrate = "latest";
+  std::string spec, bbox, out, integrate = "latest", report;
   double rate_hz = 5.0;
   FusionCliOptions fusion;
   GraspCliOptions grasp;  // the names and defaults of `probgrasp grasp`
@@ -201,6 +202,27 @@ void runReplay(const ReplayOptions& o, GlobalOptions& g) {
                   {"first_grasp_frames_fused", first_step ? nlohmann::json(first_frames) : nlohmann::json(nullptr)},
                   {"final_best_p_fc", previous_eval.value("best_p_fc", 0.0)}};
   emitResult(j, o.out, g);
+  if (!o.report.empty()) {
+    // `--report DIR`: the timeline, the final reconstruction (unthresholded, the page's
+    // slider starting at the extraction threshold) and the camera path of the sequence.
+    report::ReportParams rp;
+    rp.out_dir = o.report;
+    rp.config_dir = configDir();
+    rp.title = "probgrasp replay report";
+    rp.documents.push_back({o.out.empty() ? "probgrasp replay (this run)" : o.out, j});
+    fusion::ExtractionParams ep;
+    ep.apply_threshold = false;
+    report::ReportCloud cloud;
+    cloud.name = "final reconstruction (" + fusion::variantName(fp.variant) + ")";
+    for (const auto& pt : integrator->extractSurface(ep)) {
+      cloud.points.push_back(pt.position);
+      cloud.sigma.push_back(pt.sigma);
+    }
+    if (fusion::usesSigmaThreshold(fp.variant)) cloud.sigma_threshold = integrator->params().sigma_threshold;
+    rp.clouds.push_back(std::move(cloud));
+    rp.inputs.push_back(o.spec);
+    report::writeReport(rp);
+  }
 }
 
 void registerReplay(CLI::App& app, GlobalOptions& g) {
@@ -216,6 +238,9 @@ void registerReplay(CLI::App& app, GlobalOptions& g) {
                   "thesis does at the sensor rate; use it for sensor-rate recordings such as "
                   "synth:tabletop?frames_per_view=30)")
       ->capture_default_str();
+  sub->add_option("--report", o->report,
+                  "Also write an HTML report (probgrasp report) of the timeline, the final reconstruction and the "
+                  "camera path into this folder");
   addFusionOptions(sub, o->fusion, true);
   addGraspOptions(sub, o->grasp, " per step");
   sub->callback([o, &g] { setAction([o, &g] { runReplay(*o, g); }); });
