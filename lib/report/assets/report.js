@@ -69,6 +69,11 @@
       })));
     });
     var t = el('table', {className: 'sortable'}, [caption ? el('caption', {text: caption}) : null, thead, tbody]);
+    if (rows.length > 30) {  // long tables fold; the table node stays the one returned (tests read it)
+      var d = el('details', {}, [el('summary', {text: rows.length + ' rows (click to show)'})]);
+      d.appendChild(t);
+      t.wrapper = d;
+    }
     thead.addEventListener('click', function (ev) {
       var th = ev.target.closest('th');
       if (!th) return;
@@ -87,9 +92,10 @@
     });
     return t;
   }
+  function append(parent, t) { parent.appendChild(t.wrapper || t); return t; }
   function factsTable(obj) {
     var rows = Object.keys(obj || {}).map(function (k) { return [k, obj[k]]; });
-    return rows.length ? table(['key', 'value'], rows) : null;
+    return rows.length ? table(['key', 'value'], rows) : el('span');
   }
 
   // ---------- SVG plots ----------
@@ -192,7 +198,9 @@
       var rect = svg('rect', {x: x, y: y, width: cw, height: ch, fill: css(c)});
       rect.appendChild(svg('title', {}, 'l=' + l + ' m=' + m + ': ' + fmt(v)));
       g.appendChild(rect);
-      g.appendChild(svg('text', {x: x + cw / 2, y: y + ch / 2 + 3, 'text-anchor': 'middle', 'class': 'cell'}, isNum(v) ? Number(v.toPrecision(3)).toString() : ''));
+      var light = 0.299 * c[0] + 0.587 * c[1] + 0.114 * c[2] > 0.55;  // dark text on light cells
+      g.appendChild(svg('text', {x: x + cw / 2, y: y + ch / 2 + 3, 'text-anchor': 'middle', 'class': 'cell', fill: light ? '#000' : '#fff'},
+                        isNum(v) ? Number(v.toPrecision(3)).toString() : ''));
     }
     if (o.mark) g.appendChild(svg('rect', {x: L + o.mark.l * cw + 1, y: T + (rows - 1 - o.mark.m) * ch + 1, width: cw - 2, height: ch - 2,
                                            fill: 'none', stroke: '#fff', 'stroke-width': 3}));
@@ -219,11 +227,11 @@
     eval: function (s, body) {
       var t4 = s.table4, t5 = s.table5;
       body.appendChild(el('h3', {text: 'Table 4 analogue: reconstruction (pooled over scenes)'}));
-      body.appendChild(table(t4.columns, t4.rows)).id = s.id + '-table4';
+      append(body, table(t4.columns, t4.rows)).id = s.id + '-table4';
       body.appendChild(el('h3', {text: 'Table 5 analogue: uncertainty (ME, WE, WE/ME)'}));
-      body.appendChild(table(t5.columns, t5.rows)).id = s.id + '-table5';
+      append(body, table(t5.columns, t5.rows)).id = s.id + '-table5';
       body.appendChild(el('h3', {text: 'Per scene and variant (the JSON values)'}));
-      body.appendChild(table(s.results.columns, s.results.rows)).id = s.id + '-results';
+      append(body, table(s.results.columns, s.results.rows)).id = s.id + '-results';
       if (s.fig28.length) {
         body.appendChild(el('h3', {text: 'Fig 28: error versus estimated inverse standard deviation 1/sigma_p'}));
         var variants = [], scenes = [];
@@ -262,7 +270,7 @@
       wrap.appendChild(heatmap({grid: grid(function (c) { return isNum(c.we) && isNum(c.me) && c.me ? c.we / c.me : null; }), title: 'WE / ME', xlabel: xl, ylabel: yl}));
       body.appendChild(el('h3', {text: 'Table 6 heat maps (argmin cell outlined in white)'}));
       body.appendChild(figure(wrap, 'N = ' + fmt(p.trials) + ' trials per cell, draw ' + fmt(p.draw) + ', sensor ' + fmt(p.sensor) + '.'));
-      body.appendChild(table(['l', 'm', 'tau0_sq', 'v0', 'me [m]', 'we [m]'], s.cells.map(function (c) { return [c.l, c.m, c.tau0_sq, c.v0, c.me, c.we]; })));
+      append(body, table(['l', 'm', 'tau0_sq', 'v0', 'me [m]', 'we [m]'], s.cells.map(function (c) { return [c.l, c.m, c.tau0_sq, c.v0, c.me, c.we]; })));
       (s.traces || []).slice(0, 1).forEach(function (tr) {
         body.appendChild(el('h3', {text: 'Fig 31: estimator traces of cell (' + tr.l + ',' + tr.m + ')'}));
         var w2 = el('div', {className: 'plots'});
@@ -282,7 +290,7 @@
     },
     fig41: function (s, body) {
       var runs = s.runs;
-      body.appendChild(table(['law', 'alpha', 'outcome', 'steps', 'min_distance_rad', 'final_goal_error_m', 'median_step_cpu_ms'],
+      append(body, table(['law', 'alpha', 'outcome', 'steps', 'min_distance_rad', 'final_goal_error_m', 'median_step_cpu_ms'],
         runs.map(function (r) { return [r.law, r.alpha, r.outcome, r.steps, r.min_distance_rad, r.final_goal_error_m, r.median_step_cpu_ms]; })));
       var alphas = runs.map(function (r) { return r.alpha; }).filter(function (a, i, arr) { return arr.indexOf(a) === i; }).sort(function (a, b) { return a - b; });
       var wrap = el('div', {className: 'plots'});
@@ -311,7 +319,7 @@
       wrap.appendChild(plot({title: 'index memory', xlabel: 'KD-tree leaf size', ylabel: 'memory [MB]', logx: true,
         series: [{x: x, y: rows.map(function (r) { return r.index_bytes / 1e6; }), color: '#d62728', marker: true}]}));
       body.appendChild(figure(wrap, fmt(s.cells) + ' surface cells.'));
-      body.appendChild(table(Object.keys(rows[0]), rows.map(function (r) { return Object.keys(rows[0]).map(function (k) { return r[k]; }); })));
+      append(body, table(Object.keys(rows[0]), rows.map(function (r) { return Object.keys(rows[0]).map(function (k) { return r[k]; }); })));
     },
     grasp: function (s, body) {
       body.appendChild(factsTable(s.facts));
@@ -328,7 +336,7 @@
         });
         body.appendChild(figure(g, 'Grasps in the planner\'s order (rank 1 first).'));
       }
-      body.appendChild(table(s.grasps.columns, rows)).id = s.id + '-grasps';
+      append(body, table(s.grasps.columns, rows)).id = s.id + '-grasps';
     },
     replay: function (s, body) {
       var t = s.timeline, sm = s.summary || {};
@@ -341,8 +349,8 @@
       body.appendChild(figure(wrap, 'One point per policy tick.'));
       body.appendChild(factsTable(Object.assign({}, s.facts, sm)));
     },
-    nbv: function (s, body) { body.appendChild(table(s.candidates.columns, s.candidates.rows)); },
-    sim: function (s, body) { body.appendChild(table(s.table10.columns, s.table10.rows)).id = s.id + '-table10'; },
+    nbv: function (s, body) { append(body, table(s.candidates.columns, s.candidates.rows)); },
+    sim: function (s, body) { append(body, table(s.table10.columns, s.table10.rows)).id = s.id + '-table10'; },
     facts: function (s, body) { body.appendChild(factsTable(s.facts)); if (s.timing) body.appendChild(factsTable(s.timing)); },
     cloud: function (s, body) { body.appendChild(factsTable({points: s.points, properties: (s.properties || []).join(' '), 'shown in': '3D viewer, layer ' + s.layer})); },
     mesh: function (s, body) { body.appendChild(factsTable({vertices: s.vertices, triangles: s.triangles})); },
@@ -418,10 +426,11 @@
     var camera = new THREE.PerspectiveCamera(45, canvas.width / canvas.height, 1e-3, 100);
     camera.up.set(0, 0, 1);  // the toolkit's world is z-up
 
-    var pointLayers = [], objects = [], bbox = new THREE.Box3(), gtObjects = [];
+    var pointLayers = [], objects = [], bbox = new THREE.Box3(), gtObjects = [], lineObjects = [];
     var sigmaLo = Infinity, sigmaHi = -Infinity, sigmaStart = -Infinity, errHi = 2, hasError = false, hasRgb = false, hasSigma = false;
     var totalPoints = 0;
     layers.forEach(function (L) {
+      if (L.kind === 'labels') return;  // sprites, below
       var obj = null, geo = new THREE.BufferGeometry();
       var pos = decode(L.position);
       geo.setAttribute('position', new THREE.BufferAttribute(pos, 3));
@@ -462,7 +471,10 @@
       }
       if (!obj) return;
       obj.visible = L.visible !== false;
-      if (L.role === 'gt') gtObjects.push(obj); else { geo.computeBoundingBox(); bbox.union(geo.boundingBox); }
+      // The view frames the clouds and meshes (frusta and boxes may reach far beyond them).
+      if (L.role === 'gt') gtObjects.push(obj);
+      else if (L.kind !== 'lines') { geo.computeBoundingBox(); bbox.union(geo.boundingBox); }
+      else lineObjects.push(obj);
       objects.push({layer: L, obj: obj});
       scene.add(obj);
     });
@@ -483,12 +495,13 @@
       objects.push({layer: L, obj: group, labels: true});
       scene.add(group);
     });
+    if (bbox.isEmpty()) lineObjects.forEach(function (o) { o.geometry.computeBoundingBox(); bbox.union(o.geometry.boundingBox); });
     if (bbox.isEmpty()) gtObjects.forEach(function (o) { o.geometry.computeBoundingBox(); bbox.union(o.geometry.boundingBox); });
     var size = bbox.getSize(new THREE.Vector3()), centre = bbox.getCenter(new THREE.Vector3());
     var radius = Math.max(1e-3, 0.5 * size.length());
     // Ground truth beside the reconstruction (Fig 27): shifted along +x by the scene's width.
     gtObjects.forEach(function (o) { o.position.x = 1.15 * Math.max(size.x, 1e-3); });
-    objects.forEach(function (o) { if (o.labels) o.obj.children.forEach(function (sp) { sp.scale.set(0.16 * radius, 0.04 * radius, 1); }); });
+    objects.forEach(function (o) { if (o.labels) o.obj.children.forEach(function (sp) { sp.scale.set(0.3 * radius, 0.075 * radius, 1); }); });
     camera.position.set(centre.x + 1.2 * radius, centre.y - 2.0 * radius, centre.z + 1.3 * radius);
     camera.near = radius / 100; camera.far = radius * 100; camera.updateProjectionMatrix();
     var controls = THREE.OrbitControls ? new THREE.OrbitControls(camera, canvas) : null;
