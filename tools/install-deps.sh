@@ -20,6 +20,8 @@ PACKAGES=(
   libopen3d-dev
   # plots (run under /usr/bin/python3)
   python3-matplotlib python3-numpy
+  # probgrasp report: three.js copied into each report; headless Chromium for its browser test
+  libjs-three chromium
 )
 
 missing=()

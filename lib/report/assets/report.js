@@ -579,6 +579,8 @@
     if (hash.colour && MODES[hash.colour] !== undefined) { state.mode = hash.colour; modeSel.value = hash.colour; }
     if (hash.slider !== undefined && hasSigma) slider.value = Math.round(1000 * Math.min(1, Math.max(0, Number(hash.slider))));
     update();
+    var rect = canvas.getBoundingClientRect();  // for the browser test's screenshot statistics
+    sec.appendChild(el('div', {id: 'viewer-rect', className: 'hidden', text: [rect.left + scrollX, rect.top + scrollY, rect.width, rect.height].map(Math.round).join(',')}));
     document.getElementById('load-ms').textContent = (performance.now() - t0).toFixed(1);
   }
 
