@@ -51,7 +51,9 @@ void addGraspSection(const DetectedInput& in, ReportBuilder& b) {
                                           j.value("parameters", nlohmann::json::object()));
   if (!note.empty()) s["notes"].push_back(note);
   addBoxLayer(b, "target box " + in.source, j.value("bbox_m", nlohmann::json()), "grasps " + in.source);
-  s["commands"].push_back("/usr/bin/python3 eval/plots/grasp_scene.py CLOUD.ply '" + in.source + "' --out grasps.png");
+  s["commands"].push_back("/usr/bin/python3 eval/plots/grasp_scene.py CLOUD.ply " +
+                          (j.contains("mesh") ? "'" + j["mesh"].get<std::string>() + "'" : std::string("GRIPPER_MESH.ply")) +
+                          " --grasps '" + in.source + "' --out grasps.png");
 }
 
 void addReplaySection(const DetectedInput& in, ReportBuilder& b) {
