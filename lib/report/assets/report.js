@@ -372,7 +372,12 @@
   }
 
   // ---------- the 3D viewer ----------
+  var decodeMs = 0;
   function decode(id) {
+    var t = performance.now();
+    try { return decodeBuffer(id); } finally { decodeMs += performance.now() - t; }
+  }
+  function decodeBuffer(id) {
     var b = PG.buffers[id];
     if (!b) throw new Error('buffer ' + id + ' missing (data/' + id + '.js not loaded)');
     var s = atob(b.b64), n = s.length, u = new Uint8Array(n);
@@ -570,7 +575,8 @@
       if (f) cbars.appendChild(colourBar('jet', 0, 1, 'camera frame order'));
       render();
     }
-    function render() { renderer.render(scene, camera); }
+    var renderMs = 0;
+    function render() { var t = performance.now(); renderer.render(scene, camera); renderMs = performance.now() - t; }
     if (controls) controls.addEventListener('change', render);
 
     // Test hooks: #slider=F, #colour=MODE.
@@ -582,6 +588,8 @@
     var rect = canvas.getBoundingClientRect();  // for the browser test's screenshot statistics
     sec.appendChild(el('div', {id: 'viewer-rect', className: 'hidden', text: [rect.left + scrollX, rect.top + scrollY, rect.width, rect.height].map(Math.round).join(',')}));
     document.getElementById('load-ms').textContent = (performance.now() - t0).toFixed(1);
+    document.getElementById('decode-ms').textContent = decodeMs.toFixed(1);
+    document.getElementById('render-ms').textContent = renderMs.toFixed(1);
   }
 
   // ---------- page ----------
@@ -596,7 +604,9 @@
     main.appendChild(renderSection(s));
   });
   toc.appendChild(ul);
-  document.body.appendChild(el('div', {id: 'timing'}, ['3D scene built in ', el('span', {id: 'load-ms', text: 'n/a'}), ' ms']));
+  document.body.appendChild(el('div', {id: 'timing'}, ['3D scene built in ', el('span', {id: 'load-ms', text: 'n/a'}),
+    ' ms (buffers decoded in ', el('span', {id: 'decode-ms', text: 'n/a'}), ' ms, last frame drawn in ',
+    el('span', {id: 'render-ms', text: 'n/a'}), ' ms)']));
   if (layers.length) {
     if (typeof THREE === 'undefined') PG.fail('three.js did not load (assets/three.min.js)');
     else buildViewer(layers);

@@ -115,7 +115,7 @@ void addNbvSection(const DetectedInput& in, ReportBuilder& b) {
       ++unposed;
       continue;
     }
-    // A small frustum (60 x 45 deg) marks the view direction.
+    // A small square frustum (53 deg) marks the view direction.
     addFrustum(w, *T, 1, 1, 0, 0, 1, 1, 0.03, u.is_number() ? u.get<double>() : lo);
   }
   if (j.contains("chosen")) {
