@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <filesystem>
 #include <iostream>
+#include <optional>
 #include <sstream>
 
 #include "cli_common.hpp"
@@ -35,25 +36,40 @@ struct EvalArgs {
   std::string report;
 };
 
-/// `--report DIR`: the results (and the clouds of --export-ply: unthresholded with sigma
-/// and error, and the ground truth) as `probgrasp report` shows them.
+/// `--report DIR`: the results, and of --export-ply the clouds of one scene (the first in
+/// file-name order) for the first two variants of the run: unthresholded with sigma and
+/// error, and the ground truth. (All 42 pairs of the main job would make a report of
+/// hundreds of MB; `probgrasp report` takes any other PLY of the folder.)
 void writeEvalReport(const EvalArgs& a, const nlohmann::json& result) {
   report::ReportParams rp;
   rp.out_dir = a.report;
   rp.config_dir = configDir();
   rp.title = "probgrasp eval report";
   rp.documents.push_back({a.out.empty() ? "probgrasp eval (this run)" : a.out, result});
+  std::vector<std::string> variants;
+  for (const auto& r : result.at("results")) {
+    const std::string v = r.value("variant", "");
+    if (std::find(variants.begin(), variants.end(), v) == variants.end() && variants.size() < 2) variants.push_back(v);
+  }
   if (!a.export_ply.empty()) {
-    std::vector<std::string> plys;
-    for (const auto& e : std::filesystem::directory_iterator(a.export_ply)) {
-      const std::string name = e.path().filename().string();
-      const auto ends = [&](const std::string& suffix) {
-        return name.size() > suffix.size() && name.compare(name.size() - suffix.size(), suffix.size(), suffix) == 0;
-      };
-      if (ends("_sigma_unthresholded.ply") || ends("_gt.ply")) plys.push_back(e.path().string());
-    }
-    std::sort(plys.begin(), plys.end());
-    rp.inputs = plys;
+    // File names are <scene>_<variant>_sigma_unthresholded.ply and <scene>_<variant>_gt.ply.
+    std::vector<std::string> names;
+    for (const auto& e : std::filesystem::directory_iterator(a.export_ply)) names.push_back(e.path().filename().string());
+    std::string scene;
+    const auto prefixOf = [](const std::string& name, const std::string& suffix) -> std::optional<std::string> {
+      if (name.size() <= suffix.size() || name.compare(name.size() - suffix.size(), suffix.size(), suffix) != 0)
+        return std::nullopt;
+      return name.substr(0, name.size() - suffix.size());
+    };
+    for (const auto& n : names)
+      for (const auto& v : variants)
+        if (auto p = prefixOf(n, "_" + v + "_sigma_unthresholded.ply"); p && (scene.empty() || *p < scene)) scene = *p;
+    if (!scene.empty())
+      for (const auto& v : variants)
+        for (const char* kind : {"_sigma_unthresholded.ply", "_gt.ply"}) {
+          const auto f = std::filesystem::path(a.export_ply) / (scene + "_" + v + kind);
+          if (std::filesystem::exists(f)) rp.inputs.push_back(f.string());
+        }
   }
   report::writeReport(rp);
 }
@@ -110,8 +126,8 @@ void registerEval(CLI::App& app, GlobalOptions& g) {
       ->check(CLI::IsMember({"pooled", "scene-mean"}))
       ->capture_default_str();
   sub->add_option("--report", a->report,
-                  "Also write an HTML report (probgrasp report) of the results and of the --export-ply clouds into "
-                  "this folder");
+                  "Also write an HTML report (probgrasp report) into this folder: the results and, with --export-ply, "
+                  "the clouds of the first scene for the first two variants");
   sub->callback([a, &g] {
     setAction([a, &g] {
       eval::EvalParams p;
