@@ -4,7 +4,7 @@
 # otherwise, see tools/install-deps.sh).
 file(GLOB REPORT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 probgrasp_add_test(NAME test_report SOURCES ${REPORT_TESTS}
-  DEPS probgrasp::report probgrasp::fusion probgrasp::core nlohmann_json::nlohmann_json)
+  DEPS probgrasp::report probgrasp::grasp probgrasp::fusion probgrasp::core nlohmann_json::nlohmann_json)
 if(TARGET probgrasp)
   add_test(NAME report_browser
     COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/browser_test.py

@@ -1,5 +1,7 @@
 // lib/report: input detection by content, the PLY reader, base64, bad input and the
 // written folder (its data files decoded back and compared with the inputs).
+#include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -10,6 +12,9 @@
 
 #include "probgrasp/core/error.hpp"
 #include "probgrasp/fusion/surface_io.hpp"
+#include "probgrasp/fusion/volume.hpp"
+#include "probgrasp/fusion/volume_file.hpp"
+#include "probgrasp/grasp/gripper.hpp"
 #include "probgrasp/report/base64.hpp"
 #include "probgrasp/report/inputs.hpp"
 #include "probgrasp/report/ply_reader.hpp"
@@ -316,4 +321,102 @@ TEST(ReportWrite, EvalTablesAreTheTableCommandsCells) {
   EXPECT_EQ(row[5], "78.9");
   // Table 5: ME 0.300 mm, WE 0.500 mm, WE/ME 1.667.
   EXPECT_EQ(s["table5"]["rows"][0], (nlohmann::json{"proposed", "0.300", "0.500", "1.667"}));
+}
+
+namespace {
+/// The first layer of `kind` whose name contains `needle`.
+const nlohmann::json* layerNamed(const nlohmann::json& page, const std::string& needle, const std::string& kind = "") {
+  for (const auto& l : page["layers"])
+    if (l["name"].get<std::string>().find(needle) != std::string::npos && (kind.empty() || l["kind"] == kind)) return &l;
+  return nullptr;
+}
+std::vector<float> floatsOf(const fs::path& rep, const nlohmann::json& id) {
+  const std::string b = bufferBytes(rep, id.get<std::string>());
+  std::vector<float> v(b.size() / 4);
+  std::memcpy(v.data(), b.data(), b.size());
+  return v;
+}
+}  // namespace
+
+TEST(ReportWrite, GraspsAreGripperWireframesColouredByPfc) {
+  const fs::path d = tmpDir("grasp");
+  const auto makeGrasp = [](double x, double p) {
+    return nlohmann::json{{"pose", {{"position_m", {x, 0.0, 0.1}}, {"rotation", {1, 0, 0, 0, 1, 0, 0, 0, 1}}}},
+                          {"approach", {0, 0, 1}}, {"width_m", 0.04}, {"p_fc", p}, {"feasible", true},
+                          {"contacts", {{{"position_m", {x, 0.02, 0.1}}}, {{"position_m", {x, -0.02, 0.1}}}}}};
+  };
+  const nlohmann::json g = {{"command", "grasp"}, {"gripper", "panda_hand"}, {"bbox_m", {0, -0.1, 0, 0.2, 0.1, 0.2}},
+                            {"grasps", {makeGrasp(0.05, 0.9), makeGrasp(0.15, 0.4)}},
+                            {"parameters", {{"poses", {{"opening_margin_m", 0.005}, {"open_to_max", false}}}}}};
+  writeFile(d / "g.json", g.dump());
+  writeReport(params(d / "rep", {(d / "g.json").string()}));
+  const nlohmann::json page = pageJson(d / "rep");
+  const auto* lines = layerNamed(page, "(grippers)", "lines");
+  ASSERT_NE(lines, nullptr);
+  const grasp::GripperModel hand = grasp::loadGripperByName("panda_hand", std::string(PROBGRASP_SOURCE_DIR) + "/configs");
+  // Per grasp: 12 edges per box, 2 vertices each, and the contact segment.
+  const size_t per = hand.boxes.size() * 24 + 2;
+  EXPECT_EQ((*lines)["count"], 2 * per);
+  const auto values = floatsOf(d / "rep", (*lines)["value"]);
+  const auto xyz = floatsOf(d / "rep", (*lines)["position"]);
+  ASSERT_EQ(values.size(), 2 * per);
+  EXPECT_FLOAT_EQ(values.front(), 0.9f);
+  EXPECT_FLOAT_EQ(values.back(), 0.4f);
+  // The contact segment closes each grasp's block: (x, +-0.02, 0.1).
+  EXPECT_FLOAT_EQ(xyz[3 * (per - 2) + 1], 0.02f);
+  EXPECT_FLOAT_EQ(xyz[3 * (per - 1) + 1], -0.02f);
+  // Every gripper vertex of the first grasp lies within the hand's reach of its TCP.
+  for (size_t k = 0; k < per; ++k) EXPECT_LT(std::abs(xyz[3 * k] - 0.05f), 0.15f);
+  const auto* labels = layerNamed(page, "(labels)", "labels");
+  ASSERT_NE(labels, nullptr);
+  EXPECT_EQ((*labels)["labels"][0]["text"], "#1 0.900");
+  EXPECT_EQ((*labels)["labels"][1]["text"], "#2 0.400");
+  EXPECT_EQ(pageJson(d / "rep")["sections"][0]["grasps"]["rows"][1][1], 0.4);
+}
+
+TEST(ReportWrite, ViewCandidatesAreFrustaColouredByUtility) {
+  const fs::path d = tmpDir("nbv");
+  const nlohmann::json n = {
+      {"command", "nbv"},
+      {"candidates",
+       {{{"pose", {{"position_m", {0, 0, 1}}, {"rotation", {1, 0, 0, 0, 1, 0, 0, 0, 1}}}}, {"utility", 1.0}},
+        {{"T_W_C", {1, 0, 0, 0.5, 0, 1, 0, 0, 0, 0, 1, 1, 0, 0, 0, 1}}, {"utility", 3.0}},
+        {{"utility", 2.0}}}},
+      {"chosen", 1}};
+  writeFile(d / "n.json", n.dump());
+  writeReport(params(d / "rep", {(d / "n.json").string()}));
+  const nlohmann::json page = pageJson(d / "rep");
+  const auto* v = layerNamed(page, "view candidates");
+  ASSERT_NE(v, nullptr);
+  EXPECT_EQ((*v)["count"], 2 * 16);  // 8 segments per frustum, the pose-less one skipped
+  EXPECT_EQ((*v)["range"], (nlohmann::json{1.0, 3.0}));
+  const auto xyz = floatsOf(d / "rep", (*v)["position"]);
+  EXPECT_FLOAT_EQ(xyz[16 * 3 + 0], 0.5f);  // the second frustum's apex: T_W_C's translation
+  EXPECT_FLOAT_EQ(xyz[16 * 3 + 2], 1.0f);
+  EXPECT_NE(page["sections"][0]["notes"].dump().find("1 candidates without a readable pose"), std::string::npos);
+  EXPECT_NE(layerNamed(page, "chosen view"), nullptr);
+}
+
+TEST(ReportWrite, VolumeSurfaceStartsAtItsSigmaThreshold) {
+  const fs::path d = tmpDir("volume");
+  // A plane z = 5.5 voxels: mu changes sign between k = 5 and 6 in every column.
+  fusion::TsdfVolume vol(Eigen::AlignedBox3d(Eigen::Vector3d::Zero(), Eigen::Vector3d::Constant(0.008)), 0.001, 0.003,
+                         {0.f, 0.f, 0.f, 0.f}, 1e8, true);
+  for (int i = 0; i < 8; ++i)
+    for (int j = 0; j < 8; ++j)
+      for (int k = 0; k < 8; ++k) vol.setVoxel({i, j, k}, {static_cast<float>(5.5 - k) / 3.f, 4.f + i, 0.f, 0.f});
+  vol.metadata = {{"variant", "proposed"}, {"parameters", {{"sigma_threshold_normalized", 0.45}}}};
+  fusion::saveVolume(vol, d / "v.pgv");
+  writeReport(params(d / "rep", {(d / "v.pgv").string()}));
+  const nlohmann::json page = pageJson(d / "rep");
+  const auto* cloud = layerNamed(page, "v.pgv", "points");
+  ASSERT_NE(cloud, nullptr);
+  EXPECT_EQ((*cloud)["count"], 64);  // one crossing per (i, j) column
+  EXPECT_DOUBLE_EQ((*cloud)["sigma_threshold"].get<double>(), 0.45);
+  // sigma = sqrt(1 / min(W1, W2)) with W = 4 + i: 0.5 ... 0.302.
+  const auto sigma = floatsOf(d / "rep", (*cloud)["sigma"]);
+  const float lo = *std::min_element(sigma.begin(), sigma.end()), hi = *std::max_element(sigma.begin(), sigma.end());
+  EXPECT_NEAR(hi, 0.5f, 1e-6);
+  EXPECT_NEAR(lo, 1.0f / std::sqrt(11.f), 1e-6);
+  EXPECT_NE(layerNamed(page, "volume bounds"), nullptr);
 }

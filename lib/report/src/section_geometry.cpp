@@ -124,8 +124,10 @@ void addVolumeSection(const DetectedInput& in, ReportBuilder& b) {
                 {"allocated_blocks", vol->blockCount()}, {"surface_points_unthresholded", pts.size()}};
   double thr = 0;
   const auto params = vol->metadata.value("parameters", nlohmann::json::object());
-  if (fusion::usesSigmaThreshold(fp.variant) && params.contains("sigma_threshold") && params["sigma_threshold"].is_number())
-    thr = params["sigma_threshold"].get<double>();
+  // FusionParams::toJson names it sigma_threshold_normalized (the resolved threshold).
+  if (fusion::usesSigmaThreshold(fp.variant))
+    for (const char* key : {"sigma_threshold_normalized", "sigma_threshold"})
+      if (params.contains(key) && params[key].is_number() && thr <= 0) thr = params[key].get<double>();
   if (thr > 0)
     s["notes"].push_back("the slider starts at the volume's extraction threshold sigma_thr = " + std::to_string(thr) +
                          " (normalized units): points above it are what extraction drops");
