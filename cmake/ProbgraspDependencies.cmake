@@ -11,6 +11,12 @@ find_package(OpenCV 4 REQUIRED COMPONENTS core imgcodecs imgproc calib3d feature
 find_package(assimp REQUIRED)
 find_package(embree 3 REQUIRED)
 find_package(nanoflann REQUIRED)
+# NumPy .npz archives (lib/io npz.cpp): a zip container. Through pkg-config: Debian 12's
+# libzip CMake package names /usr/bin/zipcmp, which libzip-dev does not install.
+find_package(PkgConfig REQUIRED)
+if(NOT TARGET PkgConfig::LIBZIP)
+  pkg_check_modules(LIBZIP REQUIRED IMPORTED_TARGET GLOBAL libzip)
+endif()
 find_package(Threads REQUIRED)
 find_package(OpenMP)
 
@@ -18,7 +24,7 @@ find_package(OpenMP)
 # so a module that does not need PCL/VTK does not pay for it at configure time twice.
 macro(probgrasp_find_pcl)
   if(NOT PCL_FOUND)
-    find_package(PCL 1.12 REQUIRED COMPONENTS common kdtree search registration)
+    find_package(PCL 1.12 REQUIRED COMPONENTS common kdtree search registration io)
   endif()
 endmacro()
 macro(probgrasp_find_cgal)

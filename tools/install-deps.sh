@@ -20,6 +20,8 @@ PACKAGES=(
   libopen3d-dev
   # plots (run under /usr/bin/python3)
   python3-matplotlib python3-numpy
+  # the Python module (tools/python) and its tests; .npz archives (zip)
+  pybind11-dev python3-dev python3-pytest libzip-dev
 )
 
 missing=()

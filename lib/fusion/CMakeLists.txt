@@ -3,7 +3,7 @@ file(GLOB FUSION_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp
 probgrasp_add_module(NAME fusion
   SOURCES ${FUSION_SOURCES}
   PUBLIC_DEPS probgrasp::core probgrasp::sensor
-  PRIVATE_DEPS TBB::tbb VTK::FiltersCore VTK::CommonDataModel pcl_common)
+  PRIVATE_DEPS TBB::tbb VTK::FiltersCore VTK::CommonDataModel pcl_common pcl_io)
 target_include_directories(probgrasp_fusion PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 # PCL: the point-to-plane normal-equation step of the ICP pose refinement (header template
 # over pcl_common's point types).

@@ -5,7 +5,7 @@ file(GLOB IO_BAG_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/bag_*
 if(IO_BAG_SOURCES)
   list(REMOVE_ITEM IO_SOURCES ${IO_BAG_SOURCES})
 endif()
-set(IO_PRIVATE_DEPS ${OpenCV_LIBS} yaml-cpp::yaml-cpp probgrasp::geometry)
+set(IO_PRIVATE_DEPS ${OpenCV_LIBS} yaml-cpp::yaml-cpp probgrasp::geometry PkgConfig::LIBZIP)
 if(PROBGRASP_WITH_ROSBAG AND IO_BAG_SOURCES)
   list(APPEND IO_SOURCES ${IO_BAG_SOURCES})
 endif()

@@ -7,6 +7,7 @@
 #include <spdlog/spdlog.h>
 
 #include "cli_common.hpp"
+#include "fuse_exports.hpp"
 #include "fuse_options.hpp"
 #include "probgrasp/core/error.hpp"
 #include "probgrasp/fusion/fusion.hpp"
@@ -25,7 +26,7 @@ namespace probgrasp::cli {
 namespace {
 
 struct FuseOptions {
-  std::string spec, out_cloud, out_volume, out_mesh, out, frames;
+  std::string spec, out_cloud, out_volume, out_mesh, out_npz, out, frames;
   FusionCliOptions fusion;
   bool ascii = false;
 };
@@ -66,14 +67,16 @@ void runFuse(const FuseOptions& o, GlobalOptions& g) {
     points = r.integrator->extractSurface({});
   }
   const auto t2 = std::chrono::steady_clock::now();
+  std::string cloud_format, mesh_format;
   {
     StageTimer::Scope s(&g.timer, "write");
-    fusion::writeSurfacePly(o.out_cloud, points, o.ascii);
+    cloud_format = writeSurfaceCloud(o.out_cloud, points, o.ascii);
     if (!o.out_volume.empty()) fusion::saveVolume(r.integrator->volume(), o.out_volume);
     if (!o.out_mesh.empty()) {
       const fusion::MeshResult mesh = fusion::extractMesh(r.integrator->volume(), r.integrator->params(), {});
-      fusion::writeMeshPly(o.out_mesh, mesh.mesh, mesh.normals, o.ascii);
+      mesh_format = writeMesh(o.out_mesh, mesh, o.ascii);
     }
+    if (!o.out_npz.empty()) writeVolumeNpz(o.out_npz, r.integrator->volume());
   }
   const auto ms = [](auto a, auto b) { return std::chrono::duration<double, std::milli>(b - a).count(); };
 
@@ -114,9 +117,13 @@ void runFuse(const FuseOptions& o, GlobalOptions& g) {
   j["elapsed_ms"] = {{"fuse_total", ms(t0, t1)},
                      {"integrate_per_frame", r.frames_fused ? ms(t0, t1) / r.frames_fused : 0.0},
                      {"extract", ms(t1, t2)}};
-  j["outputs"] = {{"cloud", o.out_cloud}, {"cloud_format", o.ascii ? "ply-ascii" : "ply-binary"}};
+  j["outputs"] = {{"cloud", o.out_cloud}, {"cloud_format", cloud_format}};
   if (!o.out_volume.empty()) j["outputs"]["volume"] = o.out_volume;
-  if (!o.out_mesh.empty()) j["outputs"]["mesh"] = o.out_mesh;
+  if (!o.out_mesh.empty()) {
+    j["outputs"]["mesh"] = o.out_mesh;
+    j["outputs"]["mesh_format"] = mesh_format;
+  }
+  if (!o.out_npz.empty()) j["outputs"]["npz"] = o.out_npz;
   emitResult(j, o.out, g);
 }
 
@@ -124,9 +131,14 @@ void registerFuse(CLI::App& app, GlobalOptions& g) {
   auto o = std::make_shared<FuseOptions>();
   auto* sub = app.add_subcommand("fuse", "Fuse a depth sequence into a TSDF with one variant (thesis ch. 3)");
   sub->add_option("spec", o->spec, "Dataset spec KIND:PATH[?k=v...] (robi:, dir:, bag:, synth:)")->required();
-  sub->add_option("--out-cloud", o->out_cloud, "Surface points PLY (x y z nx ny nz sigma weight)")->required();
+  sub->add_option("--out-cloud", o->out_cloud,
+                  "Surface points (x y z nx ny nz sigma weight): PLY, or binary PCD when the name ends in .pcd")
+      ->required();
   sub->add_option("--out-volume", o->out_volume, "Volume file (.pgv, versioned binary) [none]");
-  sub->add_option("--out-mesh", o->out_mesh, "Marching-cubes mesh PLY [none]");
+  sub->add_option("--out-mesh", o->out_mesh, "Marching-cubes mesh: PLY, or Wavefront OBJ when the name ends in .obj [none]");
+  sub->add_option("--out-npz", o->out_npz,
+                  "Dense grid for numpy.load: float32 (nx,ny,nz) mu [xi units], W, sigma = sqrt(1/W) (+ tau_sq, v "
+                  "for proposed), box_m, origin_m, voxel_size_m, truncation_m [m] [none]");
   addFusionOptions(sub, o->fusion, /*with_variant=*/true);
   sub->add_option("--frames", o->frames, "Frame range A:B, first inclusive, last exclusive (default all)");
   sub->add_flag("--ascii", o->ascii, "Write ASCII PLY instead of binary little endian");
