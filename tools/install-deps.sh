@@ -22,6 +22,8 @@ PACKAGES=(
   python3-matplotlib python3-numpy
   # probgrasp report: three.js copied into each report; headless Chromium for its browser test
   libjs-three chromium
+  # the Python module (tools/python) and its tests; .npz archives (zip)
+  pybind11-dev python3-dev python3-pytest libzip-dev
 )
 
 missing=()
