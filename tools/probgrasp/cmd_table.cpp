@@ -5,6 +5,7 @@
 
 #include "cli_common.hpp"
 #include "probgrasp/eval/results.hpp"
+#include "probgrasp/eval/sim_table.hpp"
 #include "probgrasp/eval/table.hpp"
 
 namespace probgrasp::cli {
@@ -19,13 +20,14 @@ struct TableArgs {
 void registerTable(CLI::App& app, GlobalOptions& g) {
   auto args = std::make_shared<TableArgs>();
   CLI::App* sub = app.add_subcommand("table", "Print Table 4 (reconstruction) or Table 5 (uncertainty) from eval results");
-  sub->add_option("results", args->files, "Results JSON files written by `probgrasp eval --out` (shards are merged)")
+  sub->add_option("results", args->files, "Results JSON files written by `probgrasp eval --out` (shards are merged), or `sim --out` JSONL with --kind sim")
       ->required()
       ->check(CLI::ExistingFile);
   sub->add_option("--kind", args->kind,
                   "reconstruction = Table 4 (point distance mm, outliers %, completeness %, F-score % per bin x "
-                  "category and Total); uncertainty = Table 5 (ME mm, WE mm, WE/ME per variant)")
-      ->check(CLI::IsMember({"reconstruction", "uncertainty"}))
+                  "category and Total); uncertainty = Table 5 (ME mm, WE mm, WE/ME per variant); sim = Table 10 from `probgrasp sim` trial lines (SR, FR, AR, ST, D with 95 % "
+                  "intervals per setup and policy)")
+      ->check(CLI::IsMember({"reconstruction", "uncertainty", "sim"}))
       ->capture_default_str();
   sub->add_option("--format", args->format, "Output format: md (Markdown), csv, latex")
       ->check(CLI::IsMember({"md", "csv", "latex"}))
@@ -38,6 +40,13 @@ void registerTable(CLI::App& app, GlobalOptions& g) {
   sub->callback([args, &g] {
     setAction([args, &g] {
       (void)g;
+      if (args->kind == "sim") {
+        std::vector<nlohmann::json> trials;
+        for (const auto& f : args->files)
+          for (auto& t : eval::readJsonLines(f)) trials.push_back(std::move(t));
+        std::cout << eval::renderSimTable(trials, eval::parseTableFormat(args->format)) << std::flush;
+        return;
+      }
       std::vector<std::vector<eval::SceneVariantResult>> parts;
       for (const auto& f : args->files) parts.push_back(eval::loadResults(f));
       const auto merged = eval::mergeResults(parts, args->files);

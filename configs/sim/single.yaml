@@ -1,0 +1,36 @@
+# `probgrasp sim --setup single` (thesis 5.4, Table 9; THESIS-NOTES note 18). Units in the
+# key names. The `fusion` section overrides configs/fusion/simulation.yaml (Table 9's
+# 0.3 m cube of 80 voxels per side).
+loop:
+  resolution: 320x240          # 640x480 (the D435 mode) or 320x240 (half, for speed)
+  focal_vga_px: 615.0          # fx = fy at 640x480, scaled with the width
+  sensor_rate_hz: 30.0         # frames fused as they arrive
+  policy_rate_hz: 5.0          # Table 9
+  control_rate_hz: 1000.0      # camera motion integration
+  linear_speed_m_s: 0.05       # Table 9: 5 cm/s
+  view_candidates: 16          # Table 9 |T_c| (the circular scan's stops)
+  max_views: 100               # Table 9: then abort
+  p_threshold: 0.85            # Table 9 P_thr
+  workspace_size_m: 0.3        # Table 9: TSDF cube edge
+  workspace_below_table_m: 0.03
+  bbox_margin_m: 0.01          # the simulator's target bbox grown by this
+physics:
+  object_friction: 0.2         # thesis 5.4
+  finger_friction: 0.5         # thesis 5.4 (Bullet multiplies: 0.1 at a finger)
+  table_friction: 0.5
+  grip_force_n: 10.0           # Table 9
+  pre_grasp_distance_m: 0.10
+  lift_m: 0.10                 # thesis: success = lifted by 10 cm
+  hold_s: 1.0
+  time_step_s: 0.0005          # Bullet step; PyBullet's 1/240 s lets held objects creep out
+scene:
+  table_top_z_m: 0.0
+  region_centre_xy_m: [0.5, 0.0]
+  single_half_extent_m: [0.05, 0.10]
+start_view:
+  theta_deg: 50.0              # polar angle from the vertical
+  phi_deg: 180.0               # azimuth: from the robot's side
+  distance_m: 0.45
+  theta_jitter_deg: 5.0
+  phi_jitter_deg: 10.0
+  distance_jitter_m: 0.03

@@ -1,0 +1,24 @@
+#pragma once
+// configs/sim/<setup>.yaml: sections `loop` (LoopParams), `physics` (PhysicsParams),
+// `scene` (SceneParams), `start_view` (StartView); the `fusion` section is read by the
+// fusion config reader (fusion::applyFusionConfig) and ignored here. Every key names its
+// unit; unknown keys are errors.
+#include <string>
+
+#include "probgrasp/sim/execution.hpp"
+#include "probgrasp/sim/loop.hpp"
+#include "probgrasp/sim/scene.hpp"
+
+namespace probgrasp::sim {
+
+struct SimConfig {
+  LoopParams loop;
+  PhysicsParams physics;
+  SceneParams scene;
+  StartView start;
+};
+
+/// Reads `path` over `defaults`. Throws DataError naming the file and key.
+SimConfig loadSimConfig(const std::string& path, const SimConfig& defaults = {});
+
+}  // namespace probgrasp::sim

@@ -1,0 +1,122 @@
+#pragma once
+// The closed loop of thesis 5.4 (Fig 14) on a simulated scene: the flange camera renders
+// depth frames at the sensor rate (Embree, D435 noise of Ahn et al. 2019 per frame) that
+// are fused as they arrive; at the policy rate the grasp planner evaluates the volume
+// (bbox of the target from the simulator); the loop stops when the best feasible grasp
+// passes P_thr (or, for the forced policies, not before N views), otherwise the camera
+// moves on towards the next view on the view sphere at the linear speed of Table 9 with
+// look-at (eq 81-82); after `max_views` policy steps it aborts. A stop executes the grasp
+// in Bullet (execution.hpp) and checks it analytically.
+//
+// Simplification (documented in README): the camera moves kinematically on the view
+// sphere at the control rate (eq 81 with proj_S, eq 82 as an instantaneous look-at that
+// neglects omega_z); the arm's joints, the repulsive null-space controller and the
+// path to the pre-grasp (OMPL) are not simulated yet, so the outcome "no-path" never
+// occurs.
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "probgrasp/core/depth_frame.hpp"
+#include "probgrasp/core/intrinsics.hpp"
+#include "probgrasp/fusion/fusion.hpp"
+#include "probgrasp/grasp/planner.hpp"
+#include "probgrasp/sensor/depth_noise.hpp"
+#include "probgrasp/sensor/noise_model.hpp"
+#include "probgrasp/sim/execution.hpp"
+#include "probgrasp/sim/scene.hpp"
+
+namespace probgrasp::sim {
+
+/// How the camera moves between policy steps.
+enum class Motion {
+  InitialView,  ///< stays at the start view; one evaluation, then grasp or abort
+  Circular,     ///< the fixed scan: view candidates on a circle around the target (thesis 2.2)
+};
+
+struct Policy {
+  std::string name;          ///< as given: initial-view | circular | forced-N | antipodal-energy | cluster
+  Motion motion = Motion::Circular;
+  int forced_views = 0;      ///< no stop before this many views (forced-N)
+  grasp::Evaluator evaluator = grasp::Evaluator::Probabilistic;
+};
+/// The policy names this build knows; UsageError naming `field` for others (the
+/// next-best-view policies ours, ours-se, ours-rs, ours-unknown need lib/explore).
+Policy parsePolicy(const std::string& name, const std::string& field = "policy");
+
+/// Loop parameters (configs/sim/*.yaml section `loop`); units in the names.
+struct LoopParams {
+  int width_px = 320, height_px = 240;   ///< sensor resolution (640x480 or 320x240)
+  double focal_vga_px = 615.0;           ///< fx = fy at 640x480, scaled with the width
+  double depth_unit_m = 1e-4;
+  double max_render_depth_m = 3.0;
+  double sensor_rate_hz = 30.0;          ///< frames fused as they arrive
+  double policy_rate_hz = 5.0;           ///< Table 9
+  double control_rate_hz = 1000.0;       ///< camera motion integration
+  double linear_speed_m_s = 0.05;        ///< Table 9: 5 cm/s
+  int view_candidates = 16;              ///< Table 9 |T_c|: the circular scan's stops
+  int max_views = 100;                   ///< Table 9: then abort
+  double p_threshold = 0.85;             ///< Table 9 P_thr
+  double workspace_size_m = 0.3;         ///< Table 9: TSDF cube edge
+  double workspace_below_table_m = 0.03; ///< cube starts this far below the table top
+  double bbox_margin_m = 0.01;           ///< the simulator's target bbox, grown by this
+  Intrinsics intrinsics() const;
+  void validate(const std::string& source) const;
+};
+
+/// Everything the planner needs besides the volume (the CLI's GraspSetup).
+struct GraspContext {
+  const grasp::GripperModel* gripper = nullptr;
+  const stats::FcLut* lut = nullptr;
+  grasp::GraspParams params;
+  const grasp::Reachability* reach = nullptr;
+  /// The pre-grasp opening for a grasp of this width.
+  double openingFor(double width_m) const;
+};
+
+struct TrialInputs {
+  LoopParams loop;
+  fusion::FusionParams fusion;       ///< bounds are set per trial (the workspace cube)
+  const sensor::NoiseModel* noise_model = nullptr;
+  sensor::DepthNoiseParams noise;    ///< applied to every frame
+  GraspContext grasp;
+  PhysicsParams physics;
+};
+
+/// One trial's result; `toJson(r, false)` has only deterministic fields.
+struct TrialResult {
+  std::string outcome;            ///< success | failure | abort | no-path
+  double st_sim_s = 0;            ///< search time, simulated: bbox received -> grasp chosen
+  double st_wall_s = 0;
+  double distance_m = 0;          ///< camera (end-effector) path length before the stop
+  int views = 0;                  ///< policy steps taken
+  int frames_fused = 0;
+  double final_p_fc = 0;          ///< best P_fc at the last evaluation
+  std::optional<grasp::Grasp> grasp;
+  double opening_m = 0;
+  std::optional<ExecutionResult> execution;
+  std::optional<AnalyticCheck> analytic;
+  /// Wall-clock per stage [ms]: totals of render, noise, integrate, plan, execute, and the
+  /// policy steps (fuse + evaluate) as samples.
+  std::map<std::string, double> stage_total_ms;
+  std::vector<double> policy_step_ms;
+  double execution_wall_s = 0;
+  std::vector<DepthFrame> frames; ///< every fused frame when recording
+};
+
+nlohmann::json toJson(const TrialResult& r, bool wall_times);
+
+/// Runs the loop on `scene`. Deterministic for a given (scene, policy, inputs, seed):
+/// the noise of frame n uses stream n of `seed`. `record` keeps the fused frames.
+TrialResult runTrial(const SimScene& scene, const Policy& policy, const TrialInputs& in, std::uint64_t seed,
+                     bool record = false);
+
+/// The fusion workspace of a trial: a cube of `workspace_size_m` centred (x, y) on the
+/// target's bbox centre, from the table top minus `workspace_below_table_m` upwards.
+Eigen::AlignedBox3d trialWorkspace(const SimScene& scene, const LoopParams& lp);
+
+}  // namespace probgrasp::sim

@@ -1,0 +1,225 @@
+// The closed loop (loop.hpp): sensor frames, policy steps, camera motion, execution.
+#include "probgrasp/sim/loop.hpp"
+
+#include <chrono>
+#include <cmath>
+
+#include "probgrasp/core/error.hpp"
+#include "probgrasp/geometry/renderer.hpp"
+
+namespace probgrasp::sim {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double msSince(Clock::time_point a) { return std::chrono::duration<double, std::milli>(Clock::now() - a).count(); }
+
+// The camera on the view sphere around `centre`: eq 81 (constant linear speed towards the
+// goal, projected onto the sphere when the step would cross its radius) and eq 82 as a
+// rotation that keeps +z_C on the centre with no turn about z_C (omega_z neglected).
+struct Camera {
+  Transform T;
+  Eigen::Vector3d centre;
+  double radius = 0;
+  double travelled_m = 0;
+
+  void step(const Eigen::Vector3d& goal, double speed, double dt) {
+    const Eigen::Vector3d p = T.translation();
+    const Eigen::Vector3d d = goal - p;
+    if (d.norm() < 1e-12) return;
+    Eigen::Vector3d q = p + std::min(speed * dt, d.norm()) * d.normalized();
+    if ((q - centre).norm() < radius) q = centre + radius * (q - centre).normalized();  // proj_S
+    const Eigen::Vector3d z_old = T.linear().col(2);
+    const Eigen::Vector3d z_new = (centre - q).normalized();
+    T.linear() = Eigen::Quaterniond::FromTwoVectors(z_old, z_new).toRotationMatrix() * T.linear();
+    travelled_m += (q - p).norm();
+    T.translation() = q;
+  }
+};
+
+void addMs(std::map<std::string, double>& m, const std::string& k, double v) { m[k] += v; }
+
+}  // namespace
+
+Intrinsics LoopParams::intrinsics() const {
+  Intrinsics k;
+  k.width = width_px;
+  k.height = height_px;
+  k.fx = k.fy = focal_vga_px * width_px / 640.0;
+  k.cx = (width_px - 1) / 2.0;
+  k.cy = (height_px - 1) / 2.0;
+  k.depth_unit_m = depth_unit_m;
+  return k;
+}
+
+void LoopParams::validate(const std::string& source) const {
+  const bool vga = width_px == 640 && height_px == 480, qvga = width_px == 320 && height_px == 240;
+  if (!vga && !qvga) throwUsageError("resolution", source + ": expected 640x480 or 320x240");
+  auto positive = [&](double v, const char* name) {
+    if (!(v > 0) || !std::isfinite(v)) throwUsageError(name, source + ": must be a positive number");
+  };
+  positive(sensor_rate_hz, "sensor_rate_hz");
+  positive(policy_rate_hz, "policy_rate_hz");
+  positive(control_rate_hz, "control_rate_hz");
+  positive(linear_speed_m_s, "linear_speed_m_s");
+  positive(workspace_size_m, "workspace_size_m");
+  positive(focal_vga_px, "focal_vga_px");
+  if (policy_rate_hz > sensor_rate_hz) throwUsageError("policy_rate_hz", source + ": must not exceed sensor_rate_hz");
+  if (view_candidates < 3) throwUsageError("view_candidates", source + ": must be >= 3");
+  if (max_views < 1) throwUsageError("max_views", source + ": must be >= 1");
+  if (!(p_threshold >= 0 && p_threshold <= 1)) throwUsageError("p_threshold", source + ": must be in [0, 1]");
+}
+
+double GraspContext::openingFor(double width_m) const {
+  return params.poses.open_to_max ? gripper->max_opening_m
+                                  : std::min(gripper->max_opening_m, width_m + 2 * params.poses.opening_margin_m);
+}
+
+Eigen::AlignedBox3d trialWorkspace(const SimScene& scene, const LoopParams& lp) {
+  const Eigen::AlignedBox3d b = scene.targetObject().worldBounds();
+  const double h = lp.workspace_size_m / 2;
+  const double z0 = scene.params.table_top_z_m - lp.workspace_below_table_m;
+  return Eigen::AlignedBox3d(Eigen::Vector3d(b.center().x() - h, b.center().y() - h, z0),
+                             Eigen::Vector3d(b.center().x() + h, b.center().y() + h, z0 + lp.workspace_size_m));
+}
+
+nlohmann::json toJson(const TrialResult& r, bool wall_times) {
+  nlohmann::json j;
+  j["outcome"] = r.outcome;
+  j["st_sim_s"] = r.st_sim_s;
+  j["distance_m"] = r.distance_m;
+  j["views"] = r.views;
+  j["frames_fused"] = r.frames_fused;
+  j["final_p_fc"] = r.final_p_fc;
+  j["grasp"] = r.grasp ? grasp::toJson(*r.grasp) : nlohmann::json(nullptr);
+  j["opening_m"] = r.opening_m;
+  j["execution"] = r.execution ? toJson(*r.execution) : nlohmann::json(nullptr);
+  j["analytic"] = r.analytic ? toJson(*r.analytic) : nlohmann::json(nullptr);
+  j["analytic_agrees"] = (r.execution && r.analytic) ? nlohmann::json(r.execution->success == r.analytic->ok())
+                                                     : nlohmann::json(nullptr);
+  if (wall_times) {
+    nlohmann::json w;
+    w["st_wall_s"] = r.st_wall_s;
+    w["sim_s_per_wall_s"] = r.st_wall_s > 0 ? r.st_sim_s / r.st_wall_s : 0.0;
+    w["execution_wall_s"] = r.execution_wall_s;
+    w["stage_total_ms"] = r.stage_total_ms;
+    w["policy_step_ms"] = r.policy_step_ms;
+    j["wall"] = w;
+  }
+  return j;
+}
+
+TrialResult runTrial(const SimScene& scene, const Policy& policy, const TrialInputs& in, std::uint64_t seed,
+                     bool record) {
+  const LoopParams& lp = in.loop;
+  lp.validate("loop");
+  in.physics.validate("physics");
+  if (!in.noise_model || !in.grasp.gripper || !in.grasp.lut) throwUsageError("inputs", "noise model, gripper and LUT are required");
+  const auto wall0 = Clock::now();
+  TrialResult r;
+
+  fusion::FusionParams fp = in.fusion;
+  fp.bounds = trialWorkspace(scene, lp);
+  std::unique_ptr<fusion::Integrator> integrator = fusion::makeIntegrator(fp, *in.noise_model);
+
+  geometry::Renderer renderer;
+  const TriangleMesh table = scene.tableMesh();
+  renderer.add({&table, Transform::Identity(), -1, 0});
+  for (const SimObject& o : scene.objects) renderer.add({o.mesh.get(), o.T_W_O, o.id, 1});
+  renderer.build();
+  const Intrinsics k = lp.intrinsics();
+
+  Eigen::AlignedBox3d box = scene.targetObject().worldBounds();
+  box.min().array() -= lp.bbox_margin_m;
+  box.max().array() += lp.bbox_margin_m;
+  Camera cam;
+  cam.centre = scene.targetObject().worldBounds().center();
+  cam.T = lookAt(scene.T_W_camera_start.translation(), cam.centre);
+  cam.radius = (cam.T.translation() - cam.centre).norm();
+  const Eigen::Vector3d rel = cam.T.translation() - cam.centre;
+  const double phi0 = std::atan2(rel.y(), rel.x());
+  const double theta0 = std::acos(std::clamp(rel.z() / cam.radius, -1.0, 1.0));
+  auto candidate = [&](int i) {
+    const double phi = phi0 + 2 * M_PI * i / lp.view_candidates;
+    return Eigen::Vector3d(cam.centre + cam.radius * Eigen::Vector3d(std::sin(theta0) * std::cos(phi),
+                                                                      std::sin(theta0) * std::sin(phi),
+                                                                      std::cos(theta0)));
+  };
+  int goal_index = 1;
+  Eigen::Vector3d goal = candidate(goal_index);
+
+  grasp::GraspParams gp = in.grasp.params;
+  gp.evaluator = policy.evaluator;
+  gp.pairs.p_threshold = lp.p_threshold;
+
+  RenderedView view;
+  const double frame_dt = 1.0 / lp.sensor_rate_hz, control_dt = 1.0 / lp.control_rate_hz;
+  double clock = 0;  // camera time [s]
+  int frame = 0;
+  auto advance = [&](double until) {
+    while (clock + 1e-12 < until) {
+      const double dt = std::min(control_dt, until - clock);
+      if (policy.motion != Motion::InitialView) cam.step(goal, lp.linear_speed_m_s, dt);
+      clock += dt;
+    }
+  };
+  for (int step = 0;; ++step) {
+    const auto step0 = Clock::now();
+    const double tick = (step + 1) / lp.policy_rate_hz;
+    // Sensor frames of this policy period, fused as they arrive.
+    while (frame * frame_dt < tick - 1e-9) {
+      advance(frame * frame_dt);
+      auto a = Clock::now();
+      renderer.renderInto(k, cam.T, view, lp.max_render_depth_m);
+      addMs(r.stage_total_ms, "render", msSince(a));
+      a = Clock::now();
+      DepthFrame f;
+      f.index = frame;
+      f.timestamp_s = frame * frame_dt;
+      f.T_W_C = cam.T;
+      f.depth = sensor::applyDepthNoise(view, k, *in.noise_model, in.noise, seed, static_cast<std::uint64_t>(frame));
+      f.source = "sim frame " + std::to_string(frame);
+      addMs(r.stage_total_ms, "noise", msSince(a));
+      a = Clock::now();
+      integrator->integrate(f, k);
+      addMs(r.stage_total_ms, "integrate", msSince(a));
+      if (record) r.frames.push_back(std::move(f));
+      ++frame;
+      ++r.frames_fused;
+    }
+    advance(tick);
+    // Policy step: evaluate grasps.
+    auto a = Clock::now();
+    const grasp::GraspResult g = grasp::planGrasps(integrator->volume(), integrator->params(), box, *in.grasp.gripper,
+                                                   *in.grasp.lut, gp, in.grasp.reach);
+    addMs(r.stage_total_ms, "plan", msSince(a));
+    ++r.views;
+    r.final_p_fc = g.best_p_fc;
+    const bool available = !g.grasps.empty() && g.grasps.front().feasible;
+    r.policy_step_ms.push_back(msSince(step0));
+    const bool may_stop = r.views >= policy.forced_views;
+    if (available && may_stop) {
+      r.grasp = g.grasps.front();
+      break;
+    }
+    if (policy.motion == Motion::InitialView || r.views >= lp.max_views) break;
+    // Next view: the circular scan's next candidate once the current one is reached.
+    if ((cam.T.translation() - goal).norm() < 1e-3) goal = candidate(++goal_index);
+  }
+  r.st_sim_s = clock;
+  r.distance_m = cam.travelled_m;
+  r.st_wall_s = std::chrono::duration<double>(Clock::now() - wall0).count();
+  if (!r.grasp) {
+    r.outcome = "abort";
+    return r;
+  }
+  const auto e0 = Clock::now();
+  r.opening_m = in.grasp.openingFor(r.grasp->width_m);
+  r.execution = executeGrasp(scene, *in.grasp.gripper, r.grasp->T_W_tcp, r.opening_m, in.physics);
+  r.analytic = analyticGraspCheck(scene, *in.grasp.gripper, r.grasp->T_W_tcp, r.opening_m,
+                                  in.physics.fingerContactFriction());
+  r.execution_wall_s = std::chrono::duration<double>(Clock::now() - e0).count();
+  r.outcome = r.execution->success ? "success" : "failure";
+  return r;
+}
+
+}  // namespace probgrasp::sim

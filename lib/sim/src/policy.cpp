@@ -1,0 +1,37 @@
+#include <algorithm>
+#include <cctype>
+
+#include "probgrasp/core/error.hpp"
+#include "probgrasp/sim/loop.hpp"
+
+namespace probgrasp::sim {
+
+Policy parsePolicy(const std::string& name, const std::string& field) {
+  Policy p;
+  p.name = name;
+  if (name == "initial-view") {
+    p.motion = Motion::InitialView;
+  } else if (name == "circular") {
+    p.motion = Motion::Circular;
+  } else if (name.rfind("forced-", 0) == 0) {
+    const std::string n = name.substr(7);
+    if (n.empty() || n.size() > 4 || !std::all_of(n.begin(), n.end(), [](unsigned char c) { return std::isdigit(c); }) ||
+        std::stoi(n) < 1)
+      throwUsageError(field, "forced-N needs a whole number of views N >= 1, got '" + name + "'");
+    p.motion = Motion::Circular;
+    p.forced_views = std::stoi(n);
+  } else if (name == "antipodal-energy" || name == "cluster") {
+    // The chapter-2 evaluators inside the loop (thesis's o.w.vcpd_n analogue). Until the
+    // next-best-view exists the loop's motion is the circular scan.
+    p.motion = Motion::Circular;
+    p.evaluator = grasp::parseEvaluator(name);
+  } else if (name == "ours" || name == "ours-se" || name == "ours-rs" || name == "ours-unknown") {
+    throwUsageError(field, "policy '" + name + "' needs the next-best-view module (lib/explore), not in this build yet");
+  } else {
+    throwUsageError(field, "unknown policy '" + name +
+                               "' (expected initial-view | circular | forced-N | antipodal-energy | cluster)");
+  }
+  return p;
+}
+
+}  // namespace probgrasp::sim
