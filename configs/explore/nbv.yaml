@@ -13,13 +13,16 @@ phi_offset_deg: 0         # [deg]
 min_range_m: 0.25         # D435 minimum depth [m]
 range_margin_m: 0.01      # keeps that gap strictly greater [m]
 radius_m: 0               # > 0: a fixed sphere radius instead of the rule [m]
+# Voxels are counted in the target bbox grown by this on every side [m]; < 0 = the volume's
+# truncation distance, so the positive band around the object (Fig 35, r1) is counted.
+bbox_padding_m: -1
 # Visible voxels (Alg 3-4): rays of the sensor image scaled by this factor (thesis and
 # Breyer et al. 2022: one tenth of the sensor's resolution).
 resolution_factor: 0.1    # [1]
 step_voxels: 1            # Alg 4 march step along a ray [voxels]
-# Information gain: variance of never-observed voxels' mu in normalized units (t^2);
-# 0 = the weakest single measurement's, 1 + tau0^2 (proposed) or 1 (other variants).
-unknown_variance_normalized: 0
+# Information gain (eq 67-68): entropies of the posterior variance 1 / (W + 1/sigma0^2) of
+# mu under a Gaussian prior; never-observed voxels have sigma0^2 (lib/explore/README.md).
+prior_variance_normalized: 1   # sigma0^2 [normalized t^2]: sigma0 = one truncation distance
 # Utility (eq 69): U = (1 - gamma) H / sum|H| - gamma g / sum|g|.
 gamma: 0.05               # cost weight [1]
 check_all_reachability: true   # IK for every candidate (false: only until the best reachable one)

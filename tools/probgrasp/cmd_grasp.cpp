@@ -10,6 +10,7 @@
 
 #include "cli_common.hpp"
 #include "grasp_options.hpp"
+#include "volume_params.hpp"
 #include "probgrasp/core/error.hpp"
 #include "probgrasp/core/transform.hpp"
 #include "probgrasp/fusion/volume_file.hpp"
@@ -26,23 +27,6 @@ struct GraspOptions {
   std::string volume, bbox, out, out_mesh;
   GraspCliOptions grasp;
 };
-
-// The fusion parameters the volume was fused with, from its metadata. Keys this build does
-// not know (a newer writer) are skipped; a known key with a bad value is an error.
-fusion::FusionParams fusionParamsOf(const fusion::TsdfVolume& vol, const std::string& path) {
-  if (!vol.metadata.contains("parameters") || !vol.metadata["parameters"].is_object())
-    throwDataError(path, "metadata.parameters", "missing: write volumes with probgrasp fuse --out-volume");
-  fusion::FusionParams fp;
-  for (const auto& [key, value] : vol.metadata["parameters"].items()) {
-    try {
-      fusion::applyFusionConfig(fp, nlohmann::json{{key, value}}, path + ": metadata.parameters");
-    } catch (const DataError& e) {
-      if (std::string(e.what()).find("unknown fusion parameter") == std::string::npos) throw;
-      spdlog::debug("{}: metadata.parameters.{} not used by this build", path, key);
-    }
-  }
-  return fp;
-}
 
 Eigen::AlignedBox3d parseBox(const std::string& text, const fusion::TsdfVolume& vol) {
   const Eigen::AlignedBox3d box = parseTargetBox(text);

@@ -31,9 +31,10 @@ void rethrowAsData(const std::string& source, F&& f) {
 
 nlohmann::json PlannerParams::toJson() const {
   return {{"candidates", candidates.toJson()},
+          {"bbox_padding_m", bbox_padding_m},
           {"resolution_factor", resolution_factor},
           {"gamma", gamma},
-          {"unknown_variance_normalized", unknown_variance},
+          {"prior_variance_normalized", prior_variance},
           {"step_voxels", step_voxels},
           {"check_all_reachability", check_all_reachability}};
 }
@@ -57,17 +58,21 @@ void applyExploreConfig(PlannerParams& p, Intrinsics& sensor, const nlohmann::js
       p.candidates.range_margin_m = number(v, source, key);
     } else if (key == "radius_m") {
       p.candidates.radius_m = number(v, source, key);
+    } else if (key == "bbox_padding_m") {
+      p.bbox_padding_m = number(v, source, key);
     } else if (key == "resolution_factor") {
       p.resolution_factor = number(v, source, key);
     } else if (key == "gamma") {
       p.gamma = number(v, source, key);
-    } else if (key == "unknown_variance_normalized") {
-      p.unknown_variance = number(v, source, key);
+    } else if (key == "prior_variance_normalized") {
+      p.prior_variance = number(v, source, key);
     } else if (key == "step_voxels") {
       p.step_voxels = number(v, source, key);
     } else if (key == "check_all_reachability") {
-      if (!v.is_boolean()) throwDataError(source, key, "must be true or false");
-      p.check_all_reachability = v.get<bool>();
+      // YAML converted by the CLI keeps booleans as the strings "true" / "false".
+      if (v.is_boolean()) p.check_all_reachability = v.get<bool>();
+      else if (v.is_string() && (v == "true" || v == "false")) p.check_all_reachability = v == "true";
+      else throwDataError(source, key, "must be true or false");
     } else if (key == "sensor") {
       if (!v.is_object()) throwDataError(source, key, "must be a map {width_px, height_px, fx_px, fy_px, cx_px, cy_px}");
       nlohmann::json k = toJson(sensor);
@@ -89,6 +94,7 @@ void applyExploreConfig(PlannerParams& p, Intrinsics& sensor, const nlohmann::js
     if (!(p.resolution_factor > 0 && p.resolution_factor <= 1)) throwUsageError("resolution_factor", "must lie in (0, 1]");
     if (!(p.gamma >= 0 && p.gamma <= 1)) throwUsageError("gamma", "must lie in [0, 1]");
     if (!(p.step_voxels > 0 && p.step_voxels <= 4)) throwUsageError("step_voxels", "must lie in (0, 4] voxels");
+    if (!(p.prior_variance > 0)) throwUsageError("prior_variance_normalized", "must be > 0");
   });
 }
 
@@ -116,7 +122,6 @@ nlohmann::json toJson(const NbvResult& r, fusion::Variant variant) {
   }
   nlohmann::json j = {{"gain", gainName(r.gain)},
                       {"gain_meaning", gainMeaning(r.gain, variant)},
-                      {"unknown_variance_normalized", r.unknown_variance},
                       {"candidates", cands},
                       {"ranking", r.ranking}};
   j["chosen"] = r.chosen >= 0 ? nlohmann::json(r.chosen) : nlohmann::json(nullptr);

@@ -33,17 +33,15 @@ bool isEntropyGain(GainKind kind) { return kind == GainKind::AverageEntropy || k
 
 double gaussianEntropy(double variance) { return 0.5 * std::log(kTwoPi * variance) + 0.5; }  // eq 68
 
-double defaultUnknownVariance(const fusion::FusionParams& fp) {
-  return fp.variant == fusion::Variant::Proposed ? 1.0 + std::max(fp.tau0_sq, 0.0) : 1.0;
-}
+double posteriorVariance(double W, double prior_variance) { return 1.0 / (std::max(W, 0.0) + 1.0 / prior_variance); }
 
-double voxelGainValue(GainKind kind, const fusion::VoxelValue& v, double unknown_variance) {
+double voxelGainValue(GainKind kind, const fusion::VoxelValue& v, double prior_variance) {
   const fusion::VoxelState s = v.state();
   if (s == fusion::VoxelState::Free) return 0.0;
   switch (kind) {
     case GainKind::AverageEntropy:
     case GainKind::SummedEntropy:
-      return gaussianEntropy(s == fusion::VoxelState::Unknown ? unknown_variance : 1.0 / v.W);  // sigma^2 = 1/W
+      return gaussianEntropy(posteriorVariance(s == fusion::VoxelState::Unknown ? 0.0 : v.W, prior_variance));  // eq 68
     case GainKind::RearSide: return s == fusion::VoxelState::Measured && v.mu < 0 ? 1.0 : 0.0;
     case GainKind::UnknownCount: return s == fusion::VoxelState::Unknown ? 1.0 : 0.0;
   }
@@ -64,10 +62,11 @@ std::string gainMeaning(GainKind kind, fusion::Variant variant) {
   }
   const std::string what = kind == GainKind::AverageEntropy ? "mean over the visible voxels of " : "sum over the visible voxels of ";
   if (variant == fusion::Variant::Proposed || variant == fusion::Variant::SensorModel)
-    return what + "H = 1/2 log(2 pi sigma^2) + 1/2 with sigma^2 = 1/W the estimation variance of mu (eq 67-68); "
-                  "never observed voxels: the unknown_variance";
-  return what + "H = 1/2 log(2 pi / W) + 1/2 with W this variant's accumulated measurement weight (a count, no "
-                "variance meaning: H only falls as measurements accumulate); never observed voxels: the unknown_variance";
+    return what + "H = 1/2 log(2 pi sigma^2) + 1/2 with sigma^2 = 1/(W + 1/sigma0^2) the posterior variance of mu "
+                  "(eq 67-68: 1/W is its estimation variance; sigma0^2 the prior_variance, never observed voxels have it)";
+  return what + "H = 1/2 log(2 pi / (W + 1/sigma0^2)) + 1/2 with W this variant's accumulated measurement weight (a "
+                "count, no variance meaning: H only falls as measurements accumulate; never observed voxels have sigma0^2, "
+                "the prior_variance)";
 }
 
 }  // namespace probgrasp::explore

@@ -24,7 +24,8 @@ void checkParams(const PlannerParams& p) {
     throwUsageError("resolution_factor", "must lie in (0, 1]");
   if (!(p.gamma >= 0 && p.gamma <= 1)) throwUsageError("gamma", "must lie in [0, 1]");
   if (!(p.step_voxels > 0 && p.step_voxels <= 4)) throwUsageError("step_voxels", "must lie in (0, 4] voxels");
-  if (!std::isfinite(p.unknown_variance)) throwUsageError("unknown_variance", "must be finite");
+  if (!(p.prior_variance > 0) || !std::isfinite(p.prior_variance)) throwUsageError("prior_variance", "must be > 0 (normalized t^2)");
+  if (!std::isfinite(p.bbox_padding_m)) throwUsageError("bbox_padding_m", "must be finite");
 }
 
 void checkPose(const Transform& T, const std::string& field) {
@@ -37,17 +38,17 @@ void checkPose(const Transform& T, const std::string& field) {
 
 // Per box voxel what a visible voxel contributes under `gain` (computed once per step, not
 // once per candidate).
-std::vector<float> regionValues(const fusion::TsdfVolume& vol, const BoxRegion& region, GainKind gain, double unknown_variance) {
+std::vector<float> regionValues(const fusion::TsdfVolume& vol, const BoxRegion& region, GainKind gain, double prior_variance) {
   std::vector<float> values(static_cast<size_t>(region.voxelCount()), 0.f);
   const Eigen::Vector3i s = region.size();
-  const float unknown = static_cast<float>(voxelGainValue(gain, fusion::VoxelValue{0.f, 0.f, 0.f, 0.f}, unknown_variance));
+  const float unknown = static_cast<float>(voxelGainValue(gain, fusion::VoxelValue{0.f, 0.f, 0.f, 0.f}, prior_variance));
   parallelForChunks(static_cast<size_t>(s.z()), 1, [&](size_t z0, size_t z1) {
     for (size_t z = z0; z < z1; ++z)
       for (int y = 0; y < s.y(); ++y)
         for (int x = 0; x < s.x(); ++x) {
           const Eigen::Vector3i ijk = region.lo + Eigen::Vector3i(x, y, static_cast<int>(z));
           const auto v = vol.voxel(ijk);
-          values[static_cast<size_t>(region.local(ijk))] = v ? static_cast<float>(voxelGainValue(gain, *v, unknown_variance)) : unknown;
+          values[static_cast<size_t>(region.local(ijk))] = v ? static_cast<float>(voxelGainValue(gain, *v, prior_variance)) : unknown;
         }
   });
   return values;
@@ -92,7 +93,9 @@ ViewPlanner::ViewPlanner(const GridGeometry& grid, const Eigen::AlignedBox3d& bb
   const Eigen::AlignedBox3d workspace(vbox.min().array() - grid.voxel_size_m, vbox.max().array() + grid.voxel_size_m);
   if (!workspace.contains(bbox))
     throwUsageError("bbox", "the box reaches outside the volume (the workspace) by more than one voxel");
-  region_ = boxRegion(grid, bbox);
+  const double pad = params_.bbox_padding_m >= 0 ? params_.bbox_padding_m : grid.truncation_m;
+  counting_box_ = Eigen::AlignedBox3d(bbox.min().array() - pad, bbox.max().array() + pad);
+  region_ = boxRegion(grid, counting_box_);
   if (region_.voxelCount() == 0) throwUsageError("bbox", "the box contains no voxel centre");
   ray_image_ = reducedIntrinsics(sensor, params_.resolution_factor);
   rays_.resize(candidates_.size());
@@ -116,8 +119,8 @@ NbvResult ViewPlanner::plan(const fusion::TsdfVolume& vol, const fusion::FusionP
   const auto t0 = std::chrono::steady_clock::now();
   NbvResult out;
   out.gain = gain;
-  out.unknown_variance = params_.unknown_variance > 0 ? params_.unknown_variance : defaultUnknownVariance(fp);
-  const std::vector<float> values = regionValues(vol, region_, gain, out.unknown_variance);
+  out.variant = fp.variant;
+  const std::vector<float> values = regionValues(vol, region_, gain, params_.prior_variance);
   const size_t n = candidates_.size();
   out.candidates.resize(n);
   const Eigen::Vector3d centre = bbox_.center();

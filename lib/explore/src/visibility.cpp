@@ -9,7 +9,7 @@
 namespace probgrasp::explore {
 
 GridGeometry GridGeometry::of(const fusion::TsdfVolume& vol) {
-  return {vol.origin(), vol.voxelSize(), vol.voxelDims()};
+  return {vol.origin(), vol.voxelSize(), vol.voxelDims(), vol.truncation()};
 }
 
 Eigen::AlignedBox3d GridGeometry::box() const {
@@ -17,7 +17,7 @@ Eigen::AlignedBox3d GridGeometry::box() const {
 }
 
 bool GridGeometry::operator==(const GridGeometry& o) const {
-  return origin == o.origin && voxel_size_m == o.voxel_size_m && dims == o.dims;
+  return origin == o.origin && voxel_size_m == o.voxel_size_m && dims == o.dims && truncation_m == o.truncation_m;
 }
 
 int64_t BoxRegion::voxelCount() const {

@@ -7,7 +7,13 @@
 //   rear-side        Breyer et al. 2022: visible measured voxels with a negative distance,
 //                    i.e. behind the observed surface (ours_rs)
 //   unknown-count    visible never-observed voxels (the classic frontier count)
-// Never-observed voxels (W = 0) enter the entropies with the prior's variance.
+// The entropies use the posterior variance of mu under a Gaussian prior of variance
+// sigma0^2 (normalized units): sigma^2 = 1 / (W + 1/sigma0^2). A never-observed voxel
+// (W = 0) has the prior's variance; for W >> 1/sigma0^2 this is eq 68's 1/W. Why not 1/W
+// alone: it is infinite at W = 0, and the D435 model (note 4) gives single grazing
+// measurements sigma_t of several xi, i.e. 1/W far above any sensible prior of a value
+// bounded to [-1, 1], so "measured once" would otherwise count as more uncertain than
+// "never seen" and the average entropy would send the camera back to what it saw.
 #include <cstdint>
 #include <string>
 
@@ -26,16 +32,12 @@ bool isEntropyGain(GainKind kind);
 /// Eq 68 for a Gaussian of this variance [nats].
 double gaussianEntropy(double variance);
 
-/// The variance a never-observed voxel's mu is given (normalized units): the variance
-/// after the weakest single measurement inside the band (sigma_t = 1, i.e. sigma_z = xi),
-/// so that every voxel measured once is at least as certain as an unknown one:
-/// 1 + max(tau0^2, 0) for proposed (Alg 2: 1/W = sigma_t^2 + tau0^2), 1 for the other
-/// variants (sensor-model: 1/W = sigma_t^2; count-weighted: one count, W = 1).
-double defaultUnknownVariance(const fusion::FusionParams& fp);
+/// Posterior variance 1 / (W + 1/sigma0^2) of a voxel of weight W (W = 0: sigma0^2).
+double posteriorVariance(double W, double prior_variance);
 
-/// What one visible voxel contributes: H(v) with sigma^2 = 1/W (unknown_variance when
-/// W = 0) for the entropies; 1 or 0 for the counts. Free voxels are never visible (0).
-double voxelGainValue(GainKind kind, const fusion::VoxelValue& v, double unknown_variance);
+/// What one visible voxel contributes: H(v) with the posterior variance for the entropies;
+/// 1 or 0 for the counts. Free voxels are never visible (0).
+double voxelGainValue(GainKind kind, const fusion::VoxelValue& v, double prior_variance);
 
 /// The view's gain from the sum of its visible voxels' values and their number |V_vis|
 /// (eq 67 divides; 0 when nothing is visible).

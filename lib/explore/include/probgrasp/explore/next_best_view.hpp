@@ -32,9 +32,13 @@ namespace probgrasp::explore {
 
 struct PlannerParams {
   CandidateParams candidates;        ///< eq 61-63
+  /// The box voxels are counted in is the target bbox grown by this on every side [m];
+  /// < 0: the volume's truncation distance xi, so that the positive band around the object
+  /// (Fig 35, r1: "only mark the voxels within the positive truncation band") is inside.
+  double bbox_padding_m = -1;
   double resolution_factor = 0.1;    ///< ray image = sensor image scaled by this (thesis, Breyer et al.: 1/10) [1]
   double gamma = 0.05;               ///< eq 69 cost weight [1], in [0, 1]
-  double unknown_variance = 0;       ///< sigma^2 of never-observed voxels [normalized t^2]; <= 0: defaultUnknownVariance
+  double prior_variance = 1.0;       ///< sigma0^2 of the entropies' prior (gain.hpp) [normalized t^2]: sigma0 = xi
   double step_voxels = 1.0;          ///< Alg 4 march step [voxels]
   /// true: IK for every candidate (the JSON reports all); false: IK in descending utility
   /// order until the first reachable one (the rest stay reach_checked = false).
@@ -47,7 +51,7 @@ Intrinsics defaultSensorIntrinsics();
 
 /// Reads the configs/explore/*.yaml keys (converted to JSON): theta_deg [list], phi_count,
 /// phi_offset_deg, min_range_m, range_margin_m, radius_m, resolution_factor, gamma,
-/// unknown_variance_normalized, step_voxels, check_all_reachability, and
+/// prior_variance_normalized, bbox_padding_m, step_voxels, check_all_reachability, and
 /// sensor: {width_px, height_px, fx_px, fy_px, cx_px, cy_px}. Unknown keys and bad values
 /// are a DataError naming `source` and the key.
 void applyExploreConfig(PlannerParams& p, Intrinsics& sensor, const nlohmann::json& j, const std::string& source);
@@ -83,10 +87,10 @@ struct CandidateResult {
 
 struct NbvResult {
   GainKind gain = GainKind::AverageEntropy;
+  fusion::Variant variant = fusion::Variant::Proposed;  ///< of the volume (what H means: gainMeaning)
   std::vector<CandidateResult> candidates;  ///< in candidate order
   std::vector<int> ranking;                 ///< candidate indices by utility, descending (ties: lower index)
   int chosen = -1;                          ///< c* (eq 70): best-ranked reachable candidate, -1 when none
-  double unknown_variance = 0;              ///< the value used [normalized t^2]
   double visibility_seconds = 0, reachability_seconds = 0;
   const CandidateResult* chosenCandidate() const { return chosen >= 0 ? &candidates[static_cast<size_t>(chosen)] : nullptr; }
 };
@@ -95,7 +99,8 @@ class ViewPlanner {
  public:
   /// Prepares candidates and rays for one target. Throws UsageError naming the field when
   /// the bbox does not overlap the grid ("bbox"), reaches outside the grid by more than a
-  /// voxel (the workspace: "bbox"), or a parameter is out of range.
+  /// voxel (the workspace: "bbox"), or a parameter is out of range. Candidates are placed
+  /// around the bbox as given; voxels are counted in the padded box (bbox_padding_m).
   ViewPlanner(const GridGeometry& grid, const Eigen::AlignedBox3d& bbox, const Intrinsics& sensor,
               const PlannerParams& params = {});
 
@@ -106,6 +111,7 @@ class ViewPlanner {
 
   const std::vector<ViewCandidate>& candidates() const { return candidates_; }
   const Eigen::AlignedBox3d& bbox() const { return bbox_; }
+  const Eigen::AlignedBox3d& countingBox() const { return counting_box_; }  ///< bbox + padding
   const GridGeometry& grid() const { return grid_; }
   const BoxRegion& region() const { return region_; }
   const Intrinsics& rayImage() const { return ray_image_; }  ///< the reduced-resolution camera
@@ -115,7 +121,7 @@ class ViewPlanner {
 
  private:
   GridGeometry grid_;
-  Eigen::AlignedBox3d bbox_;
+  Eigen::AlignedBox3d bbox_, counting_box_;
   BoxRegion region_;
   Intrinsics ray_image_;
   PlannerParams params_;
@@ -135,7 +141,7 @@ Intrinsics reducedIntrinsics(const Intrinsics& k, double factor);
 /// Eq 64: unit ray direction in the camera frame through pixel (u, v).
 Eigen::Vector3d pixelRay(const Intrinsics& k, double u, double v);
 
-/// JSON of a result: gain, gain_meaning (for `variant`), unknown_variance, candidates
+/// JSON of a result: gain, gain_meaning (for `variant`), candidates
 /// (index, theta_deg, phi_deg, radius_m, pose 4x4, position_m, rays, visible_voxels, gain,
 /// cost_rad, utility, reach_checked, reachable, q_rad, reach_note), ranking, chosen.
 nlohmann::json toJson(const NbvResult& r, fusion::Variant variant);

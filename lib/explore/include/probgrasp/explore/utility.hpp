@@ -2,7 +2,7 @@
 // Utility of a view (thesis eq 69-71, THESIS-NOTES note 11).
 #include <vector>
 
-#include <Eigen/Core>
+#include <Eigen/Geometry>
 
 namespace probgrasp::explore {
 

@@ -23,6 +23,7 @@ struct GridGeometry {
   Eigen::Vector3d origin = Eigen::Vector3d::Zero();  ///< corner of voxel (0, 0, 0) [m]
   double voxel_size_m = 0;
   Eigen::Vector3i dims = Eigen::Vector3i::Zero();    ///< voxels per axis
+  double truncation_m = 0;                           ///< xi (the default bbox padding)
   static GridGeometry of(const fusion::TsdfVolume& vol);
   Eigen::AlignedBox3d box() const;
   bool operator==(const GridGeometry& o) const;
