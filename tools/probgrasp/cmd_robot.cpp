@@ -306,18 +306,21 @@ void registerRobot(CLI::App& app, GlobalOptions& g) {
         on_layer += any;
       }
       Rng rng = makeRng(g.seed, 77);
-      std::array<int, 8> hist{};
+      std::array<int, kAllInvalidReasons + 1> hist{};
       const int n = o->queries;
       for (int s = 0; s < n; ++s) {
         const size_t c = std::min(map.size() - 1, static_cast<size_t>(uniform01(rng) * static_cast<double>(map.size())));
-        Eigen::VectorXd q = m.ready;
-        q.head(kMapDims) = map.configuration(c);
-        ++hist[invalidityReasons(m, p, q) & 7u];
+        ++hist[invalidityReasons(m, p, map.configuration(c))];
       }
-      const char* names[8] = {"valid", "limit", "manipulability", "limit+manipulability", "self_collision", "limit+self_collision",
-                              "manipulability+self_collision", "all_three"};
+      const char* bit_names[4] = {"limit", "manipulability", "self_collision", "table"};
       nlohmann::json reasons;
-      for (int r = 0; r < 8; ++r) reasons[names[r]] = static_cast<double>(hist[static_cast<size_t>(r)]) / n;
+      for (unsigned r = 0; r <= kAllInvalidReasons; ++r) {
+        if (hist[r] == 0 && (r & kTableContact)) continue;  // table combinations only when they occur
+        std::string name;
+        for (unsigned b = 0; b < 4; ++b)
+          if (r & (1u << b)) name += (name.empty() ? "" : "+") + std::string(bit_names[b]);
+        reasons[name.empty() ? "valid" : name] = static_cast<double>(hist[r]) / n;
+      }
       emitResult({{"command", "robot collision-map explain"},
                   {"map", o->map},
                   {"surface_cells", map.size()},

@@ -20,8 +20,10 @@
 #include "probgrasp/core/atomic_file.hpp"
 #include "probgrasp/core/error.hpp"
 #include "probgrasp/core/parallel.hpp"
+#include "probgrasp/core/progress.hpp"
 #include "probgrasp/robot/kinematics.hpp"
 #include "probgrasp/robot/self_collision.hpp"
+#include "probgrasp/robot/validity.hpp"
 
 namespace probgrasp::robot {
 namespace {
@@ -33,18 +35,6 @@ double pointSegmentDistance(const Eigen::Vector3d& c, const Eigen::Vector3d& a, 
   const double l2 = ab.squaredNorm();
   const double t = l2 > 0 ? std::clamp((c - a).dot(ab) / l2, 0.0, 1.0) : 0.0;
   return (a + t * ab - c).norm();
-}
-
-Eigen::VectorXd fullConfiguration(const RobotModel& m, const CollisionMapParams& p, const Eigen::VectorXd& q6) {
-  Eigen::VectorXd q = m.ready;
-  for (int j = 0; j < kMapDims && j < q6.size(); ++j) q[j] = q6[j];
-  if (m.dof() > kMapDims && std::isfinite(p.fixed_last_joint_rad)) q[kMapDims] = p.fixed_last_joint_rad;
-  return q;
-}
-
-std::vector<PlaneObstacle> obstacles(const CollisionMapParams& p) {
-  if (std::isfinite(p.table_height_m)) return {PlaneObstacle{p.table_height_m, 2}};
-  return {};
 }
 
 struct Dataset {
@@ -161,42 +151,22 @@ nlohmann::json CollisionMapStats::toJson() const {
 }
 
 GridSpec makeGridSpec(const RobotModel& m, const CollisionMapParams& p) {
-  if (m.dof() < kMapDims) throwUsageError("--robot", "the collision map needs at least 6 joints");
-  if (!(p.step_rad > 0)) throwUsageError("--step-deg", "must be > 0");
+  if (m.dof() < kMapDims) throwUsageError("robot", fmt::format("the collision map needs at least 6 joints, {} has {}", m.name, m.dof()));
+  if (!(p.step_rad > 0)) throwUsageError("CollisionMapParams::step_rad", "must be > 0");
   const bool region = !p.region_lower_rad.empty() || !p.region_upper_rad.empty();
   if (region && (p.region_lower_rad.size() != kMapDims || p.region_upper_rad.size() != kMapDims))
-    throwUsageError("--region-lower/--region-upper", "need 6 values each");
+    throwUsageError("CollisionMapParams::region_lower_rad/region_upper_rad", "need 6 values each");
   GridSpec g;
   g.step = p.step_rad;
   for (int j = 0; j < kMapDims; ++j) {
     const double lo = region ? std::max(p.region_lower_rad[j], m.joints[j].lower_rad) : m.joints[j].lower_rad;
     const double hi = region ? std::min(p.region_upper_rad[j], m.joints[j].upper_rad) : m.joints[j].upper_rad;
-    if (!(hi >= lo)) throwUsageError("--region-lower/--region-upper", fmt::format("empty range for joint {}", j + 1));
+    if (!(hi >= lo)) throwUsageError("CollisionMapParams::region_lower_rad/region_upper_rad", fmt::format("empty range for joint {}", j + 1));
     g.lower[j] = lo;
     g.counts[j] = static_cast<int>(std::floor((hi - lo) / p.step_rad + 1e-9)) + 1;
-    if (g.counts[j] > 127) throwUsageError("--step-deg", "more than 127 grid values on one joint (int8 indices)");
+    if (g.counts[j] > 127) throwUsageError("CollisionMapParams::step_rad", "more than 127 grid values on one joint (int8 indices)");
   }
   return g;
-}
-
-bool configurationInvalid(const RobotModel& m, const CollisionMapParams& p, const Eigen::VectorXd& q6) {
-  const Eigen::VectorXd q = fullConfiguration(m, p, q6);
-  for (int j = 0; j < kMapDims; ++j)
-    if (q[j] - m.joints[j].lower_rad < p.limit_margin_rad || m.joints[j].upper_rad - q[j] < p.limit_margin_rad) return true;
-  const ChainPoses P = forwardKinematics(m, q);
-  if (manipulability(jacobian(m, P, m.frameId(p.frame))) < p.min_manipulability) return true;
-  return SelfCollisionChecker(m, obstacles(p)).check(P).colliding();
-}
-
-unsigned invalidityReasons(const RobotModel& m, const CollisionMapParams& p, const Eigen::VectorXd& q6) {
-  const Eigen::VectorXd q = fullConfiguration(m, p, q6);
-  unsigned r = 0;
-  for (int j = 0; j < kMapDims; ++j)
-    if (q[j] - m.joints[j].lower_rad < p.limit_margin_rad || m.joints[j].upper_rad - q[j] < p.limit_margin_rad) r |= kNearJointLimit;
-  const ChainPoses P = forwardKinematics(m, q);
-  if (manipulability(jacobian(m, P, m.frameId(p.frame))) < p.min_manipulability) r |= kLowManipulability;
-  if (SelfCollisionChecker(m, obstacles(p)).check(P).colliding()) r |= kSelfCollision;
-  return r;
 }
 
 CollisionMapParams collisionMapParamsOf(const CollisionMap& map) {
@@ -250,8 +220,8 @@ CollisionMap buildCollisionMap(const RobotModel& m, const CollisionMapParams& p_
   CollisionMapParams p = p_in;
   if (!std::isfinite(p.fixed_last_joint_rad) && m.dof() > kMapDims) p.fixed_last_joint_rad = m.ready[kMapDims];
   const GridSpec g = makeGridSpec(m, p);
-  const int frame = m.frameId(p.frame, "--frame");
-  const SelfCollisionChecker checker(m, obstacles(p));
+  const int frame = m.frameId(p.frame, "CollisionMapParams::frame");
+  const SelfCollisionChecker checker(m, tableObstacles(p));
   const size_t n1 = static_cast<size_t>(g.counts[0]);
   size_t rest = 1;
   for (int j = 1; j < kMapDims; ++j) rest *= static_cast<size_t>(g.counts[j]);
@@ -279,14 +249,15 @@ CollisionMap buildCollisionMap(const RobotModel& m, const CollisionMapParams& p_
   std::vector<std::uint8_t> limit1(n1);
   for (size_t i1 = 0; i1 < n1; ++i1) {
     const double q1 = g.lower[0] + static_cast<double>(i1) * g.step;
-    limit1[i1] = (q1 - m.joints[0].lower_rad < p.limit_margin_rad || m.joints[0].upper_rad - q1 < p.limit_margin_rad);
+    limit1[i1] = nearJointLimit(m.joints[0], q1, p.limit_margin_rad);
   }
   std::vector<std::uint8_t> invalid(total, 0);
   std::atomic<size_t> n_invalid{0};
   const size_t grain = std::max<size_t>(1, rest / 512);
+  Progress progress("collision map", rest);  // stderr, on a TTY only
   parallelForChunks(rest, grain, [&](size_t begin, size_t end) {
     ChainPoses P;
-    Eigen::VectorXd q = fullConfiguration(m, p, Eigen::VectorXd::Zero(kMapDims));
+    Eigen::VectorXd q = mapConfiguration(m, p, Eigen::VectorXd::Zero(kMapDims));
     size_t local_invalid = 0;
     for (size_t r = begin; r < end; ++r) {
       size_t rem = r;
@@ -295,7 +266,7 @@ CollisionMap buildCollisionMap(const RobotModel& m, const CollisionMapParams& p_
         const int ij = static_cast<int>(rem % static_cast<size_t>(g.counts[j]));
         rem /= static_cast<size_t>(g.counts[j]);
         q[j] = g.lower[j] + ij * g.step;
-        if (q[j] - m.joints[j].lower_rad < p.limit_margin_rad || m.joints[j].upper_rad - q[j] < p.limit_margin_rad) inv = true;
+        if (nearJointLimit(m.joints[j], q[j], p.limit_margin_rad)) inv = true;
       }
       q[0] = 0.0;
       std::uint8_t* cells = invalid.data() + r * n1;
@@ -304,12 +275,7 @@ CollisionMap buildCollisionMap(const RobotModel& m, const CollisionMapParams& p_
         inv = manipulability(jacobian(m, P, frame)) < p.min_manipulability;
         for (size_t k = 0; !inv && k < arm_pairs.size(); ++k) inv = checker.pairDistance(P, arm_pairs[k]) < 0;
         // The table plane is joint-1 invariant too (rotation about z keeps heights).
-        for (size_t c = 0; !inv && std::isfinite(p.table_height_m) && c < m.capsules.size(); ++c) {
-          if (m.capsules[c].frame < 2) continue;
-          Eigen::Vector3d a0, a1;
-          checker.capsuleInBase(P, static_cast<int>(c), a0, a1);
-          inv = std::min(a0.z(), a1.z()) - p.table_height_m - m.capsules[c].radius_m < 0;
-        }
+        if (!inv) inv = checker.obstacleDistance(P) < 0;
       }
       if (inv) {
         std::memset(cells, 1, n1);
@@ -335,7 +301,9 @@ CollisionMap buildCollisionMap(const RobotModel& m, const CollisionMapParams& p_
       for (size_t i1 = 0; i1 < n1; ++i1) local_invalid += cells[i1];
     }
     n_invalid += local_invalid;
+    progress.advance(end - begin);
   });
+  progress.finish();
   std::vector<std::int8_t> surface = surfaceCells(g, invalid);
   const double grid_bytes = static_cast<double>(invalid.size());
   invalid.clear();
@@ -414,7 +382,7 @@ Eigen::VectorXd CollisionMap::configuration(size_t i) const {
 }
 
 void CollisionMap::buildIndex(int leaf_size, int parts) {
-  if (leaf_size < 1) throwUsageError("--leaf-size", "must be >= 1");
+  if (leaf_size < 1) throwUsageError("CollisionMapParams::leaf_size", "must be >= 1");
   if (parts <= 0) parts = defaultParts(count_);
   parts = static_cast<int>(std::min<size_t>({static_cast<size_t>(parts), std::max<size_t>(count_, 1), 64}));
   index_.reset();

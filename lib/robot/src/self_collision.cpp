@@ -68,7 +68,7 @@ double SelfCollisionChecker::pairDistance(const ChainPoses& poses, int pair) con
                          model_.capsules[static_cast<size_t>(ib)].radius_m);
 }
 
-CollisionReport SelfCollisionChecker::check(const ChainPoses& poses) const {
+CollisionReport SelfCollisionChecker::checkPairs(const ChainPoses& poses) const {
   CollisionReport rep;
   // Capsules in the base frame, computed once.
   const size_t nc = model_.capsules.size();
@@ -83,15 +83,28 @@ CollisionReport SelfCollisionChecker::check(const ChainPoses& poses) const {
       rep.pair = static_cast<int>(k);
     }
   }
+  return rep;
+}
+
+double SelfCollisionChecker::obstacleDistance(const ChainPoses& poses) const {
+  double best = std::numeric_limits<double>::infinity();
   for (const PlaneObstacle& o : obstacles_)
-    for (size_t i = 0; i < nc; ++i) {
+    for (size_t i = 0; i < model_.capsules.size(); ++i) {
       if (model_.capsules[i].frame < o.first_frame) continue;
-      const double d = std::min(P0[i].z(), P1[i].z()) - o.height_m - model_.capsules[i].radius_m;
-      if (d < rep.min_distance_m) {
-        rep.min_distance_m = d;
-        rep.pair = -1;
-      }
+      Eigen::Vector3d p0, p1;
+      capsuleInBase(poses, static_cast<int>(i), p0, p1);
+      best = std::min(best, std::min(p0.z(), p1.z()) - o.height_m - model_.capsules[i].radius_m);
     }
+  return best;
+}
+
+CollisionReport SelfCollisionChecker::check(const ChainPoses& poses) const {
+  CollisionReport rep = checkPairs(poses);
+  const double d = obstacleDistance(poses);
+  if (d < rep.min_distance_m) {
+    rep.min_distance_m = d;
+    rep.pair = -1;
+  }
   return rep;
 }
 

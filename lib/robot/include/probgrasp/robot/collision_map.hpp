@@ -61,13 +61,21 @@ struct GridSpec {
 };
 GridSpec makeGridSpec(const RobotModel& m, const CollisionMapParams& p);
 
-/// Brute-force validity of one configuration (the definition the build must reproduce).
-bool configurationInvalid(const RobotModel& m, const CollisionMapParams& p, const Eigen::VectorXd& q);
+/// The full configuration the map evaluates for grid point q6 (its first 6 joints): the
+/// ready pose with joint 7 at p.fixed_last_joint_rad (the ready value when NaN).
+Eigen::VectorXd mapConfiguration(const RobotModel& m, const CollisionMapParams& p, const Eigen::VectorXd& q6);
+
+/// Brute-force validity of one grid point (the definition the build must reproduce): the
+/// reasons below at mapConfiguration(q6), joint limits on the 6 grid joints only. A real
+/// (7-joint) solution is checked with solutionInvalid (validity.hpp) instead.
+bool configurationInvalid(const RobotModel& m, const CollisionMapParams& p, const Eigen::VectorXd& q6);
 
 /// Why a configuration is invalid, every reason that holds (0: valid; configurationInvalid
 /// is reasons != 0). For the surface-cell breakdown of `robot collision-map explain`.
-enum InvalidReason : unsigned { kNearJointLimit = 1, kLowManipulability = 2, kSelfCollision = 4 };
-unsigned invalidityReasons(const RobotModel& m, const CollisionMapParams& p, const Eigen::VectorXd& q);
+/// kSelfCollision: a collision pair; kTableContact: a capsule below the table plane.
+enum InvalidReason : unsigned { kNearJointLimit = 1, kLowManipulability = 2, kSelfCollision = 4, kTableContact = 8 };
+constexpr unsigned kAllInvalidReasons = 15;
+unsigned invalidityReasons(const RobotModel& m, const CollisionMapParams& p, const Eigen::VectorXd& q6);
 
 class CollisionMap {
  public:

@@ -40,6 +40,10 @@ class SelfCollisionChecker {
   /// Minimum signed distance over all pairs (and obstacles) at the given poses.
   CollisionReport check(const ChainPoses& poses) const;
   CollisionReport check(const Eigen::VectorXd& q) const;
+  /// The collision pairs alone (no obstacles).
+  CollisionReport checkPairs(const ChainPoses& poses) const;
+  /// Smallest signed distance of a capsule to an obstacle plane (+inf without obstacles).
+  double obstacleDistance(const ChainPoses& poses) const;
   /// Signed distance of one collision pair.
   double pairDistance(const ChainPoses& poses, int pair) const;
   /// Capsule endpoints in the base frame.
