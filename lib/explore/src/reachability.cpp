@@ -1,10 +1,9 @@
 #include "reachability.hpp"
 
-#include <algorithm>
 #include <cmath>
 
 #include "probgrasp/core/error.hpp"
-#include "probgrasp/robot/collision_map.hpp"
+#include "probgrasp/robot/validity.hpp"
 
 namespace probgrasp::explore {
 
@@ -19,20 +18,13 @@ robot::IkParams RobotState::defaultIkParams() {
 namespace detail {
 namespace {
 
-// The validity of a full joint vector. TODO(explore): robot::solutionInvalid from
-// probgrasp/robot/validity.hpp (h/robot) once merged; until then configurationInvalid
-// with joint 7 held at the solution's value checks the same joint vector.
-unsigned invalidity(const robot::RobotModel& m, robot::CollisionMapParams p, const Eigen::VectorXd& q) {
-  if (m.dof() > robot::kMapDims) p.fixed_last_joint_rad = q[robot::kMapDims];
-  return robot::invalidityReasons(m, p, q.head(std::min<int>(m.dof(), robot::kMapDims)));
-}
-
 std::string reasonText(unsigned r) {
   std::string s;
   auto add = [&](const char* t) { s += (s.empty() ? "" : ", ") + std::string(t); };
   if (r & robot::kNearJointLimit) add("near a joint limit");
   if (r & robot::kLowManipulability) add("low manipulability");
-  if (r & robot::kSelfCollision) add("collision");
+  if (r & robot::kSelfCollision) add("self-collision");
+  if (r & robot::kTableContact) add("table contact");
   return "invalid: " + s;
 }
 
@@ -59,7 +51,7 @@ Reach checkReachability(const RobotState& robot, const Transform& T_W_C, int can
     out.note = "no IK solution";
     return out;
   }
-  const unsigned why = invalidity(m, robot.validity, r.q);
+  const unsigned why = robot::solutionInvalidityReasons(m, robot.validity, r.q);  // the exact check of the full q
   if (why) {
     out.note = reasonText(why);
     return out;
