@@ -14,6 +14,7 @@ loop:
   workspace_size_m: 0.3        # Table 9: TSDF cube edge
   workspace_below_table_m: 0.03
   bbox_margin_m: 0.01          # the simulator's target bbox grown by this
+  sensor_noise: true           # false: exact depth (the noise-free control)
 physics:
   object_friction: 0.2         # thesis 5.4
   finger_friction: 0.5         # thesis 5.4 (Bullet multiplies: 0.1 at a finger)

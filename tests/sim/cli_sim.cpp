@@ -27,7 +27,7 @@ std::string slurp(const std::string& p) {
 TEST(SimCli, UsageErrors) {
   EXPECT_EQ(runCli("sim --setup tabletop --policy circular --trials 1").code, 2);
   EXPECT_EQ(runCli("sim --setup single --policy nope --trials 1").code, 2);
-  EXPECT_EQ(runCli("sim --setup single --policy ours --trials 1").code, 2);
+  EXPECT_EQ(runCli("sim --setup single --policy ours-x --trials 1").code, 2);
   EXPECT_EQ(runCli("sim --setup single --policy circular --trials 0").code, 2);
   EXPECT_EQ(runCli("sim --setup single --policy circular --trials 2 --shard 2/2").code, 2);
   EXPECT_EQ(runCli("sim --setup single --policy circular --trials 1 --sim-config /nonexistent.yaml").code, 1);

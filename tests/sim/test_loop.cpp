@@ -1,5 +1,5 @@
-// The closed loop: determinism for any thread count, a stop at the first evaluation when
-// the volume already holds a grasp, the abort after the view limit, policy names.
+// The closed loop: determinism for any thread count, the abort after the view limit (with
+// the timeline's frame count, simulated time and 5 cm/s path), policy names, bad inputs.
 #include <gtest/gtest.h>
 
 #include "probgrasp/core/error.hpp"
@@ -14,7 +14,11 @@ TEST(Loop, PolicyAndSetupNames) {
   EXPECT_EQ(parsePolicy("forced-12").forced_views, 12);
   EXPECT_EQ(parsePolicy("cluster").evaluator, grasp::Evaluator::Cluster);
   EXPECT_EQ(parsePolicy("antipodal-energy").evaluator, grasp::Evaluator::AntipodalEnergy);
-  for (const char* bad : {"", "nope", "forced-", "forced-0", "forced-x", "forced-3a", "ours"})
+  EXPECT_EQ(parsePolicy("ours").motion, Motion::NextBestView);
+  EXPECT_EQ(parsePolicy("ours-rs").gain, explore::GainKind::RearSide);
+  EXPECT_EQ(parsePolicy("ours-unknown").gain, explore::GainKind::UnknownCount);
+  EXPECT_EQ(parsePolicy("cluster").motion, Motion::NextBestView);
+  for (const char* bad : {"", "nope", "forced-", "forced-0", "forced-x", "forced-3a", "ours-x"})
     EXPECT_THROW(parsePolicy(bad), UsageError) << bad;
   EXPECT_EQ(parseSetup("clutter"), Setup::Clutter);
   EXPECT_THROW(parseSetup("tabletop"), UsageError);
@@ -48,6 +52,20 @@ TEST(Loop, SameSeedSameLineForAnyThreadCount) {
   EXPECT_EQ(a, b);
   const std::string c = toJson(runTrial(s, parsePolicy("circular"), fx.in, 4), false).dump();
   EXPECT_NE(a, c);  // another noise seed, other frames
+}
+
+TEST(Loop, NextBestViewMovesTheCameraAtTheLinearSpeedAndIsDeterministic) {
+  SimScene s = test::boxScene(Eigen::Vector3d(0.12, 0.12, 0.12), 0.2);  // never graspable
+  test::placeStartCamera(s, 50, 180, 0.45);
+  test::LoopFixture fx;
+  fx.in.loop.max_views = 3;
+  const TrialResult a = runTrial(s, parsePolicy("ours"), fx.in, 5);
+  EXPECT_EQ(a.outcome, "abort");
+  EXPECT_EQ(a.views, 3);
+  // Two policy periods of motion after the first plan, at most 5 cm/s.
+  EXPECT_GT(a.distance_m, 0.0);
+  EXPECT_LE(a.distance_m, 0.05 * 0.4 + 1e-3);
+  EXPECT_EQ(toJson(a, false).dump(), toJson(runTrial(s, parsePolicy("ours"), fx.in, 5), false).dump());
 }
 
 TEST(Loop, BadInputsAreErrors) {

@@ -136,8 +136,9 @@ void registerSim(CLI::App& app, GlobalOptions& g) {
       "sim", "Closed-loop grasping in simulation (thesis 5.4, Table 10): one JSON line per trial; see lib/sim/README.md");
   sub->add_option("--setup", o->setup, "single (one YCB object) | clutter (four boxes / cylinders)")->required();
   sub->add_option("--policy", o->policy,
-                  "initial-view | circular | forced-N (no stop before N views) | antipodal-energy | cluster "
-                  "(ours, ours-se, ours-rs, ours-unknown need lib/explore)")
+                  "initial-view | circular | forced-N (circular, no stop before N views) | ours (next best view, "
+                  "average entropy) | ours-se (summed entropy) | ours-rs (rear side) | ours-unknown (unknown "
+                  "voxels) | antipodal-energy | cluster (ours' views with that evaluator)")
       ->required();
   sub->add_option("--trials", o->trials, "Number of trials N [1] (scene seeds derived from --seed and the index)")
       ->required();

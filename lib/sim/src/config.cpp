@@ -66,7 +66,8 @@ SimConfig loadSimConfig(const std::string& path, const SimConfig& defaults) {
                {"control_rate_hz", set(l.control_rate_hz)}, {"linear_speed_m_s", set(l.linear_speed_m_s)},
                {"view_candidates", set(l.view_candidates)}, {"max_views", set(l.max_views)},
                {"p_threshold", set(l.p_threshold)}, {"workspace_size_m", set(l.workspace_size_m)},
-               {"workspace_below_table_m", set(l.workspace_below_table_m)}, {"bbox_margin_m", set(l.bbox_margin_m)}},
+               {"workspace_below_table_m", set(l.workspace_below_table_m)}, {"bbox_margin_m", set(l.bbox_margin_m)},
+               {"sensor_noise", set(l.sensor_noise)}},
               path);
   if (!resolution.empty()) {
     if (resolution == "640x480") l.width_px = 640, l.height_px = 480;

@@ -145,12 +145,22 @@ TrialResult runTrial(const SimScene& scene, const Policy& policy, const TrialInp
                                                                       std::cos(theta0)));
   };
   int goal_index = 1;
-  Eigen::Vector3d goal = candidate(goal_index);
+  Eigen::Vector3d goal = policy.motion == Motion::NextBestView ? cam.T.translation() : candidate(goal_index);
+  std::optional<explore::ViewPlanner> nbv;
+  if (policy.motion == Motion::NextBestView)
+    nbv.emplace(explore::GridGeometry::of(integrator->volume()), scene.targetObject().worldBounds(), k, in.nbv);
 
   grasp::GraspParams gp = in.grasp.params;
   gp.evaluator = policy.evaluator;
   gp.pairs.p_threshold = lp.p_threshold;
 
+  sensor::DepthNoiseParams noise = in.noise;
+  if (!lp.sensor_noise) {
+    noise.gaussian = false;
+    noise.material_noise = false;
+    noise.edges.enabled = false;
+    noise.max_sigma_m = 0;
+  }
   RenderedView view;
   const double frame_dt = 1.0 / lp.sensor_rate_hz, control_dt = 1.0 / lp.control_rate_hz;
   double clock = 0;  // camera time [s]
@@ -176,7 +186,7 @@ TrialResult runTrial(const SimScene& scene, const Policy& policy, const TrialInp
       f.index = frame;
       f.timestamp_s = frame * frame_dt;
       f.T_W_C = cam.T;
-      f.depth = sensor::applyDepthNoise(view, k, *in.noise_model, in.noise, seed, static_cast<std::uint64_t>(frame));
+      f.depth = sensor::applyDepthNoise(view, k, *in.noise_model, noise, seed, static_cast<std::uint64_t>(frame));
       f.source = "sim frame " + std::to_string(frame);
       addMs(r.stage_total_ms, "noise", msSince(a));
       a = Clock::now();
@@ -202,8 +212,21 @@ TrialResult runTrial(const SimScene& scene, const Policy& policy, const TrialInp
       break;
     }
     if (policy.motion == Motion::InitialView || r.views >= lp.max_views) break;
-    // Next view: the circular scan's next candidate once the current one is reached.
-    if ((cam.T.translation() - goal).norm() < 1e-3) goal = candidate(++goal_index);
+    if (nbv) {
+      // Next best view (eq 70), re-planned every policy step; the camera heads for it on
+      // the candidates' sphere.
+      a = Clock::now();
+      const explore::NbvResult v = nbv->plan(integrator->volume(), integrator->params(), cam.T, policy.gain);
+      addMs(r.stage_total_ms, "nbv", msSince(a));
+      if (const explore::CandidateResult* c = v.chosenCandidate()) {
+        goal = c->view.T_W_C.translation();
+        cam.radius = (goal - cam.centre).norm();
+      }
+      r.policy_step_ms.back() = msSince(step0);
+    } else if ((cam.T.translation() - goal).norm() < 1e-3) {
+      // The circular scan's next candidate once the current one is reached.
+      goal = candidate(++goal_index);
+    }
   }
   r.st_sim_s = clock;
   r.distance_m = cam.travelled_m;

@@ -21,15 +21,19 @@ Policy parsePolicy(const std::string& name, const std::string& field) {
     p.motion = Motion::Circular;
     p.forced_views = std::stoi(n);
   } else if (name == "antipodal-energy" || name == "cluster") {
-    // The chapter-2 evaluators inside the loop (thesis's o.w.vcpd_n analogue). Until the
-    // next-best-view exists the loop's motion is the circular scan.
-    p.motion = Motion::Circular;
+    // The chapter-2 evaluators inside our loop (the thesis's o.w.vcpd_n analogue).
+    p.motion = Motion::NextBestView;
     p.evaluator = grasp::parseEvaluator(name);
   } else if (name == "ours" || name == "ours-se" || name == "ours-rs" || name == "ours-unknown") {
-    throwUsageError(field, "policy '" + name + "' needs the next-best-view module (lib/explore), not in this build yet");
+    p.motion = Motion::NextBestView;
+    p.gain = name == "ours"      ? explore::GainKind::AverageEntropy
+             : name == "ours-se" ? explore::GainKind::SummedEntropy
+             : name == "ours-rs" ? explore::GainKind::RearSide
+                                 : explore::GainKind::UnknownCount;
   } else {
     throwUsageError(field, "unknown policy '" + name +
-                               "' (expected initial-view | circular | forced-N | antipodal-energy | cluster)");
+                               "' (expected initial-view | circular | forced-N | ours | ours-se | ours-rs | "
+                               "ours-unknown | antipodal-energy | cluster)");
   }
   return p;
 }

@@ -8,11 +8,11 @@
 // look-at (eq 81-82); after `max_views` policy steps it aborts. A stop executes the grasp
 // in Bullet (execution.hpp) and checks it analytically.
 //
-// Simplification (documented in README): the camera moves kinematically on the view
-// sphere at the control rate (eq 81 with proj_S, eq 82 as an instantaneous look-at that
-// neglects omega_z); the arm's joints, the repulsive null-space controller and the
+// Simplification (documented in README): the camera moves kinematically towards the
+// chosen view at the control rate (eq 81 with proj_S, eq 82 as an instantaneous look-at
+// that neglects omega_z); the arm's joints, the repulsive null-space controller and the
 // path to the pre-grasp (OMPL) are not simulated yet, so the outcome "no-path" never
-// occurs.
+// occurs, and the next-best-view planner runs without a robot (every view reachable).
 #include <cstdint>
 #include <memory>
 #include <optional>
@@ -23,6 +23,7 @@
 
 #include "probgrasp/core/depth_frame.hpp"
 #include "probgrasp/core/intrinsics.hpp"
+#include "probgrasp/explore/next_best_view.hpp"
 #include "probgrasp/fusion/fusion.hpp"
 #include "probgrasp/grasp/planner.hpp"
 #include "probgrasp/sensor/depth_noise.hpp"
@@ -36,6 +37,7 @@ namespace probgrasp::sim {
 enum class Motion {
   InitialView,  ///< stays at the start view; one evaluation, then grasp or abort
   Circular,     ///< the fixed scan: view candidates on a circle around the target (thesis 2.2)
+  NextBestView, ///< lib/explore's ViewPlanner each policy step (thesis 4.3, eq 66-71)
 };
 
 struct Policy {
@@ -43,9 +45,11 @@ struct Policy {
   Motion motion = Motion::Circular;
   int forced_views = 0;      ///< no stop before this many views (forced-N)
   grasp::Evaluator evaluator = grasp::Evaluator::Probabilistic;
+  explore::GainKind gain = explore::GainKind::AverageEntropy;  ///< NextBestView only
 };
-/// The policy names this build knows; UsageError naming `field` for others (the
-/// next-best-view policies ours, ours-se, ours-rs, ours-unknown need lib/explore).
+/// initial-view | circular | forced-N | ours (average entropy, eq 67) | ours-se (summed
+/// entropy) | ours-rs (rear side) | ours-unknown (unknown-voxel count) | antipodal-energy |
+/// cluster (ours' exploration with that chapter-2 evaluator); UsageError naming `field`.
 Policy parsePolicy(const std::string& name, const std::string& field = "policy");
 
 /// Loop parameters (configs/sim/*.yaml section `loop`); units in the names.
@@ -64,6 +68,9 @@ struct LoopParams {
   double workspace_size_m = 0.3;         ///< Table 9: TSDF cube edge
   double workspace_below_table_m = 0.03; ///< cube starts this far below the table top
   double bbox_margin_m = 0.01;           ///< the simulator's target bbox, grown by this
+  /// false = exact depth (no Gaussian, material or edge noise; still quantised): the
+  /// noise-free control run beside the D435 one.
+  bool sensor_noise = true;
   Intrinsics intrinsics() const;
   void validate(const std::string& source) const;
 };
@@ -85,6 +92,7 @@ struct TrialInputs {
   sensor::DepthNoiseParams noise;    ///< applied to every frame
   GraspContext grasp;
   PhysicsParams physics;
+  explore::PlannerParams nbv;        ///< the next-best-view policies' planner
 };
 
 /// One trial's result; `toJson(r, false)` has only deterministic fields.
