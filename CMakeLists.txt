@@ -17,8 +17,8 @@ option(PROBGRASP_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(PROBGRASP_WITH_OPEN3D "Build the Open3D 0.16 peer fusion variant" ON)
 option(PROBGRASP_WITH_ROSBAG "Read ROS bag v2 / RealSense recordings (rosbag_storage)" ON)
 option(PROBGRASP_SANITIZE "AddressSanitizer + UndefinedBehaviorSanitizer build" OFF)
-set(PROBGRASP_SHARED_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared" CACHE PATH
-    "The read-only shared material (datasets, golden values); tests skip without it")
+# Where `cmake --install` puts the data features read (datasets/ycb), below the prefix.
+set(PROBGRASP_INSTALL_DATASETS "share/probgrasp/datasets")
 
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(ProbgraspWarnings)

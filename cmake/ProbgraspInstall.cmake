@@ -11,3 +11,7 @@ write_basic_package_version_file(${PROJECT_BINARY_DIR}/probgraspConfigVersion.cm
 install(FILES ${PROJECT_BINARY_DIR}/probgraspConfig.cmake ${PROJECT_BINARY_DIR}/probgraspConfigVersion.cmake
   cmake/ProbgraspDependencies.cmake DESTINATION lib/cmake/probgrasp)
 install(DIRECTORY configs/ DESTINATION share/probgrasp/configs)
+# The data features read at run time (synth:tabletop's YCB objects, with their licences);
+# lib/synth looks here when its source tree's datasets/ is gone.
+install(DIRECTORY datasets/ycb DESTINATION ${PROBGRASP_INSTALL_DATASETS})
+install(FILES datasets/README.md DESTINATION ${PROBGRASP_INSTALL_DATASETS})

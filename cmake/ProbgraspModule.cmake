@@ -27,14 +27,13 @@ function(probgrasp_add_module)
 endfunction()
 
 # probgrasp_add_test(NAME test_x SOURCES ... DEPS ...): one GoogleTest executable, its
-# tests discovered by CTest. PROBGRASP_SHARED_DIR and the source dir reach tests as
-# compile definitions so tests can read ../shared and skip cleanly without it.
+# tests discovered by CTest. The source dir reaches tests as a compile definition: the
+# data they read is in the repository (datasets/, tests/data/) and a missing file fails.
 function(probgrasp_add_test)
   cmake_parse_arguments(T "" "NAME" "SOURCES;DEPS" ${ARGN})
   add_executable(${T_NAME} ${T_SOURCES})
   target_link_libraries(${T_NAME} PRIVATE ${T_DEPS} GTest::gtest GTest::gtest_main probgrasp_warnings)
   target_compile_definitions(${T_NAME} PRIVATE
-    PROBGRASP_SHARED_DIR="${PROBGRASP_SHARED_DIR}"
     PROBGRASP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     PROBGRASP_TEST_TMP="${PROJECT_BINARY_DIR}/test-tmp")
   gtest_discover_tests(${T_NAME} DISCOVERY_TIMEOUT 120 WORKING_DIRECTORY ${PROJECT_BINARY_DIR}
@@ -46,5 +45,5 @@ function(probgrasp_add_bench)
   cmake_parse_arguments(B "" "NAME" "SOURCES;DEPS" ${ARGN})
   add_executable(${B_NAME} ${B_SOURCES})
   target_link_libraries(${B_NAME} PRIVATE ${B_DEPS} benchmark::benchmark probgrasp_warnings)
-  target_compile_definitions(${B_NAME} PRIVATE PROBGRASP_SHARED_DIR="${PROBGRASP_SHARED_DIR}")
+  target_compile_definitions(${B_NAME} PRIVATE PROBGRASP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endfunction()

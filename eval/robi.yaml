@@ -2,7 +2,7 @@
 # (Tables 3-5, Fig 28):  probgrasp eval eval/robi.yaml --robi-root /data/ROBI --out robi.json
 #
 # ROBI itself is not shipped (download it from the ROBI website; layout in
-# ../shared/datasets/robi/ROBI_Dataset_Structure.txt). Each scene below becomes
+# datasets/robi/ROBI_Dataset_Structure.txt). Each scene below becomes
 #   noisy: robi:ROOT/OBJECT/Scene_N?sensor=Ensenso
 #   GT:    robi:ROOT/OBJECT/Scene_N?gt=1&sensor=Ensenso
 # CHECK AGAINST YOUR DOWNLOAD: the thesis does not list the scenes or the object ->
@@ -11,7 +11,7 @@
 # README (ground-truth depth for scenes 1-9, see io::robiGtViewToSensorView) and are an
 # assumption: edit them, and list only scenes that have GT_Depth_Raw/.
 description: ROBI scenes with ground-truth depth (Ensenso), thesis Table 3 settings
-root: ../../shared/datasets/robi   # relative to this file; --robi-root overrides
+root: ../datasets/robi             # relative to this file (holds ROBI's cam/ files); --robi-root overrides
 sensor: Ensenso                    # ROBI sensor folder (GT depth exists for Ensenso only)
 noisy_views: all                   # all | gt_subset (fuse only noisy views that have a GT view)
 

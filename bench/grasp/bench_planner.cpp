@@ -1,6 +1,6 @@
 // planGrasps time versus the number of surface points, on objects fused at the simulation
 // scale (0.3 m cube, 80^3 voxels, Table 9): procedural shapes always, YCB meshes from
-// $PROBGRASP_SHARED_DIR/datasets/ycb when present (visual mesh, else the collision mesh,
+// the repository's datasets/ycb (visual mesh, else the collision mesh,
 // with the URDF's mesh scale). One thread (the target: median < 10 ms on one core
 // for a single YCB object). Counters: the planner's stage times per call [ms], surface
 // crossings in the box, contacts kept, pairs, pose resolutions, best P_fc.
@@ -182,11 +182,14 @@ int main(int argc, char** argv) {
   objects.emplace_back("box_4x6x8cm", geometry::makeBox({0.04, 0.06, 0.08}));
   objects.emplace_back("cylinder_r2.5_h10cm", geometry::makeCylinder(0.025, 0.10, 64));
   objects.emplace_back("sphere_r3cm", geometry::makeSphere(0.03));
-  const fs::path ycb = fs::path(PROBGRASP_SHARED_DIR) / "datasets" / "ycb";
+  const fs::path ycb = fs::path(PROBGRASP_SOURCE_DIR) / "datasets" / "ycb";
   for (const char* name : {"YcbMustardBottle", "YcbTomatoSoupCan", "YcbGelatinBox", "YcbPottedMeatCan", "YcbBanana",
                            "YcbPowerDrill"}) {
     const fs::path dir = ycb / name;
-    if (!fs::exists(dir / "model.urdf")) continue;
+    if (!fs::exists(dir / "model.urdf")) {
+      std::fprintf(stderr, "bench_planner: %s missing (the repository's YCB objects)\n", (dir / "model.urdf").c_str());
+      return 1;
+    }
     const fs::path visual = dir / "textured_simple_reoriented.obj";
     const fs::path mesh = fs::exists(visual) ? visual : dir / "collision_vhacd.obj";
     try {

@@ -1,5 +1,5 @@
 # Franka Emika Panda hand (franka_description end_effectors/common/franka_hand.xacro, the
-# copy in ../shared/datasets/robots/panda/description) as boxes for the grasp planner.
+# copy in datasets/robots/panda/description) as boxes for the grasp planner.
 #
 # Frames. The xacro's hand frame sits on the flange rotated Rz(-pi/4) (datasets/README.md
 # "Robot facts"); hand_tcp is +0.1034 m along the hand's z (xacro tcp_xyz). The planner's TCP

@@ -10,8 +10,10 @@ if(BULLET_FOUND)
   target_link_libraries(probgrasp_synth PRIVATE ${BULLET_LIBRARIES})
   target_compile_definitions(probgrasp_synth PRIVATE PROBGRASP_SYNTH_HAS_BULLET=1)
 endif()
-# synth:tabletop reads YCB model.urdf files (urdfdom) and falls back to the compiled-in
-# shared folder for them (PROBGRASP_SHARED_DIR/datasets/ycb).
+# synth:tabletop reads YCB model.urdf files (urdfdom) from the repository's datasets/ycb,
+# or the installed copy (cmake/ProbgraspInstall.cmake) when the source tree is gone.
 target_include_directories(probgrasp_synth SYSTEM PRIVATE ${urdfdom_INCLUDE_DIRS})
 target_link_libraries(probgrasp_synth PRIVATE ${urdfdom_LIBRARIES})
-target_compile_definitions(probgrasp_synth PRIVATE PROBGRASP_SHARED_DIR="${PROBGRASP_SHARED_DIR}")
+target_compile_definitions(probgrasp_synth PRIVATE
+  PROBGRASP_SOURCE_DATASETS_DIR="${PROJECT_SOURCE_DIR}/datasets"
+  PROBGRASP_INSTALL_DATASETS_DIR="${CMAKE_INSTALL_PREFIX}/${PROBGRASP_INSTALL_DATASETS}")

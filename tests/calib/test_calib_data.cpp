@@ -1,4 +1,4 @@
-// Hand-eye inputs (pose files, intrinsics, folders) and the shared real data set.
+// Hand-eye inputs (pose files, intrinsics, folders) and the repository's real data set.
 #include <filesystem>
 #include <fstream>
 
@@ -6,6 +6,7 @@
 
 #include "probgrasp/calib/calib_data.hpp"
 #include "probgrasp/core/error.hpp"
+#include "../common/repo_data.hpp"
 
 namespace probgrasp::calib {
 namespace {
@@ -99,10 +100,19 @@ TEST(CalibrationFolder, UnreadableImagesAreDataErrors) {
   EXPECT_THROW(calibrateHandEyeFromDirectory(d.string(), parseTargetSpec("chessboard:9x6:0.02"), cam, {}), DataError);
 }
 
-TEST(SharedHandEyeSet, MeetsTheOriginProjectsAcceptance) {
-  const fs::path dir = fs::path(PROBGRASP_SHARED_DIR) / "datasets/handeye/industrial_calibration_10x10";
-  if (!fs::exists(dir / "cal_data.yaml")) GTEST_SKIP() << dir << " absent";
-  const auto cam = readCameraIntrinsics((dir / "cal_data.yaml").string());
+TEST(RealHandEyeSet, MeetsTheOriginProjectsAcceptance) {
+  const fs::path dir = probgrasp::test_support::repoPath("datasets/handeye/industrial_calibration_10x10");
+  // The set's own intrinsics file (its README's nominal values) agrees with cal_data.yaml's.
+  const auto cam = readCameraIntrinsics(probgrasp::test_support::repoPath("datasets/handeye/industrial_calibration_10x10/intrinsics.yaml").string());
+  const auto listed = readCameraIntrinsics((dir / "cal_data.yaml").string());
+  for (auto [got, want] : {std::pair{cam.k.fx, listed.k.fx}, std::pair{cam.k.fy, listed.k.fy},
+                           std::pair{cam.k.cx, listed.k.cx}, std::pair{cam.k.cy, listed.k.cy}})
+    EXPECT_EQ(got, want);
+  EXPECT_EQ(cam.k.fx, 550.0);
+  EXPECT_EQ(cam.k.cy, 240.0);
+  EXPECT_EQ(cam.k.width, 640);
+  EXPECT_EQ(cam.k.height, 480);
+  EXPECT_TRUE(cam.distortion.empty());
   const auto run = calibrateHandEyeFromDirectory(dir.string(), parseTargetSpec("mcircles:10x10:0.0254"), cam, {});
   const auto& r = run.result;
   EXPECT_TRUE(run.rejected.empty());

@@ -1,5 +1,5 @@
 // Target specs and detection on rendered images (exact projection of a known pose), plus
-// the modified circle grid detector on the shared industrial_calibration images.
+// the modified circle grid detector on the repository's industrial_calibration images.
 #include <filesystem>
 #include <functional>
 
@@ -8,6 +8,7 @@
 #include "probgrasp/calib/target.hpp"
 #include "probgrasp/core/error.hpp"
 #include "synthetic_views.hpp"
+#include "../common/repo_data.hpp"
 
 namespace probgrasp::calib {
 namespace {
@@ -163,9 +164,8 @@ TEST(TargetDetection, UnreadableImageIsDataError) {
   EXPECT_THROW(readGrayImage("/nonexistent/image.png"), DataError);
 }
 
-TEST(TargetDetection, SharedIndustrialCalibrationImages) {
-  const std::filesystem::path dir = std::filesystem::path(PROBGRASP_SHARED_DIR) / "datasets/handeye/industrial_calibration_10x10/images";
-  if (!std::filesystem::exists(dir)) GTEST_SKIP() << dir << " absent";
+TEST(TargetDetection, IndustrialCalibrationImages) {
+  const std::filesystem::path dir = probgrasp::test_support::repoPath("datasets/handeye/industrial_calibration_10x10/images");
   const auto spec = parseTargetSpec("mcircles:10x10:0.0254");
   int found = 0;
   for (int i = 0; i < 15; ++i) {

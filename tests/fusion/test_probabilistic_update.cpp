@@ -1,4 +1,4 @@
-// Alg 2 against the independent reference states in ../shared/reference/golden, and
+// Alg 2 against the independent reference states in tests/data/golden, and
 // against direct batch computations (eq 42 with known variances; eq 26; eq 33-34).
 #include <filesystem>
 #include <fstream>
@@ -8,15 +8,13 @@
 
 #include "probgrasp/core/random.hpp"
 #include "probgrasp/fusion/probabilistic_update.hpp"
+#include "../common/repo_data.hpp"
 
 using namespace probgrasp;
 using namespace probgrasp::fusion;
 
 TEST(ProbabilisticUpdate, MatchesGoldenStatesInDoubleAndFloat) {
-  const std::filesystem::path golden = std::filesystem::path(PROBGRASP_SHARED_DIR) / "reference/golden/alg2_updates.json";
-  if (!std::filesystem::exists(golden)) GTEST_SKIP() << "shared golden values not found at " << golden;
-  nlohmann::json j;
-  std::ifstream(golden) >> j;
+  const nlohmann::json j = probgrasp::test_support::goldenJson("alg2_updates.json");
   ASSERT_GE(j["sequences"].size(), 5u);
   for (const auto& seq : j["sequences"]) {
     auto d = ProbabilisticState<double>::prior(seq["tau0_sq"], seq["v0"]);

@@ -5,7 +5,7 @@
 //  - a whole dense integration (row gather + kernels) against a per-voxel loop written
 //    the plain way (project, test, update one voxel at a time), bit for bit;
 //  - the sparse volume's blocks against the per-pixel band definition (p +- xi);
-//  - the row kernel of Alg 2 against the independent golden states (../shared);
+//  - the row kernel of Alg 2 against the independent golden states (tests/data/golden);
 //  - NoiseModel::sigmaBatch against sigma(), bit for bit (odd lengths: the scalar tail).
 #include <array>
 #include <cmath>
@@ -25,6 +25,7 @@
 #include "analytic_scenes.hpp"
 #include "probgrasp/fusion/fusion.hpp"
 #include "probgrasp/sensor/noise_model.hpp"
+#include "../common/repo_data.hpp"
 
 using namespace probgrasp;
 using namespace probgrasp::fusion;
@@ -121,10 +122,7 @@ TEST(UpdateKernel, BylowRowsEqualScalarBitForBit) {
 TEST(UpdateKernel, ProposedRowMatchesGoldenAlg2States) {
   // The kernel the volume runs, fed the golden sequences directly (t in normalized units:
   // psi = t with 1/xi = 1), one sequence per lane, lanes of shorter sequences masked off.
-  const std::filesystem::path golden = std::filesystem::path(PROBGRASP_SHARED_DIR) / "reference/golden/alg2_updates.json";
-  if (!std::filesystem::exists(golden)) GTEST_SKIP() << "shared golden values not found at " << golden;
-  nlohmann::json j;
-  std::ifstream(golden) >> j;
+  const nlohmann::json j = probgrasp::test_support::goldenJson("alg2_updates.json");
   const auto& seqs = j["sequences"];
   ASSERT_GE(seqs.size(), 5u);
   ASSERT_LE(seqs.size(), size_t(kBlockSide));

@@ -1,5 +1,5 @@
 // Mesh loading (OBJ with polygons and groups, STL ascii/binary, PLY, DAE with node
-// transforms), PLY writing, bad files, and the YCB banana when the shared data exists.
+// transforms), PLY writing, bad files, and the repository's YCB banana.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -16,6 +16,7 @@
 #include "probgrasp/core/error.hpp"
 #include "probgrasp/geometry/mesh_io.hpp"
 #include "probgrasp/geometry/procedural.hpp"
+#include "../common/repo_data.hpp"
 
 namespace probgrasp::geometry {
 namespace {
@@ -358,10 +359,8 @@ ObjStats scanObj(const fs::path& p) {
 }
 
 TEST(MeshIo, YcbBananaMeshes) {
-  const fs::path dir = fs::path(PROBGRASP_SHARED_DIR) / "datasets/ycb/YcbBanana";
   for (const char* name : {"textured_simple_reoriented.obj", "collision_vhacd.obj"}) {
-    const fs::path p = dir / name;
-    if (!fs::exists(p)) GTEST_SKIP() << p << " not present";
+    const fs::path p = probgrasp::test_support::repoPath(std::string("datasets/ycb/YcbBanana/") + name);
     const ObjStats stats = scanObj(p);
     const TriangleMesh m = loadMesh(p.string());
     EXPECT_EQ(m.triangleCount(), stats.triangles) << name;  // nothing lost or duplicated

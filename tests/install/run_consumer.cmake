@@ -3,6 +3,13 @@ execute_process(COMMAND ${CMAKE_COMMAND} --install ${BUILD_DIR} --prefix ${PREFI
 if(NOT rc EQUAL 0)
   message(FATAL_ERROR "cmake --install failed: ${rc}")
 endif()
+# The data features read at run time is installed too (synth:tabletop's YCB objects).
+foreach(f share/probgrasp/datasets/ycb/YcbBanana/model.urdf share/probgrasp/datasets/ycb/LICENSE.YCB
+          share/probgrasp/datasets/README.md)
+  if(NOT EXISTS ${PREFIX}/${f})
+    message(FATAL_ERROR "cmake --install did not install ${f}")
+  endif()
+endforeach()
 execute_process(COMMAND ${CMAKE_COMMAND} -S ${CONSUMER_SRC} -B ${CONSUMER_BUILD} -DCMAKE_PREFIX_PATH=${PREFIX}
   -DPython3_EXECUTABLE=/usr/bin/python3 RESULT_VARIABLE rc)
 if(NOT rc EQUAL 0)

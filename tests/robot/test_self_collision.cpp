@@ -12,6 +12,7 @@
 #include "probgrasp/core/random.hpp"
 #include "probgrasp/robot/self_collision.hpp"
 #include "robot_test_util.hpp"
+#include "../common/repo_data.hpp"
 
 using namespace probgrasp::robot;
 using probgrasp::robot::test::panda;
@@ -100,8 +101,7 @@ TEST(SelfCollision, TablePlane) {
 // the capsules overlap too, and capsule distances track the mesh distances (they are
 // smaller, by at most the padding plus the capsules' looseness).
 TEST(SelfCollision, CapsulesAreConservativeAgainstFclOnCollisionMeshes) {
-  const std::string dir = std::string(PROBGRASP_SHARED_DIR) + "/datasets/robots/panda/meshes/collision";
-  if (!std::filesystem::exists(dir + "/link0.stl")) GTEST_SKIP() << "shared Panda meshes absent";
+  const std::string dir = probgrasp::test_support::repoPath("datasets/robots/panda/meshes/collision").string();
   using Bvh = fcl::BVHModel<fcl::OBBRSSd>;
   auto load = [&](const std::string& name) {
     Assimp::Importer imp;

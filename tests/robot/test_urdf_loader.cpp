@@ -13,6 +13,7 @@
 #include "probgrasp/core/random.hpp"
 #include "probgrasp/robot/kinematics.hpp"
 #include "robot_test_util.hpp"
+#include "../common/repo_data.hpp"
 
 using namespace probgrasp::robot;
 using probgrasp::robot::test::panda;
@@ -118,8 +119,7 @@ TEST(UrdfLoader, ChainFromDhTableMatchesDhModelFk) {
 // The published franka_description joint origins (robots_fer_kinematics.yaml, the numbers
 // the real URDF is generated from) against the DH model.
 TEST(UrdfLoader, PublishedFrankaOriginsMatchDhModelFk) {
-  const std::string yaml = std::string(PROBGRASP_SHARED_DIR) + "/datasets/robots/panda/description/robots_fer_kinematics.yaml";
-  if (!std::filesystem::exists(yaml)) GTEST_SKIP() << "no " << yaml;
+  const std::string yaml = probgrasp::test_support::repoPath("datasets/robots/panda/description/robots_fer_kinematics.yaml").string();
   const YAML::Node k = YAML::LoadFile(yaml);
   std::vector<UrdfJoint> joints;
   for (int i = 1; i <= 8; ++i) {

@@ -1,4 +1,4 @@
-// Noise-model values at the reference points of ../shared/reference/golden/noise_models.json
+// Noise-model values at the reference points of tests/data/golden/noise_models.json
 // (computed independently), closed-form values, and config loading.
 #include <cmath>
 #include <filesystem>
@@ -9,16 +9,14 @@
 
 #include "probgrasp/core/error.hpp"
 #include "probgrasp/sensor/noise_model.hpp"
+#include "../common/repo_data.hpp"
 
 using namespace probgrasp;
 using namespace probgrasp::sensor;
 namespace fs = std::filesystem;
 
 TEST(NoiseModel, MatchesGoldenReferenceValues) {
-  const fs::path golden = fs::path(PROBGRASP_SHARED_DIR) / "reference/golden/noise_models.json";
-  if (!fs::exists(golden)) GTEST_SKIP() << "shared golden values not found at " << golden;
-  nlohmann::json j;
-  std::ifstream(golden) >> j;
+  const nlohmann::json j = probgrasp::test_support::goldenJson("noise_models.json");
   AhnD435Model d435;
   NguyenKinectModel kinect;
   ASSERT_GT(j["values"].size(), 10u);

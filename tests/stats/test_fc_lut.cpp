@@ -1,6 +1,6 @@
 // The force-closure table (eq 98-106, note 16) against an independent deterministic
 // quadrature of the projected normal density (projected_normal_quadrature.hpp) and the
-// shared golden values; limits, monotonicity, look-up, file format, the pair product.
+// golden values of tests/data/golden; limits, monotonicity, look-up, file format, the pair product.
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -13,6 +13,7 @@
 #include "probgrasp/core/random.hpp"
 #include "probgrasp/stats/fc_lut.hpp"
 #include "projected_normal_quadrature.hpp"
+#include "../common/repo_data.hpp"
 
 using namespace probgrasp;
 using namespace probgrasp::stats;
@@ -35,13 +36,7 @@ fs::path tmpDir() {
   return d;
 }
 
-nlohmann::json golden() {
-  const fs::path p = fs::path(PROBGRASP_SHARED_DIR) / "reference/golden/fc_probability.json";
-  if (!fs::exists(p)) return nullptr;
-  nlohmann::json j;
-  std::ifstream(p) >> j;
-  return j;
-}
+nlohmann::json golden() { return probgrasp::test_support::goldenJson("fc_probability.json"); }
 }  // namespace
 
 TEST(ProjectedNormalQuadrature, IsNormalizedAndHasTheUniformLimit) {
@@ -52,7 +47,6 @@ TEST(ProjectedNormalQuadrature, IsNormalizedAndHasTheUniformLimit) {
 
 TEST(ProjectedNormalQuadrature, MatchesGoldenValues) {
   const auto g = golden();
-  if (g.is_null()) GTEST_SKIP() << "shared golden values not found";
   ASSERT_DOUBLE_EQ(g["friction_angle_deg"].get<double>(), 25.0);
   for (const auto& pt : g["points"]) {
     const double a = pt["angle_rad"], r = pt["ratio"], p = pt["p"];
@@ -81,7 +75,6 @@ TEST(FcLut, FullTableMatchesQuadratureAtEveryNode) {
 
 TEST(FcLut, LookUpMatchesGoldenValues) {
   const auto g = golden();
-  if (g.is_null()) GTEST_SKIP() << "shared golden values not found";
   const FcLut& lut = defaultTable();
   for (const auto& pt : g["points"]) {
     const double a = pt["angle_rad"], r = pt["ratio"], p = pt["p"];

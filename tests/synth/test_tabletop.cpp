@@ -1,6 +1,6 @@
 // synth:tabletop: parameters, layout (objects resting on the table, no overlaps), cameras
 // on the hemisphere looking at the target, the noise-free recording against the analytic
-// table plane, determinism, YCB models (skipped without ../shared), bad input.
+// table plane, determinism, the repository's YCB models, bad input.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -16,6 +16,7 @@
 #include "probgrasp/synth/synth.hpp"
 #include "probgrasp/synth/tabletop_scene.hpp"
 #include "probgrasp/synth/ycb_model.hpp"
+#include "../common/repo_data.hpp"
 
 namespace fs = std::filesystem;
 using namespace probgrasp;
@@ -348,8 +349,7 @@ TEST(TabletopYcb, MissingObjectNamesTheFoldersTried) {
 }
 
 TEST(TabletopYcb, MustardBottleStandsOnTheTable) {
-  const fs::path root = fs::path(PROBGRASP_SHARED_DIR) / "datasets" / "ycb";
-  if (!fs::exists(root / "YcbMustardBottle" / "model.urdf")) GTEST_SKIP() << "no " << root;
+  const fs::path root = probgrasp::test_support::repoPath("datasets/ycb");
   const YcbModel m = loadYcbModel(findYcbObject("YcbMustardBottle", root.string()));
   EXPECT_EQ(m.mesh_path.filename(), "textured_simple_reoriented.obj");
   // The YCB mustard bottle is about 19 cm tall and 9.5 x 5.5 cm wide (Calli et al. 2015).
@@ -361,10 +361,8 @@ TEST(TabletopYcb, MustardBottleStandsOnTheTable) {
   EXPECT_NEAR(l.target_bounds.center().x(), 0.5, 1e-6);
 
   // A scaled model without the visual mesh: YcbChipsCan (collision_vhacd.obj, scale 0.95 0.95 1).
-  if (fs::exists(root / "YcbChipsCan" / "collision_vhacd.obj")) {
-    const YcbModel c = loadYcbModel(findYcbObject("YcbChipsCan", root.string()));
-    EXPECT_EQ(c.mesh_path.filename(), "collision_vhacd.obj");
-    EXPECT_NEAR(c.scale.x(), 0.95, 1e-12);
-    EXPECT_NEAR(c.scale.z(), 1.0, 1e-12);
-  }
+  const YcbModel c = loadYcbModel(findYcbObject("YcbChipsCan", root.string()));
+  EXPECT_EQ(c.mesh_path.filename(), "collision_vhacd.obj");
+  EXPECT_NEAR(c.scale.x(), 0.95, 1e-12);
+  EXPECT_NEAR(c.scale.z(), 1.0, 1e-12);
 }

@@ -1,4 +1,4 @@
-// ROBI camera files: cam/<Sensor>_DEPTH.yml (plain YAML map, see ../shared/datasets/robi/cam).
+// ROBI camera files: cam/<Sensor>_DEPTH.yml (plain YAML map, see datasets/robi/cam).
 #include <cmath>
 #include <sstream>
 

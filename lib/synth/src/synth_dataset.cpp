@@ -125,7 +125,7 @@ namespace {
 std::string tabletopCacheEntryName(const io::DatasetSpec& spec) {
   const TabletopParams p = tabletopParamsFromSpec(spec);
   const std::string config = spec.has("config") ? readFile(spec.get("config")) : "";
-  // A YCB target's mesh lives outside the repository: its resolved file and size are part
+  // A YCB target's mesh may come from any ycb_root: its resolved file and size are part
   // of the key, so another ycb_root (or an updated mesh) never reuses a stale entry.
   std::string mesh;
   if (p.isYcb()) {
@@ -273,8 +273,9 @@ std::unique_ptr<Sequence> openTabletop(const io::DatasetSpec& spec) {
   nlohmann::json info;
   try {
     info = nlohmann::json::parse(readFile(info_path.string()));
-    // Boxes as x0,y0,z0,x1,y1,z1 [m], ready for `fuse --bounds` and `grasp/replay --bbox`:
-    // the target's world bbox and the Table 9 workspace cube around it.
+    // Boxes as x0,y0,z0,x1,y1,z1 [m], ready for `fuse --bounds` and `grasp/replay --bbox`
+    // (`dataset info` prints them as JSON arrays): the target's world bbox and the Table 9
+    // workspace cube around it.
     meta.extra["target_bbox_m"] = boxText(info.at("target_bbox_m"));
     meta.extra["workspace_bounds_m"] = boxText(info.at("workspace_bounds_m"));
     meta.extra["target_mesh"] = info.at("target_mesh").get<std::string>();

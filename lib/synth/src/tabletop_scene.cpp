@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
+#include "probgrasp/core/progress.hpp"
 #include "probgrasp/core/random.hpp"
 #include "probgrasp/geometry/renderer.hpp"
 #include "probgrasp/synth/tabletop_scene.hpp"
@@ -75,6 +76,8 @@ io::RobiSceneData generateTabletopScene(const TabletopParams& p, TabletopLayout*
   RenderedView view;
   const int per_view = p.frames_per_view;
   const double dwell_s = p.dwellTime();
+  // A sensor-rate scene (e.g. 16 x 30 frames) takes tens of seconds: a bar on a terminal.
+  Progress progress("synth:tabletop frames", views.size() * static_cast<size_t>(per_view));
   for (size_t v = 0; v < views.size(); ++v) {
     renderer.renderInto(k, views[v].T_W_C, view, p.max_render_depth_m);
     // One exact frame per view: every frame of a view shares it (a static camera).
@@ -94,6 +97,7 @@ io::RobiSceneData generateTabletopScene(const TabletopParams& p, TabletopLayout*
       g.source += " (noise-free ground truth)";
       data.frames.push_back(std::move(f));
       data.gt_frames.push_back(std::move(g));
+      progress.advance();
     }
     if (exact_depth) exact_depth->push_back(view.depth);
   }

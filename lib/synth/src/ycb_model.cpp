@@ -3,6 +3,7 @@
 // bake the URDF element's scale and origin into the vertices.
 #include "probgrasp/synth/ycb_model.hpp"
 
+#include <algorithm>
 #include <cstdlib>
 
 #include <urdf_parser/urdf_parser.h>
@@ -44,16 +45,47 @@ void consider(const std::shared_ptr<Element>& e, const std::string& file, MeshEl
   out.origin = toIsometry(e->origin);
 }
 
+urdf::ModelInterfaceSharedPtr parseUrdf(const fs::path& urdf_path) {
+  urdf::ModelInterfaceSharedPtr model;
+  try {
+    model = urdf::parseURDFFile(urdf_path.string());
+  } catch (const std::exception& e) {
+    throwDataError(urdf_path.string(), "", std::string("cannot parse URDF: ") + e.what());
+  }
+  if (!model || !model->getRoot()) throwDataError(urdf_path.string(), "robot", "cannot parse URDF (no root link)");
+  return model;
+}
+
 }  // namespace
 
 std::vector<fs::path> ycbRootCandidates(const std::string& explicit_root) {
   if (!explicit_root.empty()) return {fs::path(explicit_root)};
   std::vector<fs::path> roots;
   if (const char* env = std::getenv("PROBGRASP_YCB_DIR"); env && *env) roots.emplace_back(env);
-#ifdef PROBGRASP_SHARED_DIR
-  roots.push_back(fs::path(PROBGRASP_SHARED_DIR) / "datasets" / "ycb");
-#endif
+  // The repository's copy (datasets/ycb of the source tree this library was built from),
+  // then the installed one (cmake --install puts it under PREFIX/share/probgrasp/datasets):
+  // next to the running program's bin/ (an installed tree that was moved), else the
+  // configured prefix.
+  roots.push_back(fs::path(PROBGRASP_SOURCE_DATASETS_DIR) / "ycb");
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  if (!ec) {
+    const fs::path next_to_exe = exe.parent_path().parent_path() / "share" / "probgrasp" / "datasets" / "ycb";
+    if (next_to_exe != fs::path(PROBGRASP_INSTALL_DATASETS_DIR) / "ycb") roots.push_back(next_to_exe);
+  }
+  roots.push_back(fs::path(PROBGRASP_INSTALL_DATASETS_DIR) / "ycb");
   return roots;
+}
+
+fs::path findYcbRoot(const std::string& explicit_root) {
+  const auto roots = ycbRootCandidates(explicit_root);
+  std::string tried;
+  std::error_code ec;
+  for (const auto& r : roots) {
+    if (fs::is_directory(r, ec)) return r;
+    tried += (tried.empty() ? "" : ", ") + r.string();
+  }
+  throw DataError("YCB objects: no folder found (tried " + tried + "; set ycb_root= in the spec or PROBGRASP_YCB_DIR)");
 }
 
 fs::path findYcbObject(const std::string& name, const std::string& explicit_root) {
@@ -64,7 +96,6 @@ fs::path findYcbObject(const std::string& name, const std::string& explicit_root
     if (fs::is_regular_file(r / name / "model.urdf", ec)) return r / name;
     tried += (tried.empty() ? "" : ", ") + (r / name).string();
   }
-  if (tried.empty()) tried = "none: no ycb_root= given, PROBGRASP_YCB_DIR unset, no compiled-in shared folder";
   throw DataError("YCB object '" + name + "': no " + name + "/model.urdf found (folders tried: " + tried +
                   "; set ycb_root= in the spec or PROBGRASP_YCB_DIR)");
 }
@@ -73,13 +104,7 @@ YcbModel loadYcbModel(const fs::path& dir) {
   YcbModel m;
   m.name = dir.filename().string();
   const fs::path urdf_path = dir / "model.urdf";
-  urdf::ModelInterfaceSharedPtr model;
-  try {
-    model = urdf::parseURDFFile(urdf_path.string());
-  } catch (const std::exception& e) {
-    throwDataError(urdf_path.string(), "", std::string("cannot parse URDF: ") + e.what());
-  }
-  if (!model || !model->getRoot()) throwDataError(urdf_path.string(), "robot", "cannot parse URDF (no root link)");
+  const urdf::ModelInterfaceSharedPtr model = parseUrdf(urdf_path);
   std::error_code ec;
   const bool visual = fs::is_regular_file(dir / kVisualMesh, ec);
   const std::string file = visual ? kVisualMesh : kCollisionMesh;
@@ -114,6 +139,28 @@ YcbModel loadYcbModel(const fs::path& dir) {
   }
   // A mirroring scale (negative) is rejected above, so faces stay outward.
   return m;
+}
+
+std::vector<YcbObjectInfo> listYcbObjects(const fs::path& root) {
+  std::error_code ec;
+  if (!fs::is_directory(root, ec)) throwDataError(root.string(), "", "not a folder");
+  std::vector<YcbObjectInfo> out;
+  for (const auto& e : fs::directory_iterator(root)) {
+    const fs::path urdf_path = e.path() / "model.urdf";
+    if (!e.is_directory() || !fs::is_regular_file(urdf_path, ec)) continue;
+    const auto model = parseUrdf(urdf_path);
+    YcbObjectInfo o;
+    o.name = e.path().filename().string();
+    o.dir = e.path();
+    o.visual_mesh = fs::is_regular_file(e.path() / kVisualMesh, ec);
+    o.mesh_path = e.path() / (o.visual_mesh ? kVisualMesh : kCollisionMesh);
+    const auto& inertial = model->getRoot()->inertial;
+    if (!inertial || !(inertial->mass > 0)) throwDataError(urdf_path.string(), "inertial.mass", "missing or not positive [kg]");
+    o.mass_kg = inertial->mass;
+    out.push_back(o);
+  }
+  std::sort(out.begin(), out.end(), [](const YcbObjectInfo& a, const YcbObjectInfo& b) { return a.name < b.name; });
+  return out;
 }
 
 }  // namespace probgrasp::synth

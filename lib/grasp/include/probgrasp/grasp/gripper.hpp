@@ -1,6 +1,6 @@
 #pragma once
 // A parallel-jaw gripper as boxes (configs/grippers/*.yaml; the Panda hand's collision
-// boxes from ../shared/datasets/robots/panda/description).
+// boxes from datasets/robots/panda/description).
 //
 // TCP frame (every grasp pose is this frame in world):
 //   origin  = the grasp centre, midway between the two finger pads' contact surfaces;

@@ -1,6 +1,6 @@
 #pragma once
 // The ROBI bin-picking dataset in its real layout (Yang et al. 2021; layout in
-// ../shared/datasets/robi/ROBI_Dataset_Structure.txt):
+// datasets/robi/ROBI_Dataset_Structure.txt):
 //   ROOT/OBJECT/Scene_N/{Ensenso,RealSense}/list.txt
 //   .../Depth/DEPTH_view_K.png (16-bit, depth_unit mm per count) + DEPTH_view_K.json (cam_pose, camera in world)
 //   ROOT/OBJECT/Scene_N/GT_world2obj.json (object poses), GT_Depth_Raw/ (ground-truth depth)

@@ -35,7 +35,7 @@ struct TabletopParams {
   int objects = 1;                  ///< target + objects-1 procedural distractors
   std::string sensor = "d435";      ///< noise model name (sensor::makeNoiseModel)
   std::string resolution = "640x480";  ///< 640x480 | 1280x720 (D435 depth/colour modes)
-  std::string ycb_root;             ///< spec key ycb_root (empty: env, then the compiled-in share)
+  std::string ycb_root;             ///< spec key ycb_root (empty: env, then the repository / installed datasets/ycb)
 
   // --- table (a thin box, top at table_top_z_m) ---
   Eigen::Vector2d table_size_m{1.0, 1.0};
