@@ -214,6 +214,9 @@ TEST(Bag, CorruptAndTruncatedBagsAreDataErrors) {
       ADD_FAILURE() << p << " opened";
     } catch (const DataError& e) {
       EXPECT_NE(std::string(e.what()).find(p.filename().string()), std::string::npos) << e.what();
+      // A missing file is named as missing, not as a broken bag.
+      const bool missing = p.filename() == "missing.bag";
+      EXPECT_EQ(std::string(e.what()).find("does not exist") != std::string::npos, missing) << e.what();
     }
   }
 }

@@ -209,6 +209,7 @@ TEST(SurfacePly, BinaryAndAsciiRoundTrip) {
     writeSurfacePly(f, pts, ascii);
     const std::string text = readAll(f);
     EXPECT_NE(text.find("property float sigma\nproperty float weight\n"), std::string::npos);
+    EXPECT_NE(text.find("sigma in truncation units"), std::string::npos);  // the header names its unit
     const auto back = readSurfacePly(f);
     ASSERT_EQ(back.size(), pts.size());
     for (size_t i = 0; i < pts.size(); ++i) {

@@ -1,4 +1,6 @@
 #include <cmath>
+#include <fstream>
+#include <iterator>
 #include <set>
 
 #include <gtest/gtest.h>
@@ -210,6 +212,12 @@ TEST(RobiWriter, RoundTripIsExact) {
   EXPECT_TRUE(fs::exists(root / "cam" / "Ensenso_DEPTH.yml"));
   EXPECT_TRUE(fs::exists(root / "models" / "part_0.ply"));
   EXPECT_FALSE(fs::exists(root / "models" / "part_1.ply"));  // shares part_0's mesh
+  {  // The model file says what it holds: millimetres (the ROBI convention), also in the metadata.
+    std::ifstream in(root / "models" / "part_0.ply");
+    std::string header((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    header = header.substr(0, header.find("end_header"));
+    EXPECT_NE(header.find("comment probgrasp mesh, millimetres"), std::string::npos) << header;
+  }
   const std::string scene = (root / "Synth" / "Scene_2").string();
   for (bool gt : {false, true}) {
     auto seq = openDataset("robi:" + scene + (gt ? "?gt=1" : ""));
@@ -223,6 +231,7 @@ TEST(RobiWriter, RoundTripIsExact) {
       EXPECT_DOUBLE_EQ(f.timestamp_s, frames[i].timestamp_s);
     }
     EXPECT_EQ(seq->metadata().category, "glossy");
+    EXPECT_EQ(seq->metadata().extra.at("model_unit"), "mm");
     const auto& objects = seq->scene().objects;
     ASSERT_EQ(objects.size(), 2u);
     for (size_t i = 0; i < 2; ++i) {

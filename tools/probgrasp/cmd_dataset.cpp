@@ -1,4 +1,4 @@
-// `probgrasp dataset info|convert|synth` (CLI.md): parse flags, call one lib/io (or
+// `probgrasp dataset info|convert|objects|synth` (CLI.md): parse flags, call one lib/io (or
 // lib/synth) function, print its JSON.
 #include <filesystem>
 
@@ -9,6 +9,7 @@
 #include "probgrasp/io/directory_format.hpp"
 #if PROBGRASP_HAS_SYNTH
 #include "probgrasp/synth/synth.hpp"
+#include "probgrasp/synth/ycb_model.hpp"
 #endif
 
 namespace probgrasp::cli {
@@ -27,6 +28,10 @@ struct ConvertParams {
   std::string spec;
   std::string out;
   bool overwrite = false;
+};
+struct ObjectsParams {
+  std::string ycb_root;
+  std::string out;
 };
 struct SynthParams {
   std::string name;
@@ -76,6 +81,37 @@ void registerDatasetCommands(CLI::App& app, GlobalOptions& g) {
                                {"objects", seq->scene().objects.size()},
                                {"parameters", {{"spec", spec.canonical()}, {"overwrite", convert->overwrite}}}};
       emitResult(result, "", g);
+    });
+  });
+
+  auto objects = std::make_shared<ObjectsParams>();
+  auto* objects_cmd = dataset->add_subcommand(
+      "objects", "List the YCB objects synth:tabletop?object=NAME can use, as JSON: name, whether a visual mesh "
+                 "is present (else the collision mesh is used), mass [kg] from model.urdf");
+  objects_cmd->add_option("--ycb-root", objects->ycb_root,
+                          "YCB folder (default: $PROBGRASP_YCB_DIR, else the repository's datasets/ycb, else the "
+                          "installed share/probgrasp/datasets/ycb)");
+  objects_cmd->add_option("--out", objects->out, "Write the JSON here (atomically) instead of stdout");
+  objects_cmd->callback([objects, &g] {
+    setAction([objects, &g] {
+#if PROBGRASP_HAS_SYNTH
+      const std::filesystem::path root = synth::findYcbRoot(objects->ycb_root);
+      nlohmann::json list = nlohmann::json::array();
+      for (const auto& o : synth::listYcbObjects(root))
+        list.push_back({{"name", o.name},
+                        {"visual_mesh", o.visual_mesh},
+                        {"mesh", o.mesh_path.filename().string()},
+                        {"mass_kg", o.mass_kg}});
+      nlohmann::json result = {{"ycb_root", root.string()},
+                               {"count", list.size()},
+                               {"mesh_unit", "m"},
+                               {"objects", list},
+                               {"parameters", {{"ycb_root", objects->ycb_root}}}};
+      emitResult(result, objects->out, g);
+#else
+      (void)g;
+      throw DataError("dataset objects: this build has no lib/synth");
+#endif
     });
   });
 

@@ -1,8 +1,12 @@
 #include "probgrasp/core/sequence.hpp"
 
+#include <stdexcept>
+#include <string>
+
 #include <nlohmann/json.hpp>
 
 #include "probgrasp/core/error.hpp"
+#include "probgrasp/core/progress.hpp"
 
 namespace probgrasp {
 
@@ -15,6 +19,47 @@ DepthFrame InMemorySequence::frame(size_t i) const {
                                             std::to_string(frames_.size()) + " frames)");
   return frames_[i];
 }
+
+namespace {
+
+/// One `extra` value as JSON: readers keep their facts as text (SequenceMetadata), and a
+/// script wants numbers as numbers. Text that is an integer becomes a JSON integer, a
+/// decimal number a JSON number, comma-separated numbers (boxes x0,y0,z0,x1,y1,z1) a JSON
+/// array; anything else stays a string.
+nlohmann::json extraValue(const std::string& text) {
+  const auto number = [](const std::string& t, nlohmann::json& out) {
+    if (t.empty() || t.find_first_not_of("0123456789+-.eE") != std::string::npos) return false;
+    size_t used = 0;
+    try {
+      if (t.find_first_of(".eE") == std::string::npos) {
+        const long long v = std::stoll(t, &used);
+        out = v;
+      } else {
+        const double v = std::stod(t, &used);
+        out = v;
+      }
+    } catch (const std::exception&) {
+      return false;
+    }
+    return used == t.size();
+  };
+  nlohmann::json single;
+  if (number(text, single)) return single;
+  if (text.find(',') == std::string::npos) return text;
+  nlohmann::json list = nlohmann::json::array();
+  size_t start = 0;
+  while (true) {
+    const size_t end = text.find(',', start);
+    nlohmann::json v;
+    if (!number(text.substr(start, end == std::string::npos ? std::string::npos : end - start), v)) return text;
+    list.push_back(v.is_number_integer() ? nlohmann::json(v.get<double>()) : v);
+    if (end == std::string::npos) break;
+    start = end + 1;
+  }
+  return list;
+}
+
+}  // namespace
 
 nlohmann::json describeSequence(const Sequence& seq) {
   const auto& k = seq.intrinsics();
@@ -33,8 +78,10 @@ nlohmann::json describeSequence(const Sequence& seq) {
   Eigen::AlignedBox3d positions;
   double t0 = 0, t1 = 0;
   size_t valid_pixels = 0, pixels = 0;
+  Progress progress("read frames", seq.size());
   for (size_t i = 0; i < seq.size(); ++i) {
     const DepthFrame f = seq.frame(i);
+    progress.advance();
     positions.extend(f.T_W_C.translation());
     if (i == 0) t0 = f.timestamp_s;
     t1 = f.timestamp_s;
@@ -50,7 +97,11 @@ nlohmann::json describeSequence(const Sequence& seq) {
   nlohmann::json objects = nlohmann::json::array();
   for (const auto& o : seq.scene().objects) objects.push_back(toJson(o));
   j["objects"] = objects;
-  if (!meta.extra.empty()) j["extra"] = meta.extra;
+  if (!meta.extra.empty()) {
+    nlohmann::json extra = nlohmann::json::object();
+    for (const auto& [key, text] : meta.extra) extra[key] = extraValue(text);
+    j["extra"] = extra;
+  }
   return j;
 }
 

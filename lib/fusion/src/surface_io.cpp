@@ -22,6 +22,8 @@ void writeSurfacePly(const std::filesystem::path& path, const std::vector<Surfac
       [&](std::ostream& os) {
         os << "ply\nformat " << (ascii ? "ascii" : "binary_little_endian") << " 1.0\n"
            << "comment probgrasp surface points (eq 53-54): sigma = sqrt(1/min(W1,W2)), weight = min(W1,W2)\n"
+           << "comment units: x y z in metres, n unit vectors; sigma in truncation units (normalized, "
+              "THESIS-NOTES note 2): sigma [m] = sigma * truncation_m of the fusion config\n"
            << "element vertex " << points.size() << "\n";
         for (const char* f : kFields) os << "property float " << f << "\n";
         os << "end_header\n";

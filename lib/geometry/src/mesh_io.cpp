@@ -159,14 +159,14 @@ void putLE32(std::ostream& out, std::uint32_t v) {
 
 }  // namespace
 
-void writeMeshPly(const TriangleMesh& mesh, const std::string& path, bool ascii) {
+void writeMeshPly(const TriangleMesh& mesh, const std::string& path, bool ascii, const std::string& unit) {
   mesh.validate(path);
   writeFileAtomically(
       path,
       [&](std::ostream& out) {
         out << "ply\n"
             << (ascii ? "format ascii 1.0\n" : "format binary_little_endian 1.0\n")
-            << "comment probgrasp mesh, metres\n"
+            << "comment probgrasp mesh, " << unit << "\n"
             << "element vertex " << mesh.vertices.size() << "\n"
             << "property float x\nproperty float y\nproperty float z\n"
             << "element face " << mesh.triangles.size() << "\n"

@@ -1,6 +1,7 @@
 // `bag:` reader: ROS bag v2 through rosbag_storage (RealSense layout or explicit topics).
 #include <algorithm>
 #include <cstring>
+#include <filesystem>
 #include <mutex>
 #include <optional>
 #include <regex>
@@ -22,6 +23,9 @@ namespace probgrasp::io {
 namespace {
 
 void openBag(rosbag::Bag& bag, const std::string& path) {
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) throwDataError(path, "", "bag file does not exist");
+  if (std::filesystem::is_directory(path, ec)) throwDataError(path, "", "is a folder, not a bag file");
   try {
     bag.open(path, rosbag::bagmode::Read);
   } catch (const rosbag::BagException& e) {

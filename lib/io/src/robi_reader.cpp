@@ -328,6 +328,9 @@ RobiSceneReader::RobiSceneReader(const DatasetSpec& spec) {
   meta_.extra["recording"] = gt ? "ground truth (" + gt_dir.filename().string() + ")" : "sensor";
   meta_.extra["camera_file"] = cam_path.string();
   meta_.extra["pose_unit"] = std::string(millimetres ? "mm" : "m") + (pose_unit == "auto" ? " (auto)" : " (given)");
+  // The model files' unit (ROBI's CAD models and the ones probgrasp writes are in mm);
+  // the scene's object meshes and bboxes are in metres after scaling.
+  meta_.extra["model_unit"] = model_unit;
   if (!missing_models.empty()) {
     std::string looked;
     for (const auto& d : model_dirs) looked += (looked.empty() ? "" : ", ") + d.string();

@@ -11,6 +11,7 @@
 #include "file_util.hpp"
 #include "probgrasp/core/atomic_file.hpp"
 #include "probgrasp/core/error.hpp"
+#include "probgrasp/core/progress.hpp"
 #include "probgrasp/geometry/mesh_io.hpp"
 #include "probgrasp/io/depth_png.hpp"
 #include "probgrasp/io/robi.hpp"
@@ -79,9 +80,12 @@ void writeRobiScene(const RobiSceneData& data, const fs::path& root) {
 
   // Noisy recording: list.txt + Depth/DEPTH_view_K.{png,json}, K = position in the sequence.
   std::ostringstream list;
+  Progress progress("write " + data.object_name + "/Scene_" + std::to_string(data.scene_number),
+                    data.frames.size() + data.gt_frames.size());
   for (size_t i = 0; i < data.frames.size(); ++i) {
     writeFrame(data.frames[i], i, depth_dir, data.intrinsics);
     list << "view_" << i << "\n";
+    progress.advance();
   }
   writeFileAtomically(scene_dir / data.sensor / "list.txt", list.str());
 
@@ -89,7 +93,10 @@ void writeRobiScene(const RobiSceneData& data, const fs::path& root) {
   if (!data.gt_frames.empty()) {
     const fs::path gt_dir = scene_dir / "GT_Depth_Raw";
     makeDirs(gt_dir);
-    for (size_t i = 0; i < data.gt_frames.size(); ++i) writeFrame(data.gt_frames[i], i, gt_dir, data.intrinsics);
+    for (size_t i = 0; i < data.gt_frames.size(); ++i) {
+      writeFrame(data.gt_frames[i], i, gt_dir, data.intrinsics);
+      progress.advance();
+    }
   }
 
   // Objects, models (mm) and the scene info.
@@ -110,7 +117,7 @@ void writeRobiScene(const RobiSceneData& data, const fs::path& root) {
     // Several scenes share ROOT/models: reuse an identical file, never replace a different
     // one (that would change another scene's objects); take NAME_2, NAME_3, ... instead.
     const fs::path tmp = root / "models" / (".incoming_" + stem + ".ply");
-    geometry::writeMeshPly(mm, tmp.string(), kAsciiPly);
+    geometry::writeMeshPly(mm, tmp.string(), kAsciiPly, "millimetres");
     const std::string bytes = detail::readTextFile(tmp);
     std::string model = stem;
     for (int n = 2;; ++n) {

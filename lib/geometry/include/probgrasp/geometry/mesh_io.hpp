@@ -13,7 +13,10 @@ namespace probgrasp::geometry {
 /// the file for a missing, unreadable or empty mesh.
 TriangleMesh loadMesh(const std::string& path, double scale_to_m = 1.0);
 
-/// Writes a triangle mesh as PLY (binary little-endian unless `ascii`), atomically.
-void writeMeshPly(const TriangleMesh& mesh, const std::string& path, bool ascii = false);
+/// Writes a triangle mesh as PLY (binary little-endian unless `ascii`), atomically. The
+/// header's comment names `unit`, the unit of the vertex coordinates as stored (the
+/// caller's: probgrasp meshes are metres; ROBI models are written in millimetres).
+void writeMeshPly(const TriangleMesh& mesh, const std::string& path, bool ascii = false,
+                  const std::string& unit = "metres");
 
 }  // namespace probgrasp::geometry
