@@ -33,8 +33,13 @@ else()
   set(PROBGRASP_PYTHON_DEFAULT OFF)
 endif()
 option(PROBGRASP_PYTHON "Build the probgrasp Python module (pybind11, tools/python)" ${PROBGRASP_PYTHON_DEFAULT})
-set(PROBGRASP_SHARED_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared" CACHE PATH
-    "The read-only shared material (datasets, golden values); tests skip without it")
+option(PROBGRASP_CLANG_TIDY "Run clang-tidy (.clang-tidy) on every C++ translation unit while building" OFF)
+if(PROBGRASP_CLANG_TIDY)
+  find_program(PROBGRASP_CLANG_TIDY_EXE NAMES clang-tidy clang-tidy-14 clang-tidy-15 REQUIRED)
+  set(CMAKE_CXX_CLANG_TIDY ${PROBGRASP_CLANG_TIDY_EXE})
+endif()
+# Where `cmake --install` puts the data features read (datasets/ycb), below the prefix.
+set(PROBGRASP_INSTALL_DATASETS "share/probgrasp/datasets")
 
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(ProbgraspWarnings)
