@@ -11,4 +11,5 @@ probgrasp_add_module(NAME core
     src/progress.cpp
     src/stage_timer.cpp
     src/parallel.cpp
+    src/cpu_dispatch.cpp
   PUBLIC_DEPS Eigen3::Eigen nlohmann_json::nlohmann_json spdlog::spdlog fmt::fmt TBB::tbb)

@@ -1,7 +1,7 @@
-// prepareFrame computes the incidence angle of a whole image with row-wise
-// structure-of-arrays loops; it must give, pixel for pixel, exactly what the per-pixel
-// definition incidenceAngle() gives (same sums in the same order), on an image with noise,
-// holes, depth discontinuities and borders.
+// prepareFrame computes the incidence angle of a whole image with row kernels over SIMD
+// lanes (scalar, SSE2, AVX2: one body); on every lane type the CPU has it must give, pixel
+// for pixel, exactly what the per-pixel definition incidenceAngle() gives (same sums in the
+// same order), on an image with noise, holes, depth discontinuities and borders.
 #include <cmath>
 #include <limits>
 
@@ -9,6 +9,7 @@
 
 #include "../../lib/fusion/src/frame_prep.hpp"
 #include "analytic_scenes.hpp"
+#include "probgrasp/core/cpu_dispatch.hpp"
 #include "probgrasp/core/random.hpp"
 #include "probgrasp/sensor/noise_model.hpp"
 
@@ -31,15 +32,26 @@ TEST(FramePrepFast, SigmaOfEveryPixelEqualsThePerPixelDefinition) {
     }
   const sensor::EnsensoModel noise;
   const double xi = 0.0015, max_inc = 85.0 * M_PI / 180.0, jump = 0.05;
-  for (int radius : {1, 3}) {
-    const auto pf = fusion::detail::prepareFrame(f, k, 0.1, 2.0, &noise, xi, max_inc, jump, radius);
+  for (int level = 0; level <= static_cast<int>(cpuSimdLevel()); ++level)
+  for (int radius : {1, 3, 5}) {
+    SCOPED_TRACE(simdLevelName(static_cast<SimdLevel>(level)));
+    setSimdLevelCap(static_cast<SimdLevel>(level));
+    fusion::detail::FramePrepParams p;
+    p.min_depth_m = 0.1;
+    p.max_depth_m = 2.0;
+    p.noise = &noise;
+    p.truncation_m = xi;
+    p.max_incidence_rad = max_inc;
+    p.normal = {radius, jump};
+    const auto pf = fusion::detail::prepareFrame(f, k, p);
+    setSimdLevelCap(cpuSimdLevel());
     size_t accepted = 0;
     for (int v = 0; v < k.height; ++v)
       for (int u = 0; u < k.width; ++u) {
         const size_t i = static_cast<size_t>(v) * k.width + u;
         float expect = std::numeric_limits<float>::quiet_NaN();
         if (pf.depth[i] > 0) {
-          const double theta = fusion::detail::incidenceAngle(pf.depth.data(), k.width, k.height, u, v, k, jump, radius);
+          const double theta = fusion::detail::incidenceAngle(pf.depth.data(), k, {u, v}, p.normal);
           if (theta >= 0 && theta <= max_inc) {
             const double s = noise.sigma(pf.depth[i], theta) / xi;
             expect = static_cast<float>(s * s);

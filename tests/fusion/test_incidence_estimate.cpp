@@ -30,7 +30,7 @@ double medianAbsError(const std::vector<float>& depth, const Intrinsics& k, cons
   std::vector<double> errors;
   for (int v = 10; v < k.height - 10; v += 3)
     for (int u = 10; u < k.width - 10; u += 3) {
-      const double est = fusion::detail::incidenceAngle(depth, k.width, k.height, u, v, k, 0.05, radius);
+      const double est = fusion::detail::incidenceAngle(depth.data(), k, {u, v}, {radius, 0.05});
       const Eigen::Vector3d ray = backproject(u, v, 1.0, k).normalized();
       const double truth = std::acos(std::abs(ray.dot(n)));
       errors.push_back(std::abs(est - truth));

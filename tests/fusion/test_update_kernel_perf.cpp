@@ -1,9 +1,12 @@
-// The fast paths of the voxel loop must compute exactly what the plain definitions compute:
-//  - the SSE2 row kernels (update_kernel.hpp) against the scalar per-voxel update of each
+// The fast paths of the voxel loop must compute exactly what the plain definitions compute,
+// on every instruction set the CPU has (scalar, SSE2, AVX2 lanes: the same body, so the
+// same floats):
+//  - the row kernels (update_lanes_kernel.hpp) against the scalar per-voxel update of each
 //    variant, bit for bit, on random and edge-case states (free, unknown, negative tau^2,
 //    t beyond the band, masked-off voxels);
-//  - a whole dense integration (row gather + kernels) against a per-voxel loop written
-//    the plain way (project, test, update one voxel at a time), bit for bit;
+//  - a whole dense integration (block kernels: projection, gather, updates) against a
+//    per-voxel loop written the plain way (project, test, update one voxel at a time), bit
+//    for bit;
 //  - the sparse volume's blocks against the per-pixel band definition (p +- xi);
 //  - the row kernel of Alg 2 against the independent golden states (../shared);
 //  - NoiseModel::sigmaBatch against sigma(), bit for bit (odd lengths: the scalar tail).
@@ -23,6 +26,7 @@
 #include "../../lib/fusion/src/frame_prep.hpp"
 #include "../../lib/fusion/src/update_kernel.hpp"
 #include "analytic_scenes.hpp"
+#include "probgrasp/core/cpu_dispatch.hpp"
 #include "probgrasp/fusion/fusion.hpp"
 #include "probgrasp/sensor/noise_model.hpp"
 
@@ -30,6 +34,19 @@ using namespace probgrasp;
 using namespace probgrasp::fusion;
 
 namespace {
+
+/// Every level this CPU can run, lowest first.
+std::vector<SimdLevel> levels() {
+  std::vector<SimdLevel> out;
+  for (int l = 0; l <= static_cast<int>(cpuSimdLevel()); ++l) out.push_back(static_cast<SimdLevel>(l));
+  return out;
+}
+
+/// Restores the process's SIMD level at scope exit.
+struct LevelCap {
+  explicit LevelCap(SimdLevel l) { setSimdLevelCap(l); }
+  ~LevelCap() { setSimdLevelCap(cpuSimdLevel()); }
+};
 
 uint32_t bits(float x) {
   uint32_t b;
@@ -83,28 +100,31 @@ detail::RowMeasurements randomMeasurements(std::mt19937& rng, float xi) {
 template <Variant V>
 void expectRowKernelEqualsScalar() {
   using U = detail::Update<V>;
-  std::mt19937 rng(1234);
-  const float xi = 0.0015f;
-  const detail::UpdateConstants k{1.f / xi, 0.8f, 0.8f};
-  int updated = 0;
-  for (int trial = 0; trial < 4000; ++trial) {
-    RowState a = randomState(rng);
-    RowState b = a;
-    const detail::RowMeasurements m = randomMeasurements(rng, xi);
-    float* cha[4] = {a.ch[0], a.ch[1], a.ch[2], a.ch[3]};
-    float* chb[4] = {b.ch[0], b.ch[1], b.ch[2], b.ch[3]};
-    U::applyRow(cha, 0, m, k);
-    for (int x = 0; x < kBlockSide; ++x)
-      if (m.use[x]) U::apply(chb, x, m.psi[x], k.inv_xi, m.sigma_sq[x], k.tau0, k.v0);
-    for (int c = 0; c < 4; ++c)
-      for (int x = 0; x < kBlockSide; ++x) {
-        ASSERT_EQ(bits(a.ch[c][x]), bits(b.ch[c][x]))
-            << variantName(V) << " trial " << trial << " channel " << c << " voxel " << x << ": " << a.ch[c][x]
-            << " vs " << b.ch[c][x];
-        updated += c == 1 && m.use[x] && a.ch[1][x] != 0.f;
-      }
+  for (SimdLevel level : levels()) {
+    const detail::RowKernel row = detail::updateKernels(V, level).row;
+    std::mt19937 rng(1234);
+    const float xi = 0.0015f;
+    const detail::UpdateConstants k{1.f / xi, 0.8f, 0.8f};
+    int updated = 0;
+    for (int trial = 0; trial < 4000; ++trial) {
+      RowState a = randomState(rng);
+      RowState b = a;
+      const detail::RowMeasurements m = randomMeasurements(rng, xi);
+      float* cha[4] = {a.ch[0], a.ch[1], a.ch[2], a.ch[3]};
+      float* chb[4] = {b.ch[0], b.ch[1], b.ch[2], b.ch[3]};
+      row(cha, 0, m, k);
+      for (int x = 0; x < kBlockSide; ++x)
+        if (m.use[x]) U::apply(chb, x, {m.psi[x], m.sigma_sq[x]}, k);
+      for (int c = 0; c < 4; ++c)
+        for (int x = 0; x < kBlockSide; ++x) {
+          ASSERT_EQ(bits(a.ch[c][x]), bits(b.ch[c][x]))
+              << variantName(V) << " " << simdLevelName(level) << " trial " << trial << " channel " << c << " voxel "
+              << x << ": " << a.ch[c][x] << " vs " << b.ch[c][x];
+          updated += c == 1 && m.use[x] && a.ch[1][x] != 0.f;
+        }
+    }
+    EXPECT_GT(updated, 1000) << simdLevelName(level);  // the trials did exercise updates, not only masked lanes
   }
-  EXPECT_GT(updated, 1000);  // the trials did exercise updates, not only masked lanes
 }
 
 }  // namespace
@@ -128,6 +148,9 @@ TEST(UpdateKernel, ProposedRowMatchesGoldenAlg2States) {
   const auto& seqs = j["sequences"];
   ASSERT_GE(seqs.size(), 5u);
   ASSERT_LE(seqs.size(), size_t(kBlockSide));
+  for (SimdLevel level : levels()) {
+  SCOPED_TRACE(simdLevelName(level));
+  const detail::RowKernel row = detail::updateKernels(Variant::Proposed, level).row;
   RowState st{};
   for (size_t x = 0; x < seqs.size(); ++x) {
     st.ch[0][x] = 0.f, st.ch[1][x] = 0.f;
@@ -147,7 +170,7 @@ TEST(UpdateKernel, ProposedRowMatchesGoldenAlg2States) {
         any = true;
       }
     if (!any) break;
-    detail::Update<Variant::Proposed>::applyRow(ch, 0, m, k);
+    row(ch, 0, m, k);
     for (size_t x = 0; x < seqs.size(); ++x) {
       if (!m.use[x]) continue;
       const auto& ref = seqs[x]["states"][i];
@@ -160,6 +183,7 @@ TEST(UpdateKernel, ProposedRowMatchesGoldenAlg2States) {
     }
   }
   EXPECT_GE(checked, 150u);
+  }
 }
 
 namespace {
@@ -220,8 +244,7 @@ std::vector<std::array<float, 4>> plainIntegration(const KernelScene& s, const F
   const float vs = static_cast<float>(like.voxelSize());
   detail::PreparedFrame pf;
   for (const DepthFrame& fr : s.frames) {
-    detail::prepareFrame(fr, s.k, p.min_depth_m, p.max_depth_m, U::kNeedsSigma ? &noise : nullptr, p.truncation_m,
-                         p.max_incidence_rad, p.normal_max_depth_jump_rel, p.normal_radius_px, pf);
+    detail::prepareFrame(fr, s.k, detail::framePrepParams(p, U::kNeedsSigma ? &noise : nullptr), pf);
     const Transform T_C_W = fr.T_W_C.inverse();
     const Eigen::Matrix3f R = T_C_W.linear().cast<float>();
     const Eigen::Vector3f t = T_C_W.translation().cast<float>();
@@ -254,14 +277,14 @@ std::vector<std::array<float, 4>> plainIntegration(const KernelScene& s, const F
           }
           std::array<float, 4>& g = grid[size_t(gx + n.x() * (gy + size_t(n.y()) * gz))];
           float* ch[4] = {&g[0], &g[1], &g[2], &g[3]};
-          U::apply(ch, 0, psi, inv_xi, s2, float(p.tau0_sq), float(p.v0));
+          U::apply(ch, 0, {psi, s2}, {inv_xi, float(p.tau0_sq), float(p.v0)});
         }
   }
   return grid;
 }
 
 template <Variant V>
-void expectDenseIntegrationEqualsPlainLoop() {
+void expectDenseIntegrationEqualsPlainLoopNow() {
   const KernelScene s;
   const auto noise = sensor::makeNoiseModel("ensenso");
   const FusionParams p = sceneParams(s, V, "dense");
@@ -305,6 +328,15 @@ void expectDenseIntegrationEqualsPlainLoop() {
   }
 }
 
+template <Variant V>
+void expectDenseIntegrationEqualsPlainLoop() {
+  for (SimdLevel level : levels()) {
+    SCOPED_TRACE(simdLevelName(level));
+    const LevelCap cap(level);
+    expectDenseIntegrationEqualsPlainLoopNow<V>();
+  }
+}
+
 }  // namespace
 
 TEST(UpdateKernel, DenseProposedIntegrationEqualsPlainLoop) { expectDenseIntegrationEqualsPlainLoop<Variant::Proposed>(); }
@@ -330,8 +362,7 @@ TEST(UpdateKernel, SparseBlocksAreTheBandOfEveryValidPixel) {
     for (const DepthFrame& f : s.frames) {
       integ->integrate(f, s.k);
       const TsdfVolume& vol = integ->volume();
-      detail::prepareFrame(f, s.k, p.min_depth_m, p.max_depth_m, sig ? noise.get() : nullptr, p.truncation_m,
-                           p.max_incidence_rad, p.normal_max_depth_jump_rel, p.normal_radius_px, pf);
+      detail::prepareFrame(f, s.k, detail::framePrepParams(p, sig ? noise.get() : nullptr), pf);
       const double blen = vol.voxelSize() * kBlockSide;
       for (int y = 0; y < s.k.height; ++y)
         for (int x = 0; x < s.k.width; ++x) {
@@ -362,46 +393,59 @@ TEST(UpdateKernel, SparseBlocksAreTheBandOfEveryValidPixel) {
   }
 }
 
-TEST(UpdateKernel, BandBoxesOfTheSimdPathEqualTheScalarPath) {
+namespace {
+
+/// Boxes of a row held in vectors (BandBoxOut points into them).
+struct Boxes {
+  std::vector<int32_t> lo[3], hi[3];
+  explicit Boxes(int w) {
+    for (auto& a : lo) a.assign(size_t(w), 0);
+    for (auto& a : hi) a.assign(size_t(w), 0);
+  }
+  detail::BandBoxOut out() { return {{lo[0].data(), lo[1].data(), lo[2].data()}, {hi[0].data(), hi[1].data(), hi[2].data()}}; }
+};
+
+}  // namespace
+
+TEST(UpdateKernel, BandBoxesOfEveryLaneTypeEqualTheScalarPath) {
   // Random camera rows (depths, holes, rays reaching outside the grid on both sides) and
   // band widths, odd row lengths (the scalar tail), boxes near grid faces.
-  std::mt19937 rng(99);
-  std::uniform_real_distribution<double> U(-1.0, 1.0);
-  size_t inside = 0, outside = 0;
-  for (int trial = 0; trial < 200; ++trial) {
-    detail::BandRow row;
-    for (int a = 0; a < 3; ++a) {
-      row.A[a] = 0.05 * U(rng);
-      row.B[a] = 30.0 * U(rng);
-      row.C[a] = 10.0 + 10.0 * U(rng);
-      row.hi_max[a] = 37;
+  for (SimdLevel level : levels()) {
+    std::mt19937 rng(99);
+    std::uniform_real_distribution<double> U(-1.0, 1.0);
+    size_t inside = 0, outside = 0;
+    for (int trial = 0; trial < 200; ++trial) {
+      detail::BandRow row;
+      for (int a = 0; a < 3; ++a) {
+        row.A[a] = 0.05 * U(rng);
+        row.B[a] = 30.0 * U(rng);
+        row.C[a] = 10.0 + 10.0 * U(rng);
+        row.hi_max[a] = 37;
+      }
+      row.xr = 0.3 + 0.2 * U(rng);
+      const int w = 61 + trial % 7;
+      std::vector<float> z(static_cast<size_t>(w));
+      for (auto& d : z) d = U(rng) < -0.8 ? 0.f : static_cast<float>(0.6 + 0.5 * U(rng));
+      Boxes simd(w), scalar(w);
+      detail::bandBoxesKernel(level)(row, z.data(), w, simd.out());
+      detail::bandBoxesKernel(SimdLevel::Scalar)(row, z.data(), w, scalar.out());
+      for (int a = 0; a < 3; ++a) {
+        ASSERT_EQ(simd.lo[a], scalar.lo[a]) << simdLevelName(level) << " trial " << trial << " axis " << a;
+        ASSERT_EQ(simd.hi[a], scalar.hi[a]) << simdLevelName(level) << " trial " << trial << " axis " << a;
+      }
+      for (size_t u = 0; u < z.size(); ++u) {
+        const bool in = simd.lo[0][u] <= simd.hi[0][u] && simd.lo[1][u] <= simd.hi[1][u] && simd.lo[2][u] <= simd.hi[2][u];
+        (in ? inside : outside) += z[u] > 0;
+      }
     }
-    row.xr = 0.3 + 0.2 * U(rng);
-    const int w = 61 + trial % 7;
-    std::vector<float> z(static_cast<size_t>(w));
-    for (auto& d : z) d = U(rng) < -0.8 ? 0.f : static_cast<float>(0.6 + 0.5 * U(rng));
-    detail::BandBoxes simd, scalar;
-    simd.resize(w);
-    scalar.resize(w);
-    detail::bandBoxesRow(row, z.data(), w, simd, true);
-    detail::bandBoxesRow(row, z.data(), w, scalar, false);
-    for (int a = 0; a < 3; ++a) {
-      ASSERT_EQ(simd.lo[a], scalar.lo[a]) << "trial " << trial << " axis " << a;
-      ASSERT_EQ(simd.hi[a], scalar.hi[a]) << "trial " << trial << " axis " << a;
-    }
-    for (size_t u = 0; u < z.size(); ++u) {
-      const bool in = simd.lo[0][u] <= simd.hi[0][u] && simd.lo[1][u] <= simd.hi[1][u] && simd.lo[2][u] <= simd.hi[2][u];
-      (in ? inside : outside) += z[u] > 0;
-    }
+    EXPECT_GT(inside, 1000u);  // both cases occur
+    EXPECT_GT(outside, 1000u);
   }
-  EXPECT_GT(inside, 1000u);  // both cases occur
-  EXPECT_GT(outside, 1000u);
-  // the scalar path against floor() itself
-  detail::BandRow row{{0.01, 0.0, 0.0}, {-0.3, 0.2, 1.0}, {0.0, 0.0, 0.0}, 0.25, {37, 37, 37}};
+  // the scalar path against floor() itself, negative coordinates included
+  detail::BandRow row{{0.01, 0.0, 0.0}, {-0.3, 0.2, 1.0}, {0.0, -1.7, 0.0}, 0.25, {37, 37, 37}};
   std::vector<float> z = {0.5f, 1.0f, 2.0f, 0.75f};
-  detail::BandBoxes b;
-  b.resize(4);
-  detail::bandBoxesRow(row, z.data(), 4, b, false);
+  Boxes b(4);
+  detail::bandBoxesKernel(SimdLevel::Scalar)(row, z.data(), 4, b.out());
   for (int u = 0; u < 4; ++u)
     for (int a = 0; a < 3; ++a) {
       const double g = double(z[size_t(u)]) * (row.A[a] * u + row.B[a]) + row.C[a];

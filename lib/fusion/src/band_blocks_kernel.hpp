@@ -4,21 +4,14 @@
 //
 // Pixel (u, v) at depth z lies at g = z (A u + B_v) + C in block units; its band touches the
 // blocks floor(g - xr) .. floor(g + xr) per axis (xr = xi / block length), clamped to the
-// grid. bandBoxesRow computes these boxes for a whole row: 4 pixels per AVX instruction
-// where the CPU has it (run-time dispatch; the build keeps the default x86-64 flags),
-// otherwise one at a time. Both paths do the same double operations in the same order
-// (target "avx" has no FMA) and floor exactly, so their boxes are identical
-// (test_update_kernel_perf.cpp compares them).
-#include <algorithm>
+// grid. bandBoxesLanes computes these boxes for a whole row, written once over a lane type
+// of doubles (core/simd_lanes.hpp) and instantiated for scalar, SSE2 and AVX2
+// (band_blocks.cpp, band_blocks_avx2.cpp): the same double operations in the same order on
+// every path and exact floors, so the boxes are identical (test_update_kernel_perf.cpp).
 #include <cstdint>
-#include <vector>
 
-#if defined(__x86_64__) && defined(__GNUC__)
-#define PROBGRASP_BAND_AVX 1
-#include <immintrin.h>
-#else
-#define PROBGRASP_BAND_AVX 0
-#endif
+#include "probgrasp/core/cpu_dispatch.hpp"
+#include "probgrasp/core/simd_lanes.hpp"
 
 namespace probgrasp::fusion::detail {
 
@@ -30,66 +23,39 @@ struct BandRow {
 
 /// Per pixel of a row: clamped box lo[a][u] .. hi[a][u] (empty, lo > hi, when the band
 /// misses the grid on some axis). Meaningful only where the depth is > 0.
-struct BandBoxes {
-  std::vector<int32_t> lo[3], hi[3];
-  void resize(int w) {
-    for (auto& a : lo) a.resize(static_cast<size_t>(w));
-    for (auto& a : hi) a.resize(static_cast<size_t>(w));
-  }
+struct BandBoxOut {
+  int32_t* lo[3];
+  int32_t* hi[3];
 };
 
-inline int floorToInt(double x) {  // floor for |x| < 2^31
-  const int i = static_cast<int>(x);
-  return i - (x < i ? 1 : 0);
-}
+/// Boxes of pixels [0, w) of a row.
+using BandRowKernel = void (*)(const BandRow& r, const float* z, int w, const BandBoxOut& out);
 
-inline void bandBoxesScalar(const BandRow& r, const float* z, int u0, int u1, BandBoxes& out) {
-  for (int u = u0; u < u1; ++u) {
-    const double zz = z[u];
+namespace {
+
+template <class L>
+inline void bandBoxesLanes(const BandRow& r, const float* z, int w, const BandBoxOut& out) {
+  auto boxes = [&](auto lane, int u) {
+    using M = decltype(lane);
+    const typename M::D uu = M::iotaD(u), zz = M::loadDFromFloat(z + u), xr = M::set1D(r.xr);
     for (int a = 0; a < 3; ++a) {
-      const double g = zz * (r.A[a] * double(u) + r.B[a]) + r.C[a];
-      out.lo[a][static_cast<size_t>(u)] = std::max(0, floorToInt(g - r.xr));
-      out.hi[a][static_cast<size_t>(u)] = std::min(r.hi_max[a], floorToInt(g + r.xr));
+      const typename M::D g =
+          M::addD(M::mulD(zz, M::addD(M::mulD(M::set1D(r.A[a]), uu), M::set1D(r.B[a]))), M::set1D(r.C[a]));
+      M::storeInt32(out.lo[a] + u, M::maxD(M::floorD(M::subD(g, xr)), M::set1D(0.0)));
+      M::storeInt32(out.hi[a] + u, M::minD(M::floorD(M::addD(g, xr)), M::set1D(double(r.hi_max[a]))));
     }
-  }
-}
-
-#if PROBGRASP_BAND_AVX
-inline bool bandHaveAvx() {
-  static const bool yes = __builtin_cpu_supports("avx");  // CPU and OS (XSAVE) support
-  return yes;
-}
-
-/// Pixels [0, n4) with n4 a multiple of 4; the clamps are done in double (exact integers
-/// far inside the int range: |g| < 2^31 as for the scalar path) before the conversion.
-__attribute__((target("avx"))) inline int bandBoxesAvx(const BandRow& r, const float* z, int w, BandBoxes& out) {
-  const __m256d step = _mm256_set_pd(3.0, 2.0, 1.0, 0.0), xr = _mm256_set1_pd(r.xr), zero = _mm256_setzero_pd();
+  };
   int u = 0;
-  for (; u + 4 <= w; u += 4) {
-    const __m256d uu = _mm256_add_pd(_mm256_set1_pd(double(u)), step);  // exact integers
-    const __m256d zz = _mm256_cvtps_pd(_mm_loadu_ps(z + u));
-    for (int a = 0; a < 3; ++a) {
-      const __m256d g = _mm256_add_pd(
-          _mm256_mul_pd(zz, _mm256_add_pd(_mm256_mul_pd(_mm256_set1_pd(r.A[a]), uu), _mm256_set1_pd(r.B[a]))),
-          _mm256_set1_pd(r.C[a]));
-      const __m256d lo = _mm256_max_pd(_mm256_floor_pd(_mm256_sub_pd(g, xr)), zero);
-      const __m256d hi = _mm256_min_pd(_mm256_floor_pd(_mm256_add_pd(g, xr)), _mm256_set1_pd(double(r.hi_max[a])));
-      _mm_storeu_si128(reinterpret_cast<__m128i*>(out.lo[a].data() + u), _mm256_cvttpd_epi32(lo));
-      _mm_storeu_si128(reinterpret_cast<__m128i*>(out.hi[a].data() + u), _mm256_cvttpd_epi32(hi));
-    }
-  }
-  return u;
+  for (; u + L::WD <= w; u += L::WD) boxes(L{}, u);
+  for (; u < w; ++u) boxes(simd::Scalar{}, u);
 }
-#endif
 
-/// Boxes of pixels [0, w) of a row (out must hold w entries per axis).
-inline void bandBoxesRow(const BandRow& r, const float* z, int w, BandBoxes& out, bool allow_simd = true) {
-  int u = 0;
-#if PROBGRASP_BAND_AVX
-  if (allow_simd && bandHaveAvx()) u = bandBoxesAvx(r, z, w, out);
+}  // namespace
+
+/// The kernel of `level` (at most the CPU's: simdLevel() or lower).
+BandRowKernel bandBoxesKernel(SimdLevel level);
+#if PROBGRASP_SIMD_AVX2_TU
+BandRowKernel bandBoxesKernelAvx2();
 #endif
-  bandBoxesScalar(r, z, u, w, out);
-  (void)allow_simd;
-}
 
 }  // namespace probgrasp::fusion::detail

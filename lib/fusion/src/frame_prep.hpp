@@ -2,14 +2,16 @@
 // Per-frame preprocessing shared by the TSDF integrators: depth range filtering, the
 // angle of incidence from the depth image's local normal, and the per-pixel normalized
 // sensor variance sigma_t^2 = (sigma_z(z, theta) / xi)^2 (eq 30, note 2).
-#include <vector>
-
 #include "probgrasp/core/depth_frame.hpp"
 #include "probgrasp/core/intrinsics.hpp"
 #include "perf_huge_pages.hpp"
 
 namespace probgrasp::sensor {
 class NoiseModel;
+}
+
+namespace probgrasp::fusion {
+struct FusionParams;
 }
 
 namespace probgrasp::fusion::detail {
@@ -21,22 +23,38 @@ struct PreparedFrame {
   HugeVector<float> scratch_x, scratch_y;  ///< back-projected x, y [m] (working buffers)
 };
 
-/// Incidence angle [rad] of pixel (u, v) from the back-projected points within `radius`
-/// pixels along each image axis (least-squares tangents; neighbours whose depth differs by
-/// more than max_jump_rel * z are ignored). Negative when no normal can be estimated.
-double incidenceAngle(const float* depth, int width, int height, int u, int v, const Intrinsics& k,
-                      double max_jump_rel, int radius);
-double incidenceAngle(const std::vector<float>& depth, int width, int height, int u, int v, const Intrinsics& k,
-                      double max_jump_rel, int radius);
+/// The local normal's window (incidenceAngle).
+struct NormalWindow {
+  int radius_px = 3;            ///< +-radius pixels along each image axis
+  double max_depth_jump_rel = 0.05;  ///< neighbours with |z' - z| > this * z are ignored
+};
+
+/// What prepareFrame needs of FusionParams (the fields of the same names).
+struct FramePrepParams {
+  double min_depth_m = 0.05, max_depth_m = 3.0;  ///< depths outside become 0 (invalid)
+  /// nullptr: no sigma^2 image (the variants without a sensor model). Not owned.
+  const sensor::NoiseModel* noise = nullptr;
+  double truncation_m = 0.0015;  ///< xi: sigma is normalized by it
+  double max_incidence_rad = 85.0 * 3.14159265358979323846 / 180.0;  ///< pixels seen more obliquely are rejected (85 deg)
+  NormalWindow normal;
+};
+
+/// The FramePrepParams of `p`, with `noise` (nullptr for variants without sigma).
+FramePrepParams framePrepParams(const FusionParams& p, const sensor::NoiseModel* noise);
+
+struct Pixel {
+  int u = 0, v = 0;
+};
+
+/// Incidence angle [rad] of pixel px of a depth image of k's size from the back-projected
+/// points within the window's radius along each image axis (least-squares tangents;
+/// neighbours beyond the depth jump are ignored). Negative when no normal can be estimated.
+double incidenceAngle(const float* depth, const Intrinsics& k, Pixel px, const NormalWindow& window);
 
 /// Throws DataError (naming frame.source) when the depth image does not match k.
-PreparedFrame prepareFrame(const DepthFrame& frame, const Intrinsics& k, double min_depth, double max_depth,
-                           const sensor::NoiseModel* noise, double truncation, double max_incidence,
-                           double max_jump_rel, int normal_radius_px);
+PreparedFrame prepareFrame(const DepthFrame& frame, const Intrinsics& k, const FramePrepParams& p);
 /// The same into `out`, reusing its buffers (a fresh 5 MB per 640x480 frame costs page
 /// faults that were a third of the preparation time here).
-void prepareFrame(const DepthFrame& frame, const Intrinsics& k, double min_depth, double max_depth,
-                  const sensor::NoiseModel* noise, double truncation, double max_incidence, double max_jump_rel,
-                  int normal_radius_px, PreparedFrame& out);
+void prepareFrame(const DepthFrame& frame, const Intrinsics& k, const FramePrepParams& p, PreparedFrame& out);
 
 }  // namespace probgrasp::fusion::detail

@@ -15,6 +15,7 @@
 #include <cmath>
 #include <limits>
 
+#include "probgrasp/core/cpu_dispatch.hpp"
 #include "probgrasp/core/error.hpp"
 #include "probgrasp/core/parallel.hpp"
 #include "probgrasp/sensor/noise_model.hpp"
@@ -42,108 +43,37 @@ struct Camera {
   Eigen::Vector3f t_C_W;
 };
 
-/// The measurements of the 8 voxels of a block row from their camera depths pz and pixel
-/// coordinates (u, v) + 0.5 (eq 23: the nearest pixel centre is their floor). A voxel is
-/// used when pz > 0, it projects into the image, the pixel has a depth, psi >= -xi (else it
-/// is hidden behind the surface) and, if sigma is needed, sigma^2 > 0 (NaN = rejected
-/// pixel). Returns whether any voxel is used.
-template <bool kNeedsSigma>
-inline bool gatherRow(const float* pz, const float* ufs, const float* vfs, const Camera& cam, const PreparedFrame& f,
-                      float xi, RowMeasurements& m) {
-  const float* depth = f.depth.data();
-  const float* sigma = kNeedsSigma ? f.sigma_sq.data() : nullptr;
-#if defined(__SSE2__)
-  const __m128 zero = _mm_setzero_ps(), W = _mm_set1_ps(float(cam.w)), H = _mm_set1_ps(float(cam.h));
-  const __m128 neg_xi = _mm_set1_ps(-xi);
-  int any = 0;
-  for (int h = 0; h < kBlockSide; h += 4) {
-    const __m128 z = _mm_loadu_ps(pz + h), u = _mm_loadu_ps(ufs + h), v = _mm_loadu_ps(vfs + h);
-    const __m128 in = _mm_and_ps(_mm_and_ps(_mm_cmpgt_ps(z, zero), _mm_and_ps(_mm_cmpge_ps(u, zero), _mm_cmpge_ps(v, zero))),
-                                 _mm_and_ps(_mm_cmplt_ps(u, W), _mm_cmplt_ps(v, H)));
-    // the truncating conversion is a floor here because negative values were rejected
-    alignas(16) int32_t ui[4], vi[4];
-    _mm_store_si128(reinterpret_cast<__m128i*>(ui), _mm_cvttps_epi32(_mm_and_ps(in, u)));
-    _mm_store_si128(reinterpret_cast<__m128i*>(vi), _mm_cvttps_epi32(_mm_and_ps(in, v)));
-    size_t pix[4];
-    for (int j = 0; j < 4; ++j) pix[j] = static_cast<size_t>(vi[j]) * cam.w + static_cast<size_t>(ui[j]);
-    alignas(16) float zm[4], s2[4] = {1.f, 1.f, 1.f, 1.f};
-    for (int j = 0; j < 4; ++j) zm[j] = depth[pix[j]];
-    if constexpr (kNeedsSigma)
-      for (int j = 0; j < 4; ++j) s2[j] = sigma[pix[j]];
-    const __m128 zmv = _mm_load_ps(zm), s2v = _mm_load_ps(s2);
-    const __m128 psi = _mm_sub_ps(zmv, z);  // eq 24, note 1: positive in front
-    __m128 use = _mm_and_ps(in, _mm_and_ps(_mm_cmpgt_ps(zmv, zero), _mm_cmpnlt_ps(psi, neg_xi)));
-    if constexpr (kNeedsSigma) use = _mm_and_ps(use, _mm_cmpgt_ps(s2v, zero));
-    _mm_store_ps(m.psi + h, psi);
-    _mm_store_ps(m.sigma_sq + h, s2v);
-    _mm_store_ps(reinterpret_cast<float*>(m.use + h), use);
-    any |= _mm_movemask_ps(use);
-  }
-  return any != 0;
-#else
-  uint32_t any = 0;
-  for (int x = 0; x < kBlockSide; ++x) {
-    const float uf = ufs[x], vf = vfs[x];
-    const bool in = pz[x] > 0.f && uf >= 0.f && vf >= 0.f && uf < float(cam.w) && vf < float(cam.h);
-    const size_t pix = static_cast<size_t>(static_cast<int>(in ? vf : 0.f)) * cam.w +
-                       static_cast<size_t>(static_cast<int>(in ? uf : 0.f));
-    const float zm = depth[pix];
-    const float psi = zm - pz[x];
-    bool ok = in && zm > 0.f && !(psi < -xi);
-    float s2 = 1.f;
-    if constexpr (kNeedsSigma) {
-      s2 = sigma[pix];
-      ok = ok && s2 > 0.f;
-    }
-    m.psi[x] = psi;
-    m.sigma_sq[x] = s2;
-    m.use[x] = ok ? ~0u : 0u;
-    any |= m.use[x];
-  }
-  return any != 0;
-#endif
-}
-
-template <Variant V>
-void integrateBlocks(TsdfVolume& vol, const std::vector<int32_t>& ids, const Camera& cam, const PreparedFrame& f,
-                     float xi, float tau0, float v0) {
-  using U = Update<V>;
+/// Every voxel of every block in `ids` updated by the variant's block kernel (lane kernels
+/// chosen once per frame for the CPU: update_kernel.hpp). Each block is written by one task.
+void integrateBlocks(TsdfVolume& vol, Variant variant, const std::vector<int32_t>& ids, const Camera& cam,
+                     const PreparedFrame& f, const UpdateConstants& k, float xi) {
+  const BlockKernel kernel = updateKernels(variant, simdLevel()).block;
   const float vs = static_cast<float>(vol.voxelSize());
   const Eigen::Vector3d origin = vol.origin();
-  const UpdateConstants k{1.f / xi, tau0, v0};
-  const Eigen::Vector3f dx = cam.R_C_W.col(0) * vs, dy = cam.R_C_W.col(1) * vs, dz = cam.R_C_W.col(2) * vs;
+  FrameJob job{};
+  for (int a = 0; a < 3; ++a) {
+    job.dx[a] = cam.R_C_W(a, 0) * vs;
+    job.dy[a] = cam.R_C_W(a, 1) * vs;
+    job.dz[a] = cam.R_C_W(a, 2) * vs;
+  }
+  job.fx = cam.fx, job.fy = cam.fy, job.cx = cam.cx, job.cy = cam.cy;
+  job.width = cam.w, job.height = cam.h;
+  job.depth = f.depth.data();
+  job.sigma_sq = f.sigma_sq.empty() ? nullptr : f.sigma_sq.data();
+  job.xi = xi;
+  job.k = k;
   const int nch = vol.channels();
   parallelForChunks(ids.size(), 8, [&](size_t b0, size_t b1) {
     for (size_t b = b0; b < b1; ++b) {
       const int32_t id = ids[b];
-      float* ch[4] = {nullptr, nullptr, nullptr, nullptr};
-      for (int c = 0; c < nch; ++c) ch[c] = vol.channel(id, c);
+      BlockJob block{};
+      for (int c = 0; c < nch; ++c) block.ch[c] = vol.channel(id, c);
       const Eigen::Vector3i bc = vol.blockCoord(id);
       const Eigen::Vector3d c0_W =
           origin + ((bc * kBlockSide).cast<double>() + Eigen::Vector3d::Constant(0.5)) * vol.voxelSize();
       const Eigen::Vector3f c0 = cam.R_C_W * c0_W.cast<float>() + cam.t_C_W;
-      for (int z = 0; z < kBlockSide; ++z)
-        for (int y = 0; y < kBlockSide; ++y) {
-          const Eigen::Vector3f row = c0 + dy * float(y) + dz * float(z);
-          const int base = voxelOffset(0, y, z);
-          // Projection of the 8 voxels of the row first, branch-free so that it vectorizes
-          // (same float operations as before, per voxel), then the updates.
-          float pz[kBlockSide], ufs[kBlockSide], vfs[kBlockSide];
-          for (int x = 0; x < kBlockSide; ++x) {
-            const float px = row.x() + dx.x() * float(x), py = row.y() + dx.y() * float(x);
-            pz[x] = row.z() + dx.z() * float(x);
-            const float inv_z = 1.f / pz[x];
-            // eq 23: nearest pixel centre, floor(x + 0.5)
-            ufs[x] = cam.fx * px * inv_z + cam.cx + 0.5f;
-            vfs[x] = cam.fy * py * inv_z + cam.cy + 0.5f;
-          }
-          // Gather the row's measurements without branches (a voxel off the image reads
-          // pixel 0 and is masked out; the short-circuit tests of a per-voxel loop were
-          // mispredicted about every other voxel), then update the 8 voxels at once.
-          RowMeasurements m;
-          if (!gatherRow<U::kNeedsSigma>(pz, ufs, vfs, cam, f, xi, m)) continue;
-          U::applyRow(ch, base, m, k);
-        }
+      for (int a = 0; a < 3; ++a) block.c0[a] = c0[a];
+      kernel(job, block);
     }
   });
 }
@@ -218,6 +148,7 @@ std::vector<int32_t> TsdfIntegrator::touchedBlocks(const PreparedFrame& f, const
   const Eigen::Vector3d A = R.col(0) / (k.fx * blen);
   const Eigen::Vector3d C = (t - org) / blen;
   const double xr = xi / blen;
+  const BandRowKernel band_boxes = bandBoxesKernel(simdLevel());
   parallelForChunks(static_cast<size_t>(f.height), grain, [&](size_t v0, size_t v1) {
     std::vector<int64_t>& out = found[v0 / grain];
     Eigen::Vector3i last_lo(-1, -1, -1), last_hi(-2, -2, -2);
@@ -227,14 +158,18 @@ std::vector<int32_t> TsdfIntegrator::touchedBlocks(const PreparedFrame& f, const
     BandRow row;
     for (int a = 0; a < 3; ++a) row.A[a] = A[a], row.C[a] = C[a], row.hi_max[a] = bd[a] - 1;
     row.xr = xr;
-    BandBoxes box;
-    box.resize(f.width);
+    std::vector<int32_t> box_mem(static_cast<size_t>(f.width) * 6);
+    BandBoxOut box;
+    for (int a = 0; a < 3; ++a) {
+      box.lo[a] = box_mem.data() + static_cast<size_t>(a) * f.width;
+      box.hi[a] = box_mem.data() + static_cast<size_t>(a + 3) * f.width;
+    }
     for (int v = static_cast<int>(v0); v < static_cast<int>(v1); ++v) {
       const Eigen::Vector3d B = (R.col(1) * ((v - k.cy) / k.fy) + R.col(2)) / blen - A * k.cx;
       for (int a = 0; a < 3; ++a) row.B[a] = B[a];
       const float* depth = f.depth.data() + static_cast<size_t>(v) * f.width;
       const float* sig = need_sigma ? f.sigma_sq.data() + static_cast<size_t>(v) * f.width : nullptr;
-      bandBoxesRow(row, depth, f.width, box);  // the boxes of the whole row (band_blocks_kernel.hpp)
+      band_boxes(row, depth, f.width, box);  // the boxes of the whole row (band_blocks_kernel.hpp)
       for (int u = 0; u < f.width; ++u) {
         if (!(depth[u] > 0)) continue;
         if (need_sigma && !(sig[u] > 0)) continue;
@@ -271,25 +206,19 @@ std::vector<int32_t> TsdfIntegrator::touchedBlocks(const PreparedFrame& f, const
 }
 
 void TsdfIntegrator::integrate(const DepthFrame& frame, const Intrinsics& k) {
+  if (static_cast<double>(k.width) * k.height >= 2147483648.0)
+    throwDataError(frame.source.empty() ? "frame " + std::to_string(frame.index) : frame.source, "depth",
+                   "images of 2^31 pixels or more are not supported");
   const bool need_sigma = usesSigmaThreshold(params_.variant);
   PreparedFrame& f = prepared_;
-  prepareFrame(frame, k, params_.min_depth_m, params_.max_depth_m, need_sigma ? noise_ : nullptr, params_.truncation_m,
-               params_.max_incidence_rad, params_.normal_max_depth_jump_rel, params_.normal_radius_px, f);
+  prepareFrame(frame, k, framePrepParams(params_, need_sigma ? noise_ : nullptr), f);
   const std::vector<int32_t> ids = touchedBlocks(f, k, frame.T_W_C);
   const Transform T_C_W = frame.T_W_C.inverse();
   Camera cam{static_cast<float>(k.fx), static_cast<float>(k.fy), static_cast<float>(k.cx), static_cast<float>(k.cy),
              k.width, k.height, T_C_W.linear().cast<float>(), T_C_W.translation().cast<float>()};
   const float xi = static_cast<float>(params_.truncation_m);
-  const float tau0 = static_cast<float>(params_.tau0_sq), v0 = static_cast<float>(params_.v0);
-  switch (params_.variant) {
-    case Variant::Proposed: integrateBlocks<Variant::Proposed>(*volume_, ids, cam, f, xi, tau0, v0); break;
-    case Variant::SensorModel: integrateBlocks<Variant::SensorModel>(*volume_, ids, cam, f, xi, tau0, v0); break;
-    case Variant::BylowExp: integrateBlocks<Variant::BylowExp>(*volume_, ids, cam, f, xi, tau0, v0); break;
-    case Variant::BylowLin: integrateBlocks<Variant::BylowLin>(*volume_, ids, cam, f, xi, tau0, v0); break;
-    case Variant::BylowConst: integrateBlocks<Variant::BylowConst>(*volume_, ids, cam, f, xi, tau0, v0); break;
-    case Variant::Traditional: integrateBlocks<Variant::Traditional>(*volume_, ids, cam, f, xi, tau0, v0); break;
-    default: throwUsageError("--variant", "not a TSDF variant");
-  }
+  const UpdateConstants uk{1.f / xi, static_cast<float>(params_.tau0_sq), static_cast<float>(params_.v0)};
+  integrateBlocks(*volume_, params_.variant, ids, cam, f, uk, xi);
   ++frames_;
 }
 

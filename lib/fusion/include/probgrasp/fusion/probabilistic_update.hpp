@@ -5,9 +5,20 @@
 //
 // Units: normalized TSDF units (t and sigma^2 divided by the truncation xi, xi^2) inside
 // the volume; metres in the Monte Carlo study. The function is unit-agnostic.
-#include <algorithm>
+//
+// Real is float or double, or a SIMD lane value with the arithmetic operators and its own
+// maxZero found by argument-dependent lookup (core/simd_lanes.hpp: simd::Lanes), so the
+// volume's vectorized row kernels run these very functions.
+
+#include <algorithm>  // kept for the includers that relied on it
 
 namespace probgrasp::fusion {
+
+/// max(x, 0) as std::max(x, Real(0)) computes it: (x < 0) ? 0 : x (NaN and -0 kept).
+template <typename Real>
+inline Real maxZero(Real x) {
+  return x < Real(0) ? Real(0) : x;
+}
 
 template <typename Real>
 struct ProbabilisticState {
@@ -23,7 +34,7 @@ struct ProbabilisticState {
 /// is clipped to >= 0 only where it enters a weight (eq 44, 52; note 3).
 template <typename Real>
 inline void probabilisticUpdate(ProbabilisticState<Real>& s, Real t, Real sigma_sq) {
-  const Real tau_pos = std::max(s.tau_sq, Real(0));
+  const Real tau_pos = maxZero(s.tau_sq);
   const Real rho = Real(1) / (sigma_sq + tau_pos);
   s.W += rho;
   const Real alpha = rho / s.W;
@@ -33,7 +44,7 @@ inline void probabilisticUpdate(ProbabilisticState<Real>& s, Real t, Real sigma_
   const Real beta = s.v / (Real(2) * rho_sq + s.v);
   s.tau_sq = beta * (t_star * t_star - sigma_sq) + (Real(1) - beta) * s.tau_sq;
   // The printed order: v uses the tau^2 just updated (clipped where it enters).
-  const Real tau_new = std::max(s.tau_sq, Real(0));
+  const Real tau_new = maxZero(s.tau_sq);
   const Real rho_new_sq = (tau_new + sigma_sq) * (tau_new + sigma_sq);
   s.v = Real(2) * beta * beta * rho_new_sq + (Real(1) - beta) * (Real(1) - beta) * s.v;
 }
