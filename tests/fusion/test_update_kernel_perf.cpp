@@ -427,11 +427,31 @@ TEST(UpdateKernel, BandBoxesOfEveryLaneTypeEqualTheScalarPath) {
       std::vector<float> z(static_cast<size_t>(w));
       for (auto& d : z) d = U(rng) < -0.8 ? 0.f : static_cast<float>(0.6 + 0.5 * U(rng));
       Boxes simd(w), scalar(w);
-      detail::bandBoxesKernel(level)(row, z.data(), w, simd.out());
-      detail::bandBoxesKernel(SimdLevel::Scalar)(row, z.data(), w, scalar.out());
+      detail::bandKernels(level).boxes(row, z.data(), w, simd.out());
+      detail::bandKernels(SimdLevel::Scalar).boxes(row, z.data(), w, scalar.out());
       for (int a = 0; a < 3; ++a) {
         ASSERT_EQ(simd.lo[a], scalar.lo[a]) << simdLevelName(level) << " trial " << trial << " axis " << a;
         ASSERT_EQ(simd.hi[a], scalar.hi[a]) << simdLevelName(level) << " trial " << trial << " axis " << a;
+      }
+      // The pixels to list: by definition, valid ones whose predecessor is not valid with
+      // the same box (with and without a sigma^2 image; NaN = rejected).
+      std::vector<float> s2(z.size());
+      for (auto& x : s2) x = U(rng) < -0.7 ? std::numeric_limits<float>::quiet_NaN() : 1.f;
+      for (const float* sig : {static_cast<const float*>(nullptr), static_cast<const float*>(s2.data())}) {
+        auto valid = [&](size_t u) {
+          return z[u] > 0 && (!sig || sig[u] > 0) && simd.lo[0][u] <= simd.hi[0][u] && simd.lo[1][u] <= simd.hi[1][u] &&
+                 simd.lo[2][u] <= simd.hi[2][u];
+        };
+        auto same = [&](size_t u) {
+          for (int a = 0; a < 3; ++a)
+            if (simd.lo[a][u] != simd.lo[a][u - 1] || simd.hi[a][u] != simd.hi[a][u - 1]) return false;
+          return true;
+        };
+        std::vector<int32_t> want, got(z.size());
+        for (size_t u = 0; u < z.size(); ++u)
+          if (valid(u) && !(u > 0 && valid(u - 1) && same(u))) want.push_back(int32_t(u));
+        got.resize(size_t(detail::bandKernels(level).changes(simd.out(), z.data(), sig, w, got.data())));
+        ASSERT_EQ(got, want) << simdLevelName(level) << " trial " << trial;
       }
       for (size_t u = 0; u < z.size(); ++u) {
         const bool in = simd.lo[0][u] <= simd.hi[0][u] && simd.lo[1][u] <= simd.hi[1][u] && simd.lo[2][u] <= simd.hi[2][u];
@@ -445,7 +465,7 @@ TEST(UpdateKernel, BandBoxesOfEveryLaneTypeEqualTheScalarPath) {
   detail::BandRow row{{0.01, 0.0, 0.0}, {-0.3, 0.2, 1.0}, {0.0, -1.7, 0.0}, 0.25, {37, 37, 37}};
   std::vector<float> z = {0.5f, 1.0f, 2.0f, 0.75f};
   Boxes b(4);
-  detail::bandBoxesKernel(SimdLevel::Scalar)(row, z.data(), 4, b.out());
+  detail::bandKernels(SimdLevel::Scalar).boxes(row, z.data(), 4, b.out());
   for (int u = 0; u < 4; ++u)
     for (int a = 0; a < 3; ++a) {
       const double g = double(z[size_t(u)]) * (row.A[a] * u + row.B[a]) + row.C[a];

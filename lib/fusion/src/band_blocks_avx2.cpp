@@ -1,5 +1,5 @@
-// The band-box kernel compiled for AVX2 (4 doubles per instruction), chosen at run time by
-// bandBoxesKernel() when the CPU has AVX2. Only plain headers and templates over the lane
+// The band-box kernels compiled for AVX2 (4 doubles per instruction), chosen at run time by
+// bandKernels() when the CPU has AVX2. Only plain headers and templates over the lane
 // types here (core/simd_lanes.hpp).
 #include "probgrasp/core/simd_avx2_target.hpp"
 
@@ -8,7 +8,7 @@
 
 namespace probgrasp::fusion::detail {
 
-BandRowKernel bandBoxesKernelAvx2() { return bandBoxesLanes<simd::Avx2>; }
+BandKernels bandKernelsAvx2() { return {bandBoxesLanes<simd::Avx2>, bandChangesLanes<simd::Avx2>}; }
 
 }  // namespace probgrasp::fusion::detail
 #endif

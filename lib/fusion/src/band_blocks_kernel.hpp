@@ -30,6 +30,16 @@ struct BandBoxOut {
 
 /// Boxes of pixels [0, w) of a row.
 using BandRowKernel = void (*)(const BandRow& r, const float* z, int w, const BandBoxOut& out);
+/// The pixels u of a row whose blocks must be listed, in order, into `list` (returns how
+/// many): u has a depth (z > 0), sigma^2 > 0 where `sigma_sq` is given, and a box inside
+/// the grid, and the pixel before it does not have the same box while also meeting these
+/// (its blocks were listed already: skipping u drops repeats only).
+using BandListKernel = int (*)(const BandBoxOut& boxes, const float* z, const float* sigma_sq, int w, int32_t* list);
+
+struct BandKernels {
+  BandRowKernel boxes;
+  BandListKernel changes;
+};
 
 namespace {
 
@@ -50,12 +60,43 @@ inline void bandBoxesLanes(const BandRow& r, const float* z, int w, const BandBo
   for (; u < w; ++u) boxes(simd::Scalar{}, u);
 }
 
+template <class L>
+inline int bandChangesLanes(const BandBoxOut& b, const float* z, const float* sigma_sq, int w, int32_t* list) {
+  int n = 0;
+  // pixels u .. u + M::W - 1 (u >= 1: the pixel before is read)
+  auto chunk = [&](auto lane, int u) {
+    using M = decltype(lane);
+    auto valid = [&](int q) {
+      typename M::F ok = M::cmpgt(M::load(z + q), M::set1(0.f));
+      if (sigma_sq) ok = M::and_(ok, M::cmpgt(M::load(sigma_sq + q), M::set1(0.f)));
+      for (int a = 0; a < 3; ++a) ok = M::and_(ok, M::cmpleI(b.lo[a] + q, b.hi[a] + q));
+      return ok;
+    };
+    typename M::F same = M::and_(M::cmpeqI(b.lo[0] + u, b.lo[0] + u - 1), M::cmpeqI(b.hi[0] + u, b.hi[0] + u - 1));
+    for (int a = 1; a < 3; ++a)
+      same = M::and_(same, M::and_(M::cmpeqI(b.lo[a] + u, b.lo[a] + u - 1), M::cmpeqI(b.hi[a] + u, b.hi[a] + u - 1)));
+    int bits = M::maskBits(M::andnot(M::and_(valid(u - 1), same), valid(u)));
+    while (bits) {
+      list[n++] = u + __builtin_ctz(static_cast<unsigned>(bits));
+      bits &= bits - 1;
+    }
+  };
+  if (w <= 0) return 0;
+  if (z[0] > 0 && (!sigma_sq || sigma_sq[0] > 0) && b.lo[0][0] <= b.hi[0][0] && b.lo[1][0] <= b.hi[1][0] &&
+      b.lo[2][0] <= b.hi[2][0])
+    list[n++] = 0;
+  int u = 1;
+  for (; u + L::W <= w; u += L::W) chunk(L{}, u);
+  for (; u < w; ++u) chunk(simd::Scalar{}, u);
+  return n;
+}
+
 }  // namespace
 
-/// The kernel of `level` (at most the CPU's: simdLevel() or lower).
-BandRowKernel bandBoxesKernel(SimdLevel level);
+/// The kernels of `level` (at most the CPU's: simdLevel() or lower).
+BandKernels bandKernels(SimdLevel level);
 #if PROBGRASP_SIMD_AVX2_TU
-BandRowKernel bandBoxesKernelAvx2();
+BandKernels bandKernelsAvx2();
 #endif
 
 }  // namespace probgrasp::fusion::detail

@@ -1,5 +1,6 @@
 #include "frame_prep.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <vector>
@@ -50,27 +51,26 @@ CheckedWindow checkedWindow(const float* depth, const Intrinsics& k, Pixel px) {
           static_cast<float>(1.0 / k.fy)};
 }
 
-/// The valid pixels of one row with a normal: index, depth, cos theta; then theta and
-/// sigma (working buffers, reused row to row).
+/// Per-row working buffers (reused row to row): depth, cos theta, theta and sigma in double.
 struct RowSigma {
-  std::vector<size_t> index;
   std::vector<double> z, cos, theta, sigma;
-  size_t n = 0;
-  void reset(int width) {
-    const size_t w = static_cast<size_t>(width);
-    if (index.size() < w) {
-      index.resize(w);
-      for (auto* a : {&z, &cos, &theta, &sigma}) a->resize(w);
-    }
-    n = 0;
-  }
-  void push(size_t i, float zz, float c) {
-    index[n] = i;
-    z[n] = zz;
-    cos[n] = c;
-    ++n;
+  explicit RowSigma(int width) {
+    for (auto* a : {&z, &cos, &theta, &sigma}) a->resize(static_cast<size_t>(width));
   }
 };
+
+/// The smallest float f with double(f) >= x, and the largest with double(f) <= x: the
+/// double comparisons of a float z with x as float comparisons (same outcome for every z).
+float floatAtLeast(double x) {
+  float f = static_cast<float>(x);
+  if (static_cast<double>(f) < x) f = std::nextafter(f, std::numeric_limits<float>::infinity());
+  return f;
+}
+float floatAtMost(double x) {
+  float f = static_cast<float>(x);
+  if (static_cast<double>(f) > x) f = std::nextafter(f, -std::numeric_limits<float>::infinity());
+  return f;
+}
 
 }  // namespace
 
@@ -114,59 +114,63 @@ void prepareFrame(const DepthFrame& frame, const Intrinsics& k, const FramePrepP
   f.height = k.height;
   f.depth.resize(frame.depth.size());
   const float* src = frame.depth.data();
-  for (size_t i = 0; i < f.depth.size(); ++i) {
-    const float z = src[i];
-    f.depth[i] = (std::isfinite(z) && z >= p.min_depth_m && z <= p.max_depth_m) ? z : 0.f;
+  if (std::isnan(p.min_depth_m) || std::isnan(p.max_depth_m)) {
+    std::fill(f.depth.begin(), f.depth.end(), 0.f);  // no depth passes a NaN bound
+  } else {
+    const float lo = floatAtLeast(p.min_depth_m), hi = floatAtMost(p.max_depth_m);
+    for (size_t i = 0; i < f.depth.size(); ++i) {
+      const float z = src[i];
+      f.depth[i] = (std::isfinite(z) && z >= lo && z <= hi) ? z : 0.f;
+    }
   }
   if (!p.noise) {
     f.sigma_sq.clear();
     return;
   }
   const FramePrepKernels kernels = framePrepKernels(simdLevel());
-  f.sigma_sq.assign(f.depth.size(), std::numeric_limits<float>::quiet_NaN());  // reuses the buffer
+  f.sigma_sq.resize(f.depth.size());
   const double inv_xi = 1.0 / p.truncation_m;
-  const int w = f.width, h = f.height, r = p.normal.radius_px;
-  // Back-projected x, y once per frame (the expressions of CheckedWindow), instead of 4r
-  // times per pixel.
+  const int w = f.width, h = f.height, r = std::max(0, p.normal.radius_px);
+  // Depth and back-projected x, y once per frame (the expressions of CheckedWindow), with
+  // a border of r pixels of depth 0, so that the row kernel serves every pixel: outside
+  // neighbours are unusable, as CheckedWindow reads them.
+  const int pw = w + 2 * r, ph = h + 2 * r;
+  const size_t padded = static_cast<size_t>(pw) * static_cast<size_t>(ph);
+  HugeVector<float>& zs = f.scratch_z;
   HugeVector<float>& xs = f.scratch_x;
   HugeVector<float>& ys = f.scratch_y;
-  xs.resize(f.depth.size());
-  ys.resize(f.depth.size());
+  for (auto* a : {&zs, &xs, &ys}) a->assign(padded, 0.f);
   const CheckedWindow any = checkedWindow(f.depth.data(), k, {0, 0});
-  for (int v = 0; v < h; ++v)
+  for (int v = 0; v < h; ++v) {
+    const size_t row = static_cast<size_t>(v) * w, prow = static_cast<size_t>(v + r) * pw + r;
     for (int u = 0; u < w; ++u) {
-      const size_t i = static_cast<size_t>(v) * w + u;
-      xs[i] = (static_cast<float>(u) - any.cx) * any.ifx * f.depth[i];
-      ys[i] = (static_cast<float>(v) - any.cy) * any.ify * f.depth[i];
+      const float z = f.depth[row + u];
+      zs[prow + u] = z;
+      xs[prow + u] = (static_cast<float>(u) - any.cx) * any.ifx * z;
+      ys[prow + u] = (static_cast<float>(v) - any.cy) * any.ify * z;
     }
+  }
   const float jump_rel = static_cast<float>(p.normal.max_depth_jump_rel);
+  const float nan = std::numeric_limits<float>::quiet_NaN();
   parallelForChunks(static_cast<size_t>(h), 16, [&](size_t v0, size_t v1) {
-    std::vector<float> cos_row(static_cast<size_t>(w), -1.f);
-    RowSigma rs;
+    std::vector<float> cos_row(static_cast<size_t>(pw), -1.f);
+    RowSigma rs(w);
     for (int v = static_cast<int>(v0); v < static_cast<int>(v1); ++v) {
-      const bool rows_inside = v >= r && v + r < h && w > 2 * r;
-      const size_t row = static_cast<size_t>(v) * w;
-      if (rows_inside) kernels.cosRow({f.depth.data() + row, xs.data() + row, ys.data() + row, w, r, jump_rel}, cos_row.data());
-      // cos theta of the row's valid pixels, then theta and sigma of all of them in one
-      // batch (vectorized acos and noise model, one virtual call per row)
-      rs.reset(w);
+      const size_t prow = static_cast<size_t>(v + r) * pw;
+      kernels.cosRow({zs.data() + prow, xs.data() + prow, ys.data() + prow, pw, r, jump_rel}, cos_row.data());
+      // theta and sigma of the whole row in batches (vectorized acos and noise model, one
+      // virtual call per row), then sigma^2 where the pixel has a depth and a normal
+      // (cos >= 0), theta is at most max_incidence (3.3.2: 85 deg) and sigma is usable.
+      const float* z = f.depth.data() + static_cast<size_t>(v) * w;
+      const float* c = cos_row.data() + r;
+      for (int u = 0; u < w; ++u) rs.z[u] = z[u], rs.cos[u] = c[u];
+      kernels.acosUnit(rs.cos.data(), static_cast<size_t>(w), rs.theta.data());
+      p.noise->sigmaBatch(rs.z.data(), rs.theta.data(), static_cast<size_t>(w), rs.sigma.data());
+      float* out = f.sigma_sq.data() + static_cast<size_t>(v) * w;
       for (int u = 0; u < w; ++u) {
-        const size_t i = row + u;
-        const float z = f.depth[i];
-        if (!(z > 0)) continue;  // invalid pixels need no normal
-        const bool interior = rows_inside && u >= r && u + r < w;
-        const float c = interior ? cos_row[static_cast<size_t>(u)]
-                                 : cosTheta<simd::Scalar, 0>(checkedWindow(f.depth.data(), k, {u, v}), r, jump_rel);
-        if (c < 0) continue;
-        rs.push(i, z, c);
-      }
-      const size_t n = rs.n;
-      kernels.acosUnit(rs.cos.data(), n, rs.theta.data());
-      p.noise->sigmaBatch(rs.z.data(), rs.theta.data(), n, rs.sigma.data());
-      for (size_t j = 0; j < n; ++j) {
-        if (rs.theta[j] > p.max_incidence_rad) continue;  // rejected (3.3.2: > 85 deg)
-        const double s = rs.sigma[j] * inv_xi;
-        if (std::isfinite(s) && s > 0) f.sigma_sq[rs.index[j]] = static_cast<float>(s * s);
+        const double s = rs.sigma[u] * inv_xi;
+        const bool ok = z[u] > 0 && c[u] >= 0 && !(rs.theta[u] > p.max_incidence_rad) && std::isfinite(s) && s > 0;
+        out[u] = ok ? static_cast<float>(s * s) : nan;
       }
     }
   });

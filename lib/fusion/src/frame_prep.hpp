@@ -20,7 +20,9 @@ struct PreparedFrame {
   int width = 0, height = 0;
   HugeVector<float> depth;     ///< metres; 0 = invalid or outside [min_depth, max_depth]
   HugeVector<float> sigma_sq;  ///< normalized sensor variance; NaN = rejected (empty when unused)
-  HugeVector<float> scratch_x, scratch_y;  ///< back-projected x, y [m] (working buffers)
+  /// Working buffers: depth and back-projected x, y [m] with a border of normal-window
+  /// width of zero depth (so that every pixel's window lies inside them).
+  HugeVector<float> scratch_z, scratch_x, scratch_y;
 };
 
 /// The local normal's window (incidenceAngle).

@@ -148,41 +148,36 @@ std::vector<int32_t> TsdfIntegrator::touchedBlocks(const PreparedFrame& f, const
   const Eigen::Vector3d A = R.col(0) / (k.fx * blen);
   const Eigen::Vector3d C = (t - org) / blen;
   const double xr = xi / blen;
-  const BandRowKernel band_boxes = bandBoxesKernel(simdLevel());
+  const BandKernels band = bandKernels(simdLevel());
   parallelForChunks(static_cast<size_t>(f.height), grain, [&](size_t v0, size_t v1) {
     std::vector<int64_t>& out = found[v0 / grain];
-    Eigen::Vector3i last_lo(-1, -1, -1), last_hi(-2, -2, -2);
     constexpr size_t kRecent = 1024;  // direct-mapped by linear block index
     int64_t recent[kRecent];
     std::fill(std::begin(recent), std::end(recent), int64_t(-1));
     BandRow row;
     for (int a = 0; a < 3; ++a) row.A[a] = A[a], row.C[a] = C[a], row.hi_max[a] = bd[a] - 1;
     row.xr = xr;
-    std::vector<int32_t> box_mem(static_cast<size_t>(f.width) * 6);
+    std::vector<int32_t> box_mem(static_cast<size_t>(f.width) * 7);
     BandBoxOut box;
     for (int a = 0; a < 3; ++a) {
       box.lo[a] = box_mem.data() + static_cast<size_t>(a) * f.width;
       box.hi[a] = box_mem.data() + static_cast<size_t>(a + 3) * f.width;
     }
+    int32_t* list = box_mem.data() + static_cast<size_t>(6) * f.width;
     for (int v = static_cast<int>(v0); v < static_cast<int>(v1); ++v) {
       const Eigen::Vector3d B = (R.col(1) * ((v - k.cy) / k.fy) + R.col(2)) / blen - A * k.cx;
       for (int a = 0; a < 3; ++a) row.B[a] = B[a];
       const float* depth = f.depth.data() + static_cast<size_t>(v) * f.width;
       const float* sig = need_sigma ? f.sigma_sq.data() + static_cast<size_t>(v) * f.width : nullptr;
-      band_boxes(row, depth, f.width, box);  // the boxes of the whole row (band_blocks_kernel.hpp)
-      for (int u = 0; u < f.width; ++u) {
-        if (!(depth[u] > 0)) continue;
-        if (need_sigma && !(sig[u] > 0)) continue;
-        const size_t q = static_cast<size_t>(u);
-        const Eigen::Vector3i lo(box.lo[0][q], box.lo[1][q], box.lo[2][q]);
-        const Eigen::Vector3i hi(box.hi[0][q], box.hi[1][q], box.hi[2][q]);
-        if ((lo.array() > hi.array()).any()) continue;  // the band misses the grid
-        if (lo == last_lo && hi == last_hi) continue;
-        last_lo = lo;
-        last_hi = hi;
-        for (int bz = lo.z(); bz <= hi.z(); ++bz)
-          for (int by = lo.y(); by <= hi.y(); ++by)
-            for (int bx = lo.x(); bx <= hi.x(); ++bx) {
+      // the boxes of the whole row, then the pixels whose box is not the one just listed
+      // (band_blocks_kernel.hpp)
+      band.boxes(row, depth, f.width, box);
+      const int n = band.changes(box, depth, sig, f.width, list);
+      for (int i = 0; i < n; ++i) {
+        const size_t q = static_cast<size_t>(list[i]);
+        for (int bz = box.lo[2][q]; bz <= box.hi[2][q]; ++bz)
+          for (int by = box.lo[1][q]; by <= box.hi[1][q]; ++by)
+            for (int bx = box.lo[0][q]; bx <= box.hi[0][q]; ++bx) {
               // A block listed recently by this chunk is dropped: a later repeat in the same
               // list is never a first occurrence, so the ids below come out the same.
               const int64_t l = vol.linearBlock({bx, by, bz});

@@ -84,6 +84,11 @@ struct Scalar {
   static F isnan(F a) { return mask(a != a); }
   static F isnum(F a) { return mask(a == a); }
   static bool any(F m) { return bits(m) != 0; }
+  /// Bit k set where lane k of the mask is set.
+  static int maskBits(F m) { return bits(m) != 0 ? 1 : 0; }
+  /// Integer comparisons of W int32 at a and b, as a mask.
+  static F cmpeqI(const int32_t* a, const int32_t* b) { return mask(*a == *b); }
+  static F cmpleI(const int32_t* a, const int32_t* b) { return mask(*a <= *b); }
   /// The masks stored as uint32 (all bits set / clear).
   static F loadMask(const uint32_t* p) { return fromBits(*p); }
   static void storeMask(uint32_t* p, F m) { *p = bits(m); }
@@ -144,6 +149,12 @@ struct Sse2 {
   static F isnan(F a) { return _mm_cmpunord_ps(a, a); }
   static F isnum(F a) { return _mm_cmpord_ps(a, a); }
   static bool any(F m) { return _mm_movemask_ps(m) != 0; }
+  static int maskBits(F m) { return _mm_movemask_ps(m); }
+  static __m128i loadI(const int32_t* p) { return _mm_loadu_si128(reinterpret_cast<const __m128i*>(p)); }
+  static F cmpeqI(const int32_t* a, const int32_t* b) { return _mm_castsi128_ps(_mm_cmpeq_epi32(loadI(a), loadI(b))); }
+  static F cmpleI(const int32_t* a, const int32_t* b) {
+    return _mm_castsi128_ps(_mm_xor_si128(_mm_cmpgt_epi32(loadI(a), loadI(b)), _mm_set1_epi32(-1)));
+  }
   static F loadMask(const uint32_t* p) { return _mm_castsi128_ps(_mm_loadu_si128(reinterpret_cast<const __m128i*>(p))); }
   static void storeMask(uint32_t* p, F m) { _mm_storeu_si128(reinterpret_cast<__m128i*>(p), _mm_castps_si128(m)); }
   static F gather(const float* img, F u, F v, int width) {
@@ -208,6 +219,12 @@ struct Avx2 {
   static F isnan(F a) { return _mm256_cmp_ps(a, a, _CMP_UNORD_Q); }
   static F isnum(F a) { return _mm256_cmp_ps(a, a, _CMP_ORD_Q); }
   static bool any(F m) { return _mm256_movemask_ps(m) != 0; }
+  static int maskBits(F m) { return _mm256_movemask_ps(m); }
+  static __m256i loadI(const int32_t* p) { return _mm256_loadu_si256(reinterpret_cast<const __m256i*>(p)); }
+  static F cmpeqI(const int32_t* a, const int32_t* b) { return _mm256_castsi256_ps(_mm256_cmpeq_epi32(loadI(a), loadI(b))); }
+  static F cmpleI(const int32_t* a, const int32_t* b) {
+    return _mm256_castsi256_ps(_mm256_xor_si256(_mm256_cmpgt_epi32(loadI(a), loadI(b)), _mm256_set1_epi32(-1)));
+  }
   static F loadMask(const uint32_t* p) {
     return _mm256_castsi256_ps(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(p)));
   }
