@@ -13,6 +13,7 @@
 
 #include <benchmark/benchmark.h>
 
+#include "probgrasp/core/cpu_dispatch.hpp"
 #include "probgrasp/core/parallel.hpp"
 #include "probgrasp/fusion/fusion.hpp"
 #include "probgrasp/fusion/raycast.hpp"
@@ -277,6 +278,7 @@ int main(int argc, char** argv) {
   benchmark::RunSpecifiedBenchmarks(&reporter);
 
   std::printf("\nPer-frame integration [ms] (%d frames, same input), ratio to open3d VoxelBlockGrid, memory\n", kFrames);
+  std::printf("(kernels: %s; PROBGRASP_SIMD=scalar|sse2|avx2 caps them)\n", simdLevelName(simdLevel()).c_str());
   std::printf("(wall = real time; cpu = main-thread CPU time, the fairer number on a shared machine for 1 thread;\n"
               " medians when run with --benchmark_repetitions=N)\n");
   std::printf("%-24s %-8s %-16s %10s %8s %10s %8s %12s %10s\n", "scale", "threads", "variant", "wall_ms", "ratio",

@@ -94,7 +94,7 @@ double incidenceAngle(const float* depth, const Intrinsics& k, Pixel px, const N
   // the window reduces it by about r^1.5, which is what makes theta usable (note 4).
   const CheckedWindow win = checkedWindow(depth, k, px);
   if (!(win.zAt(0, 0) > 0)) return -1;
-  const float c = cosTheta<simd::Scalar, 0>(win, window.radius_px, static_cast<float>(window.max_depth_jump_rel));
+  const float c = cosTheta<simd::Scalar, 0>(win, {window.radius_px, static_cast<float>(window.max_depth_jump_rel)});
   if (c < 0) return -1;
   return acosUnitLanes<simd::Scalar>(c);
 }

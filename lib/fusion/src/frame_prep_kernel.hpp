@@ -31,10 +31,17 @@ struct RowWindow {
 
 /// cos theta of the window's W centre pixels (depth z0 > 0); -1 where no normal exists.
 /// kR > 0: the radius as a compile-time constant (the loops unrolled); 0: r at run time.
+/// The window's size: +-radius px, neighbours with |z' - z| > jump_rel z ignored.
+struct WindowSize {
+  int radius;
+  float jump_rel;
+};
+
 template <class L, int kR, class Win>
-inline typename L::F cosTheta(const Win& win, int r_run, float jump_rel) {
+inline typename L::F cosTheta(const Win& win, const WindowSize& size) {
   using F = typename L::F;
-  const int r = kR > 0 ? kR : r_run;
+  const int r = kR > 0 ? kR : size.radius;
+  const float jump_rel = size.jump_rel;
   const F zero = L::set1(0.f), one = L::set1(1.f);
   const F z0 = win.zAt(0, 0), x0 = win.xAt(0, 0), y0 = win.yAt(0, 0);
   const F jump = L::mul(L::set1(jump_rel), z0);
@@ -74,11 +81,11 @@ inline void cosRowR(const CosRowInput& row, float* cos) {
   int u = r;
   for (; u + L::W <= w - r; u += L::W) {
     const RowWindow<L> win{row.z + u, row.x + u, row.y + u, {stride[0], stride[1]}};
-    L::store(cos + u, cosTheta<L, kR>(win, r, row.jump_rel));
+    L::store(cos + u, cosTheta<L, kR>(win, {r, row.jump_rel}));
   }
   for (; u < w - r; ++u) {
     const RowWindow<simd::Scalar> win{row.z + u, row.x + u, row.y + u, {stride[0], stride[1]}};
-    cos[u] = cosTheta<simd::Scalar, kR>(win, r, row.jump_rel);
+    cos[u] = cosTheta<simd::Scalar, kR>(win, {r, row.jump_rel});
   }
 }
 

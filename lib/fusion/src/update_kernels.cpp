@@ -13,13 +13,12 @@ namespace {
 template <Variant V>
 struct ScalarUpdate {
   template <class L>
-  static inline void run(float* const* ch, int i, typename L::F use, typename L::F psi, typename L::F s2,
-                         const UpdateConstants& k) {
+  static inline void run(float* const* ch, int i, const LaneMeasurements<L>& m, const UpdateConstants& k) {
     alignas(32) float p[L::W], s[L::W];
     alignas(32) uint32_t u[L::W];
-    L::store(p, psi);
-    L::store(s, s2);
-    L::storeMask(u, use);
+    L::store(p, m.psi);
+    L::store(s, m.s2);
+    L::storeMask(u, m.use);
     for (int x = 0; x < L::W; ++x)
       if (u[x]) Update<V>::apply(ch, i + x, {p[x], s[x]}, k);
   }

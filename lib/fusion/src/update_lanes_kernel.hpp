@@ -20,14 +20,19 @@
 namespace probgrasp::fusion::detail {
 namespace {
 
-/// The lane update of a variant with a lane kernel: voxels i .. i + L::W - 1 of ch from
-/// psi [m], sigma^2 and the use mask.
+/// The measurements of L::W voxels: use mask, psi [m], sigma^2.
+template <class L>
+struct LaneMeasurements {
+  typename L::F use, psi, s2;
+};
+
+/// The lane update of a variant with a lane kernel: voxels i .. i + L::W - 1 of ch.
 template <LaneVariant V>
 struct LaneUpdate {
   template <class L>
-  static inline void run(float* const* ch, int i, typename L::F use, typename L::F psi, typename L::F s2,
-                         const UpdateConstants& k) {
+  static inline void run(float* const* ch, int i, const LaneMeasurements<L>& m, const UpdateConstants& k) {
     using F = typename L::F;
+    const F use = m.use, psi = m.psi, s2 = m.s2;
     using R = simd::Lanes<L>;
     const F one = L::set1(1.f);
     const F mu = L::load(ch[0] + i), W = L::load(ch[1] + i);
@@ -62,9 +67,9 @@ struct LaneUpdate {
         L::store(ch[3] + i, simd::select<L>(upd, s.v.v, v));
         mu1 = s.mu.v, W1 = s.W.v;
       } else {
-        R m = R::of(m0), w = R::of(W0);
-        inverseVarianceUpdate(m, w, R::of(t), R::of(s2));  // eq 33-34
-        mu1 = m.v, W1 = w.v;
+        R mu_r = R::of(m0), W_r = R::of(W0);
+        inverseVarianceUpdate(mu_r, W_r, R::of(t), R::of(s2));  // eq 33-34
+        mu1 = mu_r.v, W1 = W_r.v;
       }
       const F nan = L::set1(std::numeric_limits<float>::quiet_NaN());
       L::store(ch[0] + i, simd::select<L>(upd, mu1, simd::select<L>(mark_free, nan, mu)));
@@ -77,7 +82,7 @@ struct LaneUpdate {
 template <class L, class Update>
 inline void updateRowLanes(float* const* ch, int base, const RowMeasurements& m, const UpdateConstants& k) {
   for (int h = 0; h < kRowVoxels; h += L::W)
-    Update::template run<L>(ch, base + h, L::loadMask(m.use + h), L::load(m.psi + h), L::load(m.sigma_sq + h), k);
+    Update::template run<L>(ch, base + h, {L::loadMask(m.use + h), L::load(m.psi + h), L::load(m.sigma_sq + h)}, k);
 }
 
 /// Every voxel of a block: projected onto the image (eq 23: the nearest pixel centre is the
@@ -114,13 +119,14 @@ inline void integrateBlockLanes(const FrameJob& f, const BlockJob& b) {
         const F zm = L::gather(f.depth, u0, v0, f.width);
         const F psi = L::sub(zm, pz);
         F use = L::and_(in, L::and_(L::cmpgt(zm, zero), L::cmpnlt(psi, neg_xi)));
+        if (!L::any(use)) continue;  // (before the second gather: rows behind the surface)
         F s2 = one;
         if constexpr (kNeedsSigma) {
           s2 = L::gather(f.sigma_sq, u0, v0, f.width);
           use = L::and_(use, L::cmpgt(s2, zero));
+          if (!L::any(use)) continue;
         }
-        if (!L::any(use)) continue;
-        Update::template run<L>(b.ch, base + h, use, psi, s2, f.k);
+        Update::template run<L>(b.ch, base + h, {use, psi, s2}, f.k);
       }
     }
 }

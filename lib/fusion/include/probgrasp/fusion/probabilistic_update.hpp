@@ -32,7 +32,9 @@ struct ProbabilisticState {
 
 /// One measurement t with known sensor variance sigma_sq (Alg 2). tau^2 stays signed and
 /// is clipped to >= 0 only where it enters a weight (eq 44, 52; note 3).
+// t, sigma^2 in the order of Alg 2 (shared with lib/stats)
 template <typename Real>
+// NOLINTNEXTLINE(bugprone-easily-swappable-parameters)
 inline void probabilisticUpdate(ProbabilisticState<Real>& s, Real t, Real sigma_sq) {
   const Real tau_pos = maxZero(s.tau_sq);
   const Real rho = Real(1) / (sigma_sq + tau_pos);
@@ -51,7 +53,9 @@ inline void probabilisticUpdate(ProbabilisticState<Real>& s, Real t, Real sigma_
 
 /// Eq 33-34: inverse-variance (sensor-model) fusion of t with variance sigma_sq, kept as
 /// (mu, W) with W = sum of 1/sigma^2 (so the posterior variance is 1/W).
+// (mu, W) the state, (t, sigma^2) the measurement, as eq 33-34 write them
 template <typename Real>
+// NOLINTNEXTLINE(bugprone-easily-swappable-parameters)
 inline void inverseVarianceUpdate(Real& mu, Real& W, Real t, Real sigma_sq) {
   const Real w = Real(1) / sigma_sq;
   mu = (W * mu + w * t) / (W + w);
