@@ -2,9 +2,9 @@
 // Per-frame preprocessing shared by the TSDF integrators: depth range filtering, the
 // angle of incidence from the depth image's local normal, and the per-pixel normalized
 // sensor variance sigma_t^2 = (sigma_z(z, theta) / xi)^2 (eq 30, note 2).
+#include "perf_huge_pages.hpp"
 #include "probgrasp/core/depth_frame.hpp"
 #include "probgrasp/core/intrinsics.hpp"
-#include "perf_huge_pages.hpp"
 
 namespace probgrasp::sensor {
 class NoiseModel;
@@ -27,7 +27,7 @@ struct PreparedFrame {
 
 /// The local normal's window (incidenceAngle).
 struct NormalWindow {
-  int radius_px = 3;            ///< +-radius pixels along each image axis
+  int radius_px = 3;                 ///< +-radius pixels along each image axis
   double max_depth_jump_rel = 0.05;  ///< neighbours with |z' - z| > this * z are ignored
 };
 
@@ -37,7 +37,8 @@ struct FramePrepParams {
   /// nullptr: no sigma^2 image (the variants without a sensor model). Not owned.
   const sensor::NoiseModel* noise = nullptr;
   double truncation_m = 0.0015;  ///< xi: sigma is normalized by it
-  double max_incidence_rad = 85.0 * 3.14159265358979323846 / 180.0;  ///< pixels seen more obliquely are rejected (85 deg)
+  double max_incidence_rad =
+      85.0 * 3.14159265358979323846 / 180.0;  ///< pixels seen more obliquely are rejected (85 deg)
   NormalWindow normal;
 };
 

@@ -92,10 +92,14 @@ inline void cosRowR(const CosRowInput& row, float* cos) {
 template <class L>
 inline void cosRow(const CosRowInput& row, float* cos) {
   switch (row.radius) {  // the window loop unrolled for the usual radii (the default is 3 px)
-    case 2: return cosRowR<L, 2>(row, cos);
-    case 3: return cosRowR<L, 3>(row, cos);
-    case 4: return cosRowR<L, 4>(row, cos);
-    default: return cosRowR<L, 0>(row, cos);
+    case 2:
+      return cosRowR<L, 2>(row, cos);
+    case 3:
+      return cosRowR<L, 3>(row, cos);
+    case 4:
+      return cosRowR<L, 4>(row, cos);
+    default:
+      return cosRowR<L, 0>(row, cos);
   }
 }
 

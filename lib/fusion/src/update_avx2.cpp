@@ -10,9 +10,12 @@ namespace probgrasp::fusion::detail {
 
 UpdateKernels updateKernelsAvx2(LaneVariant v) {
   switch (v) {
-    case LaneVariant::Proposed: return laneKernels<simd::Avx2, LaneVariant::Proposed>();
-    case LaneVariant::SensorModel: return laneKernels<simd::Avx2, LaneVariant::SensorModel>();
-    case LaneVariant::Traditional: break;
+    case LaneVariant::Proposed:
+      return laneKernels<simd::Avx2, LaneVariant::Proposed>();
+    case LaneVariant::SensorModel:
+      return laneKernels<simd::Avx2, LaneVariant::SensorModel>();
+    case LaneVariant::Traditional:
+      break;
   }
   return laneKernels<simd::Avx2, LaneVariant::Traditional>();
 }

@@ -33,13 +33,20 @@ UpdateKernels scalarUpdateKernels() {
 template <class L>
 UpdateKernels kernelsFor(Variant v) {
   switch (v) {
-    case Variant::Proposed: return laneKernels<L, LaneVariant::Proposed>();
-    case Variant::SensorModel: return laneKernels<L, LaneVariant::SensorModel>();
-    case Variant::Traditional: return laneKernels<L, LaneVariant::Traditional>();
-    case Variant::BylowExp: return scalarUpdateKernels<L, Variant::BylowExp>();
-    case Variant::BylowLin: return scalarUpdateKernels<L, Variant::BylowLin>();
-    case Variant::BylowConst: return scalarUpdateKernels<L, Variant::BylowConst>();
-    default: throwUsageError("--variant", "not a TSDF variant");
+    case Variant::Proposed:
+      return laneKernels<L, LaneVariant::Proposed>();
+    case Variant::SensorModel:
+      return laneKernels<L, LaneVariant::SensorModel>();
+    case Variant::Traditional:
+      return laneKernels<L, LaneVariant::Traditional>();
+    case Variant::BylowExp:
+      return scalarUpdateKernels<L, Variant::BylowExp>();
+    case Variant::BylowLin:
+      return scalarUpdateKernels<L, Variant::BylowLin>();
+    case Variant::BylowConst:
+      return scalarUpdateKernels<L, Variant::BylowConst>();
+    default:
+      throwUsageError("--variant", "not a TSDF variant");
   }
 }
 
@@ -49,10 +56,14 @@ UpdateKernels updateKernels(Variant v, SimdLevel level) {
 #if PROBGRASP_SIMD_AVX2_TU
   if (level == SimdLevel::Avx2) {
     switch (v) {
-      case Variant::Proposed: return updateKernelsAvx2(LaneVariant::Proposed);
-      case Variant::SensorModel: return updateKernelsAvx2(LaneVariant::SensorModel);
-      case Variant::Traditional: return updateKernelsAvx2(LaneVariant::Traditional);
-      default: break;  // the Bylow variants: SSE2 projection, scalar updates
+      case Variant::Proposed:
+        return updateKernelsAvx2(LaneVariant::Proposed);
+      case Variant::SensorModel:
+        return updateKernelsAvx2(LaneVariant::SensorModel);
+      case Variant::Traditional:
+        return updateKernelsAvx2(LaneVariant::Traditional);
+      default:
+        break;  // the Bylow variants: SSE2 projection, scalar updates
     }
   }
 #endif

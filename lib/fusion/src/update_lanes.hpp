@@ -30,10 +30,10 @@ struct UpdateConstants {
 struct FrameJob {
   float dx[3], dy[3], dz[3];  ///< R_C_W times the voxel size: one voxel step along x, y, z
   float fx, fy, cx, cy;
-  int width, height;          ///< width * height < 2^31
-  const float* depth;         ///< [m], 0 = invalid
-  const float* sigma_sq;      ///< normalized sensor variance (NaN = rejected); unused by some variants
-  float xi;                   ///< truncation [m]
+  int width, height;      ///< width * height < 2^31
+  const float* depth;     ///< [m], 0 = invalid
+  const float* sigma_sq;  ///< normalized sensor variance (NaN = rejected); unused by some variants
+  float xi;               ///< truncation [m]
   UpdateConstants k;
 };
 

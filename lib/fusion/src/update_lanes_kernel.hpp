@@ -102,7 +102,8 @@ inline void integrateBlockLanes(const FrameJob& f, const BlockJob& b) {
   for (int z = 0; z < kRowVoxels; ++z)
     for (int y = 0; y < kRowVoxels; ++y) {
       float row[3];
-      for (int a = 0; a < 3; ++a) row[a] = (b.c0[a] + f.dy[a] * static_cast<float>(y)) + f.dz[a] * static_cast<float>(z);
+      for (int a = 0; a < 3; ++a)
+        row[a] = (b.c0[a] + f.dy[a] * static_cast<float>(y)) + f.dz[a] * static_cast<float>(z);
       const int base = kRowVoxels * (y + kRowVoxels * z);
       for (int h = 0; h < kRowVoxels; h += L::W) {
         const F x = L::iota(h);

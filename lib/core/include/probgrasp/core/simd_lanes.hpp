@@ -155,7 +155,9 @@ struct Sse2 {
   static F cmpleI(const int32_t* a, const int32_t* b) {
     return _mm_castsi128_ps(_mm_xor_si128(_mm_cmpgt_epi32(loadI(a), loadI(b)), _mm_set1_epi32(-1)));
   }
-  static F loadMask(const uint32_t* p) { return _mm_castsi128_ps(_mm_loadu_si128(reinterpret_cast<const __m128i*>(p))); }
+  static F loadMask(const uint32_t* p) {
+    return _mm_castsi128_ps(_mm_loadu_si128(reinterpret_cast<const __m128i*>(p)));
+  }
   static void storeMask(uint32_t* p, F m) { _mm_storeu_si128(reinterpret_cast<__m128i*>(p), _mm_castps_si128(m)); }
   static F gather(const float* img, F u, F v, int width) {
     alignas(16) int32_t ui[4], vi[4];
@@ -221,18 +223,22 @@ struct Avx2 {
   static bool any(F m) { return _mm256_movemask_ps(m) != 0; }
   static int maskBits(F m) { return _mm256_movemask_ps(m); }
   static __m256i loadI(const int32_t* p) { return _mm256_loadu_si256(reinterpret_cast<const __m256i*>(p)); }
-  static F cmpeqI(const int32_t* a, const int32_t* b) { return _mm256_castsi256_ps(_mm256_cmpeq_epi32(loadI(a), loadI(b))); }
+  static F cmpeqI(const int32_t* a, const int32_t* b) {
+    return _mm256_castsi256_ps(_mm256_cmpeq_epi32(loadI(a), loadI(b)));
+  }
   static F cmpleI(const int32_t* a, const int32_t* b) {
     return _mm256_castsi256_ps(_mm256_xor_si256(_mm256_cmpgt_epi32(loadI(a), loadI(b)), _mm256_set1_epi32(-1)));
   }
   static F loadMask(const uint32_t* p) {
     return _mm256_castsi256_ps(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(p)));
   }
-  static void storeMask(uint32_t* p, F m) { _mm256_storeu_si256(reinterpret_cast<__m256i*>(p), _mm256_castps_si256(m)); }
+  static void storeMask(uint32_t* p, F m) {
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(p), _mm256_castps_si256(m));
+  }
   /// The index v * width + u in int32: the caller keeps width * height < 2^31.
   static F gather(const float* img, F u, F v, int width) {
-    const __m256i idx = _mm256_add_epi32(_mm256_mullo_epi32(_mm256_cvttps_epi32(v), _mm256_set1_epi32(width)),
-                                         _mm256_cvttps_epi32(u));
+    const __m256i idx =
+        _mm256_add_epi32(_mm256_mullo_epi32(_mm256_cvttps_epi32(v), _mm256_set1_epi32(width)), _mm256_cvttps_epi32(u));
     return _mm256_i32gather_ps(img, idx, 4);
   }
   static F iota(int first) {
@@ -251,9 +257,7 @@ struct Avx2 {
   static D minD(D a, D b) { return _mm256_min_pd(a, b); }
   static D maxD(D a, D b) { return _mm256_max_pd(a, b); }
   static D floorD(D x) { return _mm256_floor_pd(x); }
-  static void storeInt32(int32_t* p, D a) {
-    _mm_storeu_si128(reinterpret_cast<__m128i*>(p), _mm256_cvttpd_epi32(a));
-  }
+  static void storeInt32(int32_t* p, D a) { _mm_storeu_si128(reinterpret_cast<__m128i*>(p), _mm256_cvttpd_epi32(a)); }
 };
 #endif
 
