@@ -64,7 +64,7 @@ std::set<Ijk> cast(const fusion::TsdfVolume& vol, const Eigen::Vector3d& origin_
   std::vector<uint8_t> mask(static_cast<size_t>(region.voxelCount()), 0);
   double sum = 0;
   int64_t count = 0;
-  castRay(vol, region, *ray, mask.data(), nullptr, sum, count);
+  castRay(VoxelClassGrid::of(vol), region, *ray, mask.data(), nullptr, sum, count);
   for (int64_t l = 0; l < region.voxelCount(); ++l)
     if (mask[static_cast<size_t>(l)]) {
       const Eigen::Vector3i g = region.global(l);
@@ -148,10 +148,33 @@ TEST(Visibility, EachVoxelCountsOncePerCandidateAndUnallocatedBlocksAreUnknown) 
   int64_t count = 0;
   const auto ray = prepareRay(grid, region, Eigen::Vector3d(14.5 * kH, 3.5 * kH, 40 * kH), {0, 0, -1});
   ASSERT_TRUE(ray);
-  castRay(vol, region, *ray, mask.data(), value.data(), sum, count);
+  const VoxelClassGrid classes = VoxelClassGrid::of(vol);
+  castRay(classes, region, *ray, mask.data(), value.data(), sum, count);
   EXPECT_EQ(count, 12);  // z = 11 .. 0 of the column
   EXPECT_DOUBLE_EQ(sum, 12 * 0.25);
-  castRay(vol, region, *ray, mask.data(), value.data(), sum, count);  // the same voxels again
+  castRay(classes, region, *ray, mask.data(), value.data(), sum, count);  // the same voxels again
   EXPECT_EQ(count, 12);
   EXPECT_DOUBLE_EQ(sum, 12 * 0.25);
+}
+
+TEST(Visibility, AClassGridOfTheRaysHullMarksWhatTheWholeGridMarks) {
+  const auto vol = fig35Volume();
+  const GridGeometry grid = GridGeometry::of(vol);
+  const BoxRegion region = boxRegion(grid, fig35Bbox());
+  std::vector<PreparedRay> rays;
+  for (double y : {2.5, 5.5, 6.5})
+    if (auto r = prepareRay(grid, region, Eigen::Vector3d(40, y, 4.5) * kH, {-1, 0, 0})) rays.push_back(*r);
+  if (auto r = prepareRay(grid, region, Eigen::Vector3d(14.5, 3.5, 40) * kH, {0, 0, -1})) rays.push_back(*r);
+  ASSERT_EQ(rays.size(), 4u);
+  const BoxRegion hull = rayHull(grid, rays, region);
+  EXPECT_LT(VoxelClassGrid::of(vol, hull).cls.size(), VoxelClassGrid::of(vol).cls.size());
+  auto marks = [&](const VoxelClassGrid& g) {
+    std::vector<uint8_t> mask(static_cast<size_t>(region.voxelCount()), 0);
+    double sum = 0;
+    int64_t count = 0;
+    for (const auto& r : rays) castRay(g, region, r, mask.data(), nullptr, sum, count);
+    EXPECT_EQ(count, 9 + 9 + 1);  // r2, the unoccluded row, r1; r3 marks nothing
+    return mask;
+  };
+  EXPECT_EQ(marks(VoxelClassGrid::of(vol, hull)), marks(VoxelClassGrid::of(vol)));
 }

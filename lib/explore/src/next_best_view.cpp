@@ -109,6 +109,8 @@ ViewPlanner::ViewPlanner(const GridGeometry& grid, const Eigen::AlignedBox3d& bb
         }
     }
   });
+  hull_ = region_;
+  for (const auto& rays : rays_) hull_ = rayHull(grid_, rays, hull_);
 }
 
 NbvResult ViewPlanner::plan(const fusion::TsdfVolume& vol, const fusion::FusionParams& fp, const Transform& T_W_C,
@@ -121,6 +123,7 @@ NbvResult ViewPlanner::plan(const fusion::TsdfVolume& vol, const fusion::FusionP
   out.gain = gain;
   out.variant = fp.variant;
   const std::vector<float> values = regionValues(vol, region_, gain, params_.prior_variance);
+  const VoxelClassGrid classes = VoxelClassGrid::of(vol, hull_);
   const size_t n = candidates_.size();
   out.candidates.resize(n);
   const Eigen::Vector3d centre = bbox_.center();
@@ -132,7 +135,7 @@ NbvResult ViewPlanner::plan(const fusion::TsdfVolume& vol, const fusion::FusionP
       r.view = candidates_[c];
       r.rays = static_cast<int64_t>(rays_[c].size());
       double sum = 0;
-      for (const PreparedRay& ray : rays_[c]) castRay(vol, region_, ray, mask.data(), values.data(), sum, r.visible_voxels);
+      for (const PreparedRay& ray : rays_[c]) castRay(classes, region_, ray, mask.data(), values.data(), sum, r.visible_voxels);
       r.gain = combineGain(gain, sum, r.visible_voxels);
       r.cost_rad = greatCircleCost(centre, T_W_C.translation(), r.view.T_W_C.translation());  // eq 71
       r.reachable = true;

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "probgrasp/core/parallel.hpp"
 #include "probgrasp/explore/ray_box.hpp"
 
 namespace probgrasp::explore {
@@ -84,31 +85,73 @@ int8_t voxelClass(float mu, float W) {
   return mu < 1 ? 1 : 2;
 }
 
-static_assert(fusion::kBlockSide == 8, "castRay splits voxel indices into blocks by shifts of 3");
+VoxelClassGrid VoxelClassGrid::of(const fusion::TsdfVolume& vol, std::optional<BoxRegion> part) {
+  VoxelClassGrid g;
+  const BoxRegion p = part ? *part : BoxRegion{Eigen::Vector3i::Zero(), vol.voxelDims()};
+  g.lo = p.lo;
+  g.dims = p.size().cwiseMax(0);
+  const int64_t nx = g.dims.x(), nxy = nx * g.dims.y();
+  g.cls.assign(static_cast<size_t>(nxy * g.dims.z()), 0);  // unallocated blocks: never observed
+  if (g.cls.empty()) return g;
+  const Eigen::Vector3i b0 = p.lo / fusion::kBlockSide, b1 = (p.hi - Eigen::Vector3i::Ones()) / fusion::kBlockSide;
+  parallelForChunks(static_cast<size_t>(b1.z() - b0.z() + 1), 1, [&](size_t c0, size_t c1) {
+    for (int bz = b0.z() + static_cast<int>(c0); bz < b0.z() + static_cast<int>(c1); ++bz)
+      for (int by = b0.y(); by <= b1.y(); ++by)
+        for (int bx = b0.x(); bx <= b1.x(); ++bx) {
+          const int32_t id = vol.blockId({bx, by, bz});
+          if (id < 0) continue;
+          const float* mu = vol.channel(id, 0);
+          const float* W = vol.channel(id, 1);
+          for (int z = 0; z < fusion::kBlockSide; ++z)
+            for (int y = 0; y < fusion::kBlockSide; ++y)
+              for (int x = 0; x < fusion::kBlockSide; ++x) {
+                const Eigen::Vector3i q = Eigen::Vector3i(bx, by, bz) * fusion::kBlockSide + Eigen::Vector3i(x, y, z) - g.lo;
+                if ((q.array() < 0).any() || (q.array() >= g.dims.array()).any()) continue;
+                const int o = fusion::voxelOffset(x, y, z);
+                g.cls[static_cast<size_t>(q.x() + nx * q.y() + nxy * q.z())] = voxelClass(mu[o], W[o]);
+              }
+        }
+  });
+  return g;
+}
 
-void castRay(const fusion::TsdfVolume& vol, const BoxRegion& box, const PreparedRay& ray, uint8_t* mask,
+BoxRegion rayHull(const GridGeometry& grid, const std::vector<PreparedRay>& rays, const BoxRegion& start) {
+  Eigen::Vector3i lo = start.lo, hi = start.hi;
+  for (const PreparedRay& r : rays)
+    for (const Eigen::Vector3f& p : {r.start, Eigen::Vector3f(r.start + float(r.steps - 1) * r.step)}) {
+      const Eigen::Vector3i v = p.array().floor().cast<int>();
+      lo = lo.cwiseMin(v);
+      hi = hi.cwiseMax(v + Eigen::Vector3i::Ones());
+    }
+  return {lo.cwiseMax(0), hi.cwiseMin(grid.dims)};
+}
+
+void castRay(const VoxelClassGrid& grid, const BoxRegion& box, const PreparedRay& ray, uint8_t* mask,
              const float* value, double& sum, int64_t& count) {
-  const Eigen::Vector3i dims = vol.voxelDims();
-  const Eigen::Vector3i bdims = vol.blockDims();
+  const int nx = grid.dims.x(), ny = grid.dims.y(), nz = grid.dims.z();
+  const Eigen::Vector3f start = ray.start - grid.lo.cast<float>();
+  const int64_t nxy = static_cast<int64_t>(nx) * ny;
+  const int8_t* cls = grid.cls.data();
   const Eigen::Vector3i bs = box.size();
+  const int64_t bsxy = static_cast<int64_t>(bs.x()) * bs.y();
   int8_t prev = 0;  // Alg 4: t_prev starts at 0, so the first sample never ends the ray
   for (int s = 0; s < ray.steps; ++s) {
-    const Eigen::Vector3f g = ray.start + static_cast<float>(s) * ray.step;  // eq 65 in grid units
-    const int x = static_cast<int>(std::floor(g.x())), y = static_cast<int>(std::floor(g.y())),
-              z = static_cast<int>(std::floor(g.z()));
-    if (x < 0 || y < 0 || z < 0 || x >= dims.x() || y >= dims.y() || z >= dims.z()) continue;  // rounding at a face
-    const int32_t id = vol.blockIdLinear((x >> 3) + static_cast<int64_t>(bdims.x()) * ((y >> 3) + static_cast<int64_t>(bdims.y()) * (z >> 3)));
-    int8_t cls = 0;  // unallocated block: never observed
-    if (id >= 0) {
-      const int off = fusion::voxelOffset(x & 7, y & 7, z & 7);
-      cls = voxelClass(vol.channel(id, 0)[off], vol.channel(id, 1)[off]);
-    }
-    if (cls * prev < 0) break;  // the first sign change: a surface (from outside or inside)
-    prev = cls;
-    if (cls >= 2) continue;     // free or t >= 1: ignored
-    const int lx = x - box.lo.x(), ly = y - box.lo.y(), lz = z - box.lo.z();
-    if (lx < 0 || ly < 0 || lz < 0 || lx >= bs.x() || ly >= bs.y() || lz >= bs.z()) continue;
-    const int64_t l = lx + static_cast<int64_t>(bs.x()) * (ly + static_cast<int64_t>(bs.y()) * lz);
+    const float fs = static_cast<float>(s);
+    // eq 65 in grid units. Samples lie inside the volume up to rounding, so truncation is
+    // the floor except within rounding below 0 (the face voxel, harmless).
+    const int x = static_cast<int>(start.x() + fs * ray.step.x()), y = static_cast<int>(start.y() + fs * ray.step.y()),
+              z = static_cast<int>(start.z() + fs * ray.step.z());
+    if (static_cast<unsigned>(x) >= static_cast<unsigned>(nx) || static_cast<unsigned>(y) >= static_cast<unsigned>(ny) ||
+        static_cast<unsigned>(z) >= static_cast<unsigned>(nz))
+      continue;  // rounding at a face (or, in a part, outside it)
+    const int8_t c = cls[x + nx * y + nxy * z];
+    if (c * prev < 0) break;  // the first sign change: a surface (from outside or inside)
+    prev = c;
+    if (c >= 2) continue;     // free or t >= 1: ignored
+    const unsigned lx = static_cast<unsigned>(x + grid.lo.x() - box.lo.x()), ly = static_cast<unsigned>(y + grid.lo.y() - box.lo.y()),
+                   lz = static_cast<unsigned>(z + grid.lo.z() - box.lo.z());
+    if (lx >= static_cast<unsigned>(bs.x()) || ly >= static_cast<unsigned>(bs.y()) || lz >= static_cast<unsigned>(bs.z())) continue;
+    const int64_t l = lx + static_cast<int64_t>(bs.x()) * ly + bsxy * lz;
     if (mask[l]) continue;
     mask[l] = 1;  // eq 66: each voxel once per candidate
     if (value) sum += value[l];

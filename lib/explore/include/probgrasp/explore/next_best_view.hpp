@@ -123,6 +123,7 @@ class ViewPlanner {
   GridGeometry grid_;
   Eigen::AlignedBox3d bbox_, counting_box_;
   BoxRegion region_;
+  BoxRegion hull_;  ///< the voxels any prepared ray crosses
   Intrinsics ray_image_;
   PlannerParams params_;
   std::vector<ViewCandidate> candidates_;

@@ -65,10 +65,25 @@ std::optional<PreparedRay> prepareRay(const GridGeometry& grid, const BoxRegion&
 /// a voxel is marked when its class is < 2.
 int8_t voxelClass(float mu, float W);
 
+/// voxelClass of the voxels of a sub-box of the grid (the part the prepared rays cross),
+/// dense (x fastest), built once per planning step so that the march reads one byte per
+/// sample instead of the block table and two channels. Samples outside it are skipped.
+struct VoxelClassGrid {
+  Eigen::Vector3i lo = Eigen::Vector3i::Zero();    ///< first grid voxel held
+  Eigen::Vector3i dims = Eigen::Vector3i::Zero();  ///< voxels held per axis
+  std::vector<int8_t> cls;
+  /// `part` defaults to the whole grid. In parallel over block slices (each byte written by
+  /// one task: the same for any thread count).
+  static VoxelClassGrid of(const fusion::TsdfVolume& vol, std::optional<BoxRegion> part = std::nullopt);
+};
+
+/// The voxel index box [lo, hi) that the samples of `rays` can fall in (clipped to the grid).
+BoxRegion rayHull(const GridGeometry& grid, const std::vector<PreparedRay>& rays, const BoxRegion& start);
+
 /// Alg 4 for one ray: marks box voxels in `mask` (box-local, one byte per voxel, 1 = marked).
 /// For each voxel marked for the first time adds value[local] to `sum` and 1 to `count`.
 /// `value` may be null (then only the mask and the count are updated).
-void castRay(const fusion::TsdfVolume& vol, const BoxRegion& box, const PreparedRay& ray, uint8_t* mask,
+void castRay(const VoxelClassGrid& grid, const BoxRegion& box, const PreparedRay& ray, uint8_t* mask,
              const float* value, double& sum, int64_t& count);
 
 }  // namespace probgrasp::explore
