@@ -15,6 +15,9 @@
 // (fingers first) against evaluating every pose of the half circle in full.
 //
 //   build-X/bench/grasp/bench_grasp --benchmark_filter=Plan
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -144,6 +147,95 @@ void BM_Plan(benchmark::State& state, BenchScene* s) {
   state.counters["free"] = static_cast<double>(r.collision_free);
 }
 
+// Issue 14's census: how many of "today's" top-10 grasps (the planner before issue 14: the
+// hand box of y +-0.09 m, low-weight voxels free, no approach sweep, no support
+// plane, no non-maximum suppression) each new check removes. A grasp is identified by its
+// contact pair; a baseline grasp missing from a variant's result was removed by what the
+// variant adds (only removals change the order before it). Counters: <variant>_removed,
+// <variant>_ms (one planGrasps call), and per variant the planner's `removed` reasons on
+// stderr.
+grasp::GripperModel todaysGripper() {
+  grasp::GripperModel g = gripper();
+  std::vector<grasp::GripperBox> boxes;
+  for (const grasp::GripperBox& b : g.boxes) {
+    if (b.finger != 0) {
+      boxes.push_back(b);
+      continue;
+    }
+    if (b.name != "hand_body") continue;
+    grasp::GripperBox old = b;  // configs/grippers/panda_hand.yaml before issue 14
+    old.T_tcp_box = Eigen::Isometry3d(Eigen::Translation3d(0, 0, -0.0634));
+    old.size_m = Eigen::Vector3d(0.08, 0.18, 0.08);
+    boxes.insert(boxes.begin(), old);
+  }
+  g.boxes = boxes;
+  return g;
+}
+
+grasp::GraspParams todaysParams() {
+  grasp::GraspParams p;
+  p.poses.low_weight = grasp::PoseParams::LowWeightRule::Free;
+  p.execution.check_approach = false;
+  p.execution.nms_distance_m = 0;
+  return p;
+}
+
+void BM_Census(benchmark::State& state, BenchScene* s) {
+  s->fused();
+  const grasp::GripperModel old_hand = todaysGripper();
+  struct Variant {
+    const char* name;
+    bool new_hand;
+    std::function<void(grasp::GraspParams&)> edit;
+  };
+  using Rule = grasp::PoseParams::LowWeightRule;
+  const std::vector<Variant> variants = {
+      {"hand_mesh", true, [](grasp::GraspParams&) {}},
+      {"low_weight_probability", false, [](grasp::GraspParams& p) { p.poses.low_weight = Rule::Probability; }},
+      {"low_weight_mean_sign", false, [](grasp::GraspParams& p) { p.poses.low_weight = Rule::MeanSign; }},
+      {"approach", false, [](grasp::GraspParams& p) { p.execution.check_approach = true; }},
+      {"plane", false, [](grasp::GraspParams& p) { p.execution.support_plane_z_m = 0.0; }},
+      {"nms", false, [](grasp::GraspParams& p) { p.execution = grasp::GraspParams{}.execution; p.execution.check_approach = false; }},
+      {"all", true, [](grasp::GraspParams& p) {
+         p = grasp::GraspParams{};
+         p.execution.support_plane_z_m = 0.0;
+       }},
+  };
+  auto key = [](const grasp::Grasp& g) {
+    return std::minmax(g.contact_index[0], g.contact_index[1]);
+  };
+  auto timed = [&](const grasp::GripperModel& hand, const grasp::GraspParams& p, double* ms) {
+    const auto t0 = std::chrono::steady_clock::now();
+    grasp::GraspResult r = grasp::planGrasps(s->fused().volume(), s->fused().params, s->target, hand, lut(), p);
+    *ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    return r;
+  };
+  for (auto _ : state) {
+    double ms = 0;
+    const grasp::GraspResult base = timed(old_hand, todaysParams(), &ms);
+    state.counters["today_ms"] = ms;
+    state.counters["today_grasps"] = static_cast<double>(base.grasps.size());
+    for (const Variant& v : variants) {
+      grasp::GraspParams p = todaysParams();
+      v.edit(p);
+      const grasp::GraspResult r = timed(v.new_hand ? gripper() : old_hand, p, &ms);
+      int removed = 0;
+      for (const grasp::Grasp& b : base.grasps) {
+        if (!b.feasible) continue;
+        const bool kept = std::any_of(r.grasps.begin(), r.grasps.end(),
+                                      [&](const grasp::Grasp& g) { return g.feasible && key(g) == key(b); });
+        removed += kept ? 0 : 1;
+      }
+      state.counters[std::string(v.name) + "_removed"] = removed;
+      state.counters[std::string(v.name) + "_ms"] = ms;
+      std::string why;
+      for (const auto& [reason, n] : r.removed) why += " " + reason + "=" + std::to_string(n);
+      std::fprintf(stderr, "census %s %s: removed %d of today's %zu; grasps %zu, suppressed %zu, removed:%s\n",
+                   s->name.c_str(), v.name, removed, base.grasps.size(), r.grasps.size(), r.suppressed, why.c_str());
+    }
+  }
+}
+
 // One pair on the procedural box (its two x faces, 1 cm below the top).
 void BM_ResolvePoseEarlyExit(benchmark::State& state, BenchScene* s) {
   const grasp::PoseParams pp;
@@ -214,6 +306,10 @@ int main(int argc, char** argv) {
     if (i >= old_series) b->Args({85, 0})->Args({85, 1})->Args({85, 2})->Args({85, 4})->Args({85, 7})->Args({85, 8});
     b->Unit(benchmark::kMillisecond)->Repetitions(5)->ReportAggregatesOnly(true);
   }
+  for (size_t i = old_series; i < scenes().size(); ++i)
+    benchmark::RegisterBenchmark(("Census/" + scenes()[i]->name.substr(9)).c_str(), BM_Census, scenes()[i].get())
+        ->Iterations(1)
+        ->Unit(benchmark::kMillisecond);
   benchmark::RegisterBenchmark("ResolvePose/early_exit/box", BM_ResolvePoseEarlyExit, scenes()[0].get())
       ->Unit(benchmark::kMicrosecond);
   benchmark::RegisterBenchmark("ResolvePose/every_pose_in_full/box", BM_EvaluateEveryPoseInFull, scenes()[0].get())

@@ -20,17 +20,24 @@ finger_thickness_m: 0.0152         # rubber tip box, y size 15.2e-3 (outside the
 T_flange_tcp:
   xyz_m: [0.0, 0.0, 0.1034]
   rpy_rad: [0.0, 0.0, -0.7853981633974483]
-# The hand body, fixed in the TCP frame. The xacro gives it as self-collision capsules along
-# the hand's y of length 0.1 m: radius 0.04 m at z_hand = 0.04 and radius 0.02 m at
-# z_hand = 0.10. The first becomes the box that covers it: x 2r = 0.08, y L + 2r = 0.18,
-# z 2r = 0.08 around z_tcp = 0.04 - 0.1034 = -0.0634 (it also covers the collision mesh
-# meshes/collision/hand.stl, x +-0.032, z up to 0.066 in the hand frame, except its
-# y ends at +-0.104). The second capsule (z_hand 0.08 .. 0.12) is the coarse envelope of the
-# two fingertips: it contains the TCP and the gap between the pads, where the object goes,
-# so as a palm box it would make every grasp collide; the finger boxes below are the
-# detailed geometry it stands for in self-collision checks and replace it here.
+# The hand body, fixed in the TCP frame, covering the hand's collision mesh
+# (datasets/robots/panda/meshes/collision/hand.stl, a copy of franka_description's; test
+# Gripper.PandaPalmBoxCoversTheHandMesh checks every vertex):
+#  - hand.stl (hand frame = TCP frame + 0.1034 m along z): x +-0.0317, y -0.1040 .. +0.1005,
+#    z_tcp -0.1294 .. -0.0375. The xacro's first self-collision capsule (radius 0.04 m along
+#    the hand's y at z_hand = 0.04, i.e. z_tcp -0.1034 .. -0.0234, x +-0.04) is covered too.
+#    Box: x +-0.04, y +-0.106, z_tcp -0.131 .. -0.0234.
+# The wrist (link7.stl: in the TCP frame x +-0.044, y -0.054 .. +0.088, z_tcp -0.159 ..
+# -0.104) is NOT in the eq 108 volume: a box there reaches 0.16 m behind the TCP, beyond the
+# 0.3 m fused workspace cube of the simulation (Table 9) for every side approach, and eq 108
+# reads outside the volume as occupied, so every grasp of the synth:tabletop replays failed
+# (bench/grasp/RESULTS.md). With --robot the arm check covers links 2 .. 6 (not link 7).
+# The second hand capsule (z_hand 0.08 .. 0.12) is the coarse envelope of the two
+# fingertips: it contains the TCP and the gap between the pads, where the object goes, so
+# as a palm box it would make every grasp collide; the finger boxes below are the detailed
+# geometry it stands for in self-collision checks and replace it here.
 palm:
-  - {name: hand_body, centre_m: [0.0, 0.0, -0.0634], rpy_rad: [0.0, 0.0, 0.0], size_m: [0.08, 0.18, 0.08]}
+  - {name: hand_body, centre_m: [0.0, 0.0, -0.0772],  rpy_rad: [0.0, 0.0, 0.0], size_m: [0.08, 0.212, 0.1076]}
 # The +y (left) finger's collision boxes at opening 0 (xacro leftfinger link: origin =
 # (x, y, z_finger - 0.045) in the TCP frame, size as printed). The -y (right) finger is the
 # mirror image y -> -y (the xacro's rightfinger link is the same boxes under Rz(pi), with the

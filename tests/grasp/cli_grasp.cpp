@@ -181,6 +181,13 @@ TEST(CliGrasp, BaselineEvaluatorsAndRobot) {
     const auto j = nlohmann::json::parse(r.out);
     EXPECT_EQ(j.at("parameters").at("evaluator"), e);
     EXPECT_EQ(j.at("grasps").size(), 2u) << e;
+    // Their own score under its own name; no force-closure probability was computed.
+    for (const auto& g : j.at("grasps")) {
+      EXPECT_TRUE(g.at("p_fc").is_null()) << e;
+      EXPECT_TRUE(g.contains(std::string(e) == "cluster" ? "cluster_score" : "energy")) << e;
+    }
+    EXPECT_TRUE(j.at("stats").at("best_p_fc").is_null());
+    EXPECT_TRUE(j.at("stats").at("reachable").is_null());  // no --robot
   }
   const CliRun r = run(base() + " --top 2 --robot panda --robot-base -0.45,0,0");
   ASSERT_EQ(r.code, 0) << r.out;
@@ -215,4 +222,56 @@ TEST(CliGrasp, BadInputExitsWithTheFieldNamedAndNoOutput) {
   expectFail(base() + " --robot-base 0,0,0", 2, "--robot");
   expectFail("grasp --volume " + volume().string() + kBox + " --fc-lut " + (scratch() / "nofc.bin").string(), 1,
              "nofc.bin");
+}
+
+TEST(CliGrasp, NoGraspSaysWhyAndWritesNoMesh) {
+  const fs::path out = scratch() / "none.json", mesh = scratch() / "none.ply";
+  fs::remove(mesh);
+  // No pair of the 4 x 6 cm box fits a 2 mm opening.
+  const CliRun r = run(base() + " --max-width 0.002 --out " + out.string() + " --out-mesh " + mesh.string(), true);
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("no contact pair passed P_thr"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("best P_fc"), std::string::npos) << r.out;
+  EXPECT_FALSE(fs::exists(mesh));  // no empty PLY
+  const auto j = nlohmann::json::parse(slurp(out));
+  EXPECT_TRUE(j.at("grasps").empty());
+  EXPECT_TRUE(j.at("reason").is_string());
+  EXPECT_TRUE(j.at("mesh").is_null());
+}
+
+TEST(CliGrasp, FcLutQueryClampsAboveTheGridAndRefusesNaN) {
+  auto p = [](const std::string& q) {
+    const CliRun r = run("fc-lut --table " + table().string() + " --query " + q);
+    EXPECT_EQ(r.code, 0) << r.out;
+    return nlohmann::json::parse(r.out).at("p").get<double>();
+  };
+  // One rule with the grasp module (note 16): ratios above 10 read as 10.
+  EXPECT_EQ(p("0.1,20"), p("0.1,10"));
+  EXPECT_GT(p("0.1,20"), 0.5);
+  EXPECT_EQ(p("0.9,5"), 0.0);  // beyond pi/4
+  for (const char* q : {"nan,3", "0.1,nan"}) {
+    const CliRun r = run("fc-lut --table " + table().string() + " --query " + q, true);
+    EXPECT_EQ(r.code, 2) << q << r.out;
+    EXPECT_NE(r.out.find("--query"), std::string::npos) << r.out;
+  }
+}
+
+TEST(CliGrasp, FramesAndControllerFields) {
+  const CliRun w = run(base() + " --top 1");
+  ASSERT_EQ(w.code, 0) << w.out;
+  const auto jw = nlohmann::json::parse(w.out);
+  const auto& g = jw.at("grasps").at(0);
+  for (const char* key : {"tcp_pose", "flange_pose", "pregrasp_pose", "approach_distance_m", "opening_m",
+                          "expected_width_m", "checks"})
+    EXPECT_TRUE(g.contains(key)) << key;
+  // The camera frame: a pure translation by (1, 2, 3) shifts every position by -(1, 2, 3).
+  const CliRun c = run(base() + " --top 1 --frame camera --camera-pose 1,2,3,0,0,0,1");
+  ASSERT_EQ(c.code, 0) << c.out;
+  const auto jc = nlohmann::json::parse(c.out);
+  EXPECT_EQ(jc.at("frame"), "camera");
+  for (int i = 0; i < 3; ++i)
+    EXPECT_NEAR(jc.at("grasps")[0].at("tcp_pose").at("position_m")[i].get<double>(),
+                g.at("tcp_pose").at("position_m")[i].get<double>() - (i + 1), 1e-9);
+  EXPECT_EQ(run(base() + " --frame camera", true).code, 2);  // needs --camera-pose
+  EXPECT_EQ(run(base() + " --frame base", true).code, 2);    // needs --robot
 }

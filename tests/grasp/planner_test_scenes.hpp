@@ -19,6 +19,8 @@
 #include "probgrasp/geometry/renderer.hpp"
 #include "probgrasp/sensor/noise_model.hpp"
 
+#include "probgrasp/stats/fc_lut.hpp"
+
 namespace probgrasp::grasp_test {
 
 /// Signed distance [m] to an axis-aligned box (negative inside), exact.
@@ -81,6 +83,19 @@ inline std::unique_ptr<fusion::TsdfVolume> copyVolume(const fusion::TsdfVolume& 
         if (const auto x = v.voxel({i, j, k})) out->setVoxel({i, j, k}, *x);
   out->metadata = v.metadata;
   return out;
+}
+
+/// The planner tests' force-closure table: coarser than the default (same axes and friction
+/// angle), built once per process, so the tests stay fast.
+inline const stats::FcLut& coarseLut() {
+  static const stats::FcLut t = [] {
+    stats::FcLutParams p;
+    p.n_angle = 46;
+    p.n_ratio = 100;
+    p.trials = 20000;
+    return stats::FcLut::build(p);
+  }();
+  return t;
 }
 
 // ---- noise-free synthetic fusion at the simulation settings (Table 9, note 18) ----

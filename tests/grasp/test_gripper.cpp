@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "probgrasp/core/error.hpp"
+#include "probgrasp/geometry/mesh_io.hpp"
 #include "probgrasp/grasp/gripper.hpp"
 
 namespace fs = std::filesystem;
@@ -73,10 +74,12 @@ TEST(Gripper, PandaHandMatchesTheXacro) {
   EXPECT_NEAR(tip.T_tcp_box.translation().z(), 0.0584 + 0.04525 - 0.1034, 1e-12);
   // Its contact face is (within 0.02 mm) at y = 0 when closed.
   EXPECT_NEAR(tip.T_tcp_box.translation().y() - tip.size_m.y() / 2, 0.0, 3e-5);
-  // The palm covers the 0.04 m capsule: z_hand in [0, 0.08].
+  // The palm covers the 0.04 m capsule: z_hand in [0, 0.08], x in +-0.04, y in +-0.09.
   const GripperBox& palm = byName(g.boxes, "hand_body", 0);
-  EXPECT_NEAR(palm.T_tcp_box.translation().z() - palm.size_m.z() / 2, -0.1034, 1e-12);
+  EXPECT_LE(palm.T_tcp_box.translation().z() - palm.size_m.z() / 2, -0.1034);
   EXPECT_NEAR(palm.T_tcp_box.translation().z() + palm.size_m.z() / 2, 0.08 - 0.1034, 1e-12);
+  EXPECT_GE(palm.size_m.x() / 2, 0.04);
+  EXPECT_GE(palm.size_m.y() / 2, 0.09);
   // The right finger mirrors the left: the diagonal box rolled by -pi/6.
   const GripperBox& dl = byName(g.boxes, "diagonal_finger", +1);
   const GripperBox& dr = byName(g.boxes, "diagonal_finger", -1);
@@ -84,6 +87,38 @@ TEST(Gripper, PandaHandMatchesTheXacro) {
   const Eigen::Matrix3d Rr = Eigen::AngleAxisd(-M_PI / 6, Eigen::Vector3d::UnitX()).toRotationMatrix();
   EXPECT_TRUE(dr.T_tcp_box.linear().isApprox(Rr, 1e-12));
   EXPECT_NEAR(dr.T_tcp_box.linear().determinant(), 1.0, 1e-12);
+}
+
+// Issue 14 defect 7: the checked volume must contain the hand's collision mesh
+// (datasets/robots/panda/meshes/collision/hand.stl, franka_description), which is in the
+// hand frame (the TCP frame + 0.1034 m along z, same axes). Every vertex must lie inside
+// the palm box.
+TEST(Gripper, PandaPalmBoxCoversTheHandMesh) {
+  const GripperModel g = panda();
+  const std::string file = std::string(PROBGRASP_SOURCE_DIR) + "/datasets/robots/panda/meshes/collision/hand.stl";
+  const Eigen::Isometry3d T_tcp_hand(Eigen::Translation3d(0, 0, -0.1034));
+  // The mount agrees: the hand frame is the flange turned Rz(-pi/4), the TCP 0.1034 m along it.
+  EXPECT_TRUE((g.T_flange_tcp * T_tcp_hand).matrix().isApprox(
+      Eigen::Isometry3d(Eigen::AngleAxisd(-M_PI / 4, Eigen::Vector3d::UnitZ())).matrix(), 1e-12));
+  auto inside = [&](const Eigen::Vector3d& p) {
+    for (const GripperBox& b : g.boxes) {
+      if (b.finger != 0) continue;
+      const Eigen::Vector3d l = b.T_tcp_box.inverse() * p;
+      if ((l.cwiseAbs().array() <= 0.5 * b.size_m.array() + 1e-9).all()) return true;
+    }
+    return false;
+  };
+  const probgrasp::TriangleMesh m = probgrasp::geometry::loadMesh(file);
+  ASSERT_GE(m.vertexCount(), 100u) << file;
+  size_t outside = 0;
+  double y_max = 0;
+  for (const Eigen::Vector3f& v : m.vertices) {
+    const Eigen::Vector3d p = T_tcp_hand * v.cast<double>();
+    y_max = std::max(y_max, std::abs(p.y()));
+    if (!inside(p)) ++outside;
+  }
+  EXPECT_EQ(outside, 0u);
+  EXPECT_GT(y_max, 0.1);  // the mesh reaches y +-0.104 (the old box stopped at 0.09)
 }
 
 TEST(Gripper, FingersMoveByHalfTheOpening) {

@@ -82,7 +82,6 @@ TEST(Pairs, AcceleratedEqualsBruteForceOnRandomClouds) {
     PairParams p;
     p.p_threshold = std::vector<double>{0.85, 0.5, 0.2, 0.0}[seed % 4];
     p.min_width_m = seed % 3 == 0 ? 0.01 : 0.0;
-    p.above_grid = seed % 2 ? stats::RatioAboveGrid::Clamp : stats::RatioAboveGrid::Zero;
     PairStats sb, sa;
     const auto want = findPairsBruteForce(c, lut, p, &sb);
     const auto got = findPairs(c, lut, p, &sa);
@@ -96,7 +95,7 @@ TEST(Pairs, AcceleratedEqualsBruteForceOnRandomClouds) {
       // The brute force is lib/stats' pair probability.
       const Eigen::Matrix3d Sa = c[q.a].gradient_var.asDiagonal(), Sb = c[q.b].gradient_var.asDiagonal();
       EXPECT_FLOAT_EQ(q.p_fc, float(stats::pForceClosure(lut, c[q.a].position, c[q.a].gradient, Sa, c[q.b].position,
-                                                         c[q.b].gradient, Sb, p.above_grid)));
+                                                         c[q.b].gradient, Sb)));
     }
     total += want.size();
   }
@@ -209,14 +208,17 @@ TEST(Pairs, ForceClosureFallsAsGradientVarianceRises) {
   EXPECT_EQ(prev_count, 0u);  // at W = 20 nothing passes P_thr = 0.85
 }
 
-TEST(Pairs, RatioAboveGridZeroOrClamp) {
-  // W = 5000: ||g|| / sigma_m ~ 33, above the table's 10.
+TEST(Pairs, RatioAboveGridClamps) {
+  // W = 5000: ||g|| / sigma_m ~ 33, above the table's 10: read at ratio 10 (FcLut::clampRatio),
+  // the same value fc-lut --query gives, so the faces' pairs pass.
   const ContactSet s = boxContacts(Eigen::Vector3d(0.0201, 0.0303, 0.0302), 5000.f);
-  PairParams p;
-  p.above_grid = stats::RatioAboveGrid::Zero;
-  EXPECT_TRUE(findPairs(s.contacts, tv::testLut(), p).empty());
-  p.above_grid = stats::RatioAboveGrid::Clamp;
-  EXPECT_FALSE(findPairs(s.contacts, tv::testLut(), p).empty());
+  const std::vector<ContactPair> pairs = findPairs(s.contacts, tv::testLut(), PairParams{});
+  ASSERT_FALSE(pairs.empty());
+  // Every side reads the table's last ratio column: no pair can exceed its largest node.
+  const stats::FcLut& lut = tv::testLut();
+  float col_max = 0.f;
+  for (int i = 0; i < lut.params().n_angle; ++i) col_max = std::max(col_max, lut.node(i, lut.params().n_ratio - 1));
+  for (const ContactPair& q : pairs) EXPECT_LE(q.p_fc, col_max * col_max * (1 + 1e-6f));
 }
 
 TEST(Pairs, AntipodalPairsMatchEq11BruteForce) {
@@ -271,7 +273,6 @@ TEST(Pairs, BestProbabilityEqualsTheBruteForceMaximum) {
     PairParams p;
     p.p_threshold = seed % 2 ? 0.85 : 0.3;
     p.min_width_m = seed % 3 == 0 ? 0.01 : 0.0;
-    p.above_grid = seed % 2 ? stats::RatioAboveGrid::Clamp : stats::RatioAboveGrid::Zero;
     float want = 0.f;
     PairParams all = p;
     all.p_threshold = 0.0;

@@ -26,17 +26,7 @@ const Eigen::AlignedBox3d kTarget(Eigen::Vector3d(-0.1, -0.1, 0.005), Eigen::Vec
 
 GripperModel panda() { return loadGripperByName("panda_hand", std::string(PROBGRASP_SOURCE_DIR) + "/configs"); }
 
-// A coarser table than the default (same axes and friction angle) keeps the test fast.
-const stats::FcLut& lut() {
-  static const stats::FcLut t = [] {
-    stats::FcLutParams p;
-    p.n_angle = 46;
-    p.n_ratio = 100;
-    p.trials = 20000;
-    return stats::FcLut::build(p);
-  }();
-  return t;
-}
+const stats::FcLut& lut() { return grasp_test::coarseLut(); }
 
 Transform standing(double height) {
   Transform T = Transform::Identity();
@@ -103,7 +93,8 @@ TEST(Planner, NarrowBoxGetsParallelFaceGraspsWithHighPfc) {
   const double h = narrowBox().params.voxel_size_m;
   for (const Grasp& g : r.grasps) {
     EXPECT_TRUE(g.feasible);
-    EXPECT_GT(g.p_fc, 0.85);
+    ASSERT_TRUE(g.p_fc);
+    EXPECT_GT(*g.p_fc, 0.85);
     // Across one of the two face pairs (x: 4 cm, y: 6 cm), never corner to corner.
     const double ax = axisAlignment(g, Eigen::Vector3d::UnitX()), ay = axisAlignment(g, Eigen::Vector3d::UnitY());
     EXPECT_GT(std::max(ax, ay), std::cos(15 * M_PI / 180)) << toJson(g).dump();
@@ -119,7 +110,7 @@ TEST(Planner, NarrowBoxGetsParallelFaceGraspsWithHighPfc) {
       EXPECT_GE(r.grasps[i - 1].tsdf_sum, r.grasps[i].tsdf_sum);
     }
   }
-  EXPECT_DOUBLE_EQ(r.grasps[0].p_fc, r.best_p_fc);
+  EXPECT_DOUBLE_EQ(r.grasps[0].p_fc.value(), r.best_p_fc);
 }
 
 TEST(Planner, WideBoxHasNoGraspAcrossItsWideSide) {
@@ -198,7 +189,9 @@ TEST(Planner, BaselineEvaluatorsRankByTheirScores) {
     ASSERT_GE(r.grasps.size(), 3u) << evaluatorName(e);
     for (size_t i = 0; i < r.grasps.size(); ++i) {
       const Grasp& g = r.grasps[i];
-      EXPECT_DOUBLE_EQ(g.p_fc, 1.0);  // deterministic antipodal pairs
+      EXPECT_FALSE(g.p_fc);  // deterministic antipodal pairs have no P_fc
+      EXPECT_TRUE(toJson(g).at("p_fc").is_null());
+      EXPECT_TRUE(toJson(g).contains(e == Evaluator::AntipodalEnergy ? "energy" : "cluster_score"));
       if (i > 0) {
         EXPECT_GE(r.grasps[i - 1].score, g.score);
       }
@@ -260,9 +253,9 @@ TEST(Planner, FusedNarrowBoxRanksParallelFacesFirst) {
   for (const Grasp& g : r.grasps) {
     const double ax = axisAlignment(g, Eigen::Vector3d::UnitX()), ay = axisAlignment(g, Eigen::Vector3d::UnitY());
     EXPECT_GT(std::max(ax, ay), std::cos(15 * M_PI / 180)) << toJson(g).dump();
-    EXPECT_GT(g.p_fc, 0.0);
+    EXPECT_GT(g.p_fc.value(), 0.0);
   }
-  std::printf("fused narrow box: %s, top P_fc %.3f\n", toJson(r).at("stats").dump().c_str(), r.grasps[0].p_fc);
+  std::printf("fused narrow box: %s, top P_fc %.3f\n", toJson(r).at("stats").dump().c_str(), r.grasps[0].p_fc.value());
 }
 
 TEST(Planner, JsonAndDeterminism) {
@@ -276,6 +269,16 @@ TEST(Planner, JsonAndDeterminism) {
                           "configuration_valid", "feasible", "q_rad"})
     EXPECT_TRUE(g.contains(key)) << key;
   EXPECT_TRUE(g.at("q_rad").is_null());
+  // Without a robot the reachability fields are null, not false / 0.
+  EXPECT_TRUE(g.at("ik_ok").is_null());
+  EXPECT_TRUE(ja.at("stats").at("reachable").is_null());
+  for (const char* key : {"tcp_pose", "flange_pose", "pregrasp_pose", "approach_distance_m", "opening_m",
+                          "expected_width_m", "checks"})
+    EXPECT_TRUE(g.contains(key)) << key;
+  EXPECT_TRUE(g.at("checks").at("hand_free").get<bool>());
+  EXPECT_TRUE(g.at("checks").at("approach").get<bool>());
+  EXPECT_TRUE(g.at("checks").at("support_plane").is_null());  // no plane given
+  EXPECT_TRUE(g.at("checks").at("ik").is_null());
   const auto& R = g.at("pose").at("rotation");
   const auto& q = g.at("pose").at("quaternion_xyzw");
   ASSERT_EQ(R.size(), 9u);

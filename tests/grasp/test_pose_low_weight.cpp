@@ -3,6 +3,7 @@
 // in-band measurements (the D435 model's grazing-incidence pixels, sigma of centimetres)
 // do not block poses, while never-observed (unknown) space still does. min_weight = 0 is
 // the literal eq 108.
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -98,4 +99,72 @@ TEST(PoseLowWeight, WellMeasuredAndUnknownSpaceStillBlock) {
   EXPECT_LT(u3.pose.poses_free, free_ref.pose.poses_free);
   expectSame(u0.pose, u3.pose);
   expectSame(u3.pose, u3.grid_pose);
+}
+
+namespace {
+
+// A 1-voxel-thick plate (a shelf) over the box at z = 0.121875 m, seen twice: its truncation
+// band |z - zp| < xi holds mu = (|z - zp| - h/2) / xi with W = 2, below the gate of 3.
+// Issue 14 defect 3: a real surface seen once or twice must block.
+std::unique_ptr<fusion::TsdfVolume> thinPlateSeenTwice() {
+  auto vol = grasp_test::analyticVolume(kWorld, kH, kXi, sceneSdf, 10.f);
+  const Eigen::Vector3i n = vol->voxelDims();
+  for (int k = 0; k < n.z(); ++k)
+    for (int j = 0; j < n.y(); ++j)
+      for (int i = 0; i < n.x(); ++i) {
+        const Eigen::Vector3d c = vol->voxelCenter({i, j, k});
+        const double dz = std::abs(c.z() - 0.121875);  // centred on a voxel row
+        if (dz >= kXi || std::abs(c.x()) > 0.1 || std::abs(c.y()) > 0.12) continue;
+        vol->setVoxel({i, j, k}, fusion::VoxelValue{static_cast<float>(std::clamp((dz - kH / 2) / kXi, -1.0, 1.0)), 2.f, 0.f, 0.f});
+      }
+  return vol;
+}
+
+Outcome resolveWith(const fusion::TsdfVolume& vol, PoseParams::LowWeightRule rule) {
+  const GripperModel g = loadGripperByName("panda_hand", std::string(PROBGRASP_SOURCE_DIR) + "/configs");
+  const GripperSamples s = sampleGripper(g, 0.08, kH);
+  PoseParams pp;
+  pp.exhaustive = true;
+  pp.min_weight = 3.0;
+  pp.low_weight = rule;
+  const Eigen::Vector3d p1(0, 0.02, 0.07), p2(0, -0.02, 0.07);
+  const PoseValueGrid grid(vol, kWorld, pp);
+  return {resolvePose(vol, g, s, p1, p2, pp), resolvePose(grid, s, p1, p2, pp)};
+}
+
+}  // namespace
+
+TEST(PoseLowWeight, ThinPlateSeenTwiceBlocksUnlessTheRuleIsFree) {
+  using Rule = PoseParams::LowWeightRule;
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  const auto free_above = sceneWith(kAbove, fusion::VoxelValue{nan, 0.f, 0.f, 0.f});
+  const auto plate = thinPlateSeenTwice();
+  const Outcome open = resolveWith(*free_above, Rule::Probability);
+  ASSERT_TRUE(open.pose.found);
+  // The old rule: the plate reads free and the top approach passes through it.
+  const Outcome old_rule = resolveWith(*plate, Rule::Free);
+  EXPECT_NEAR(old_rule.pose.approach_angle_rad, M_PI / 2, 1e-9);
+  // Mean sign and probability: the plate's negative voxels block the approaches through it
+  // (every pose whose palm reaches z = 0.12 m: the steep ones).
+  for (Rule r : {Rule::MeanSign, Rule::Probability}) {
+    const Outcome o = resolveWith(*plate, r);
+    expectSame(o.pose, o.grid_pose);
+    EXPECT_LT(o.pose.poses_free, old_rule.pose.poses_free) << static_cast<int>(r);
+    if (o.pose.found) EXPECT_GT(std::abs(o.pose.approach_angle_rad - M_PI / 2), 0.5) << static_cast<int>(r);
+  }
+}
+
+TEST(PoseLowWeight, ProbabilityRuleLetsGrazingPhantomsThrough) {
+  using Rule = PoseParams::LowWeightRule;
+  // The D435 grazing phantoms: W = 0.01, any sign. P(occupied) = Phi(0.5 * 0.1) = 0.52 < 0.55.
+  const auto phantoms = sceneWith(kAbove, fusion::VoxelValue{-0.5f, 0.01f, 0.f, 0.f});
+  const auto free_above = sceneWith(kAbove, fusion::VoxelValue{std::numeric_limits<float>::quiet_NaN(), 0.f, 0.f, 0.f});
+  const Outcome reference = resolveWith(*free_above, Rule::Free);
+  const Outcome prob = resolveWith(*phantoms, Rule::Probability);
+  expectSame(prob.pose, reference.pose);
+  expectSame(prob.grid_pose, reference.pose);
+  // Mean sign blocks them (the price of that rule on noisy recordings).
+  const Outcome mean = resolveWith(*phantoms, Rule::MeanSign);
+  EXPECT_LT(mean.pose.poses_free, reference.pose.poses_free);
+  expectSame(mean.pose, mean.grid_pose);
 }

@@ -178,7 +178,14 @@ TEST(FcLut, LookUpIsBilinearAndZeroOutside) {
   // Outside the grid: 0 (note 16).
   EXPECT_EQ(lut.probability(kPi / 4 + 1e-9, 3.0), 0.0f);
   EXPECT_EQ(lut.probability(1.0, 3.0), 0.0f);
-  EXPECT_EQ(lut.probability(0.1, 10.0 + 1e-9), 0.0f);
+  // Above the grid: the ratio clamps to 10 (note 16, one rule for every caller).
+  EXPECT_EQ(lut.probability(0.1, 10.0 + 1e-9), lut.probability(0.1, 10.0));
+  EXPECT_EQ(lut.probability(0.1, 20.0), lut.probability(0.1, 10.0));
+  EXPECT_EQ(lut.probability(0.1, HUGE_VAL), lut.probability(0.1, 10.0));
+  EXPECT_GT(lut.probability(0.1, 20.0), 0.5f);
+  EXPECT_EQ(lut.probability(kPi / 4 + 1e-6, 20.0), 0.0f);
+  EXPECT_EQ(lut.clampRatio(25.0), 10.0);
+  EXPECT_EQ(lut.clampRatio(3.0), 3.0);
   EXPECT_EQ(lut.probability(0.1, 0.0), 0.0f);
   EXPECT_EQ(lut.probability(0.1, -1.0), 0.0f);
   EXPECT_EQ(lut.probability(-0.1, 3.0), 0.0f);
@@ -303,17 +310,14 @@ TEST(PForceClosure, ProductOfBothSidesAlongTheContactLine) {
   EXPECT_NEAR(pForceClosure(lut, p1, 3 * g1t, 9 * D, p2, 3 * g2, 9 * S), pForceClosure(lut, p1, g1t, D, p2, g2, S), 1e-6);
   // Degenerate inputs.
   EXPECT_EQ(pForceClosure(lut, p1, Eigen::Vector3d::Zero(), S, p2, g2, S), 0.0);
-  EXPECT_EQ(pForceClosure(lut, p1, g1, Eigen::Matrix3d::Zero(), p2, g2, S), 0.0);
   EXPECT_EQ(pForceClosure(lut, p1, g1, S, p1, g2, S), 0.0);
-  // Ratios above the grid (here 50): 0 by default (note 16), or clamped to ratio 10.
+  // Ratios above the grid (here 50) clamp to ratio 10 (note 16); a zero covariance is an
+  // infinite ratio, clamped the same way.
   const Eigen::Matrix3d tight = S / 156.25;  // sigma = s / 12.5: ratio 4 -> 50
-  EXPECT_EQ(pForceClosure(lut, p1, g1, tight, p2, g2, tight), 0.0);
-  EXPECT_NEAR(pForceClosure(lut, p1, g1, tight, p2, g2, tight, RatioAboveGrid::Clamp),
-              std::pow(lut.probability(0.0, 10.0), 2), 1e-6);
-  EXPECT_NEAR(pForceClosure(lut, p1, g1, Eigen::Matrix3d::Zero(), p2, g2, S, RatioAboveGrid::Clamp),
+  EXPECT_NEAR(pForceClosure(lut, p1, g1, tight, p2, g2, tight), std::pow(lut.probability(0.0, 10.0), 2), 1e-6);
+  EXPECT_NEAR(pForceClosure(lut, p1, g1, Eigen::Matrix3d::Zero(), p2, g2, S),
               lut.probability(0.0, 10.0) * lut.probability(0.0, 4.0), 1e-6);
-  EXPECT_NEAR(pForceClosure(lut, p1, g1, S, p2, g2, S, RatioAboveGrid::Clamp), both, 1e-12);  // inside: unchanged
-  EXPECT_EQ(pForceClosure(lut, p1, g1, -S, p2, g2, S, RatioAboveGrid::Clamp), 0.0);  // not a covariance
+  EXPECT_EQ(pForceClosure(lut, p1, g1, -S, p2, g2, S), 0.0);  // not a covariance
 }
 
 TEST(PForceClosure, AgreesWithQuadratureOnRandomContacts) {
@@ -329,12 +333,13 @@ TEST(PForceClosure, AgreesWithQuadratureOnRandomContacts) {
     const double angle = std::acos(std::clamp(g.normalized().dot(line), -1.0, 1.0));
     const double ratio = g.norm() / sd;
     const double got = contactProbability(lut, g, S, line);
-    if (angle > kPi / 4 || ratio > 10) {
+    if (angle > kPi / 4) {
       EXPECT_EQ(got, 0.0);
       continue;
     }
     ++inside;
-    EXPECT_NEAR(got, capProbability(angle, ratio, kThetaF, 48, 48), 0.01) << angle << " " << ratio;
+    // Above the grid the ratio clamps to 10 (note 16): the quadrature at ratio 10.
+    EXPECT_NEAR(got, capProbability(angle, std::min(ratio, 10.0), kThetaF, 48, 48), 0.01) << angle << " " << ratio;
   }
   EXPECT_GT(inside, 50);
 }

@@ -34,7 +34,8 @@ void registerFcLut(CLI::App& app, GlobalOptions& g) {
   cmd->add_option("--table", o->table, "Table file to read for --query");
   cmd->add_option("--query", o->query,
                   "ANGLE_RAD,RATIO: expected angle [rad] between the gradient mean and the contact line, and "
-                  "||mu_g||/sigma_m; prints {\"p\": ...} (0 outside the grid)");
+                  "||mu_g||/sigma_m; prints {\"p\": ...} (ratios above 10 read as 10; an angle beyond pi/4 or a ratio "
+                  "<= 0 gives 0; NaN is a usage error)");
   cmd->callback([o, &g] {
     setAction([o, &g] {
       if (!o->query.empty()) {
@@ -42,6 +43,7 @@ void registerFcLut(CLI::App& app, GlobalOptions& g) {
         if (!o->out.empty() || o->trials || o->friction_deg || o->angles || o->ratios)
           throwUsageError("--query", "cannot be combined with building options (--out, --trials, ...)");
         const auto q = parseNumberList(o->query, "--query", 2);
+        if (std::isnan(q[0]) || std::isnan(q[1])) throwUsageError("--query", "ANGLE_RAD and RATIO must be numbers, not NaN");
         std::optional<stats::FcLut> lut;
         {
           auto timing = g.timer.scope("fc_lut.load");

@@ -23,9 +23,29 @@ namespace probgrasp::cli {
 namespace {
 
 struct GraspOptions {
-  std::string volume, bbox, out, out_mesh;
+  std::string volume, bbox, out, out_mesh, frame = "world", camera_pose;
   GraspCliOptions grasp;
 };
+
+// T_F_W for `--frame`: world (identity), base (the robot base, --robot-base), camera
+// (--camera-pose T_W_cam).
+Eigen::Isometry3d outputFrame(const GraspOptions& o, const GraspSetup& setup) {
+  if (o.frame == "camera") {
+    if (o.camera_pose.empty()) throwUsageError("--frame", "camera needs --camera-pose x,y,z,qx,qy,qz,qw");
+    const auto v = parseNumberList(o.camera_pose, "--camera-pose", 7);
+    try {
+      return transformFromXyzQuat({v[0], v[1], v[2]}, {v[3], v[4], v[5], v[6]}, "--camera-pose", "quaternion").inverse();
+    } catch (const DataError& e) {
+      throwUsageError("--camera-pose", e.what());
+    }
+  }
+  if (!o.camera_pose.empty()) throwUsageError("--camera-pose", "only used with --frame camera");
+  if (o.frame == "base") {
+    if (!setup.reach) throwUsageError("--frame", "base needs --robot (and --robot-base)");
+    return setup.reach->T_W_base.inverse();
+  }
+  return Eigen::Isometry3d::Identity();
+}
 
 // The fusion parameters the volume was fused with, from its metadata. Keys this build does
 // not know (a newer writer) are skipped; a known key with a bad value is an error.
@@ -62,6 +82,7 @@ void runGrasp(const GraspOptions& o, GlobalOptions& g) {
   GraspSetup setup;
   resolveGraspSetup(o.grasp, g, setup);
   const grasp::GripperModel& gripper = setup.gripper;
+  const Eigen::Isometry3d T_F_W = outputFrame(o, setup);
 
   grasp::GraspResult r;
   {
@@ -69,7 +90,10 @@ void runGrasp(const GraspOptions& o, GlobalOptions& g) {
     r = grasp::planGrasps(*vol, fp, box, gripper, *setup.lut, setup.params, setup.reachability(), &g.timer);
   }
 
-  if (!o.out_mesh.empty()) {
+  const std::string why = r.emptyReason();
+  if (!why.empty()) spdlog::warn("{}: {}", o.volume, why);
+  // No grasp: no mesh file (an empty PLY would look like an answer); the JSON says why.
+  if (!o.out_mesh.empty() && !r.grasps.empty()) {
     // The gripper at each reported grasp, at its pre-grasp opening, in world.
     TriangleMesh merged;
     for (const grasp::Grasp& gr : r.grasps) merged.append(gripper.mesh(setup.openingFor(gr.width_m)).transformed(gr.T_W_tcp));
@@ -77,7 +101,7 @@ void runGrasp(const GraspOptions& o, GlobalOptions& g) {
     geometry::writeMeshPly(merged, o.out_mesh);
   }
 
-  nlohmann::json j = grasp::toJson(r);
+  nlohmann::json j = grasp::toJson(r, T_F_W, o.frame);
   j["command"] = "grasp";
   j["volume"] = o.volume;
   j["variant"] = vol->metadata.value("variant", "");
@@ -87,7 +111,7 @@ void runGrasp(const GraspOptions& o, GlobalOptions& g) {
   nlohmann::json params = graspParametersJson(o.grasp, setup);
   params["fusion"] = fp.toJson();
   j["parameters"] = params;
-  if (!o.out_mesh.empty()) j["mesh"] = o.out_mesh;
+  j["mesh"] = !o.out_mesh.empty() && !r.grasps.empty() ? nlohmann::json(o.out_mesh) : nlohmann::json(nullptr);
   emitResult(j, o.out, g);
 }
 
@@ -98,7 +122,15 @@ void registerGrasp(CLI::App& app, GlobalOptions& g) {
   sub->add_option("--bbox", o->bbox, "Target box x0,y0,z0,x1,y1,z1 in world [m]")->required();
   sub->add_option("--out", o->out, "Write the JSON result here (default: stdout)");
   addGraspOptions(sub, o->grasp);
-  sub->add_option("--out-mesh", o->out_mesh, "Write the gripper meshes at the reported grasps as one PLY");
+  sub->add_option("--out-mesh", o->out_mesh,
+                  "Write the gripper meshes at the reported grasps as one PLY, in world (not written when no grasp "
+                  "passed)");
+  sub->add_option("--frame", o->frame,
+                  "Frame of the reported poses: world (the volume's), base (the robot base, needs --robot), camera "
+                  "(needs --camera-pose)")
+      ->check(CLI::IsMember({"world", "base", "camera"}))
+      ->capture_default_str();
+  sub->add_option("--camera-pose", o->camera_pose, "With --frame camera: T_W_cam as x,y,z,qx,qy,qz,qw [m]");
   sub->callback([o, &g] { setAction([o, &g] { runGrasp(*o, g); }); });
 }
 

@@ -156,7 +156,7 @@ void runReplay(const ReplayOptions& o, GlobalOptions& g) {
                         {{"pairs", r.pairs},
                          {"pairs_resolved", r.pairs_resolved},
                          {"collision_free", r.collision_free},
-                         {"reachable", r.reachable},
+                         {"reachable", r.reachability_checked ? nlohmann::json(r.reachable) : nlohmann::json(nullptr)},
                          {"grasps", r.grasps.size()}}},
                        {"grasp_available", available},
                        {"top_grasp", r.grasps.empty() ? nlohmann::json(nullptr) : grasp::toJson(r.grasps.front())}};

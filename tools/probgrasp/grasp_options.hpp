@@ -30,6 +30,17 @@ struct GraspCliOptions {
   double map_min_distance_rad = 0.0;
   std::optional<double> max_width_m;
   std::optional<double> pose_min_weight;
+  std::string low_weight_rule = "probability";
+  double max_occupied_probability = 0.55;
+  std::optional<double> support_plane_z_m;
+  double plane_clearance_m = 0.0;
+  bool no_plane_check = false;
+  double approach_distance_m = 0.10;
+  bool no_approach_check = false;
+  bool no_arm_check = false;
+  double nms_distance_m = 0.01;
+  double nms_angle_deg = 15.0;
+  std::string standoffs_m = "0";
 };
 
 /// `per` completes the help of the per-call limits ("" for grasp, " per step" for replay).
@@ -59,11 +70,51 @@ inline void addGraspOptions(CLI::App* sub, GraspCliOptions& o, const std::string
                   "reconstruction); never observed voxels stay occupied. 0 = literal eq 108 (default: the "
                   "volume's extraction threshold in weight units)")
       ->check(CLI::NonNegativeNumber);
+  sub->add_option("--low-weight-rule", o.low_weight_rule,
+                  "How eq 108 reads measured voxels below --pose-min-weight: free (always free, the old rule), "
+                  "mean-sign (free only where mu > 0), probability (free where P(occupied) = Phi(-mu sqrt(W)) < "
+                  "--max-occupied-probability)")
+      ->check(CLI::IsMember({"free", "mean-sign", "probability"}))
+      ->capture_default_str();
+  sub->add_option("--max-occupied-probability", o.max_occupied_probability,
+                  "With --low-weight-rule probability: a low-weight voxel reads free below this P(occupied) [1]")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
+  sub->add_option("--support-plane-z", o.support_plane_z_m,
+                  "Support plane (table top) height in world [m]: every point of the hand must stay above it "
+                  "(default: no plane check)");
+  sub->add_option("--plane-clearance", o.plane_clearance_m, "Margin above the support plane [m]")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  sub->add_flag("--no-plane-check", o.no_plane_check, "Do not check the hand against the support plane");
+  sub->add_option("--approach-distance", o.approach_distance_m,
+                  "Pre-grasp distance back along the approach [m]; the hand's sweep from there to the grasp "
+                  "(fingers at the maximum opening) must read free")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  sub->add_flag("--no-approach-check", o.no_approach_check, "Do not check the approach sweep (pre-grasp to grasp)");
+  sub->add_flag("--no-arm-check", o.no_arm_check,
+                "With --robot: do not check the arm's capsules at the IK solution against the support plane and the "
+                "fused occupied voxels");
+  sub->add_option("--nms-distance-m", o.nms_distance_m,
+                  "Non-maximum suppression: grasps whose TCPs are closer than this [m] and rotations closer than "
+                  "--nms-angle-deg are one grasp (0: off)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  sub->add_option("--nms-angle-deg", o.nms_angle_deg, "Non-maximum suppression angle [deg] (0: off)")
+      ->check(CLI::Range(0.0, 180.0))
+      ->capture_default_str();
+  sub->add_option("--standoffs-m", o.standoffs_m,
+                  "Finger depths along the approach tried per pair, comma-separated [m] (the TCP moves by d along "
+                  "the approach; the best free one wins)")
+      ->capture_default_str();
   sub->add_option("--robot", o.robot, "Check reachability with this robot: panda | jaco7 | jaco6 | model.yaml");
   sub->add_option("--robot-base", o.robot_base, "Robot base in world: x,y,z[,qx,qy,qz,qw] [m] (default identity)");
   sub->add_option("--collision-map", o.collision_map, "Joint-space collision map file (robot collision-map build)");
   sub->add_option("--map-min-distance", o.map_min_distance_rad,
-                  "With --collision-map: valid when the nearest invalid cell is farther than this [rad]")
+                  "With --collision-map: also reject IK solutions whose nearest invalid surface cell is closer "
+                 "than this [rad] (0: the map is not consulted); the exact joint-limit and self-collision "
+                 "check of the solution always decides")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   sub->add_option("--ik-budget", o.ik_budget_s, "IK time budget per grasp [s]")
@@ -132,6 +183,27 @@ inline void resolveGraspSetup(const GraspCliOptions& o, GlobalOptions& g, GraspS
   p.poses.open_to_max = !o.open_to_width;
   p.poses.opening_margin_m = o.opening_margin_m;
   if (o.pose_min_weight) p.poses.min_weight = *o.pose_min_weight;
+  using Rule = grasp::PoseParams::LowWeightRule;
+  p.poses.low_weight = o.low_weight_rule == "free" ? Rule::Free : o.low_weight_rule == "mean-sign" ? Rule::MeanSign : Rule::Probability;
+  p.poses.max_occupied_probability = o.max_occupied_probability;
+  if (!(o.max_occupied_probability > 0 && o.max_occupied_probability < 1))
+    throwUsageError("--max-occupied-probability", "must lie in (0, 1)");
+  grasp::ExecutionParams& ex = p.execution;
+  if (o.support_plane_z_m) {
+    if (!std::isfinite(*o.support_plane_z_m)) throwUsageError("--support-plane-z", "must be finite");
+    ex.support_plane_z_m = *o.support_plane_z_m;
+  }
+  ex.plane_clearance_m = o.plane_clearance_m;
+  ex.check_support_plane = !o.no_plane_check;
+  ex.approach_distance_m = o.approach_distance_m;
+  ex.check_approach = !o.no_approach_check;
+  ex.check_arm = !o.no_arm_check;
+  ex.nms_distance_m = o.nms_distance_m;
+  ex.nms_angle_rad = o.nms_angle_deg * M_PI / 180.0;
+  ex.standoffs_m = parseNumberList(o.standoffs_m, "--standoffs-m");
+  if (ex.standoffs_m.empty()) throwUsageError("--standoffs-m", "give at least one depth (0: eq 109 alone)");
+  for (double d : ex.standoffs_m)
+    if (!std::isfinite(d) || std::abs(d) > 0.05) throwUsageError("--standoffs-m", "every depth must be finite, |d| <= 0.05 m");
   s.gripper = grasp::loadGripperByName(o.gripper, configDir());
   p.pairs.max_width_m = o.max_width_m ? std::min(*o.max_width_m, s.gripper.max_opening_m) : s.gripper.max_opening_m;
   p.cluster.contact_length_m = s.gripper.finger_contact_length_m;

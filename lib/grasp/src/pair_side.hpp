@@ -19,7 +19,7 @@ constexpr double kConeMargin = 1e-5;
 struct Side {
   Eigen::Vector3d p, g, n;  ///< position, gradient mean, unit gradient
   double gn = 0;            ///< ||mu_g||
-  double ratio = 0;         ///< ||mu_g|| / sigma_m (eq 103), clamped per RatioAboveGrid
+  double ratio = 0;         ///< ||mu_g|| / sigma_m (eq 103), clamped by FcLut::clampRatio
   bool possible = false;    ///< some direction gives a probability above the threshold
   double alpha = 0;         ///< angle(g, line) beyond which the probability is <= threshold
   double cos_alpha = 1, sin_alpha = 0;
@@ -37,16 +37,15 @@ inline float sideProbability(const stats::FcLut& lut, const Side& s, const Eigen
 /// node i + 1 no value can exceed it. A small margin absorbs rounding in the interpolation.
 /// The partner-independent part of a side (position, gradient, ||mu_g||, ratio), without
 /// the cone (possible = false, alpha = 0).
-inline Side makeSideBasic(const Contact& c, const stats::FcLut& lut, const PairParams& pp) {
+inline Side makeSideBasic(const Contact& c, const stats::FcLut& lut, const PairParams& /*pp*/) {
   Side s;
   s.p = c.position;
   s.g = c.gradient;
   s.gn = c.gradient.norm();
   s.n = s.gn > 0 ? Eigen::Vector3d(c.gradient / s.gn) : Eigen::Vector3d::Zero();
   const double var_m = c.gradient_var.maxCoeff();
-  double ratio = var_m > 0.0 ? s.gn / std::sqrt(var_m) : (var_m == 0.0 ? HUGE_VAL : std::nan(""));
-  if (pp.above_grid == stats::RatioAboveGrid::Clamp && ratio > lut.params().ratio_max) ratio = lut.params().ratio_max;
-  s.ratio = ratio;
+  const double ratio = var_m > 0.0 ? s.gn / std::sqrt(var_m) : (var_m == 0.0 ? HUGE_VAL : std::nan(""));
+  s.ratio = lut.clampRatio(ratio);
   return s;
 }
 

@@ -88,8 +88,8 @@ std::vector<ContactPair> findPairsBruteForce(const std::vector<Contact>& c, cons
       ++visited;
       // The reference path of lib/stats (eq 97-98 signs, eq 103 sigma_m).
       const Eigen::Matrix3d Sb = c[b].gradient_var.asDiagonal();
-      const float pa = static_cast<float>(stats::contactProbability(lut, c[a].gradient, Sa, line, p.above_grid));
-      const float pb = static_cast<float>(stats::contactProbability(lut, c[b].gradient, Sb, -line, p.above_grid));
+      const float pa = static_cast<float>(stats::contactProbability(lut, c[a].gradient, Sa, line));
+      const float pb = static_cast<float>(stats::contactProbability(lut, c[b].gradient, Sb, -line));
       if (double(pa) * double(pb) > p.p_threshold) out.push_back(makePair(a, b, pa, pb, w));  // eq 107
     }
   }

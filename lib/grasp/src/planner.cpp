@@ -3,8 +3,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <limits>
 #include <numeric>
 
+#include "arm_environment.hpp"
 #include "contact_crossings.hpp"
 #include "probgrasp/core/error.hpp"
 #include "probgrasp/core/incremental_sort.hpp"
@@ -44,6 +47,7 @@ bool rankedBefore(const Grasp& x, const Grasp& y) {
 }
 
 void checkReachability(const Reachability& reach, Grasp& g, const GripperModel& gripper) {
+  g.checks.ik = false;
   const robot::RobotModel& m = *reach.robot;
   const Eigen::VectorXd seed = reach.seed.size() == m.dof() ? reach.seed : m.ready;
   const Eigen::Isometry3d T_B_W = reach.T_W_base.inverse();
@@ -57,6 +61,7 @@ void checkReachability(const Reachability& reach, Grasp& g, const GripperModel& 
     const robot::IkResult ik = robot::solveIk(m, T_B_W * T * T_tcp_flange, seed, reach.ik);
     if (!ik.ok) continue;
     g.ik_ok = true;
+    g.checks.ik = true;
     g.q = ik.q;
     if (flip) {
       g.T_W_tcp = T;
@@ -64,14 +69,8 @@ void checkReachability(const Reachability& reach, Grasp& g, const GripperModel& 
       std::swap(g.normal[0], g.normal[1]);
       std::swap(g.contact_index[0], g.contact_index[1]);
     }
-    if (reach.map) {
-      std::vector<std::uint32_t> idx;
-      std::vector<float> dist;
-      reach.map->knn(ik.q, 1, idx, dist);
-      g.configuration_valid = idx.empty() || dist[0] > reach.map_min_distance_rad;
-    } else {
-      g.configuration_valid = !robot::configurationInvalid(m, reach.validity, ik.q);
-    }
+    g.configuration_valid = solutionAccepted(reach, ik.q);
+    g.checks.joint_valid = g.configuration_valid;
     if (g.configuration_valid) return;
   }
 }
@@ -103,7 +102,87 @@ const GripperSamples& cachedSamples(const GripperModel& g, double opening_m, dou
   return last.samples;
 }
 
+// The gripper with every box replaced by its TCP-frame bounding box extended `back_m`
+// along -z: it covers the boxes' sweep from the pre-grasp pose to the grasp (conservative
+// for the rotated finger boxes).
+GripperModel sweptBackwards(const GripperModel& g, double back_m) {
+  GripperModel s = g;
+  for (GripperBox& b : s.boxes) {
+    const Eigen::Vector3d half = b.T_tcp_box.linear().cwiseAbs() * (0.5 * b.size_m);
+    Eigen::Vector3d c = b.T_tcp_box.translation();
+    b.size_m = 2 * half + Eigen::Vector3d(0, 0, back_m);
+    c.z() -= 0.5 * back_m;
+    b.T_tcp_box = Eigen::Isometry3d::Identity();
+    b.T_tcp_box.translation() = c;
+  }
+  return s;
+}
+
+// The samples with the gripper moved by dz along the approach axis (a finger depth of
+// ExecutionParams::standoffs_m): the points and bricks shift; the on-axis rejection does
+// not hold for shifted points, so near_axis is cleared.
+GripperSamples shifted(const GripperSamples& s, double dz) {
+  GripperSamples out = s;
+  for (Eigen::Vector3d& q : out.points_tcp) q.z() += dz;
+  for (GripperSamples::Brick& b : out.bricks) b.centre.z() += dz;
+  out.near_axis.clear();
+  return out;
+}
+
+// Lowest world z of the gripper's boxes at `opening_m` under T_W_tcp (their corners).
+double lowestPoint(const GripperModel& g, double opening_m, const Eigen::Isometry3d& T_W_tcp, const Eigen::Vector3d& up) {
+  double lo = std::numeric_limits<double>::infinity();
+  for (const GripperBox& b : g.boxesAt(opening_m))
+    for (int k = 0; k < 8; ++k) {
+      const Eigen::Vector3d c((k & 1 ? 0.5 : -0.5) * b.size_m.x(), (k & 2 ? 0.5 : -0.5) * b.size_m.y(),
+                              (k & 4 ? 0.5 : -0.5) * b.size_m.z());
+      lo = std::min(lo, up.dot(T_W_tcp * (b.T_tcp_box * c)));
+    }
+  return lo;
+}
+
+// The same grasp within the NMS thresholds: TCPs closer than d_m and rotations closer than
+// angle_rad, the rotation compared also with the fingers swapped (pi about z).
+bool similar(const Grasp& a, const Grasp& b, const ExecutionParams& e) {
+  if ((a.T_W_tcp.translation() - b.T_W_tcp.translation()).norm() >= e.nms_distance_m) return false;
+  const Eigen::Matrix3d R = a.T_W_tcp.linear().transpose() * b.T_W_tcp.linear();
+  const Eigen::Matrix3d Rs = R * Eigen::Vector3d(-1, -1, 1).asDiagonal();
+  const double angle = std::min(Eigen::AngleAxisd(R).angle(), Eigen::AngleAxisd(Rs).angle());
+  return angle < e.nms_angle_rad;
+}
+
 }  // namespace
+
+std::string GraspResult::emptyReason() const {
+  if (!grasps.empty()) return "";
+  char buf[512];
+  if (pairs == 0) {
+    if (evaluator == Evaluator::Probabilistic)
+      std::snprintf(buf, sizeof buf, "no contact pair passed P_thr = %.3g (best P_fc %.4g; %zu contacts)", p_threshold,
+                    best_p_fc, contacts.kept);
+    else
+      std::snprintf(buf, sizeof buf, "no contact pair passed the antipodal test (eq 11; %zu contacts)", contacts.kept);
+    return buf;
+  }
+  std::string why;
+  for (const auto& [reason, n] : removed) why += (why.empty() ? "" : ", ") + reason + " " + std::to_string(n);
+  std::snprintf(buf, sizeof buf,
+                "no grasp passed every check: %zu pairs passed (best P_fc %.4g), %zu resolved, %zu free by eq 108; "
+                "removed by: %s; the best candidate was removed by %s",
+                pairs, best_p_fc, pairs_resolved, collision_free, why.empty() ? "none" : why.c_str(),
+                first_removal.empty() ? "none" : first_removal.c_str());
+  return buf;
+}
+
+bool solutionAccepted(const Reachability& reach, const Eigen::VectorXd& q) {
+  if (reach.map && reach.map_min_distance_rad > 0) {
+    std::vector<std::uint32_t> idx;
+    std::vector<float> dist;
+    reach.map->knn(q, 1, idx, dist);
+    if (!idx.empty() && dist[0] < reach.map_min_distance_rad) return false;
+  }
+  return !robot::configurationInvalid(*reach.robot, reach.validity, q);
+}
 
 GraspResult planGrasps(const fusion::TsdfVolume& vol, const fusion::FusionParams& fp, const Eigen::AlignedBox3d& box,
                        const GripperModel& gripper, const stats::FcLut& lut, const GraspParams& p,
@@ -176,14 +255,45 @@ GraspResult planGrasps(const fusion::TsdfVolume& vol, const fusion::FusionParams
     if (use_grid && !grid) grid.emplace(vol, region, poses);
     return grid ? resolvePose(*grid, samples, a, b, poses, hints) : resolvePose(vol, samples, a, b, poses, hints);
   };
+  const ExecutionParams& ex = p.execution;
+  if (ex.standoffs_m.empty()) throwUsageError("standoffs_m", "needs at least one finger depth (0: eq 109 alone)");
+  for (double d : ex.standoffs_m)
+    if (!std::isfinite(d)) throwUsageError("standoffs_m", "every finger depth must be finite");
+  if (!(ex.approach_distance_m >= 0)) throwUsageError("approach_distance_m", "must be >= 0");
+  out.evaluator = p.evaluator;
+  out.p_threshold = p.pairs.p_threshold;
+  out.reachability_checked = reach != nullptr;
+  const bool plane = ex.check_support_plane && std::isfinite(ex.support_plane_z_m);
+  const bool approach = ex.check_approach && ex.approach_distance_m > 0;
+  // The swept hand of the approach check (fingers at the maximum opening), sampled once.
+  std::optional<GripperSamples> swept;
+  if (approach) {
+    StageTimer::Scope s(timer, "samples");
+    swept.emplace(sampleGripper(sweptBackwards(gripper, ex.approach_distance_m), gripper.max_opening_m, h));
+  }
+  auto minValue = [&](const std::vector<Eigen::Vector3d>& pts, const Eigen::Isometry3d& T) {
+    if (use_grid && !grid) grid.emplace(vol, region, poses);
+    // The sweep: what was measured decides; never observed space does not block it.
+    return grid ? minValueOf(*grid, pts, T, ex.approach_unknown_blocks == false)
+                : minValueOf(vol, poses, pts, T, ex.approach_unknown_blocks == false);
+  };
+  auto remove = [&](const char* reason, bool best_candidate) {
+    ++out.removed[reason];
+    if (best_candidate && out.first_removal.empty()) out.first_removal = reason;
+  };
+  const Eigen::Vector3d up = p.poses.up.normalized();
+  const bool nms = ex.nms_distance_m > 0 && ex.nms_angle_rad > 0;
   int feasible = 0;
+  bool first_candidate = true;  // the best-ranked pair: its removal reason is reported
   // Resolution order: key descending, then pair index (pairs come sorted by (a, b)), i.e.
-  // a stable sort by key. The loop stops after max_grasps feasible grasps, so only the
-  // front is sorted, on demand.
+  // a stable sort by key. The loop stops after max_grasps feasible grasps that survive the
+  // non-maximum suppression, so only the front is sorted, on demand.
   auto before = [](const RankedPair& x, const RankedPair& y) {
     return x.key != y.key ? x.key > y.key : x.pair < y.pair;
   };
   IncrementalSort<RankedPair, decltype(before)> ranked(std::move(order), before);
+  std::vector<GripperSamples> shifted_max;  // max_open per standoff, built once
+  std::optional<detail::ArmEnvironment> arm;  // built on the first IK solution
   for (size_t next = 0; next < ranked.size(); ++next) {
     if (feasible >= p.max_grasps || out.pairs_resolved >= static_cast<size_t>(p.max_pairs_resolved)) break;
     RankedPair rp;
@@ -191,49 +301,157 @@ GraspResult planGrasps(const fusion::TsdfVolume& vol, const fusion::FusionParams
       StageTimer::Scope s(timer, "ranking");
       rp = ranked.at(next);
     }
+    const bool best_candidate = first_candidate;
+    first_candidate = false;
     const ContactPair& pr = pairs[rp.pair];
     const Contact& ca = c[pr.a];
     const Contact& cb = c[pr.b];
     ResolvedPose rpose;
+    double standoff = 0;
+    const double width = (ca.position - cb.position).norm();
+    const double opening = p.poses.open_to_max ? gripper.max_opening_m
+                                               : std::min(gripper.max_opening_m, width + 2 * p.poses.opening_margin_m);
+    std::optional<GripperSamples> own, own_shifted;
+    const GripperSamples* used = nullptr;  // the samples of the winning depth
     {
       StageTimer::Scope s(timer, "poses");
       ++out.pairs_resolved;
-      if (p.poses.open_to_max) {
-        rpose = resolve(max_open, ca.position, cb.position);
-      } else {
-        const double width = (ca.position - cb.position).norm();
-        const double opening = std::min(gripper.max_opening_m, width + 2 * p.poses.opening_margin_m);
-        rpose = resolve(sampleGripper(gripper, opening, h), ca.position, cb.position);
+      // Eq 109 over the half circle, and over the finger depths: the best free sum wins,
+      // ties to the earlier depth in the list.
+      if (!p.poses.open_to_max) own.emplace(sampleGripper(gripper, opening, h));
+      const GripperSamples& base = own ? *own : max_open;
+      for (size_t k = 0; k < ex.standoffs_m.size(); ++k) {
+        const double d = ex.standoffs_m[k];
+        const GripperSamples* samples = &base;
+        std::optional<GripperSamples> mine;
+        if (d != 0.0 && !own) {
+          if (shifted_max.size() != ex.standoffs_m.size()) {
+            shifted_max.clear();
+            for (double dd : ex.standoffs_m) shifted_max.push_back(shifted(max_open, dd));
+          }
+          samples = &shifted_max[k];
+        } else if (d != 0.0) {
+          mine.emplace(shifted(base, d));
+          samples = &*mine;
+        }
+        const ResolvedPose cand = resolve(*samples, ca.position, cb.position);
+        if (cand.found && (!rpose.found || cand.sum_value > rpose.sum_value)) {
+          rpose = cand;
+          standoff = d;
+          if (mine) {
+            own_shifted = std::move(mine);
+            used = &*own_shifted;
+          } else {
+            used = samples;
+          }
+        }
       }
     }
-    if (!rpose.found) continue;
+    if (!rpose.found) {
+      remove("eq108", best_candidate);
+      continue;
+    }
     ++out.collision_free;
     Grasp g;
-    g.T_W_tcp = rpose.T_W_tcp;
-    g.width_m = (ca.position - cb.position).norm();
+    g.evaluator = p.evaluator;
+    // The gripper moved by the standoff along its approach: the TCP moves with it.
+    g.T_W_tcp = rpose.T_W_tcp * Eigen::Translation3d(0, 0, standoff);
+    g.standoff_m = standoff;
+    g.width_m = width;
+    g.opening_m = opening;
     g.contact[0] = ca.position;
     g.contact[1] = cb.position;
     g.normal[0] = ca.normal;
     g.normal[1] = cb.normal;
     g.contact_index[0] = pr.a;
     g.contact_index[1] = pr.b;
-    g.p_fc = pr.p_fc;
+    if (p.evaluator == Evaluator::Probabilistic) g.p_fc = pr.p_fc;
     g.clearance_m = rpose.clearance_m;
     g.tsdf_sum = rpose.sum_value;
-    g.collision_free = true;
+    g.checks.hand_free = true;
+    {
+      StageTimer::Scope s(timer, "execution");
+      auto environment = [&](const Eigen::Isometry3d& T, GraspChecks& ch) {
+        if (plane) ch.support_plane = lowestPoint(gripper, opening, T, up) >= ex.support_plane_z_m + ex.plane_clearance_m;
+        if (approach && ch.all()) ch.approach = minValue(swept->points_tcp, T) > 0.0;
+      };
+      environment(g.T_W_tcp, g.checks);
+      if (!g.checks.all()) {
+        // Eq 109's winner fails an environment check: the next best free pose of the half
+        // circle (larger sum first, ties in k order) that passes them, else the pair is
+        // removed by the winner's failing check.
+        std::vector<std::pair<double, Eigen::Isometry3d>> alternatives;
+        for (const Eigen::Isometry3d& T : approachPoses(ca.position, cb.position, p.poses)) {
+          double mn = 0, sum = 0;
+          if (grid) evaluatePose(*grid, *used, T, poses, &mn, &sum);
+          else evaluatePose(vol, *used, T, poses, &mn, &sum);
+          if (mn > 0.0) alternatives.emplace_back(sum, T);
+        }
+        std::stable_sort(alternatives.begin(), alternatives.end(),
+                         [](const auto& x, const auto& y) { return x.first > y.first; });
+        for (const auto& [sum, T_mid] : alternatives) {
+          const Eigen::Isometry3d T = T_mid * Eigen::Translation3d(0, 0, standoff);
+          GraspChecks ch;
+          ch.hand_free = true;
+          environment(T, ch);
+          if (!ch.all()) continue;
+          double mn = 0, s2 = 0;
+          if (grid) evaluatePose(*grid, *used, T_mid, poses, &mn, &s2);
+          else evaluatePose(vol, *used, T_mid, poses, &mn, &s2);
+          g.T_W_tcp = T;
+          g.tsdf_sum = sum;
+          g.clearance_m = mn * vol.truncation();
+          g.checks = ch;
+          break;
+        }
+      }
+      if (g.checks.support_plane && !*g.checks.support_plane) remove("support_plane", best_candidate);
+      else if (g.checks.approach && !*g.checks.approach) remove("approach", best_candidate);
+    }
     g.score = p.evaluator == Evaluator::Cluster ? clusterQuality(c, pairs, g.T_W_tcp, p.cluster) : rp.key;
-    if (reach) {
+    g.collision_free = g.checks.all();
+    if (reach && g.collision_free) {
       StageTimer::Scope s(timer, "ik");
       checkReachability(*reach, g, gripper);
-      g.feasible = g.ik_ok && g.configuration_valid;
-      if (g.feasible) ++out.reachable;
-    } else {
-      g.feasible = true;
+      if (!g.ik_ok) remove("ik", best_candidate);
+      else if (!g.configuration_valid) remove("joint_valid", best_candidate);
+      if (g.ik_ok && g.configuration_valid) ++out.reachable;
+      if (g.ik_ok && g.configuration_valid && ex.check_arm) {
+        if (!arm) arm.emplace(vol, poses.min_weight);
+        g.checks.arm_environment =
+            arm->clear(*reach->robot, reach->T_W_base, g.q, plane ? ex.support_plane_z_m : NAN);
+        if (!*g.checks.arm_environment) remove("arm_environment", best_candidate);
+      }
+    }
+    g.feasible = g.checks.all();
+    g.T_W_flange = g.T_W_tcp * gripper.T_flange_tcp.inverse();
+    g.approach_distance_m = ex.approach_distance_m;
+    g.T_W_pregrasp = g.T_W_tcp * Eigen::Translation3d(0, 0, -ex.approach_distance_m);
+    // Diversity: two feasible grasps within the NMS thresholds are one grasp; the better
+    // ranked one stays.
+    if (g.feasible && nms) {
+      auto dup = std::find_if(found.begin(), found.end(), [&](const Grasp& f) { return f.feasible && similar(f, g, ex); });
+      if (dup != found.end()) {
+        ++out.suppressed;
+        if (rankedBefore(g, *dup)) *dup = std::move(g);
+        continue;
+      }
     }
     if (g.feasible) ++feasible;
     found.push_back(std::move(g));
   }
   std::sort(found.begin(), found.end(), rankedBefore);
+  if (nms) {  // a replacement above may have moved a kept grasp next to another: greedy pass
+    std::vector<Grasp> kept;
+    for (Grasp& g : found) {
+      const bool dup = g.feasible && std::any_of(kept.begin(), kept.end(), [&](const Grasp& k) {
+                         return k.feasible && similar(k, g, ex);
+                       });
+      if (dup) ++out.suppressed;
+      else kept.push_back(std::move(g));
+    }
+    found = std::move(kept);
+  }
   if (found.size() > static_cast<size_t>(p.max_grasps)) found.resize(static_cast<size_t>(p.max_grasps));
   out.grasps = std::move(found);
   return out;

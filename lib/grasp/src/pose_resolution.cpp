@@ -19,26 +19,45 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 constexpr std::uint32_t kNoPoint = std::numeric_limits<std::uint32_t>::max();
 
-// The PoseParams::min_weight gate as the readers use it (negative: not resolved, literal).
-float gateWeight(const PoseParams& p) { return p.min_weight > 0 ? static_cast<float>(p.min_weight) : 0.0f; }
+// The PoseParams low-weight gate as the readers use it (min_weight negative: not resolved,
+// literal).
+struct Gate {
+  float min_weight = 0;
+  PoseParams::LowWeightRule rule = PoseParams::LowWeightRule::Free;
+  double max_occupied = 0.5;
+  explicit Gate(const PoseParams& p)
+      : min_weight(p.min_weight > 0 ? static_cast<float>(p.min_weight) : 0.0f), rule(p.low_weight),
+        max_occupied(p.max_occupied_probability) {
+    if (!(max_occupied > 0.0 && max_occupied < 1.0)) throwUsageError("max_occupied_probability", "must lie in (0, 1)");
+  }
+  /// P(occupied) = P(d < 0) for d ~ N(mu, 1/W) = Phi(-mu sqrt(W)) = erfc(mu sqrt(W / 2)) / 2.
+  bool probablyFree(float mu, float W) const { return 0.5 * std::erfc(mu * std::sqrt(0.5 * W)) < max_occupied; }
+};
 
 // Eq 18 value of a voxel: known-free (NaN) -> +1, never observed (W = 0) -> 0 (occupied),
-// measured below the reliability gate -> +1 (PoseParams::min_weight), else mu.
-inline float eq18Value(float mu, float W, float min_weight) {
+// measured below the reliability gate -> by the LowWeightRule, else mu.
+inline float eq18Value(float mu, float W, const Gate& g) {
   if (std::isnan(mu)) return 1.0f;
   if (!(W > 0.0f)) return 0.0f;
-  return W < min_weight ? 1.0f : mu;
+  if (!(W < g.min_weight)) return mu;
+  switch (g.rule) {
+    case PoseParams::LowWeightRule::Free: return 1.0f;
+    case PoseParams::LowWeightRule::MeanSign: return mu > 0.0f ? 1.0f : mu;
+    case PoseParams::LowWeightRule::Probability: return g.probablyFree(mu, W) ? 1.0f : mu;
+  }
+  return mu;
 }
 
 // Eq 18 values of voxels [x0, x1) of one row (mu, W indexed like out) into out, and the
 // row's tiles (kTile voxels along x) marked busy where a value is not 1. Four voxels per
 // SSE2 instruction where available: the same selections as eq18Value, so the same floats.
-void eq18Row(const float* mu, const float* W, float min_weight, int x0, int x1, float* out, std::uint8_t* busy) {
+void eq18Row(const float* mu, const float* W, const Gate& g, int x0, int x1, float* out, std::uint8_t* busy) {
   constexpr int T = PoseValueGrid::kTile;
   int x = x0;
 #if defined(__SSE2__)
-  const __m128 one = _mm_set1_ps(1.0f), zero = _mm_setzero_ps(), gate = _mm_set1_ps(min_weight);
-  for (; x + 4 <= x1; x += 4) {
+  // The vector path knows the Free rule only (and the literal rule, min_weight 0).
+  const __m128 one = _mm_set1_ps(1.0f), zero = _mm_setzero_ps(), gate = _mm_set1_ps(g.min_weight);
+  for (; (g.rule == PoseParams::LowWeightRule::Free || g.min_weight == 0.0f) && x + 4 <= x1; x += 4) {
     const __m128 m = _mm_loadu_ps(mu + x), w = _mm_loadu_ps(W + x);
     const __m128 nan = _mm_cmpunord_ps(m, m);
     const __m128 measured = _mm_cmpgt_ps(w, zero);  // false for NaN W
@@ -53,7 +72,7 @@ void eq18Row(const float* mu, const float* W, float min_weight, int x0, int x1, 
   }
 #endif
   for (; x < x1; ++x) {
-    const float v = eq18Value(mu[x], W[x], min_weight);
+    const float v = eq18Value(mu[x], W[x], g);
     out[x] = v;
     busy[x / T] |= static_cast<std::uint8_t>(v != 1.0f);
   }
@@ -66,7 +85,7 @@ class VoxelReader {
  public:
   VoxelReader(const fusion::TsdfVolume& vol, const PoseParams& p)
       : vol_(vol), dims_(vol.voxelDims()), outside_(p.outside_is_occupied ? 0.0f : 1.0f),
-        min_weight_(gateWeight(p)) {}
+        gate_(p) {}
 
   float value(const Eigen::Vector3d& g) const {  // g = grid coordinates (voxel units)
     const int i = static_cast<int>(std::floor(g.x())), j = static_cast<int>(std::floor(g.y())),
@@ -77,14 +96,14 @@ class VoxelReader {
     if (id < 0) return 0.0f;
     const int off = fusion::voxelOffset(i - bx * fusion::kBlockSide, j - by * fusion::kBlockSide,
                                         k - bz * fusion::kBlockSide);
-    return eq18Value(vol_.channel(id, 0)[off], vol_.channel(id, 1)[off], min_weight_);
+    return eq18Value(vol_.channel(id, 0)[off], vol_.channel(id, 1)[off], gate_);
   }
 
  private:
   const fusion::TsdfVolume& vol_;
   Eigen::Vector3i dims_;
   float outside_;
-  float min_weight_;
+  Gate gate_;
 };
 
 // A pose in grid coordinates: a sample p maps to A p + b (A = R / h, b = (t - origin) / h).
@@ -495,8 +514,8 @@ ResolvedPose resolvePose(const fusion::TsdfVolume& vol, const GripperModel& g, c
 }
 
 PoseValueGrid::PoseValueGrid(const fusion::TsdfVolume& vol, const Eigen::AlignedBox3d& region, const PoseParams& p)
-    : vol_(&vol), grid_dims_(vol.voxelDims()), outside_(p.outside_is_occupied ? 0.0f : 1.0f),
-      min_weight_(gateWeight(p)) {
+    : vol_(&vol), grid_dims_(vol.voxelDims()), outside_(p.outside_is_occupied ? 0.0f : 1.0f), gate_(p) {
+  const Gate gate(p);
   Eigen::Vector3i hi;
   for (int a = 0; a < 3; ++a) {
     lo_[a] = std::clamp(static_cast<int>(std::floor((region.min()[a] - vol.origin()[a]) / vol.voxelSize())), 0,
@@ -539,7 +558,7 @@ PoseValueGrid::PoseValueGrid(const fusion::TsdfVolume& vol, const Eigen::Aligned
             float* row = values_.data() + static_cast<size_t>(dims_.x()) *
                                               (static_cast<size_t>(y) + static_cast<size_t>(dims_.y()) * static_cast<size_t>(z));
             std::uint8_t* brow = busy.data() + tileOf(0, y, z);
-            eq18Row(mu + off, W + off, min_weight_, l.x(), h.x(), row, brow);
+            eq18Row(mu + off, W + off, gate, l.x(), h.x(), row, brow);
           }
       }
   const size_t sx = tx + 1, sy = ty + 1;
@@ -555,9 +574,8 @@ PoseValueGrid::PoseValueGrid(const fusion::TsdfVolume& vol, const Eigen::Aligned
 }
 
 float PoseValueGrid::valueOutside(const Eigen::Vector3d& g) const {
-  PoseParams p;
+  PoseParams p = gate_;
   p.outside_is_occupied = outside_ == 0.0f;
-  p.min_weight = min_weight_;
   return VoxelReader(*vol_, p).value(g);
 }
 
@@ -580,6 +598,46 @@ void evaluatePose(const PoseValueGrid& grid, const GripperSamples& samples, cons
                   const PoseParams& p, double* min_value, double* sum_value) {
   (void)p;
   poseValues(grid.volume(), grid, samples, T_W_tcp, false, min_value, sum_value);
+}
+
+namespace {
+template <typename Reader>
+double minValueWith(const fusion::TsdfVolume& vol, const Reader& reader, const std::vector<Eigen::Vector3d>& pts,
+                    const Eigen::Isometry3d& T_W_tcp, bool unknown_free, const Eigen::AlignedBox3d* ignore) {
+  const GridPose g(vol, T_W_tcp);
+  const Eigen::Vector3i dims = vol.voxelDims();
+  // Never observed: outside the grid, an unallocated block, or W = 0 (only looked up for
+  // the rare values <= 0).
+  auto unknown = [&](const Eigen::Vector3d& v) {
+    const Eigen::Vector3i i(static_cast<int>(std::floor(v.x())), static_cast<int>(std::floor(v.y())),
+                            static_cast<int>(std::floor(v.z())));
+    if ((i.array() < 0).any() || (i.array() >= dims.array()).any()) return true;
+    const Eigen::Vector3i bc = i / fusion::kBlockSide;
+    const int32_t id = vol.blockId(bc);
+    if (id < 0) return true;
+    const Eigen::Vector3i l = i - bc * fusion::kBlockSide;
+    return !(vol.channel(id, 1)[fusion::voxelOffset(l.x(), l.y(), l.z())] > 0.0f);
+  };
+  double mn = std::numeric_limits<double>::infinity();
+  for (const Eigen::Vector3d& q : pts) {
+    if (ignore && ignore->contains(T_W_tcp * q)) continue;
+    const Eigen::Vector3d v = g.A * q + g.b;
+    const double x = reader.value(v);
+    if (x <= 0.0 && unknown_free && unknown(v)) continue;
+    mn = std::min(mn, x);
+    if (mn <= 0.0) break;
+  }
+  return mn;
+}
+}  // namespace
+
+double minValueOf(const PoseValueGrid& grid, const std::vector<Eigen::Vector3d>& points_tcp,
+                  const Eigen::Isometry3d& T_W_tcp, bool unknown_free, const Eigen::AlignedBox3d* ignore) {
+  return minValueWith(grid.volume(), grid, points_tcp, T_W_tcp, unknown_free, ignore);
+}
+double minValueOf(const fusion::TsdfVolume& vol, const PoseParams& p, const std::vector<Eigen::Vector3d>& points_tcp,
+                  const Eigen::Isometry3d& T_W_tcp, bool unknown_free, const Eigen::AlignedBox3d* ignore) {
+  return minValueWith(vol, VoxelReader(vol, p), points_tcp, T_W_tcp, unknown_free, ignore);
 }
 
 }  // namespace probgrasp::grasp

@@ -9,7 +9,7 @@
 namespace probgrasp::stats {
 
 double contactProbability(const FcLut& lut, const Eigen::Vector3d& mu_g, const Eigen::Matrix3d& Sigma_g,
-                          const Eigen::Vector3d& d, RatioAboveGrid above) {
+                          const Eigen::Vector3d& d) {
   const double gn = mu_g.norm(), dn = d.norm();
   if (!(gn > 0.0) || !(dn > 0.0)) return 0.0;
   // eq 103: sigma_m^2 = the largest variance. Eq 92 gives a diagonal covariance: its
@@ -25,20 +25,19 @@ double contactProbability(const FcLut& lut, const Eigen::Vector3d& mu_g, const E
     var_m = es.eigenvalues().maxCoeff();
   }
   const double c = std::clamp(mu_g.dot(d) / (gn * dn), -1.0, 1.0);
-  const double ratio_max = lut.params().ratio_max;
-  // var_m <= 0 (no spread) is an infinite ratio; NaN stays NaN and gives 0.
-  double ratio = var_m > 0.0 ? gn / std::sqrt(var_m) : (var_m == 0.0 ? HUGE_VAL : std::nan(""));
-  if (above == RatioAboveGrid::Clamp && ratio > ratio_max) ratio = ratio_max;
+  // var_m == 0 (no spread) is an infinite ratio (clamped by the look-up); a negative
+  // variance is not a covariance: NaN, which reads 0.
+  const double ratio = var_m > 0.0 ? gn / std::sqrt(var_m) : (var_m == 0.0 ? HUGE_VAL : std::nan(""));
   return lut.probability(std::acos(c), ratio);
 }
 
 double pForceClosure(const FcLut& lut, const Eigen::Vector3d& p1, const Eigen::Vector3d& g1,
                      const Eigen::Matrix3d& Sigma1, const Eigen::Vector3d& p2, const Eigen::Vector3d& g2,
-                     const Eigen::Matrix3d& Sigma2, RatioAboveGrid above) {
+                     const Eigen::Matrix3d& Sigma2) {
   const Eigen::Vector3d line = p1 - p2;  // points away from contact 2 at contact 1
-  const double a = contactProbability(lut, g1, Sigma1, line, above);
+  const double a = contactProbability(lut, g1, Sigma1, line);
   if (a == 0.0) return 0.0;
-  return a * contactProbability(lut, g2, Sigma2, -line, above);
+  return a * contactProbability(lut, g2, Sigma2, -line);
 }
 
 }  // namespace probgrasp::stats

@@ -35,9 +35,6 @@ struct PairParams {
   double max_width_m = 0.08;    ///< the gripper's maximum opening
   double min_width_m = 0.0;
   double p_threshold = 0.85;    ///< eq 107 P_thr
-  /// Ratios ||mu_g||/sigma_m above the LUT grid: Clamp (default, a well-observed gradient is
-  /// at least as certain as the grid's last node) or Zero (the thesis's literal reading).
-  stats::RatioAboveGrid above_grid = stats::RatioAboveGrid::Clamp;
   double friction_angle_rad = 0.43633231299858238;  ///< 25 deg, deterministic pairs only
 };
 

@@ -32,15 +32,26 @@ struct PoseParams {
   bool open_to_max = true;
   double opening_margin_m = 0.01;
   bool outside_is_occupied = true;   ///< points outside the volume's box count as unknown
-  /// Measured voxels with 0 < W < min_weight read like known-free ones (+1): below the
-  /// extraction's reliability threshold they are not part of the reconstruction. Never
-  /// observed voxels (W = 0) stay occupied. 0 = the literal eq 108; a negative value means
-  /// "the fusion's weight_threshold" and is resolved by planGrasps (0 when called directly).
-  /// Why: with the D435 model, grazing-incidence pixels (sigma of centimetres) land in the
-  /// truncation band in free space and turn known-free voxels into measured ones with
+  /// Measured voxels with 0 < W < min_weight ("low-weight", below the extraction's
+  /// reliability threshold) are read by `low_weight` (LowWeightRule). Never observed voxels
+  /// (W = 0) stay occupied. 0 = the literal eq 108; a negative value means "the fusion's
+  /// weight threshold" and is resolved by planGrasps (0 when called directly).
+  /// Why a gate: with the D435 model, grazing-incidence pixels (sigma of centimetres) land in
+  /// the truncation band in free space and turn known-free voxels into measured ones with
   /// W ~ 1e-3 and any sign; on a noisy sensor-rate recording thousands of them surround the
-  /// object and block every approach (lib/grasp/README.md, "Low-weight voxels").
+  /// object and block every approach (bench/grasp/RESULTS.md, "Low-weight voxels").
   double min_weight = -1;
+  /// How a low-weight voxel reads (issue 14 defect 3):
+  ///   Free        +1 (the old gate: a real surface seen once or twice does not block);
+  ///   MeanSign    +1 where mu > 0, else mu (free only where its mean says free; for the
+  ///               eq 108 decision the same as the literal rule, only the eq 109 sum differs);
+  ///   Probability +1 where P(occupied) = Phi(-mu sqrt(W)) (sigma^2 = 1/W in the normalized
+  ///               TSDF units of the proposed variant) is below `max_occupied_probability`,
+  ///               else mu: thin evidence of a surface (|mu| small and W tiny, the grazing
+  ///               phantoms) reads free, a surface seen a few times blocks.
+  enum class LowWeightRule { Free, MeanSign, Probability };
+  LowWeightRule low_weight = LowWeightRule::Probability;
+  double max_occupied_probability = 0.55;
   /// Evaluate every pose in full (tests, diagnostics). By default a pose stops as soon as
   /// it can no longer beat the best so far (same winner; see ResolvedPose's counters).
   bool exhaustive = false;
@@ -155,12 +166,24 @@ class PoseValueGrid {
   Eigen::Vector3i tiles_ = Eigen::Vector3i::Zero();
   std::vector<std::int32_t> sat_;  ///< (tiles + 1)^3 prefix sums of "tile holds a value != 1"
   float outside_;
-  float min_weight_;
+  PoseParams gate_;  ///< min_weight and the low-weight rule as applied
 };
 ResolvedPose resolvePose(const PoseValueGrid& grid, const GripperSamples& samples, const Eigen::Vector3d& p1,
                          const Eigen::Vector3d& p2, const PoseParams& p);
 void evaluatePose(const PoseValueGrid& grid, const GripperSamples& samples, const Eigen::Isometry3d& T_W_tcp,
                   const PoseParams& p, double* min_value, double* sum_value);
+
+/// Eq 108 over arbitrary points (the execution checks' swept volumes, lib/grasp
+/// execution_checks.cpp): the smallest eq 18 value of points_tcp under T_W_tcp, skipping the
+/// points whose world position lies inside `ignore` when given (the object moving with the
+/// hand); stops at the first value <= 0. +inf when no point was read. `unknown_free`: points
+/// outside the volume's grid and never-observed voxels (unallocated, or W = 0) are skipped,
+/// so only what was measured (or carved free) decides (the approach sweep: the space the
+/// arm comes through is seen little; the final pose keeps eq 108's unknown-is-occupied).
+double minValueOf(const PoseValueGrid& grid, const std::vector<Eigen::Vector3d>& points_tcp,
+                  const Eigen::Isometry3d& T_W_tcp, bool unknown_free, const Eigen::AlignedBox3d* ignore = nullptr);
+double minValueOf(const fusion::TsdfVolume& vol, const PoseParams& p, const std::vector<Eigen::Vector3d>& points_tcp,
+                  const Eigen::Isometry3d& T_W_tcp, bool unknown_free, const Eigen::AlignedBox3d* ignore = nullptr);
 
 /// Sample indices that rejected recent poses, carried from pair to pair (the planner resolves
 /// many pairs with the same samples; nearby pairs tend to collide at the same gripper

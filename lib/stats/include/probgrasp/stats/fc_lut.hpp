@@ -18,9 +18,12 @@
 //
 // Look-up (probability()): bilinear between nodes. Between ratio 0 and the first ratio
 // node it interpolates towards the exact ratio -> 0 limit, the uniform-sphere cap
-// fraction (1 - cos theta_f) / 2. Outside the grid (a > angle_max, r <= 0, r > ratio_max,
-// or NaN) the probability is 0, as the thesis prescribes (note 16); contactProbability
-// and pForceClosure can instead clamp ratios above the grid (RatioAboveGrid::Clamp).
+// fraction (1 - cos theta_f) / 2. One rule outside the grid, for every caller (the CLI's
+// `fc-lut --query`, contactProbability, pForceClosure and the grasp module's pair search;
+// THESIS-NOTES note 16): a ratio above ratio_max reads as ratio_max (clampRatio: a
+// better-observed gradient counts as the most certain one in the table; inside the cone the
+// probability increases with the ratio, so this is the conservative reading), an angle
+// beyond angle_max, a ratio <= 0 or NaN gives 0.
 #include <cstdint>
 #include <filesystem>
 #include <string>
@@ -60,8 +63,11 @@ class FcLut {
   /// Written atomically.
   void save(const std::filesystem::path& path) const;
 
-  /// Bilinear look-up; 0 outside the grid (see the file comment). Thread-safe.
+  /// Bilinear look-up with the one outside-the-grid rule of the file comment. Thread-safe.
   inline float probability(double angle_rad, double ratio) const;
+  /// The above-grid rule: min(ratio, ratio_max); NaN and values <= 0 pass unchanged (they
+  /// read 0). probability() applies it; callers precomputing ratios use the same function.
+  double clampRatio(double ratio) const { return ratio > params_.ratio_max ? params_.ratio_max : ratio; }
 
   float node(int i, int j) const { return values_[static_cast<size_t>(i) * params_.n_ratio + j]; }
   double angleAt(int i) const { return i * params_.angle_max_rad / (params_.n_angle - 1); }
@@ -84,19 +90,13 @@ class FcLut {
   double inv_da_ = 0, inv_dr_ = 0;
 };
 
-/// How a ratio ||mu_g|| / sigma_m above the grid is treated: 0 as the thesis prescribes
-/// (note 16), or clamped to the last ratio node (a well-observed gradient then counts as
-/// the most certain one in the table; inside the cone the probability increases with the
-/// ratio, so this is the conservative reading of "more certain than the grid").
-enum class RatioAboveGrid { Zero, Clamp };
-
 /// P(angle(g, d) <= theta_f) for g ~ N(mu_g, Sigma_g) with the simplification of eq 103
 /// (Sigma_g ~ sigma_m^2 I, sigma_m = the largest standard deviation: the largest
 /// eigenvalue of Sigma_g, which is max(sigma_1, sigma_2, sigma_3) for the diagonal
 /// covariance of eq 92). `d` need not be normalized. 0 for a zero gradient mean; a zero
-/// covariance is an infinite ratio (see RatioAboveGrid).
+/// covariance is an infinite ratio (clamped like every ratio above the grid).
 double contactProbability(const FcLut& lut, const Eigen::Vector3d& mu_g, const Eigen::Matrix3d& Sigma_g,
-                          const Eigen::Vector3d& d, RatioAboveGrid above = RatioAboveGrid::Zero);
+                          const Eigen::Vector3d& d);
 
 /// Eq 97-98 for a contact pair: the product of both sides' probabilities. The gradients
 /// are TSDF gradients, which point out of the object (the TSDF is positive in free space,
@@ -107,10 +107,11 @@ double contactProbability(const FcLut& lut, const Eigen::Vector3d& mu_g, const E
 /// same way, which no antipodal grasp satisfies, so eq 97's signs are used.
 double pForceClosure(const FcLut& lut, const Eigen::Vector3d& p1, const Eigen::Vector3d& g1,
                      const Eigen::Matrix3d& Sigma1, const Eigen::Vector3d& p2, const Eigen::Vector3d& g2,
-                     const Eigen::Matrix3d& Sigma2, RatioAboveGrid above = RatioAboveGrid::Zero);
+                     const Eigen::Matrix3d& Sigma2);
 
 // ---- inline look-up ----
 inline float FcLut::probability(double angle_rad, double ratio) const {
+  ratio = clampRatio(ratio);
   // Written so that NaN fails every comparison and lands in "outside".
   if (!(angle_rad >= 0.0 && angle_rad <= params_.angle_max_rad && ratio > 0.0 && ratio <= params_.ratio_max))
     return 0.0f;
