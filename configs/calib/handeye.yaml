@@ -6,3 +6,4 @@ handeye:
   refine_intrinsics: false  # also refine fx fy cx cy [px]
   max_iterations: 200       # Ceres iterations
   min_images: 3             # fewest usable views
+  min_rotation_axis_spread: 0.02  # reject one-axis robot motion: sqrt(l2/l1) of the relative rotation vectors' scatter

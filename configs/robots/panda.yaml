@@ -27,6 +27,7 @@ frames:
   # Assumed wrist camera (D435-style) on the hand, optical axis along the hand's z;
   # not a published value: calibrate it (probgrasp calib) for a real setup.
   camera: {parent: flange, xyz_m: [0.0459619, -0.0459619, 0.04], rpy_rad: [0, 0, -0.7853981633974483]}
+gripper: panda_hand            # configs/grippers/panda_hand.yaml (the Franka Hand on the flange)
 ready_rad: [0.0, -0.7853981633974483, 0.0, -2.356194490192345, 0.0, 1.5707963267948966, 0.7853981633974483]
 capsule_padding_m: 0.03        # safety_distance added to every capsule radius
 capsules:

@@ -1,10 +1,13 @@
 #!/usr/bin/env python3
-"""Fig 41/43 plots from `probgrasp control fig41 --csv-dir DIR --out DIR/fig41.json`.
+"""Fig 41/43 plots from `probgrasp control fig41 --out fig41.json`.
 
 Left/right: camera trajectories (x-y and x-z projections) of the potential-field law
 (eq 90) and the proposed law (eq 89), one line per alpha (red -> blue); markers show the
 outcome. Second figure: joint velocities of joints 1, 2 and 4 for one alpha (Fig 43).
-Usage: /usr/bin/python3 eval/plots/control_fig41.py DIR [--alpha 0.10] [--out fig41.png]
+The trajectories come from the JSON's per-run "trajectory" (every 0.1 s); with
+`--csv-dir` given to fig41, the full-rate CSV files are used instead.
+Usage: /usr/bin/python3 eval/plots/control_fig41.py fig41.json [--alpha 0.10] [--out PREFIX]
+       (a folder holding fig41.json works too)
 """
 import argparse
 import csv
@@ -24,14 +27,37 @@ def read_csv(path):
     return {k: np.array([float(r[k]) for r in rows]) for k in rows[0]}
 
 
+def run_series(run, json_dir):
+    """Columns t_s, cam_x_m, cam_y_m, cam_z_m, qdot<j>_rad_s of one run: its CSV when fig41
+    wrote one (and it still exists), else the JSON's trajectory samples."""
+    csv_path = run.get("csv")
+    if csv_path:
+        for p in (csv_path, os.path.join(json_dir, os.path.basename(csv_path))):
+            if os.path.exists(p):
+                return read_csv(p)
+    tr = run.get("trajectory")
+    if tr is None:
+        raise SystemExit("control_fig41.py: run %s alpha %s has neither 'csv' nor 'trajectory' "
+                         "(written by an older probgrasp?)" % (run["law"], run["alpha"]))
+    cam = np.array(tr["camera_m"], dtype=float).reshape(-1, 3)
+    qd = np.array(tr["qdot_rad_s"], dtype=float)
+    d = {"t_s": np.array(tr["t_s"], dtype=float), "cam_x_m": cam[:, 0], "cam_y_m": cam[:, 1], "cam_z_m": cam[:, 2]}
+    for j in range(qd.shape[1] if qd.ndim == 2 else 0):
+        d[f"qdot{j + 1}_rad_s"] = qd[:, j]
+    return d
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("dir", help="folder with fig41.json and the CSV files")
+    ap.add_argument("result", help="fig41.json (or a folder holding fig41.json)")
     ap.add_argument("--alpha", type=float, default=0.10, help="alpha for the joint-velocity figure (default 0.10)")
-    ap.add_argument("--out", default=None, help="output PNG prefix (default DIR/fig41)")
+    ap.add_argument("--out", default=None, help="output PNG prefix (default: the JSON's path without .json)")
     a = ap.parse_args()
-    res = json.load(open(os.path.join(a.dir, "fig41.json")))
-    prefix = a.out or os.path.join(a.dir, "fig41")
+    path = os.path.join(a.result, "fig41.json") if os.path.isdir(a.result) else a.result
+    with open(path) as f:
+        res = json.load(f)
+    json_dir = os.path.dirname(os.path.abspath(path))
+    prefix = a.out or os.path.splitext(path)[0]
     runs = res["runs"]
     alphas = sorted({r["alpha"] for r in runs})
     cmap = plt.get_cmap("coolwarm_r")
@@ -39,7 +65,7 @@ def main():
     marker = {"reached": "o", "self_collision": "x", "joint_limit": "s", "low_manipulability": "^", "stalled": "d"}
     for col, law in enumerate(["potential_field", "proposed"]):
         for r in [r for r in runs if r["law"] == law]:
-            d = read_csv(r["csv"])
+            d = run_series(r, json_dir)
             c = cmap(alphas.index(r["alpha"]) / max(1, len(alphas) - 1))
             for row, (u, v) in enumerate([("cam_x_m", "cam_y_m"), ("cam_x_m", "cam_z_m")]):
                 ax = axes[row][col]
@@ -62,7 +88,7 @@ def main():
     fig2, axes2 = plt.subplots(1, 2, figsize=(11, 4), sharey=True)
     for col, law in enumerate(["potential_field", "proposed"]):
         r = min((r for r in runs if r["law"] == law), key=lambda r: abs(r["alpha"] - a.alpha))
-        d = read_csv(r["csv"])
+        d = run_series(r, json_dir)
         for jn in (1, 2, 4):
             axes2[col].plot(d["t_s"], d[f"qdot{jn}_rad_s"], label=f"joint {jn}")
         axes2[col].set_title(f"{law}, alpha={r['alpha']:.2f}: {r['outcome']}")

@@ -2,7 +2,10 @@
 #include <gtest/gtest.h>
 #include <yaml-cpp/yaml.h>
 
+#include <Eigen/Eigenvalues>
+
 #include "probgrasp/calib/handeye.hpp"
+#include "probgrasp/calib/target.hpp"
 #include "probgrasp/core/error.hpp"
 #include "synthetic_views.hpp"
 
@@ -146,4 +149,95 @@ TEST(HandEye, YamlHoldsTheTransform) {
 }
 
 }  // namespace
+}  // namespace probgrasp::calib
+
+namespace probgrasp::calib {
+namespace {
+// Views whose camera poses differ by rotations about the target's vertical axis only
+// (a turntable motion): T_T_C_i = Rz(a_i) T_T_C_0 about the grid centre.
+std::vector<HandEyeObservation> oneAxisViews(HandEyeMode mode, int n) {
+  auto views = test::makeViews(mode, groundTruthXFor(mode), groundTruthY(mode), n, 0.0, 1);
+  const auto model = targetPoints(parseTargetSpec("mcircles:10x10:0.0254"));
+  const auto k = test::testIntrinsics();
+  const Eigen::Vector3d centre(0.1143, 0.1143, 0);
+  const Transform T_T_C0 = test::lookAt(centre + Eigen::Vector3d(0.3, 0.0, 0.45), centre, 0.0);
+  for (int i = 0; i < n; ++i) {
+    Transform Rz = Transform::Identity();
+    Rz.linear() = Eigen::AngleAxisd(0.25 * i, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    Rz.translation() = centre - Rz.linear() * centre;
+    const Transform T_C_T = (Rz * T_T_C0).inverse();
+    const Transform M = groundTruthXFor(mode) * T_C_T * groundTruthY(mode).inverse();
+    views[static_cast<size_t>(i)].T_B_E = mode == HandEyeMode::EyeInHand ? Transform(M.inverse()) : M;
+    views[static_cast<size_t>(i)].image_points.clear();
+    for (const auto& p : model) {
+      const Eigen::Vector3d c = T_C_T * p;
+      views[static_cast<size_t>(i)].image_points.emplace_back(k.fx * c.x() / c.z() + k.cx, k.fy * c.y() / c.z() + k.cy);
+    }
+  }
+  return views;
+}
+
+std::vector<Transform> posesOf(const std::vector<HandEyeObservation>& views) {
+  std::vector<Transform> poses;
+  for (const auto& v : views) poses.push_back(v.T_B_E);
+  return poses;
+}
+}  // namespace
+
+// Rotations about one axis leave X's rotation about it unobservable: a DataError naming
+// the robot poses, in both modes, for every method.
+TEST(HandEye, OneAxisMotionIsDataError) {
+  for (HandEyeMode mode : {HandEyeMode::EyeInHand, HandEyeMode::EyeToHand}) {
+    const auto views = oneAxisViews(mode, 8);
+    EXPECT_LT(rotationAxisSpread(posesOf(views), mode), 1e-6);
+    for (HandEyeMethod method : {HandEyeMethod::Tsai, HandEyeMethod::Park, HandEyeMethod::Daniilidis}) {
+      HandEyeParams p;
+      p.mode = mode;
+      p.method = method;
+      try {
+        calibrateHandEye(views, test::testIntrinsics(), p);
+        ADD_FAILURE() << "one-axis motion accepted, mode " << toString(mode);
+      } catch (const DataError& e) {
+        EXPECT_NE(std::string(e.what()).find("T_B_E"), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find("one axis"), std::string::npos) << e.what();
+      }
+    }
+  }
+}
+
+// The spread measure against hand-made rotations. Two views: one relative rotation, one
+// axis, spread 0. Three views I, A = R(a, theta), B = R(b, theta) (eye-to-hand: M = T_B_E):
+// the pair rotation vectors are -theta a, -theta b and r(A B^-1) = theta (a - b) + O(theta^2)
+// (BCH), so with a small theta the spread is sqrt(l2 / l1) of a a^T + b b^T + (a-b)(a-b)^T.
+TEST(HandEye, RotationAxisSpreadClosedForm) {
+  auto rot = [](const Eigen::Vector3d& axis, double angle) {
+    Transform t = Transform::Identity();
+    t.linear() = Eigen::AngleAxisd(angle, axis.normalized()).toRotationMatrix();
+    return t;
+  };
+  const Transform I = Transform::Identity();
+  EXPECT_NEAR(rotationAxisSpread({I, rot(Eigen::Vector3d::UnitZ(), 0.5)}, HandEyeMode::EyeToHand), 0.0, 1e-12);
+  EXPECT_EQ(rotationAxisSpread({I, I, I}, HandEyeMode::EyeToHand), 0.0);
+  const double theta = 1e-4;
+  for (double t : {0.05, 0.3, 1.0, M_PI / 2}) {
+    const Eigen::Vector3d a = Eigen::Vector3d::UnitZ(), b(std::sin(t), 0, std::cos(t));
+    const Eigen::Matrix3d S = a * a.transpose() + b * b.transpose() + (a - b) * (a - b).transpose();
+    const Eigen::Vector3d l = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(S).eigenvalues();
+    EXPECT_NEAR(rotationAxisSpread({I, rot(a, theta), rot(b, theta)}, HandEyeMode::EyeToHand), std::sqrt(l[1] / l[2]), 1e-3) << t;
+  }
+}
+
+// A well-spread set passes the check and still calibrates exactly.
+TEST(HandEye, SpreadMotionPasses) {
+  for (HandEyeMode mode : {HandEyeMode::EyeInHand, HandEyeMode::EyeToHand}) {
+    const auto views = test::makeViews(mode, groundTruthXFor(mode), groundTruthY(mode), 10, 0.0, 1);
+    EXPECT_GT(rotationAxisSpread(posesOf(views), mode), HandEyeParams{}.min_rotation_axis_spread);
+    HandEyeParams p;
+    p.mode = mode;
+    p.refine = false;
+    const auto r = calibrateHandEye(views, test::testIntrinsics(), p);
+    EXPECT_LT(translationDistance(r.X_initial, groundTruthXFor(mode)), 1e-6);
+  }
+}
+
 }  // namespace probgrasp::calib

@@ -158,6 +158,68 @@ TEST(Controller, VelocityAndAccelerationLimitsNeverExceeded) {
   }
 }
 
+namespace {
+void expectWithinLimits(const Eigen::VectorXd& v, const Eigen::VectorXd& prev, const Eigen::VectorXd& vmax,
+                        const Eigen::VectorXd& amax, double dt) {
+  for (int i = 0; i < v.size(); ++i) {
+    EXPECT_LE(std::abs(v[i]), vmax[i] * (1 + 1e-12)) << "velocity, joint " << i + 1;
+    EXPECT_LE(std::abs(v[i] - prev[i]), amax[i] * dt * (1 + 1e-12)) << "acceleration, joint " << i + 1;
+  }
+}
+}  // namespace
+
+// Saturation: the command (50, -50, 0, ...) with the previous velocity at the maximum of
+// every joint. Clamping per joint and then scaling uniformly slowed joints 3-7 by more than
+// their acceleration allows (joint 3: 0.025 rad/s in one 1 ms period, limit 0.010).
+TEST(Controller, SaturatedCommandKeepsBothLimitsOnEveryJoint) {
+  const RobotModel& m = panda();
+  const Eigen::VectorXd vmax = m.maxVelocity(), amax = m.maxAcceleration();
+  const double dt = 0.001;
+  Eigen::VectorXd prev = vmax;
+  prev[1] = -vmax[1];
+  Eigen::VectorXd cmd = Eigen::VectorXd::Zero(7);
+  cmd[0] = 50;
+  cmd[1] = -50;
+  Eigen::VectorXd v = limitVelocity(cmd, prev, vmax, amax, dt);
+  expectWithinLimits(v, prev, vmax, amax, dt);
+  // Held for many periods, the velocity converges to the command scaled into the box.
+  for (int t = 0; t < 2000; ++t) {
+    const Eigen::VectorXd next = limitVelocity(cmd, v, vmax, amax, dt);
+    expectWithinLimits(next, v, vmax, amax, dt);
+    v = next;
+  }
+  const Eigen::VectorXd u = cmd * std::min(vmax[0] / 50, vmax[1] / 50);
+  EXPECT_LT((v - u).norm(), 1e-12);
+  // The same from random saturating states: previous velocities anywhere in the box
+  // (many at a limit), commands up to 25x the limit.
+  probgrasp::Rng rng = probgrasp::makeRng(44, 0);
+  for (int t = 0; t < 5000; ++t) {
+    Eigen::VectorXd p0(7), c(7);
+    for (int i = 0; i < 7; ++i) {
+      const double r = probgrasp::uniform(rng, -1, 1);
+      p0[i] = (t % 2 ? r : (r < 0 ? -1.0 : 1.0)) * vmax[i];
+      c[i] = probgrasp::uniform(rng, -25, 25) * vmax[i];
+    }
+    expectWithinLimits(limitVelocity(c, p0, vmax, amax, dt), p0, vmax, amax, dt);
+  }
+}
+
+// Unconstrained commands pass unchanged; from rest the direction of the command is kept.
+TEST(Controller, LimitVelocityKeepsFeasibleCommandsAndDirection) {
+  const RobotModel& m = panda();
+  const Eigen::VectorXd vmax = m.maxVelocity(), amax = m.maxAcceleration();
+  const double dt = 0.001;
+  Eigen::VectorXd prev = 0.5 * vmax;
+  Eigen::VectorXd cmd = prev + 0.5 * amax * dt;
+  EXPECT_LT((limitVelocity(cmd, prev, vmax, amax, dt) - cmd).norm(), 1e-15);
+  prev.setZero();
+  cmd << 50, -20, 3, 0, 1, -7, 2;
+  const Eigen::VectorXd v = limitVelocity(cmd, prev, vmax, amax, dt);
+  EXPECT_NEAR(v.normalized().dot(cmd.normalized()), 1.0, 1e-12);
+  // The acceleration-bound joint uses its whole budget: joint 1 here.
+  EXPECT_NEAR(std::abs(v[0]), amax[0] * dt, 1e-15);
+}
+
 TEST(Controller, SimulatorRespectsLimitsAndReachesAnEasyGoal) {
   const RobotModel& m = panda();
   ControllerParams p;

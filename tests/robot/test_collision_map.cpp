@@ -18,14 +18,7 @@ using probgrasp::robot::test::panda;
 
 namespace {
 // A small region around the base-collision zone, coarse enough for brute force.
-CollisionMapParams smallParams() {
-  CollisionMapParams p;
-  p.step_rad = 15.0 * M_PI / 180.0;
-  p.region_lower_rad = {-0.6, -1.77, -0.5, -3.08, -0.5, -0.02};
-  p.region_upper_rad = {0.6, 0.2, 0.5, -1.5, 0.5, 3.76};
-  p.leaf_size = 8;
-  return p;
-}
+CollisionMapParams smallParams() { return probgrasp::robot::test::smallRegionParams(15.0); }
 }  // namespace
 
 TEST(CollisionMap, GridValueCounts) {

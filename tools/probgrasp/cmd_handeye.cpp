@@ -5,6 +5,7 @@
 #include <type_traits>
 
 #include "cli_common.hpp"
+#include "field_flags.hpp"
 #include "probgrasp/calib/calib_data.hpp"
 #include "probgrasp/core/atomic_file.hpp"
 #include "probgrasp/core/error.hpp"
@@ -20,6 +21,7 @@ struct HandEyeOptions {
   bool refine_intrinsics = false;
   int max_iterations = 200;
   int min_images = 3;
+  double min_axis_spread = calib::HandEyeParams{}.min_rotation_axis_spread;
 };
 
 void registerHandEye(CLI::App& app, GlobalOptions& g) {
@@ -45,6 +47,11 @@ void registerHandEye(CLI::App& app, GlobalOptions& g) {
   cmd->add_flag("--refine-intrinsics", o->refine_intrinsics, "Also refine fx fy cx cy");
   cmd->add_option("--max-iterations", o->max_iterations, "Ceres iterations")->capture_default_str()->check(CLI::PositiveNumber);
   cmd->add_option("--min-images", o->min_images, "Fewest usable views (>= 3)")->capture_default_str()->check(CLI::Range(3, 100000));
+  cmd->add_option("--min-rotation-axis-spread", o->min_axis_spread,
+                  "Reject robot motions whose relative rotations share one axis: sqrt(l2/l1) of the rotation vectors' "
+                  "scatter below this (0..1; 0.02 = axes within 1.1 deg)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1.0));
   cmd->callback([o, &g, cmd] {
     setAction([o, &g, cmd] {
       // --config handeye.* supplies what the command line left out (configs/calib/handeye.yaml).
@@ -63,23 +70,28 @@ void registerHandEye(CLI::App& app, GlobalOptions& g) {
       fromConfig("--refine-intrinsics", "refine_intrinsics", o->refine_intrinsics);
       fromConfig("--max-iterations", "max_iterations", o->max_iterations);
       fromConfig("--min-images", "min_images", o->min_images);
+      fromConfig("--min-rotation-axis-spread", "min_rotation_axis_spread", o->min_axis_spread);
       if (cmd->count("--no-refine") == 0)
         if (auto v = configValue(g, "handeye.refine")) o->no_refine = !v->as<bool>(false);
       if (o->max_iterations < 1) throwUsageError("handeye.max_iterations", "must be >= 1");
       if (o->min_images < 3) throwUsageError("handeye.min_images", "must be >= 3");
+      const FieldFlags flags = {{"HandEyeParams::method", "--method"}, {"HandEyeParams::mode", "--mode"}, {"target", "--target"}};
       calib::HandEyeParams p;
-      p.method = calib::parseHandEyeMethod(o->method);
-      p.mode = calib::parseHandEyeMode(o->mode);
+      withFlagNames(flags, [&] {
+        p.method = calib::parseHandEyeMethod(o->method);
+        p.mode = calib::parseHandEyeMode(o->mode);
+      });
+      p.min_rotation_axis_spread = o->min_axis_spread;
       p.refine = !o->no_refine;
       p.refine_intrinsics = o->refine_intrinsics;
       p.max_iterations = o->max_iterations;
       p.min_images = static_cast<size_t>(o->min_images);
-      const auto target = calib::parseTargetSpec(o->target);
+      const auto target = calib::parseTargetSpec(o->target, "--target");
       const auto camera = calib::readCameraIntrinsics(o->intrinsics);
       calib::HandEyeRunResult run;
       {
         auto timing = g.timer.scope("handeye");
-        run = calib::calibrateHandEyeFromDirectory(o->data, target, camera, p);
+        run = withFlagNames(flags, [&] { return calib::calibrateHandEyeFromDirectory(o->data, target, camera, p); });
       }
       nlohmann::json j = calib::toJson(run.result);
       j["data"] = o->data;

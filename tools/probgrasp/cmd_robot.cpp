@@ -2,22 +2,24 @@
 // collision map (thesis 4.4-4.5.1). Parses flags, calls lib/robot, prints JSON.
 #include <algorithm>
 #include <array>
-#include <chrono>
 #include <cmath>
-#include <ctime>
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <optional>
 
 #include <fmt/format.h>
 
 #include "cli_common.hpp"
+#include "field_flags.hpp"
 #include "probgrasp/core/error.hpp"
 #include "probgrasp/core/random.hpp"
 #include "probgrasp/robot/collision_map.hpp"
+#include "probgrasp/robot/collision_map_explain.hpp"
 #include "probgrasp/robot/ik.hpp"
 #include "probgrasp/robot/kinematics.hpp"
 #include "probgrasp/robot/self_collision.hpp"
+#include "probgrasp/robot/validity.hpp"
 
 namespace probgrasp::cli {
 namespace {
@@ -28,14 +30,24 @@ struct RobotOptions {
   bool ik_cpu_time = false;
   double ik_budget_s = 0.005, step_deg = 7.5, margin_rad = 0.05, min_manip = 0.02, table_m = NAN;
   int leaf = 100, k = 500, queries = 1000, parts = 0;
-  std::string leaves = "10,20,50,100,200,500,1000";
 };
 
-// This thread's CPU time [ms]: query timings that a loaded machine's preemption does not inflate.
-double threadCpuMs() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return 1e3 * static_cast<double>(ts.tv_sec) + 1e-6 * static_cast<double>(ts.tv_nsec);
+// Library errors name parameter fields; these are the flags that set them.
+const FieldFlags& robotFlags() {
+  static const FieldFlags flags = {{"robot", "--robot"},
+                                   {"frame", "--frame"},
+                                   {"CollisionMapParams::frame", "--frame"},
+                                   {"CollisionMapParams::step_rad", "--step-deg"},
+                                   {"CollisionMapParams::region_lower_rad/region_upper_rad", "--region-lower/--region-upper"},
+                                   {"CollisionMapParams::leaf_size", "--leaf-size"},
+                                   {"IkParams::mode", "--ik-mode"},
+                                   {"IkParams::time_budget_s", "--ik-time-budget-s"},
+                                   {"samples", "--samples"}};
+  return flags;
+}
+
+void robotAction(std::function<void()> f) {
+  setAction([f = std::move(f)] { withFlagNames(robotFlags(), f); });
 }
 
 nlohmann::json poseJson(const RobotModel& m, const Eigen::VectorXd& q, int frame) {
@@ -97,7 +109,7 @@ void registerRobot(CLI::App& app, GlobalOptions& g) {
   auto* info = robot->add_subcommand("info", "Model summary: joints, limits, frames, capsules");
   addCommon(info, *o);
   info->callback([o, &g] {
-    setAction([o, &g] {
+    robotAction([o, &g] {
       const RobotModel m = loadRobot(o->robot, configDir());
       nlohmann::json j = {{"command", "robot info"}, {"robot", m.name}, {"source", m.source}, {"dof", m.dof()}};
       for (const Joint& jt : m.joints)
@@ -115,7 +127,7 @@ void registerRobot(CLI::App& app, GlobalOptions& g) {
   addCommon(fk, *o);
   fk->add_option("--q", o->q, "Joint values q1,...,qn [rad] (default: the ready pose)");
   fk->callback([o, &g] {
-    setAction([o, &g] {
+    robotAction([o, &g] {
       const RobotModel m = loadRobot(o->robot, configDir());
       const Eigen::VectorXd q = parseQ(m, o->q, "--q");
       nlohmann::json j = poseJson(m, q, m.frameId(o->frame));
@@ -134,7 +146,7 @@ void registerRobot(CLI::App& app, GlobalOptions& g) {
   ik->add_option("--ik-time-budget-s", o->ik_budget_s, "Time budget [s] (default 0.005)")->check(CLI::PositiveNumber);
   ik->add_flag("--ik-cpu-time", o->ik_cpu_time, "Measure the budget in thread CPU time instead of wall-clock");
   ik->callback([o, &g] {
-    setAction([o, &g] {
+    robotAction([o, &g] {
       const RobotModel m = loadRobot(o->robot, configDir());
       const int frame = m.frameId(o->frame);
       Eigen::Isometry3d T;
@@ -155,59 +167,15 @@ void registerRobot(CLI::App& app, GlobalOptions& g) {
                           {"solver", r.solver}, {"elapsed_s", r.elapsed_s}};
       if (r.ok) {
         j["solution"] = poseJson(m, r.q, frame);
+        // The exact validity of the full solution (joint 7 included) at the default margins.
+        const unsigned why = solutionInvalidityReasons(m, CollisionMapParams{}, r.q);
+        j["solution"]["valid"] = why == 0;
+        j["solution"]["invalidity_reasons"] = invalidityReasonName(why);
         j["position_error_m"] = r.position_error_m;
         j["rotation_error_rad"] = r.rotation_error_rad;
       }
       emitResult(j, o->out, g);
       if (!r.ok) throw DataError("robot ik: no solution within the time budget");
-    });
-  });
-
-  auto* ikb = robot->add_subcommand("ik-bench", "IK on --poses random reachable poses (FK of uniform random configurations), from the ready seed: success rate and time distribution");
-  addCommon(ikb, *o);
-  ikb->add_option("--poses", o->queries, "Number of poses (default 1000)")->check(CLI::PositiveNumber);
-  ikb->add_option("--ik-mode", o->ik_mode, "speed | distance | manipulability (default speed)");
-  ikb->add_option("--ik-time-budget-s", o->ik_budget_s, "Time budget [s] (default 0.005)")->check(CLI::PositiveNumber);
-  ikb->add_flag("--ik-cpu-time", o->ik_cpu_time, "Measure the budget in thread CPU time (benchmarking on a loaded machine)");
-  ikb->callback([o, &g] {
-    setAction([o, &g] {
-      const RobotModel m = loadRobot(o->robot, configDir());
-      const int frame = m.frameId(o->frame);
-      IkParams p;
-      p.mode = parseIkMode(o->ik_mode);
-      p.time_budget_s = o->ik_budget_s;
-      p.cpu_time_budget = o->ik_cpu_time;
-      p.frame_id = frame;
-      Rng rng = makeRng(g.seed, 6);
-      std::vector<double> ms_all, ms_ok;
-      std::vector<int> attempts;
-      int ok = 0, sqp_wins = 0;
-      for (int t = 0; t < o->queries; ++t) {
-        const Eigen::Isometry3d T = framePose(m, randomConfiguration(m, rng), frame);
-        p.seed = g.seed * 1000003ULL + static_cast<std::uint64_t>(t);
-        const IkResult r = solveIk(m, T, m.ready, p);
-        ms_all.push_back(1e3 * r.elapsed_s);
-        attempts.push_back(r.attempts);
-        if (r.ok) {
-          ++ok;
-          ms_ok.push_back(1e3 * r.elapsed_s);
-          sqp_wins += r.solver == "slsqp";
-        }
-      }
-      auto quant = [](std::vector<double> v) {
-        nlohmann::json j;
-        if (v.empty()) return j;
-        std::sort(v.begin(), v.end());
-        for (double f : {0.5, 0.9, 0.99}) j[fmt::format("p{}", static_cast<int>(f * 100))] = v[static_cast<size_t>(f * (v.size() - 1))];
-        j["max"] = v.back();
-        return j;
-      };
-      std::vector<double> att(attempts.begin(), attempts.end());
-      emitResult({{"command", "robot ik-bench"}, {"robot", m.name}, {"frame", m.frameName(frame)}, {"poses", o->queries},
-                  {"valid", ok}, {"success_rate", static_cast<double>(ok) / o->queries}, {"time_budget_s", p.time_budget_s},
-                  {"budget_clock", p.cpu_time_budget ? "thread_cpu" : "wall"}, {"wall_ms_all", quant(ms_all)},
-                  {"wall_ms_valid", quant(ms_ok)}, {"attempts", quant(att)}, {"slsqp_solutions", sqp_wins}},
-                 o->out, g);
     });
   });
 
@@ -228,7 +196,7 @@ void registerRobot(CLI::App& app, GlobalOptions& g) {
   addMap(build);
   build->add_option("--map", o->map, "Map file to write")->required();
   build->callback([o, &g] {
-    setAction([o, &g] {
+    robotAction([o, &g] {
       const RobotModel m = loadRobot(o->robot, configDir());
       CollisionMapStats st;
       CollisionMap map = [&] {
@@ -254,7 +222,7 @@ void registerRobot(CLI::App& app, GlobalOptions& g) {
   query->add_option("--q", o->q, "Configuration [rad] (default ready)");
   query->add_option("--k", o->k, "Neighbours (default 500)")->check(CLI::PositiveNumber);
   query->callback([o, &g] {
-    setAction([o, &g] {
+    robotAction([o, &g] {
       const RobotModel m = loadRobot(o->robot, configDir());
       const CollisionMap map = loadCollisionMap(o->map);
       std::vector<std::uint32_t> idx;
@@ -274,104 +242,13 @@ void registerRobot(CLI::App& app, GlobalOptions& g) {
   explain->add_option("--map", o->map, "Map file")->required();
   explain->add_option("--samples", o->queries, "Surface cells sampled for the reason breakdown (default 1000)")->check(CLI::PositiveNumber);
   explain->callback([o, &g] {
-    setAction([o, &g] {
+    robotAction([o, &g] {
       const RobotModel m = loadRobot(o->robot, configDir());
       const CollisionMap map = loadCollisionMap(o->map);
-      const CollisionMapParams p = collisionMapParamsOf(map);
-      const GridSpec& grid = map.grid();
-      // Grid values within the margin of a limit, per joint: the cells on such a layer are
-      // invalid whatever the arm's geometry.
-      std::array<std::vector<char>, kMapDims> at_limit;
-      nlohmann::json layers = nlohmann::json::array();
-      for (int j = 0; j < kMapDims; ++j) {
-        const auto ju = static_cast<size_t>(j);
-        at_limit[ju].resize(static_cast<size_t>(grid.counts[ju]));
-        std::vector<int> which;
-        for (int i = 0; i < grid.counts[ju]; ++i) {
-          const double v = grid.lower[ju] + i * grid.step;
-          at_limit[ju][static_cast<size_t>(i)] = v - m.joints[j].lower_rad < p.limit_margin_rad || m.joints[j].upper_rad - v < p.limit_margin_rad;
-          if (at_limit[ju][static_cast<size_t>(i)]) which.push_back(i);
-        }
-        layers.push_back(which);
-      }
-      std::array<double, kMapDims> per_joint{};
-      double on_layer = 0;
-      for (size_t c = 0; c < map.size(); ++c) {
-        bool any = false;
-        for (int j = 0; j < kMapDims; ++j)
-          if (at_limit[static_cast<size_t>(j)][static_cast<size_t>(map.cell(c)[j])]) {
-            per_joint[static_cast<size_t>(j)] += 1;
-            any = true;
-          }
-        on_layer += any;
-      }
-      Rng rng = makeRng(g.seed, 77);
-      std::array<int, kAllInvalidReasons + 1> hist{};
-      const int n = o->queries;
-      for (int s = 0; s < n; ++s) {
-        const size_t c = std::min(map.size() - 1, static_cast<size_t>(uniform01(rng) * static_cast<double>(map.size())));
-        ++hist[invalidityReasons(m, p, map.configuration(c))];
-      }
-      const char* bit_names[4] = {"limit", "manipulability", "self_collision", "table"};
-      nlohmann::json reasons;
-      for (unsigned r = 0; r <= kAllInvalidReasons; ++r) {
-        if (hist[r] == 0 && (r & kTableContact)) continue;  // table combinations only when they occur
-        std::string name;
-        for (unsigned b = 0; b < 4; ++b)
-          if (r & (1u << b)) name += (name.empty() ? "" : "+") + std::string(bit_names[b]);
-        reasons[name.empty() ? "valid" : name] = static_cast<double>(hist[r]) / n;
-      }
-      emitResult({{"command", "robot collision-map explain"},
-                  {"map", o->map},
-                  {"surface_cells", map.size()},
-                  {"limit_margin_rad", p.limit_margin_rad},
-                  {"limit_layers_per_joint", layers},
-                  {"surface_cells_on_limit_layer_per_joint", per_joint},
-                  {"surface_cells_on_any_limit_layer", on_layer},
-                  {"samples", n},
-                  {"sampled_reason_fractions", reasons}},
-                 o->out, g);
-    });
-  });
-  auto* bench = cm->add_subcommand("bench", "Fig 38: k-NN query time vs leaf size (random queries within the grid)");
-  addCommon(bench, *o);
-  bench->add_option("--map", o->map, "Map file")->required();
-  bench->add_option("--k", o->k, "Neighbours (default 500)")->check(CLI::PositiveNumber);
-  bench->add_option("--queries", o->queries, "Queries per leaf size (default 1000)")->check(CLI::PositiveNumber);
-  bench->add_option("--leaf-sizes", o->leaves, "Comma list of leaf sizes (default 10,20,50,100,200,500,1000)");
-  bench->add_option("--index-parts", o->parts, "KD-subtrees (default 0: one per 25e6 cells)")->check(CLI::NonNegativeNumber);
-  bench->callback([o, &g] {
-    setAction([o, &g] {
-      CollisionMap map = loadCollisionMap(o->map);
-      nlohmann::json rows = nlohmann::json::array();
-      for (double leaf : parseNumberList(o->leaves, "--leaf-sizes")) {
-        const auto t0 = std::chrono::steady_clock::now();
-        // The loaded index (sidecar) is reused when it already has this leaf size.
-        if (map.leafSize() != static_cast<int>(leaf) || (o->parts > 0 && map.indexParts() != o->parts))
-          map.buildIndex(static_cast<int>(leaf), o->parts);
-        const double build_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-        Rng rng = makeRng(g.seed, 38);
-        std::vector<double> ms, cpu_ms;  // wall and thread CPU time per query
-        std::vector<std::uint32_t> idx;
-        std::vector<float> d;
-        for (int i = 0; i < o->queries; ++i) {
-          Eigen::VectorXd q(kMapDims);
-          for (int j = 0; j < kMapDims; ++j) q[j] = uniform(rng, map.grid().lower[j], map.grid().lower[j] + (map.grid().counts[j] - 1) * map.grid().step);
-          const auto a = std::chrono::steady_clock::now();
-          const double c0 = threadCpuMs();
-          map.knn(q, static_cast<size_t>(o->k), idx, d);
-          cpu_ms.push_back(threadCpuMs() - c0);
-          ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - a).count());
-        }
-        std::sort(cpu_ms.begin(), cpu_ms.end());
-        std::sort(ms.begin(), ms.end());
-        double mean = 0;
-        for (double x : ms) mean += x / ms.size();
-        rows.push_back({{"leaf_size", leaf}, {"median_ms", ms[ms.size() / 2]}, {"mean_ms", mean}, {"p99_ms", ms[ms.size() * 99 / 100]},
-                        {"index_build_s", build_s}, {"index_bytes", map.indexBytes()}, {"index_parts", map.indexParts()},
-                        {"median_cpu_ms", cpu_ms[cpu_ms.size() / 2]}, {"p99_cpu_ms", cpu_ms[cpu_ms.size() * 99 / 100]}});
-      }
-      emitResult({{"command", "robot collision-map bench"}, {"cells", map.size()}, {"k", o->k}, {"queries", o->queries}, {"rows", rows}}, o->out, g);
+      nlohmann::json j = explainCollisionMap(m, map, o->queries, g.seed).toJson();
+      j["command"] = "robot collision-map explain";
+      j["map"] = o->map;
+      emitResult(j, o->out, g);
     });
   });
 }

@@ -189,7 +189,7 @@ CameraCalibration readCameraIntrinsics(const std::string& path) {
 
 HandEyeRunResult calibrateHandEyeFromDirectory(const std::string& dir, const TargetSpec& target,
                                                const CameraCalibration& camera, const HandEyeParams& params) {
-  if (!targetTypeAvailable(target.type)) throwUsageError("--target", "this build cannot detect " + target.text);
+  if (!targetTypeAvailable(target.type)) throwUsageError("target", "this build cannot detect " + target.text);
   HandEyeRunResult run;
   std::vector<HandEyeObservation> views;
   Intrinsics k = camera.k;

@@ -7,6 +7,7 @@
 
 #include <fmt/format.h>
 
+#include <Eigen/Eigenvalues>
 #include <ceres/ceres.h>
 #include <ceres/rotation.h>
 #include <opencv2/calib3d.hpp>
@@ -115,7 +116,7 @@ HandEyeMethod parseHandEyeMethod(const std::string& name) {
   if (name == "horaud") return HandEyeMethod::Horaud;
   if (name == "andreff") return HandEyeMethod::Andreff;
   if (name == "daniilidis") return HandEyeMethod::Daniilidis;
-  throwUsageError("--method", "'" + name + "': expected tsai|park|horaud|andreff|daniilidis");
+  throwUsageError("HandEyeParams::method", "'" + name + "': expected tsai|park|horaud|andreff|daniilidis");
 }
 std::string toString(HandEyeMethod m) {
   switch (m) {
@@ -130,7 +131,7 @@ std::string toString(HandEyeMethod m) {
 HandEyeMode parseHandEyeMode(const std::string& name) {
   if (name == "eye-in-hand") return HandEyeMode::EyeInHand;
   if (name == "eye-to-hand") return HandEyeMode::EyeToHand;
-  throwUsageError("--mode", "'" + name + "': expected eye-in-hand|eye-to-hand");
+  throwUsageError("HandEyeParams::mode", "'" + name + "': expected eye-in-hand|eye-to-hand");
 }
 std::string toString(HandEyeMode m) { return m == HandEyeMode::EyeInHand ? "eye-in-hand" : "eye-to-hand"; }
 
@@ -163,11 +164,37 @@ Transform solveTargetPose(const std::vector<Eigen::Vector2d>& image_points,
   return makeRigidTransform(Re, te, source, "PnP pose", 1e-6);
 }
 
+double rotationAxisSpread(const std::vector<Transform>& T_B_E, HandEyeMode mode) {
+  Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
+  for (size_t i = 0; i < T_B_E.size(); ++i) {
+    const Transform Mi = mode == HandEyeMode::EyeInHand ? Transform(T_B_E[i].inverse()) : T_B_E[i];
+    for (size_t j = i + 1; j < T_B_E.size(); ++j) {
+      const Transform Mj = mode == HandEyeMode::EyeInHand ? Transform(T_B_E[j].inverse()) : T_B_E[j];
+      const Eigen::AngleAxisd aa(Eigen::Matrix3d(Mi.linear() * Mj.linear().transpose()));
+      const Eigen::Vector3d r = aa.angle() * aa.axis();
+      scatter += r * r.transpose();
+    }
+  }
+  const Eigen::Vector3d lambda = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(scatter).eigenvalues();  // ascending
+  if (!(lambda[2] > 0)) return 0.0;
+  return std::sqrt(std::max(lambda[1], 0.0) / lambda[2]);
+}
+
 HandEyeResult calibrateHandEye(const std::vector<HandEyeObservation>& views, const Intrinsics& k,
                                const HandEyeParams& params) {
   if (views.size() < std::max<size_t>(params.min_images, 3))
     throwDataError("handeye", "views",
                    fmt::format("{} usable views, at least {} needed", views.size(), std::max<size_t>(params.min_images, 3)));
+  {
+    std::vector<Transform> poses;
+    for (const auto& v : views) poses.push_back(v.T_B_E);
+    const double spread = rotationAxisSpread(poses, params.mode);
+    if (!(spread >= params.min_rotation_axis_spread))
+      throwDataError("handeye", "T_B_E",
+                     fmt::format("degenerate robot motion: the relative rotations share one axis (axis spread {:.3g} < "
+                                 "min_rotation_axis_spread {:.3g}); rotate the flange about at least two clearly different axes",
+                                 spread, params.min_rotation_axis_spread));
+  }
   HandEyeResult res;
   res.params = params;
   res.intrinsics = k;

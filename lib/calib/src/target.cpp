@@ -280,7 +280,7 @@ std::optional<TargetDetection> detectTarget(const TargetSpec& spec, const GrayIm
       }
       return d;
 #else
-      throwUsageError("--target", "charuco: this build has no OpenCV aruco module");
+      throwUsageError("target", "charuco: this build has no OpenCV aruco module");
 #endif
     }
   }

@@ -32,7 +32,7 @@ std::string outcomeName(Outcome o) {
 }
 
 double activation(double d, double d_thr) {
-  if (!(d_thr > 0)) throwUsageError("--d-thr-rad", "must be > 0");
+  if (!(d_thr > 0)) throwUsageError("ControllerParams::d_thr_rad", "must be > 0");
   if (d >= d_thr) return 1.0;
   const double x = (d_thr - d) / d_thr;
   if (x <= 0.0) return 1.0;  // guards of note 14 (1/x and 1/(1-x) blow up at the ends)
@@ -114,8 +114,8 @@ Eigen::MatrixXd mappedNullSpace(const Eigen::MatrixXd& J, int mapped, double lam
 Controller::Controller(const robot::RobotModel& model, const robot::CollisionMap* map, ControllerParams p)
     : m_(model), map_(map), p_(std::move(p)) {
   cam_ = p_.camera_frame >= 0 ? p_.camera_frame : m_.frameId("camera");
-  if (!(p_.dt_s > 0)) throwUsageError("--dt-s", "must be > 0");
-  if (p_.alpha < 0 || p_.beta < 0) throwUsageError("--alpha/--beta", "must be >= 0");
+  if (!(p_.dt_s > 0)) throwUsageError("ControllerParams::dt_s", "must be > 0");
+  if (p_.alpha < 0 || p_.beta < 0) throwUsageError("ControllerParams::alpha/beta", "must be >= 0");
   if (map_ && p_.knn_cache > 0) cache_ = std::make_unique<robot::KnnCache>(*map_, std::max<size_t>(p_.k, 1), p_.knn_cache);
 }
 
@@ -165,12 +165,26 @@ StepInfo Controller::step(const Eigen::VectorXd& q) {
 
 Eigen::VectorXd limitVelocity(const Eigen::VectorXd& qdot, const Eigen::VectorXd& prev, const Eigen::VectorXd& vmax,
                               const Eigen::VectorXd& amax, double dt) {
-  Eigen::VectorXd v = qdot;
-  for (int i = 0; i < v.size(); ++i) v[i] = std::clamp(v[i], prev[i] - amax[i] * dt, prev[i] + amax[i] * dt);
+  const Eigen::Index n = qdot.size();
+  if (prev.size() != n || vmax.size() != n || amax.size() != n) throwUsageError("qdot", "velocity and limit vectors differ in size");
+  // 1. The command scaled uniformly into the velocity box |u_i| <= vmax_i (direction kept).
   double scale = 1.0;
-  for (int i = 0; i < v.size(); ++i)
-    if (std::abs(v[i]) > vmax[i]) scale = std::min(scale, vmax[i] / std::abs(v[i]));
-  return v * scale;
+  for (Eigen::Index i = 0; i < n; ++i)
+    if (std::abs(qdot[i]) > vmax[i]) scale = std::min(scale, vmax[i] / std::abs(qdot[i]));
+  const Eigen::VectorXd u = qdot * scale;
+  // 2. The largest uniform step s in [0, 1] from prev toward u with |s (u_i - prev_i)| <=
+  // amax_i dt on every joint. prev and u both lie in the (convex) box, so every point of
+  // the segment does: both limits hold on every joint, and v = u when no joint is
+  // acceleration-bound.
+  double s = 1.0;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const double change = std::abs(u[i] - prev[i]);
+    if (change > amax[i] * dt) s = std::min(s, amax[i] * dt / change);
+  }
+  Eigen::VectorXd v = prev + s * (u - prev);
+  // A prev outside the box (not produced by this function) is pulled back into it.
+  for (Eigen::Index i = 0; i < n; ++i) v[i] = std::clamp(v[i], -vmax[i], vmax[i]);
+  return v;
 }
 
 Simulation simulate(const robot::RobotModel& m, Controller& c, const Eigen::VectorXd& q0, const SimulationParams& sp) {

@@ -1,5 +1,7 @@
 #include "probgrasp/control/fig41.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <sstream>
 
@@ -10,6 +12,22 @@
 #include "probgrasp/robot/kinematics.hpp"
 
 namespace probgrasp::control {
+
+namespace {
+// Every n-th recorded sample with n = json_sample_s / (recorded period), and the last one.
+nlohmann::json trajectoryJson(const Simulation& s, double sample_s) {
+  nlohmann::json t = nlohmann::json::array(), cam = nlohmann::json::array(), qd = nlohmann::json::array();
+  const double recorded = s.t.size() > 1 ? s.t[1] - s.t[0] : sample_s;
+  const size_t every = std::max<size_t>(1, static_cast<size_t>(std::llround(sample_s / std::max(recorded, 1e-12))));
+  for (size_t i = 0; i < s.t.size(); ++i) {
+    if (i % every != 0 && i + 1 != s.t.size()) continue;
+    t.push_back(s.t[i]);
+    cam.push_back({s.camera[i].x(), s.camera[i].y(), s.camera[i].z()});
+    qd.push_back(std::vector<double>(s.qdot[i].data(), s.qdot[i].data() + s.qdot[i].size()));
+  }
+  return {{"t_s", t}, {"camera_m", cam}, {"qdot_rad_s", qd}};
+}
+}  // namespace
 
 nlohmann::json runFig41(const robot::RobotModel& m, const robot::CollisionMap& map, const Fig41Params& p) {
   nlohmann::json runs = nlohmann::json::array();
@@ -49,6 +67,7 @@ nlohmann::json runFig41(const robot::RobotModel& m, const robot::CollisionMap& m
                           {"knn_queries", s.knn_queries},
                           {"knn_cache_hits", s.knn_cache_hits},
                           {"knn_cache_hit_rate", s.knn_queries ? double(s.knn_cache_hits) / double(s.knn_queries) : 0.0}};
+      r["trajectory"] = trajectoryJson(s, p.json_sample_s);
       if (!p.csv_dir.empty()) {
         const std::string file = fmt::format("{}/fig41_{}_alpha{:.2f}.csv", p.csv_dir, lawName(law), alpha);
         std::ostringstream os;

@@ -165,7 +165,7 @@ IkMode parseIkMode(const std::string& s) {
   if (s == "speed") return IkMode::kSpeed;
   if (s == "distance") return IkMode::kDistance;
   if (s == "manipulability") return IkMode::kManipulability;
-  throwUsageError("--ik-mode", "must be speed, distance or manipulability, got '" + s + "'");
+  throwUsageError("IkParams::mode", "must be speed, distance or manipulability, got '" + s + "'");
 }
 
 Vec6 poseError(const Eigen::Isometry3d& target, const Eigen::Isometry3d& current) {
@@ -178,7 +178,7 @@ Vec6 poseError(const Eigen::Isometry3d& target, const Eigen::Isometry3d& current
 
 IkResult solveIk(const RobotModel& m, const Eigen::Isometry3d& target, const Eigen::VectorXd& q_seed, const IkParams& p) {
   m.checkConfiguration(q_seed, "seed");
-  if (!(p.time_budget_s > 0)) throwUsageError("--ik-time-budget-s", "must be > 0");
+  if (!(p.time_budget_s > 0)) throwUsageError("IkParams::time_budget_s", "must be > 0");
   const BudgetClock clock(p.cpu_time_budget);
   Problem pr{m, target, p.frame_id < 0 ? m.flangeId() : p.frame_id, {}, m.lower(), m.upper()};
   Rng rng = makeRng(p.seed, 0x1c);

@@ -123,6 +123,15 @@ std::string RobotModel::frameName(int id) const {
   return fmt::format("link{}", id);
 }
 
+const std::string& mountedGripper(const RobotModel& m) {
+  if (m.gripper.empty())
+    throwUsageError("robot", fmt::format("robot {} ({}) has no gripper config (no `gripper` key): grasp planning with it is "
+                                         "refused, since another robot's hand would be mounted; add configs/grippers/NAME.yaml "
+                                         "with the published dimensions of its hand and `gripper: NAME` to the robot file",
+                                         m.name, m.source.empty() ? "in memory" : m.source));
+  return m.gripper;
+}
+
 void RobotModel::checkConfiguration(const Eigen::VectorXd& q, const std::string& option) const {
   if (q.size() != dof()) throwUsageError(option, fmt::format("need {} joint values for {}, got {}", dof(), name, q.size()));
   for (int i = 0; i < q.size(); ++i)
@@ -183,6 +192,10 @@ RobotModel loadRobotModel(const std::string& path) {
       m.frames.push_back({nm, rpyTransform(vec3(kv.second, "xyz_m", path, f), vec3(kv.second, "rpy_rad", path, f))});
     }
   }
+  if (const YAML::Node gr = root["gripper"]) {
+    if (!gr.IsScalar() || gr.as<std::string>().empty()) throwDataError(path, "gripper", "need a gripper config name");
+    m.gripper = gr.as<std::string>();
+  }
   m.ready = Eigen::VectorXd::Zero(m.dof());
   if (const YAML::Node r = root["ready_rad"]) {
     if (!r.IsSequence() || static_cast<int>(r.size()) != m.dof()) throwDataError(path, "ready_rad", "need one value per joint");
@@ -230,13 +243,13 @@ RobotModel loadRobotModel(const std::string& path) {
 RobotModel loadRobot(const std::string& name_or_path, const std::string& config_dir) {
   namespace fs = std::filesystem;
   const fs::path p(name_or_path);
-  if (p.extension() == ".urdf") throwUsageError("--robot", "a URDF needs base and tip links: use loadUrdfModel / --urdf-base/--urdf-tip");
+  if (p.extension() == ".urdf") throwUsageError("robot", "a URDF needs base and tip links: use loadUrdfModel");
   if (p.extension() == ".yaml" || p.extension() == ".yml") {
-    if (!fs::exists(p)) throwUsageError("--robot", "no such file " + name_or_path);
+    if (!fs::exists(p)) throwUsageError("robot", "no such file " + name_or_path);
     return loadRobotModel(name_or_path);
   }
   const fs::path cfg = fs::path(config_dir) / "robots" / (name_or_path + ".yaml");
-  if (!fs::exists(cfg)) throwUsageError("--robot", fmt::format("unknown robot '{}' (no {})", name_or_path, cfg.string()));
+  if (!fs::exists(cfg)) throwUsageError("robot", fmt::format("unknown robot '{}' (no {})", name_or_path, cfg.string()));
   return loadRobotModel(cfg.string());
 }
 

@@ -51,6 +51,14 @@ bool configurationInvalid(const RobotModel& m, const CollisionMapParams& p, cons
   return invalidityReasons(m, p, q6) != 0;
 }
 
+std::string invalidityReasonName(unsigned reasons) {
+  static const char* const names[4] = {"limit", "manipulability", "self_collision", "table"};
+  std::string out;
+  for (unsigned b = 0; b < 4; ++b)
+    if (reasons & (1u << b)) out += (out.empty() ? "" : "+") + std::string(names[b]);
+  return out.empty() ? "valid" : out;
+}
+
 unsigned solutionInvalidityReasons(const RobotModel& m, const CollisionMapParams& p, const Eigen::VectorXd& q) {
   m.checkConfiguration(q, "q");
   return reasonsAt(m, p, q, m.dof());

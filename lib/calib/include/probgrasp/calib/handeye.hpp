@@ -32,7 +32,20 @@ struct HandEyeParams {
   bool refine_intrinsics = false;  ///< also refine fx, fy, cx, cy
   int max_iterations = 200;        ///< Ceres iterations
   size_t min_images = 3;           ///< fewer usable views is a DataError
+  /// Degenerate motion: sqrt(lambda2 / lambda1) of the scatter sum r r^T of the relative
+  /// robot rotations' rotation vectors r (all view pairs) below this is a DataError. 0 when
+  /// every rotation shares one axis (the rotation of X about it and the translation along
+  /// it are then unobservable, Tsai-Lenz 1989). Why 0.02: the axes then spread by less than
+  /// atan(0.02) = 1.1 deg, and the error of X about the common axis grows like the
+  /// measurement error / 0.02 (a 0.05 deg PnP rotation error gives > 2.5 deg).
+  double min_rotation_axis_spread = 0.02;
 };
+
+/// sqrt(lambda2 / lambda1) of sum r_ij r_ij^T over all view pairs i < j, r_ij the rotation
+/// vector (angle * axis) of M_i M_j^-1 (M_i = T_B_E_i^-1 eye-in-hand, T_B_E_i eye-to-hand):
+/// 0 when all relative rotations share one axis, 1 for an isotropic spread of two axes
+/// or more. 0 for fewer than two views or no rotation at all.
+double rotationAxisSpread(const std::vector<Transform>& T_B_E, HandEyeMode mode);
 
 /// One view: the robot pose and the target points seen in the (undistorted) image.
 struct HandEyeObservation {
@@ -74,8 +87,9 @@ Transform solveTargetPose(const std::vector<Eigen::Vector2d>& image_points,
                           const std::vector<Eigen::Vector3d>& object_points, const Intrinsics& k,
                           const std::string& source);
 
-/// The calibration. Throws DataError when there are too few views or the views are
-/// degenerate (e.g. all robot rotations about one axis).
+/// The calibration. Throws DataError when there are too few views (field "views") or the
+/// robot motion is degenerate (field "T_B_E": rotationAxisSpread below
+/// params.min_rotation_axis_spread, e.g. all robot rotations about one axis).
 HandEyeResult calibrateHandEye(const std::vector<HandEyeObservation>& views, const Intrinsics& k,
                                const HandEyeParams& params);
 

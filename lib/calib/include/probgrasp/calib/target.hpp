@@ -33,7 +33,7 @@ struct TargetSpec {
 };
 
 /// Parses a spec (see above); throws UsageError naming `option` on a bad one.
-TargetSpec parseTargetSpec(const std::string& text, const std::string& option = "--target");
+TargetSpec parseTargetSpec(const std::string& text, const std::string& option = "target");
 
 /// Model points in the target frame [m], index k = j * nx + i (the order detections use).
 std::vector<Eigen::Vector3d> targetPoints(const TargetSpec& spec);

@@ -90,7 +90,10 @@ class Controller {
   size_t queries_ = 0;
 };
 
-/// Velocity (uniform scaling, direction kept) and acceleration (per joint) limits.
+/// The joint velocity sent at the next period: the command scaled uniformly into
+/// |v_i| <= vmax_i (direction kept), then approached from prev by the largest uniform step
+/// with |v_i - prev_i| <= amax_i dt. Both limits hold on every joint when prev does
+/// (|prev_i| <= vmax_i, true for every output of this function).
 Eigen::VectorXd limitVelocity(const Eigen::VectorXd& qdot, const Eigen::VectorXd& qdot_prev, const Eigen::VectorXd& vmax,
                               const Eigen::VectorXd& amax, double dt);
 

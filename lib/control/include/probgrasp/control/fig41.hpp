@@ -25,9 +25,15 @@ struct Fig41Params {
   Eigen::Vector3d goal_position{-0.15, 0.35, 0.45};  ///< camera position goal [m]
   SimulationParams sim;
   std::string csv_dir;  ///< write fig41_<law>_alpha<a>.csv here (empty: none)
+  /// Period [s] of the trajectory samples in the JSON (camera position, joint velocities)
+  /// from which eval/plots/control_fig41.py draws the figures; the CSVs keep every
+  /// recorded sample (SimulationParams::record_every).
+  double json_sample_s = 0.1;
 };
 
 /// Runs every (law, alpha); returns {"runs": [...], "setup": {...}} and writes the CSVs.
+/// Each run holds "trajectory": {"t_s": [...], "camera_m": [[x, y, z], ...],
+/// "qdot_rad_s": [[...], ...]} sampled every json_sample_s (and the last state).
 nlohmann::json runFig41(const robot::RobotModel& m, const robot::CollisionMap& map, const Fig41Params& p);
 
 }  // namespace probgrasp::control

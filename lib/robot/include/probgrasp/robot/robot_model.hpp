@@ -50,6 +50,9 @@ struct RobotModel {
   Eigen::Isometry3d T_last_flange = Eigen::Isometry3d::Identity();
   double flange_a_m = 0, flange_d_m = 0, flange_alpha_rad = 0;
   std::vector<NamedFrame> frames;    ///< hand, tool, camera, ... relative to the flange
+  /// The gripper config mounted on the flange (configs/grippers/<gripper>.yaml; YAML key
+  /// `gripper`); empty when the model has none (the Jaco: no KG-3 / KG-2 config yet).
+  std::string gripper;
   Eigen::VectorXd ready;             ///< a named comfortable configuration [rad]
   std::vector<Capsule> capsules;
   std::vector<std::pair<int, int>> collision_pairs;  ///< indices into capsules
@@ -61,12 +64,17 @@ struct RobotModel {
   Eigen::VectorXd maxAcceleration() const;
   /// Frame id for "flange", a named frame ("tool", "camera", "hand") or "link<i>"; throws
   /// UsageError naming `option` when unknown.
-  int frameId(const std::string& frame, const std::string& option = "--frame") const;
+  int frameId(const std::string& frame, const std::string& option = "frame") const;
   int flangeId() const { return dof() + 1; }
   std::string frameName(int id) const;
   /// Throws UsageError when q has the wrong size or a non-finite entry.
   void checkConfiguration(const Eigen::VectorXd& q, const std::string& option = "q") const;
 };
+
+/// The gripper config name mounted on m (m.gripper). UsageError naming the robot, its
+/// file and the missing `gripper` key when it has none: grasp planning for a robot
+/// without its own gripper config must refuse (another robot's hand would be mounted).
+const std::string& mountedGripper(const RobotModel& m);
 
 /// Loads configs/robots/<file>.yaml; DataError "file: field: what" on bad content.
 RobotModel loadRobotModel(const std::string& yaml_path);

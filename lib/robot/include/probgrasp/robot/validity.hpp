@@ -8,6 +8,7 @@
 //  - configurationInvalid / invalidityReasons (collision_map.hpp): the collision map's
 //    6-D definition, joint 7 held at CollisionMapParams::fixed_last_joint_rad.
 // Both use nearJointLimit, the one joint-limit rule.
+#include <string>
 #include <vector>
 
 #include <Eigen/Core>
@@ -37,6 +38,10 @@ std::vector<PlaneObstacle> tableObstacles(const CollisionMapParams& p);
 /// table plane p.table_height_m (when finite). 0 = valid. UsageError when q has the wrong
 /// size or a non-finite entry.
 unsigned solutionInvalidityReasons(const RobotModel& m, const CollisionMapParams& p, const Eigen::VectorXd& q);
+/// "valid", or the reasons joined by '+' in bit order: "limit", "manipulability",
+/// "self_collision", "table" (e.g. "limit+self_collision").
+std::string invalidityReasonName(unsigned reasons);
+
 inline bool solutionInvalid(const RobotModel& m, const CollisionMapParams& p, const Eigen::VectorXd& q) {
   return solutionInvalidityReasons(m, p, q) != 0;
 }
