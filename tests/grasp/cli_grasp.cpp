@@ -220,6 +220,7 @@ TEST(CliGrasp, BadInputExitsWithTheFieldNamedAndNoOutput) {
   expectFail(base() + " --evaluator best", 2, "--evaluator");
   expectFail(base() + " --gripper no_such_hand", 2, "--gripper");
   expectFail(base() + " --robot-base 0,0,0", 2, "--robot");
+  expectFail(base() + " --robot jaco7", 2, "gripper");  // no gripper config for the Jaco: refused
   expectFail("grasp --volume " + volume().string() + kBox + " --fc-lut " + (scratch() / "nofc.bin").string(), 1,
              "nofc.bin");
 }

@@ -80,6 +80,7 @@ const FusedScene& rim() {
 TEST(PlannerExecution, ApproachSweepRejectsPreGraspsThroughTheRoof) {
   GraspParams on;
   on.max_grasps = 10;
+  on.execution.alternative_poses = 19;  // every other pose of the half circle
   GraspParams off = on;
   off.execution.check_approach = false;
   const double h = boxUnderRoof().params.voxel_size_m;

@@ -9,6 +9,7 @@
 
 #include "probgrasp/grasp/planner.hpp"
 #include "probgrasp/robot/collision_map.hpp"
+#include "probgrasp/robot/validity.hpp"
 
 using namespace probgrasp;
 
@@ -18,14 +19,14 @@ robot::RobotModel panda() { return robot::loadRobot("panda", std::string(PROBGRA
 
 // A configuration in self-collision only (joints inside their limits with margin,
 // manipulability fine), found by a seeded search; the search is the test's independent
-// reference: robot::invalidityReasons says why it is invalid.
+// reference: robot::solutionInvalidityReasons says why it is invalid.
 Eigen::VectorXd selfCollidingConfiguration(const robot::RobotModel& m, const robot::CollisionMapParams& p) {
   std::mt19937_64 rng(7);
   const Eigen::VectorXd lo = m.lower(), hi = m.upper();
   for (int n = 0; n < 200000; ++n) {
     Eigen::VectorXd q(m.dof());
     for (int j = 0; j < m.dof(); ++j) q[j] = std::uniform_real_distribution<double>(lo[j] + 0.2, hi[j] - 0.2)(rng);
-    if (robot::invalidityReasons(m, p, q) == robot::kSelfCollision) return q;
+    if (robot::solutionInvalidityReasons(m, p, q) == robot::kSelfCollision) return q;
   }
   return {};
 }

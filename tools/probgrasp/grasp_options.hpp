@@ -38,6 +38,7 @@ struct GraspCliOptions {
   double approach_distance_m = 0.10;
   bool no_approach_check = false;
   bool no_arm_check = false;
+  int alternative_poses = 0;
   double nms_distance_m = 0.01;
   double nms_angle_deg = 15.0;
   std::string standoffs_m = "0";
@@ -93,6 +94,11 @@ inline void addGraspOptions(CLI::App* sub, GraspCliOptions& o, const std::string
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   sub->add_flag("--no-approach-check", o.no_approach_check, "Do not check the approach sweep (pre-grasp to grasp)");
+  sub->add_option("--alternative-poses", o.alternative_poses,
+                  "When eq 109's best pose fails the plane or approach check, try this many other free poses of the "
+                  "pair (larger eq 109 sum first) [1]")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   sub->add_flag("--no-arm-check", o.no_arm_check,
                 "With --robot: do not check the arm's capsules at the IK solution against the support plane and the "
                 "fused occupied voxels");
@@ -198,6 +204,7 @@ inline void resolveGraspSetup(const GraspCliOptions& o, GlobalOptions& g, GraspS
   ex.approach_distance_m = o.approach_distance_m;
   ex.check_approach = !o.no_approach_check;
   ex.check_arm = !o.no_arm_check;
+  ex.alternative_poses = o.alternative_poses;
   ex.nms_distance_m = o.nms_distance_m;
   ex.nms_angle_rad = o.nms_angle_deg * M_PI / 180.0;
   ex.standoffs_m = parseNumberList(o.standoffs_m, "--standoffs-m");
@@ -210,6 +217,12 @@ inline void resolveGraspSetup(const GraspCliOptions& o, GlobalOptions& g, GraspS
   p.cluster.pad_width_m = s.gripper.finger_pad_width_m;
   if (!o.robot.empty()) {
     s.robot = robot::loadRobot(o.robot, configDir());
+    // A robot without its own gripper config is refused (lib/robot mountedGripper): the
+    // planner would mount another robot's hand on it.
+    const std::string mounted = robot::mountedGripper(*s.robot);
+    if (mounted != s.gripper.name)
+      throwUsageError("--gripper", "'" + s.gripper.name + "' is not the gripper mounted on " + s.robot->name + " ('" +
+                                       mounted + "')");
     s.reach.emplace();
     s.reach->robot = &*s.robot;
     s.reach->T_W_base = parseRobotBase(o.robot_base);

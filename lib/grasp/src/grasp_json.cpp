@@ -147,6 +147,7 @@ nlohmann::json GraspParams::toJson() const {
                     {"approach_distance_m", execution.approach_distance_m},
                     {"check_approach", execution.check_approach},
                     {"approach_unknown_blocks", execution.approach_unknown_blocks},
+                    {"alternative_poses", execution.alternative_poses},
                     {"check_arm", execution.check_arm},
                     {"nms_distance_m", execution.nms_distance_m},
                     {"nms_angle_rad", execution.nms_angle_rad},

@@ -12,6 +12,7 @@
 #include "probgrasp/core/error.hpp"
 #include "probgrasp/core/incremental_sort.hpp"
 #include "probgrasp/robot/kinematics.hpp"
+#include "probgrasp/robot/validity.hpp"
 
 namespace probgrasp::grasp {
 namespace {
@@ -181,7 +182,7 @@ bool solutionAccepted(const Reachability& reach, const Eigen::VectorXd& q) {
     reach.map->knn(q, 1, idx, dist);
     if (!idx.empty() && dist[0] < reach.map_min_distance_rad) return false;
   }
-  return !robot::configurationInvalid(*reach.robot, reach.validity, q);
+  return !robot::solutionInvalid(*reach.robot, reach.validity, q);
 }
 
 GraspResult planGrasps(const fusion::TsdfVolume& vol, const fusion::FusionParams& fp, const Eigen::AlignedBox3d& box,
@@ -376,7 +377,7 @@ GraspResult planGrasps(const fusion::TsdfVolume& vol, const fusion::FusionParams
         if (approach && ch.all()) ch.approach = minValue(swept->points_tcp, T) > 0.0;
       };
       environment(g.T_W_tcp, g.checks);
-      if (!g.checks.all()) {
+      if (!g.checks.all() && ex.alternative_poses > 0) {
         // Eq 109's winner fails an environment check: the next best free pose of the half
         // circle (larger sum first, ties in k order) that passes them, else the pair is
         // removed by the winner's failing check.
@@ -389,7 +390,9 @@ GraspResult planGrasps(const fusion::TsdfVolume& vol, const fusion::FusionParams
         }
         std::stable_sort(alternatives.begin(), alternatives.end(),
                          [](const auto& x, const auto& y) { return x.first > y.first; });
+        int tries = 0;
         for (const auto& [sum, T_mid] : alternatives) {
+          if (tries++ >= ex.alternative_poses) break;
           const Eigen::Isometry3d T = T_mid * Eigen::Translation3d(0, 0, standoff);
           GraspChecks ch;
           ch.hand_free = true;

@@ -55,6 +55,11 @@ struct ExecutionParams {
   double approach_distance_m = 0.10;
   bool check_approach = true;
   bool approach_unknown_blocks = false;
+  /// When eq 109's winner fails the support plane or the approach sweep: how many of the
+  /// pair's other free poses (largest eq 109 sum first) to try. Each try evaluates the
+  /// whole half circle once and sweeps the hand, about 5 ms per pair on the sensor-rate
+  /// YCB scenes, so the default 0 removes the pair (bench/grasp/RESULTS.md).
+  int alternative_poses = 0;
   /// With a robot: the arm's capsules (links 2 .. n-1) at the IK solution must clear the
   /// support plane and the fused occupied voxels (beyond the thesis; lib/grasp
   /// arm_environment.hpp). Unknown space does not block the arm.
@@ -180,8 +185,9 @@ GraspResult planGrasps(const fusion::TsdfVolume& vol, const fusion::FusionParams
                        const Reachability* reach = nullptr, StageTimer* timer = nullptr);
 
 /// The validity decision for an IK solution (every joint): the map margin when configured
-/// (see Reachability::map), then always the exact check of the full joint vector (joint
-/// limits with margin, self-collision, manipulability, table plane).
+/// (see Reachability::map), then always the exact check of the full joint vector
+/// (robot::solutionInvalid: every joint's limit with the margin, self-collision at the real
+/// q7, manipulability, table plane).
 bool solutionAccepted(const Reachability& reach, const Eigen::VectorXd& q);
 
 /// A grasp's JSON (tools/probgrasp/GRASP-JSON.md); poses in frame F given T_F_W, named
