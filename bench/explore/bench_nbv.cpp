@@ -1,5 +1,5 @@
 // Table 7 analogue (thesis 4.3.2): the information-gain evaluation of all 16 view candidates
-// on 80^3 Table 9 volumes of fused tabletop scenes (YCB objects when ../shared has them,
+// on 80^3 Table 9 volumes of fused tabletop scenes (YCB objects from datasets/ycb,
 // procedural ones otherwise), ~2000 evaluations over randomised scenes and camera poses,
 // every gain timed in the same run on the same (scene, pose) draws; mean +- std after the
 // eq 72 outlier rule (|m - quartiles| > 1.5 IQR). Plain main (not Google Benchmark's loop):
