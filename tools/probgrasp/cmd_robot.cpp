@@ -140,7 +140,7 @@ void registerRobot(CLI::App& app, GlobalOptions& g) {
   auto* ik = robot->add_subcommand("ik", "Inverse kinematics (LMA + SLSQP) for the frame pose of --q (or --target)");
   addCommon(ik, *o);
   ik->add_option("--q", o->q, "Configuration whose frame pose is the target [rad] (default ready)");
-  ik->add_option("--target", o->target, "Target pose x,y,z [m],roll,pitch,yaw [rad] (overrides --q)");
+  ik->add_option("--target", o->target, "Target pose x,y,z [m],roll,pitch,yaw [rad], R = Rz(yaw) Ry(pitch) Rx(roll), in the base frame (overrides --q)");
   ik->add_option("--seed-q", o->seed_q, "IK seed configuration [rad] (default ready)");
   ik->add_option("--ik-mode", o->ik_mode, "speed | distance | manipulability (default speed)");
   ik->add_option("--ik-time-budget-s", o->ik_budget_s, "Time budget [s] (default 0.005)")->check(CLI::PositiveNumber);
@@ -192,7 +192,7 @@ void registerRobot(CLI::App& app, GlobalOptions& g) {
     c->add_option("--leaf-size", o->leaf, "KD-tree leaf size (default 100)")->check(CLI::PositiveNumber);
     c->add_option("--index-parts", o->parts, "KD-subtrees built in parallel (default 0: one per 25e6 cells)")->check(CLI::NonNegativeNumber);
   };
-  auto* build = cm->add_subcommand("build", "Build the map file (--out FILE.pgcmap) and print stats");
+  auto* build = cm->add_subcommand("build", "Build the map file (--map FILE.pgcmap, its KD-tree beside it in FILE.pgcmap.kdtree) and print stats");
   addMap(build);
   build->add_option("--map", o->map, "Map file to write")->required();
   build->callback([o, &g] {
