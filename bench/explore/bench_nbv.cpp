@@ -130,7 +130,7 @@ int main(int argc, char** argv) {
   }
   setThreadCount(threads);
   synth::registerDatasetKind();
-  const bool ycb = std::filesystem::exists(std::filesystem::path(PROBGRASP_SHARED_DIR) / "datasets" / "ycb" / "YcbMustardBottle");
+  const bool ycb = std::filesystem::exists(std::filesystem::path(PROBGRASP_SOURCE_DIR) / "datasets" / "ycb" / "YcbMustardBottle");
   const std::vector<std::string> objects =
       ycb ? std::vector<std::string>{"YcbMustardBottle", "YcbTomatoSoupCan", "YcbPowerDrill", "cylinder"}
           : std::vector<std::string>{"cylinder", "box", "superquadric", "sphere"};
