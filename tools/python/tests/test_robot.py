@@ -66,7 +66,9 @@ def test_bad_robot_inputs_raise_the_cli_message(panda):
     with pytest.raises(probgrasp.Error) as e:
         probgrasp.Robot("nonsense")
     code = 2 if isinstance(e.value, probgrasp.UsageError) else 1
-    assert str(e.value) == cli_error("robot", "fk", "--robot", "nonsense", expect=code)
+    # The library names the parameter (`robot`), the CLI maps it to its flag (`--robot`).
+    assert str(e.value).startswith("robot: ")
+    assert "--" + str(e.value) == cli_error("robot", "fk", "--robot", "nonsense", expect=code)
     with pytest.raises(probgrasp.DataError, match="T"):
         panda.ik(2 * np.eye(4))
 
