@@ -14,6 +14,8 @@ PACKAGES=(
   libcli11-dev libspdlog-dev libfmt-dev nlohmann-json3-dev libyaml-cpp-dev
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev
+  # the format test (tools/check-format.sh) and the optional PROBGRASP_CLANG_TIDY build
+  clang-format clang-tidy
   # RealSense / ROS bag v2 reading
   librosbag-storage-dev libroslz4-dev libsensor-msgs-dev
   # the Open3D peer baseline
