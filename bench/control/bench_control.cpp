@@ -46,6 +46,11 @@ static void BM_ControllerStep(benchmark::State& s) {
   }
   s.counters["cache_hit_rate"] = c.knnQueries() ? double(c.knnCacheHits()) / double(c.knnQueries()) : 0.0;
 }
-BENCHMARK(BM_ControllerStep)->Args({0, 0})->Args({1, 0})->Args({0, 2000})->Args({1, 2000})->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_ControllerStep)
+    ->Args({0, 0})
+    ->Args({1, 0})
+    ->Args({0, 2000})
+    ->Args({1, 2000})
+    ->Unit(benchmark::kMicrosecond);
 
 BENCHMARK_MAIN();

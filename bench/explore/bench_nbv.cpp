@@ -7,13 +7,13 @@
 //
 //   bench_explore [--evaluations N] [--threads T] [--seed S] [--views-max K]
 #include <algorithm>
-#include <numeric>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <ctime>
 #include <filesystem>
+#include <numeric>
 #include <string>
 #include <vector>
 
@@ -119,10 +119,14 @@ int main(int argc, char** argv) {
   std::uint64_t seed = 1;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string a = argv[i];
-    if (a == "--evaluations") evaluations = std::atoi(argv[i + 1]);
-    else if (a == "--threads") threads = std::atoi(argv[i + 1]);
-    else if (a == "--seed") seed = std::strtoull(argv[i + 1], nullptr, 10);
-    else if (a == "--views-max") views_max = std::atoi(argv[i + 1]);
+    if (a == "--evaluations")
+      evaluations = std::atoi(argv[i + 1]);
+    else if (a == "--threads")
+      threads = std::atoi(argv[i + 1]);
+    else if (a == "--seed")
+      seed = std::strtoull(argv[i + 1], nullptr, 10);
+    else if (a == "--views-max")
+      views_max = std::atoi(argv[i + 1]);
     else {
       std::fprintf(stderr, "usage: bench_explore [--evaluations N] [--threads T] [--seed S] [--views-max K]\n");
       return 2;
@@ -130,7 +134,8 @@ int main(int argc, char** argv) {
   }
   setThreadCount(threads);
   synth::registerDatasetKind();
-  const bool ycb = std::filesystem::exists(std::filesystem::path(PROBGRASP_SOURCE_DIR) / "datasets" / "ycb" / "YcbMustardBottle");
+  const bool ycb =
+      std::filesystem::exists(std::filesystem::path(PROBGRASP_SOURCE_DIR) / "datasets" / "ycb" / "YcbMustardBottle");
   const std::vector<std::string> objects =
       ycb ? std::vector<std::string>{"YcbMustardBottle", "YcbTomatoSoupCan", "YcbPowerDrill", "cylinder"}
           : std::vector<std::string>{"cylinder", "box", "superquadric", "sphere"};
@@ -156,7 +161,8 @@ int main(int argc, char** argv) {
       const double c0 = processCpuMs();
       const auto t0 = std::chrono::steady_clock::now();
       const explore::NbvResult res = t.planner->plan(t.fused->volume(), t.fp, T_W_C, gains[gi]);
-      ms[static_cast<size_t>(gi)].push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+      ms[static_cast<size_t>(gi)].push_back(
+          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
       cpu[static_cast<size_t>(gi)].push_back(processCpuMs() - c0);
       if (gi == 0) {
         double v = 0;
@@ -170,17 +176,21 @@ int main(int argc, char** argv) {
   std::printf("Table 7 analogue: %d evaluations x 16 candidates, %zu scenes (%s), %d threads, seed %llu\n", evaluations,
               targets.size(), ycb ? "YCB + cylinder" : "procedural", threads, static_cast<unsigned long long>(seed));
   std::printf("mean visible voxels per candidate: %.0f; planner construction (rays, Alg 3): %.1f ms mean\n",
-              std::accumulate(visible.begin(), visible.end(), 0.0) / double(visible.size()), prepare / double(targets.size()));
-  std::printf("| gain | wall mean +- std [ms] (eq 72) | wall median [ms] | outliers | CPU (all threads) mean +- std [ms] | CPU median [ms] |\n"
-              "|---|---|---|---|---|---|\n");
+              std::accumulate(visible.begin(), visible.end(), 0.0) / double(visible.size()),
+              prepare / double(targets.size()));
+  std::printf(
+      "| gain | wall mean +- std [ms] (eq 72) | wall median [ms] | outliers | CPU (all threads) mean +- std [ms] | CPU "
+      "median [ms] |\n"
+      "|---|---|---|---|---|---|\n");
   Summary s[4], c[4];
   for (int g = 0; g < 4; ++g) {
     s[g] = summarise(ms[static_cast<size_t>(g)]);
     c[g] = summarise(cpu[static_cast<size_t>(g)]);
-    std::printf("| %s | %.2f +- %.2f | %.2f | %zu | %.2f +- %.2f | %.2f |\n", explore::gainName(gains[g]).c_str(), s[g].mean,
-                s[g].std, s[g].median, s[g].outliers, c[g].mean, c[g].std, c[g].median);
+    std::printf("| %s | %.2f +- %.2f | %.2f | %zu | %.2f +- %.2f | %.2f |\n", explore::gainName(gains[g]).c_str(),
+                s[g].mean, s[g].std, s[g].median, s[g].outliers, c[g].mean, c[g].std, c[g].median);
   }
-  std::printf("average-entropy / rear-side (means): wall %.2f, CPU %.2f\n", s[0].mean / s[2].mean, c[0].mean / c[2].mean);
+  std::printf("average-entropy / rear-side (means): wall %.2f, CPU %.2f\n", s[0].mean / s[2].mean,
+              c[0].mean / c[2].mean);
   std::printf("anchors (thesis Table 7): proposed 24 +- 19 ms on 8 cores, Breyer et al. 2022 95 +- 48 ms\n");
   return 0;
 }

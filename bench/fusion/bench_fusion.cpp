@@ -85,8 +85,8 @@ const Data& data(int s) {
   const double floor_z = -h + 0.01 * sc.cube;
   for (int f = 0; f < kFrames; ++f) {
     const double phi = 2 * M_PI * f / kFrames, elev = 1.2;
-    const Eigen::Vector3d eye =
-        centre + sc.depth * Eigen::Vector3d(std::cos(phi) * std::cos(elev), std::sin(phi) * std::cos(elev), std::sin(elev));
+    const Eigen::Vector3d eye = centre + sc.depth * Eigen::Vector3d(std::cos(phi) * std::cos(elev),
+                                                                    std::sin(phi) * std::cos(elev), std::sin(elev));
     DepthFrame fr;
     fr.index = f;
     fr.T_W_C = lookAt(eye, centre);
@@ -230,8 +230,8 @@ class TableReporter : public benchmark::ConsoleReporter {
 };
 
 std::vector<Variant> benchVariants() {
-  std::vector<Variant> v = {Variant::Proposed, Variant::SensorModel, Variant::BylowExp, Variant::BylowLin,
-                            Variant::BylowConst, Variant::Traditional};
+  std::vector<Variant> v = {Variant::Proposed, Variant::SensorModel, Variant::BylowExp,
+                            Variant::BylowLin, Variant::BylowConst,  Variant::Traditional};
   if (variantAvailable(Variant::Open3D)) {
     v.push_back(Variant::Open3D);
     v.push_back(Variant::Open3DScalable);
@@ -254,7 +254,8 @@ int main(int argc, char** argv) {
         // the run within minutes on a shared machine.
         // At 0.5 mm it allocates ~8x the voxels of the others and took ~0.85 s per frame
         // (640x480, one thread): run it only at the coarser scales unless asked for.
-        if (v == Variant::Open3DScalable && (threads != 1 || (kScales[s].voxel < 0.001 && !std::getenv("PROBGRASP_BENCH_SCALABLE_ALL"))))
+        if (v == Variant::Open3DScalable &&
+            (threads != 1 || (kScales[s].voxel < 0.001 && !std::getenv("PROBGRASP_BENCH_SCALABLE_ALL"))))
           continue;
         benchmark::RegisterBenchmark(name(s, v, threads).c_str(), BM_Integrate, s, v, threads)
             ->Unit(benchmark::kMillisecond)
@@ -277,10 +278,12 @@ int main(int argc, char** argv) {
   TableReporter reporter;
   benchmark::RunSpecifiedBenchmarks(&reporter);
 
-  std::printf("\nPer-frame integration [ms] (%d frames, same input), ratio to open3d VoxelBlockGrid, memory\n", kFrames);
+  std::printf("\nPer-frame integration [ms] (%d frames, same input), ratio to open3d VoxelBlockGrid, memory\n",
+              kFrames);
   std::printf("(kernels: %s; PROBGRASP_SIMD=scalar|sse2|avx2 caps them)\n", simdLevelName(simdLevel()).c_str());
-  std::printf("(wall = real time; cpu = main-thread CPU time, the fairer number on a shared machine for 1 thread;\n"
-              " medians when run with --benchmark_repetitions=N)\n");
+  std::printf(
+      "(wall = real time; cpu = main-thread CPU time, the fairer number on a shared machine for 1 thread;\n"
+      " medians when run with --benchmark_repetitions=N)\n");
   std::printf("%-24s %-8s %-16s %10s %8s %10s %8s %12s %10s\n", "scale", "threads", "variant", "wall_ms", "ratio",
               "cpu_ms", "ratio", "bytes/voxel", "MB");
   for (int s = 0; s < static_cast<int>(std::size(kScales)); ++s)

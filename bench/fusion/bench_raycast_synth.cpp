@@ -15,8 +15,8 @@
 // The cache ($PROBGRASP_CACHE_DIR) is generated on first use (~1.5 s).
 #include <algorithm>
 #include <cmath>
-#include <vector>
 #include <memory>
+#include <vector>
 
 #include <benchmark/benchmark.h>
 
@@ -94,10 +94,14 @@ void BM_RaycastSynthBin(benchmark::State& state, Variant v) {
         any_neg |= *m < 0;
       }
       if (g.depth(x, y) > 0) input_gt_miss.push_back(std::abs(z - g.depth(x, y)) / vs);
-      if (!any) ++miss_no_valid;
-      else if (first_neg) ++miss_first_negative;
-      else if (!any_neg) ++miss_all_positive;
-      else ++miss_other;
+      if (!any)
+        ++miss_no_valid;
+      else if (first_neg)
+        ++miss_first_negative;
+      else if (!any_neg)
+        ++miss_all_positive;
+      else
+        ++miss_other;
     }
   auto median = [](std::vector<double> e) {
     if (e.empty()) return 0.0;
@@ -111,8 +115,12 @@ void BM_RaycastSynthBin(benchmark::State& state, Variant v) {
     std::vector<double> e = signed_err;
     std::sort(e.begin(), e.end());
     size_t far_front = 0, far_behind = 0;
-    for (double x : e) far_front += x < -3, far_behind += x > 3;
-    state.counters["p90_abs_err"] = [&] { std::vector<double> a = abs_err; std::sort(a.begin(), a.end()); return a.empty() ? 0.0 : a[a.size() * 9 / 10]; }();
+    for (double x : e) far_front += x<-3, far_behind += x> 3;
+    state.counters["p90_abs_err"] = [&] {
+      std::vector<double> a = abs_err;
+      std::sort(a.begin(), a.end());
+      return a.empty() ? 0.0 : a[a.size() * 9 / 10];
+    }();
     state.counters["hits_3vox_front"] = e.empty() ? 0.0 : double(far_front) / double(e.size());
     state.counters["hits_3vox_behind"] = e.empty() ? 0.0 : double(far_behind) / double(e.size());
   }

@@ -195,15 +195,18 @@ void BM_Census(benchmark::State& state, BenchScene* s) {
       {"low_weight_mean_sign", false, [](grasp::GraspParams& p) { p.poses.low_weight = Rule::MeanSign; }},
       {"approach", false, [](grasp::GraspParams& p) { p.execution.check_approach = true; }},
       {"plane", false, [](grasp::GraspParams& p) { p.execution.support_plane_z_m = 0.0; }},
-      {"nms", false, [](grasp::GraspParams& p) { p.execution = grasp::GraspParams{}.execution; p.execution.check_approach = false; }},
-      {"all", true, [](grasp::GraspParams& p) {
+      {"nms", false,
+       [](grasp::GraspParams& p) {
+         p.execution = grasp::GraspParams{}.execution;
+         p.execution.check_approach = false;
+       }},
+      {"all", true,
+       [](grasp::GraspParams& p) {
          p = grasp::GraspParams{};
          p.execution.support_plane_z_m = 0.0;
        }},
   };
-  auto key = [](const grasp::Grasp& g) {
-    return std::minmax(g.contact_index[0], g.contact_index[1]);
-  };
+  auto key = [](const grasp::Grasp& g) { return std::minmax(g.contact_index[0], g.contact_index[1]); };
   auto timed = [&](const grasp::GripperModel& hand, const grasp::GraspParams& p, double* ms) {
     const auto t0 = std::chrono::steady_clock::now();
     grasp::GraspResult r = grasp::planGrasps(s->fused().volume(), s->fused().params, s->target, hand, lut(), p);
@@ -275,8 +278,8 @@ int main(int argc, char** argv) {
   objects.emplace_back("cylinder_r2.5_h10cm", geometry::makeCylinder(0.025, 0.10, 64));
   objects.emplace_back("sphere_r3cm", geometry::makeSphere(0.03));
   const fs::path ycb = fs::path(PROBGRASP_SOURCE_DIR) / "datasets" / "ycb";
-  for (const char* name : {"YcbMustardBottle", "YcbTomatoSoupCan", "YcbGelatinBox", "YcbPottedMeatCan", "YcbBanana",
-                           "YcbPowerDrill"}) {
+  for (const char* name :
+       {"YcbMustardBottle", "YcbTomatoSoupCan", "YcbGelatinBox", "YcbPottedMeatCan", "YcbBanana", "YcbPowerDrill"}) {
     const fs::path dir = ycb / name;
     if (!fs::exists(dir / "model.urdf")) {
       std::fprintf(stderr, "bench_planner: %s missing (the repository's YCB objects)\n", (dir / "model.urdf").c_str());
@@ -292,7 +295,8 @@ int main(int argc, char** argv) {
   }
   // The older series first (scenes()[0] is the box of the ResolvePose benches).
   for (const auto& [name, mesh] : objects)
-    addScene("Plan/" + name, mesh, [](const TriangleMesh& m) { return grasp_test::fuseObject(m, Transform::Identity()); });
+    addScene("Plan/" + name, mesh,
+             [](const TriangleMesh& m) { return grasp_test::fuseObject(m, Transform::Identity()); });
   const size_t old_series = scenes().size();
   for (const bool noisy : {false, true})
     for (const auto& [name, mesh] : objects)

@@ -16,8 +16,8 @@
 #include "probgrasp/core/random.hpp"
 #include "probgrasp/robot/collision_map.hpp"
 #include "probgrasp/robot/ik.hpp"
-#include "probgrasp/robot/knn_cache.hpp"
 #include "probgrasp/robot/kinematics.hpp"
+#include "probgrasp/robot/knn_cache.hpp"
 #include "probgrasp/robot/self_collision.hpp"
 
 namespace {
@@ -143,7 +143,8 @@ static void BM_MapKnn500(benchmark::State& s) {
   std::vector<double> wall, cpu;
   Eigen::VectorXd q(kMapDims);
   for (auto _ : s) {
-    for (int j = 0; j < kMapDims; ++j) q[j] = probgrasp::uniform(rng, g.lower[j], g.lower[j] + (g.counts[j] - 1) * g.step);
+    for (int j = 0; j < kMapDims; ++j)
+      q[j] = probgrasp::uniform(rng, g.lower[j], g.lower[j] + (g.counts[j] - 1) * g.step);
     const auto a = std::chrono::steady_clock::now();
     const double c0 = threadCpuMs();
     map.knn(q, 500, idx, d);
@@ -158,7 +159,16 @@ static void BM_MapKnn500(benchmark::State& s) {
   s.counters["index_parts"] = map.indexParts();
   s.counters["cells"] = static_cast<double>(map.size());
 }
-BENCHMARK(BM_MapKnn500)->Arg(10)->Arg(20)->Arg(50)->Arg(100)->Arg(200)->Arg(500)->Arg(1000)->Iterations(1000)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_MapKnn500)
+    ->Arg(10)
+    ->Arg(20)
+    ->Arg(50)
+    ->Arg(100)
+    ->Arg(200)
+    ->Arg(500)
+    ->Arg(1000)
+    ->Iterations(1000)
+    ->Unit(benchmark::kMicrosecond);
 
 // k = 500 along a 1 kHz-like path (1 mrad steps, 0.5 rad out and back) on the bench map:
 // Arg 0 = the KD-tree every query (baseline), Arg k' = KnnCache with k' cached neighbours.
@@ -175,8 +185,10 @@ static void BM_MapKnn500Path(benchmark::State& s) {
   std::vector<float> d;
   long i = 0;
   for (auto _ : s) {
-    if (cache) cache->knn(q, idx, d);
-    else map.knn(q, 500, idx, d);
+    if (cache)
+      cache->knn(q, idx, d);
+    else
+      map.knn(q, 500, idx, d);
     benchmark::DoNotOptimize(d.data());
     q += ((i++ / 500) % 2 == 0) ? dir : Eigen::VectorXd(-dir);
   }

@@ -38,7 +38,8 @@ void BM_ApplyDepthNoise(benchmark::State& state) {
   const BinView& b = state.range(0) ? full : half;
   const auto model = sensor::makeNoiseModel("ensenso");
   std::uint64_t stream = 0;
-  for (auto _ : state) benchmark::DoNotOptimize(sensor::applyDepthNoise(b.view, b.p.intrinsics(), *model, b.p.noise, 1, stream++));
+  for (auto _ : state)
+    benchmark::DoNotOptimize(sensor::applyDepthNoise(b.view, b.p.intrinsics(), *model, b.p.noise, 1, stream++));
   state.SetItemsProcessed(state.iterations() * static_cast<int64_t>(b.view.depth.size()));
   state.SetLabel(state.range(0) ? "1280x1024 pixels" : "640x512 pixels");
 }

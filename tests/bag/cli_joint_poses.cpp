@@ -9,10 +9,10 @@
 
 #include <fmt/format.h>
 #include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
 #include <rosbag/bag.h>
 #include <sensor_msgs/CameraInfo.h>
 #include <sensor_msgs/Image.h>
+#include <nlohmann/json.hpp>
 
 #include "../common/cli_run.hpp"
 #include "probgrasp/robot/kinematics.hpp"
@@ -70,8 +70,8 @@ TEST(BagCli, JointAnglesBecomeFlangePoseTimesHandEye) {
   std::ofstream(dir() / "X.yaml") << handEyeYaml(X, "flange");
   std::ofstream(dir() / "X_base.yaml") << handEyeYaml(X, "base");
 
-  const std::string base = "bag:" + bag.string() + "?poses=" + (dir() / "joints.csv").string() +
-                           "&pose_format=joints&robot=panda";
+  const std::string base =
+      "bag:" + bag.string() + "?poses=" + (dir() / "joints.csv").string() + "&pose_format=joints&robot=panda";
   const CliRun r = run("dataset info '" + base + "&handeye=" + (dir() / "X.yaml").string() + "'");
   ASSERT_EQ(r.code, 0) << r.out;
   const nlohmann::json j = nlohmann::json::parse(r.out);
@@ -85,7 +85,8 @@ TEST(BagCli, JointAnglesBecomeFlangePoseTimesHandEye) {
   const Eigen::Vector3d wrong = (X * probgrasp::robot::framePose(model, q, model.flangeId())).translation();
   EXPECT_GT((wrong - c).norm(), 0.01);
 
-  EXPECT_EQ(run("dataset info '" + base + "&handeye=" + (dir() / "X_base.yaml").string() + "'").code, 1);  // eye-to-hand
-  EXPECT_EQ(run("dataset info '" + base + "'").code, 2);                                                 // no handeye
+  EXPECT_EQ(run("dataset info '" + base + "&handeye=" + (dir() / "X_base.yaml").string() + "'").code,
+            1);                                           // eye-to-hand
+  EXPECT_EQ(run("dataset info '" + base + "'").code, 2);  // no handeye
   EXPECT_EQ(run("dataset info '" + base + "&handeye=" + (dir() / "nope.yaml").string() + "'").code, 1);
 }

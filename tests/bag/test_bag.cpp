@@ -103,7 +103,7 @@ TEST_P(Compressions, RealSenseLayoutReadsBack) {
   EXPECT_DOUBLE_EQ(k.fy, 101.5);
   EXPECT_DOUBLE_EQ(k.cx, 3.25);
   EXPECT_DOUBLE_EQ(k.cy, 2.75);
-  EXPECT_DOUBLE_EQ(k.depth_unit_m, 0.0005);  // Float32 on the Depth Units topic, read as its decimal
+  EXPECT_DOUBLE_EQ(k.depth_unit_m, 0.0005);             // Float32 on the Depth Units topic, read as its decimal
   for (size_t i : {size_t{3}, size_t{0}, size_t{4}}) {  // random access
     const auto f = seq->frame(i);
     EXPECT_NEAR(f.timestamp_s, kT0 + static_cast<double>(i) / 30.0, 1e-6);
@@ -124,8 +124,8 @@ TEST(Bag, PlainRosTopicsAndFloatDepth) {
   o.encoding = "32FC1";
   const auto path = writeBag("plain.bag", o);
   EXPECT_THROW(openBagDataset(parseDatasetSpec("bag:" + path.string())), DataError);  // no RealSense topic
-  const auto seq = openBagDataset(
-      parseDatasetSpec("bag:" + path.string() + "?depth_topic=/camera/depth/image_raw&info_topic=/camera/depth/camera_info"));
+  const auto seq = openBagDataset(parseDatasetSpec(
+      "bag:" + path.string() + "?depth_topic=/camera/depth/image_raw&info_topic=/camera/depth/camera_info"));
   ASSERT_EQ(seq->size(), 5u);
   EXPECT_NEAR(seq->frame(1).depth(4, 5), countAt(1, 4, 5) * 0.001, 1e-6);
   EXPECT_THROW(openBagDataset(parseDatasetSpec("bag:" + path.string() + "?depth_topic=/camera/depth/image_raw")),
@@ -159,7 +159,8 @@ TEST(Bag, PosesMatchedByNearestStampWithinTolerance) {
   EXPECT_NEAR(seq->frame(2).T_W_C.translation().z(), 1, 1e-12);
   EXPECT_NEAR(seq->frame(3).T_W_C.translation().x(), 0.5, 1e-12);
   // A wider tolerance takes frame 2's pose 25 ms away.
-  EXPECT_EQ(openBagDataset(parseDatasetSpec("bag:" + path.string() + "?pose_tolerance_s=0.03&poses=" + poses.string()))->size(),
+  EXPECT_EQ(openBagDataset(parseDatasetSpec("bag:" + path.string() + "?pose_tolerance_s=0.03&poses=" + poses.string()))
+                ->size(),
             5u);
 }
 
@@ -182,9 +183,11 @@ TEST(Bag, NearestPoseBruteForce) {
 }
 
 TEST(Bag, BadPoseFilesAreDataErrors) {
-  for (const auto& [name, text] : std::vector<std::pair<std::string, std::string>>{
-           {"short.csv", "1 2 3\n"}, {"zeroq.csv", "1 0 0 0 0 0 0 0\n"}, {"empty.csv", "# nothing\n"},
-           {"text.csv", "1 0 0 0 0 0 0 1\nfoo bar\n"}}) {
+  for (const auto& [name, text] :
+       std::vector<std::pair<std::string, std::string>>{{"short.csv", "1 2 3\n"},
+                                                        {"zeroq.csv", "1 0 0 0 0 0 0 0\n"},
+                                                        {"empty.csv", "# nothing\n"},
+                                                        {"text.csv", "1 0 0 0 0 0 0 1\nfoo bar\n"}}) {
     try {
       readTimedPoses(writePoses(name, text).string());
       ADD_FAILURE() << name;

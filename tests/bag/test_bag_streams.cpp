@@ -45,7 +45,7 @@ struct StreamOptions {
   std::string colour_encoding = "rgb8";
   double colour_offset_s = 0.004;  ///< colour stamps after depth stamps
   bool tf = true;
-  int colour_frames = 4;           ///< colour for the first n of 5 depth frames
+  int colour_frames = 4;  ///< colour for the first n of 5 depth frames
 };
 
 const Eigen::Vector3d kColourT(0.015, 0.0002, -0.0001);
@@ -117,7 +117,8 @@ TEST_P(ColourEncodings, ColourAttachedByNearestStamp) {
     EXPECT_EQ(f.colour->width(), kCW);
     EXPECT_EQ(f.colour->height(), kCH);
     for (int v = 0; v < kCH; ++v)
-      for (int u = 0; u < kCW; ++u) EXPECT_EQ((*f.colour)(u, v), colourAt(static_cast<int>(i), u, v)) << i << " " << u << " " << v;
+      for (int u = 0; u < kCW; ++u)
+        EXPECT_EQ((*f.colour)(u, v), colourAt(static_cast<int>(i), u, v)) << i << " " << u << " " << v;
   }
   EXPECT_FALSE(seq->frame(4).colour.has_value());  // no colour message for the last depth frame
 }
@@ -156,7 +157,8 @@ TEST(BagStreams, DepthToColourExtrinsicsFromTf) {
   const Eigen::Matrix3d R = Rc.transpose();
   const Eigen::Vector3d t = Rc.transpose() * (kDepthT - kColourT);
   const std::string expect = fmt::format(
-      "R [{:.9g} {:.9g} {:.9g}; {:.9g} {:.9g} {:.9g}; {:.9g} {:.9g} {:.9g}] | t [{:.9g} {:.9g} {:.9g}] m (p_colour = T p_depth)",
+      "R [{:.9g} {:.9g} {:.9g}; {:.9g} {:.9g} {:.9g}; {:.9g} {:.9g} {:.9g}] | t [{:.9g} {:.9g} {:.9g}] m (p_colour = T "
+      "p_depth)",
       R(0, 0), R(0, 1), R(0, 2), R(1, 0), R(1, 1), R(1, 2), R(2, 0), R(2, 1), R(2, 2), t.x(), t.y(), t.z());
   EXPECT_EQ(seq->metadata().extra.at("depth_to_colour"), expect);
   EXPECT_NE(seq->metadata().extra.at("colour_tf").find("/device_0/sensor_1/Color_0/tf/0"), std::string::npos);
@@ -201,8 +203,9 @@ TEST(BagStreams, JointAnglePosesThroughTheRegisteredResolver) {
                                                "&pose_format=joints&robot=toy")),
                DataError);
   EXPECT_THROW(openBagDataset(parseDatasetSpec("bag:" + path.string() + "?pose_format=joints")), UsageError);
-  EXPECT_THROW(openBagDataset(parseDatasetSpec("bag:" + path.string() + "?poses=" + joints.string() + "&pose_format=dh")),
-               UsageError);
+  EXPECT_THROW(
+      openBagDataset(parseDatasetSpec("bag:" + path.string() + "?poses=" + joints.string() + "&pose_format=dh")),
+      UsageError);
   EXPECT_THROW(openBagDataset(parseDatasetSpec("bag:" + path.string() + "?poses=" + joints.string() + "&robot=toy")),
                UsageError);  // robot= without pose_format=joints
   setJointPoseResolver({});

@@ -31,8 +31,9 @@ inline Transform lookAt(const Eigen::Vector3d& eye, const Eigen::Vector3d& at, d
 
 inline Transform groundTruthX() {  // a wrist camera: 8 cm out, 5 cm down, rotated
   Transform x = Transform::Identity();
-  x.linear() = (Eigen::AngleAxisd(-M_PI / 2, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(0.1, Eigen::Vector3d::UnitX()))
-                   .toRotationMatrix();
+  x.linear() =
+      (Eigen::AngleAxisd(-M_PI / 2, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(0.1, Eigen::Vector3d::UnitX()))
+          .toRotationMatrix();
   x.translation() = Eigen::Vector3d(0.08, -0.02, 0.05);
   return x;
 }
@@ -50,8 +51,8 @@ inline std::vector<HandEyeObservation> makeViews(HandEyeMode mode, const Transfo
   std::vector<HandEyeObservation> views;
   for (int i = 0; i < n; ++i) {
     const double a = 2 * M_PI * i / n, tilt = 0.35 + 0.25 * (i % 3);
-    const Eigen::Vector3d eye = centre + 0.55 * Eigen::Vector3d(std::sin(tilt) * std::cos(a), std::sin(tilt) * std::sin(a),
-                                                                 std::cos(tilt));
+    const Eigen::Vector3d eye =
+        centre + 0.55 * Eigen::Vector3d(std::sin(tilt) * std::cos(a), std::sin(tilt) * std::sin(a), std::cos(tilt));
     const Transform T_T_C = lookAt(eye, centre, 0.4 * std::sin(3.0 * a));
     const Transform T_C_T = T_T_C.inverse();
     HandEyeObservation v;

@@ -4,9 +4,9 @@
 
 #include <gtest/gtest.h>
 
+#include "../common/repo_data.hpp"
 #include "probgrasp/calib/calib_data.hpp"
 #include "probgrasp/core/error.hpp"
-#include "../common/repo_data.hpp"
 
 namespace probgrasp::calib {
 namespace {
@@ -59,7 +59,8 @@ TEST(PoseFile, BadInputsAreDataErrors) {
 
 TEST(CameraIntrinsics, ReadsTopLevelOrNestedAndRejectsMissing) {
   const auto d = tmpDir("intrinsics");
-  write(d / "k.yaml", "fx: 600\nfy: 601\ncx: 320.5\ncy: 240.5\nwidth: 640\nheight: 480\ndistortion: [0.1, -0.2, 0, 0, 0.01]\n");
+  write(d / "k.yaml",
+        "fx: 600\nfy: 601\ncx: 320.5\ncy: 240.5\nwidth: 640\nheight: 480\ndistortion: [0.1, -0.2, 0, 0, 0.01]\n");
   write(d / "nested.yaml", "intrinsics:\n  fx: 550.0\n  fy: 550.0\n  cx: 320.0\n  cy: 240.0\n");
   write(d / "nofx.yaml", "fy: 550\ncx: 320\ncy: 240\n");
   write(d / "neg.yaml", "fx: -550\nfy: 550\ncx: 320\ncy: 240\n");
@@ -103,7 +104,8 @@ TEST(CalibrationFolder, UnreadableImagesAreDataErrors) {
 TEST(RealHandEyeSet, MeetsTheOriginProjectsAcceptance) {
   const fs::path dir = probgrasp::test_support::repoPath("datasets/handeye/industrial_calibration_10x10");
   // The set's own intrinsics file (its README's nominal values) agrees with cal_data.yaml's.
-  const auto cam = readCameraIntrinsics(probgrasp::test_support::repoPath("datasets/handeye/industrial_calibration_10x10/intrinsics.yaml").string());
+  const auto cam = readCameraIntrinsics(
+      probgrasp::test_support::repoPath("datasets/handeye/industrial_calibration_10x10/intrinsics.yaml").string());
   const auto listed = readCameraIntrinsics((dir / "cal_data.yaml").string());
   for (auto [got, want] : {std::pair{cam.k.fx, listed.k.fx}, std::pair{cam.k.fy, listed.k.fy},
                            std::pair{cam.k.cx, listed.k.cx}, std::pair{cam.k.cy, listed.k.cy}})

@@ -105,7 +105,8 @@ TEST(HandEye, RefiningIntrinsicsRecoversPerturbedFocalLength) {
 }
 
 TEST(HandEye, TooFewViewsIsDataError) {
-  const auto views = test::makeViews(HandEyeMode::EyeInHand, test::groundTruthX(), groundTruthY(HandEyeMode::EyeInHand), 2, 0, 1);
+  const auto views =
+      test::makeViews(HandEyeMode::EyeInHand, test::groundTruthX(), groundTruthY(HandEyeMode::EyeInHand), 2, 0, 1);
   EXPECT_THROW(calibrateHandEye(views, test::testIntrinsics(), HandEyeParams{}), DataError);
 }
 
@@ -127,10 +128,9 @@ TEST(HandEye, YamlHoldsTheTransform) {
   const auto r = calibrateHandEye(test::makeViews(HandEyeMode::EyeInHand, X, Y, 8, 0, 1), test::testIntrinsics(), {});
   const YAML::Node y = YAML::Load(handEyeYaml(r));
   EXPECT_EQ(y["parent"].as<std::string>(), "flange");
-  const Transform back = transformFromXyzQuat({y["x"].as<double>(), y["y"].as<double>(), y["z"].as<double>()},
-                                              {y["qx"].as<double>(), y["qy"].as<double>(), y["qz"].as<double>(),
-                                               y["qw"].as<double>()},
-                                              "yaml", "pose");
+  const Transform back = transformFromXyzQuat(
+      {y["x"].as<double>(), y["y"].as<double>(), y["z"].as<double>()},
+      {y["qx"].as<double>(), y["qy"].as<double>(), y["qz"].as<double>(), y["qw"].as<double>()}, "yaml", "pose");
   EXPECT_LT(translationDistance(back, X), 1e-6);
   EXPECT_LT(rotationAngle(back, X), 1e-6);
   EXPECT_NEAR(y["matrix"][0][3].as<double>(), X.translation().x(), 1e-6);
@@ -223,7 +223,9 @@ TEST(HandEye, RotationAxisSpreadClosedForm) {
     const Eigen::Vector3d a = Eigen::Vector3d::UnitZ(), b(std::sin(t), 0, std::cos(t));
     const Eigen::Matrix3d S = a * a.transpose() + b * b.transpose() + (a - b) * (a - b).transpose();
     const Eigen::Vector3d l = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(S).eigenvalues();
-    EXPECT_NEAR(rotationAxisSpread({I, rot(a, theta), rot(b, theta)}, HandEyeMode::EyeToHand), std::sqrt(l[1] / l[2]), 1e-3) << t;
+    EXPECT_NEAR(rotationAxisSpread({I, rot(a, theta), rot(b, theta)}, HandEyeMode::EyeToHand), std::sqrt(l[1] / l[2]),
+                1e-3)
+        << t;
   }
 }
 

@@ -5,10 +5,10 @@
 
 #include <gtest/gtest.h>
 
+#include "../common/repo_data.hpp"
 #include "probgrasp/calib/target.hpp"
 #include "probgrasp/core/error.hpp"
 #include "synthetic_views.hpp"
-#include "../common/repo_data.hpp"
 
 namespace probgrasp::calib {
 namespace {
@@ -54,8 +54,8 @@ double maxError(const std::vector<Eigen::Vector2d>& a, const std::vector<Eigen::
 
 // A camera 0.5 m in front of the grid centre, tilted by `tilt` and rolled by `roll`.
 Transform viewOf(const Eigen::Vector3d& centre, double tilt, double azimuth, double roll, double dist = 0.5) {
-  const Eigen::Vector3d eye =
-      centre + dist * Eigen::Vector3d(std::sin(tilt) * std::cos(azimuth), std::sin(tilt) * std::sin(azimuth), std::cos(tilt));
+  const Eigen::Vector3d eye = centre + dist * Eigen::Vector3d(std::sin(tilt) * std::cos(azimuth),
+                                                              std::sin(tilt) * std::sin(azimuth), std::cos(tilt));
   return test::lookAt(eye, centre, roll).inverse();
 }
 
@@ -68,9 +68,9 @@ TEST(TargetSpec, ParsesAndRejects) {
   const auto c = parseTargetSpec("charuco:5x7:0.04:0.03:DICT_4X4_50");
   EXPECT_EQ(c.dictionary, "DICT_4X4_50");
   EXPECT_DOUBLE_EQ(c.marker_m, 0.03);
-  for (const char* bad : {"chessboard", "chessboard:9x6", "square:9x6:0.02", "chessboard:9:0.02", "chessboard:9x6:-1",
-                          "chessboard:9x6:abc", "chessboard:1x6:0.02", "charuco:5x7:0.04", "charuco:5x7:0.04:0.05",
-                          "circles:4x4:0.02:7"})
+  for (const char* bad :
+       {"chessboard", "chessboard:9x6", "square:9x6:0.02", "chessboard:9:0.02", "chessboard:9x6:-1",
+        "chessboard:9x6:abc", "chessboard:1x6:0.02", "charuco:5x7:0.04", "charuco:5x7:0.04:0.05", "circles:4x4:0.02:7"})
     EXPECT_THROW(parseTargetSpec(bad), UsageError) << bad;
 }
 
@@ -160,12 +160,11 @@ TEST(TargetDetection, BlankImageFindsNothing) {
   EXPECT_FALSE(detectTarget(parseTargetSpec("chessboard:9x6:0.02"), GrayImage{}).has_value());
 }
 
-TEST(TargetDetection, UnreadableImageIsDataError) {
-  EXPECT_THROW(readGrayImage("/nonexistent/image.png"), DataError);
-}
+TEST(TargetDetection, UnreadableImageIsDataError) { EXPECT_THROW(readGrayImage("/nonexistent/image.png"), DataError); }
 
 TEST(TargetDetection, IndustrialCalibrationImages) {
-  const std::filesystem::path dir = probgrasp::test_support::repoPath("datasets/handeye/industrial_calibration_10x10/images");
+  const std::filesystem::path dir =
+      probgrasp::test_support::repoPath("datasets/handeye/industrial_calibration_10x10/images");
   const auto spec = parseTargetSpec("mcircles:10x10:0.0254");
   int found = 0;
   for (int i = 0; i < 15; ++i) {
@@ -177,7 +176,9 @@ TEST(TargetDetection, IndustrialCalibrationImages) {
     // Neighbouring model points must be neighbouring dots (about 12-25 px apart in these views).
     for (int j = 0; j < 10; ++j)
       for (int c = 0; c + 1 < 10; ++c) {
-        const double d = (det->image_points[static_cast<size_t>(j * 10 + c + 1)] - det->image_points[static_cast<size_t>(j * 10 + c)]).norm();
+        const double d = (det->image_points[static_cast<size_t>(j * 10 + c + 1)] -
+                          det->image_points[static_cast<size_t>(j * 10 + c)])
+                             .norm();
         EXPECT_GT(d, 5.0);
         EXPECT_LT(d, 40.0);
       }

@@ -9,8 +9,8 @@
 namespace probgrasp::test_support {
 
 struct CliRun {
-  int code = -1;     ///< exit code; -1 when the process did not exit normally
-  std::string out;   ///< stdout (plus stderr with with_stderr)
+  int code = -1;    ///< exit code; -1 when the process did not exit normally
+  std::string out;  ///< stdout (plus stderr with with_stderr)
 };
 
 inline CliRun runCli(const std::string& args, bool with_stderr = false) {

@@ -272,7 +272,8 @@ TEST(Controller, KnnCacheRunMatchesTreeQueryRun) {
     const Simulation a = simulate(m, with_cache, m.ready, sp), b = simulate(m, tree_only, m.ready, sp);
     ASSERT_EQ(a.steps, b.steps) << lawName(law);
     ASSERT_EQ(a.q.size(), b.q.size());
-    for (size_t i = 0; i < a.q.size(); ++i) ASSERT_LT((a.q[i] - b.q[i]).norm(), 1e-9) << lawName(law) << " sample " << i;
+    for (size_t i = 0; i < a.q.size(); ++i)
+      ASSERT_LT((a.q[i] - b.q[i]).norm(), 1e-9) << lawName(law) << " sample " << i;
     EXPECT_DOUBLE_EQ(a.min_distance_rad, b.min_distance_rad);
     EXPECT_EQ(a.knn_queries, static_cast<size_t>(a.steps));
     EXPECT_EQ(b.knn_cache_hits, 0u);

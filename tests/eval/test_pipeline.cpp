@@ -55,7 +55,8 @@ fs::path writeFixture(const std::string& name, double noise_m, bool with_gt, boo
   std::normal_distribution<double> n(0.0, 1.0);
   for (int i = 0; i < 6; ++i) {
     const double az = i * M_PI / 3, el = 60.0 * M_PI / 180;
-    const Eigen::Vector3d eye(0.25 * std::cos(el) * std::cos(az), 0.25 * std::cos(el) * std::sin(az), 0.25 * std::sin(el));
+    const Eigen::Vector3d eye(0.25 * std::cos(el) * std::cos(az), 0.25 * std::cos(el) * std::sin(az),
+                              0.25 * std::sin(el));
     DepthFrame f;
     f.index = i;
     f.T_W_C = lookAt(eye, {0, 0, 0.015});

@@ -105,7 +105,8 @@ TEST(Table, SceneMeanAveragesPerSceneValues) {
 TEST(Table, GoldenFiles) {
   const auto rs = fixture();
   for (auto kind : {TableKind::Reconstruction, TableKind::Uncertainty})
-    for (auto [fmt, ext] : {std::pair{TableFormat::Markdown, "md"}, {TableFormat::Csv, "csv"}, {TableFormat::Latex, "tex"}}) {
+    for (auto [fmt, ext] :
+         {std::pair{TableFormat::Markdown, "md"}, {TableFormat::Csv, "csv"}, {TableFormat::Latex, "tex"}}) {
       TableOptions o;
       o.kind = kind;
       o.format = fmt;

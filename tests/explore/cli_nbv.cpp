@@ -21,7 +21,9 @@ namespace fs = std::filesystem;
 namespace {
 
 using probgrasp::test_support::CliRun;
-CliRun run(const std::string& args, bool with_stderr = false) { return probgrasp::test_support::runCli(args, with_stderr); }
+CliRun run(const std::string& args, bool with_stderr = false) {
+  return probgrasp::test_support::runCli(args, with_stderr);
+}
 
 std::string slurp(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);
@@ -47,13 +49,15 @@ struct Scene {
 
 // `frames` sensor frames at the one view (frames_per_view, each with its own noise).
 Scene makeScene(int frames) {
-  const std::string spec = "\"synth:tabletop?object=cylinder&views=1&seed=1&frames_per_view=" + std::to_string(frames) + "\"";
+  const std::string spec =
+      "\"synth:tabletop?object=cylinder&views=1&seed=1&frames_per_view=" + std::to_string(frames) + "\"";
   Scene out;
   const fs::path dir = scratch() / ("frames" + std::to_string(frames));
   fs::create_directories(dir);
   out.volume = dir / "one_view.pgv";
   const CliRun fuse = run(std::string("fuse ") + spec + " --out-volume " + out.volume.string() + " --out-cloud " +
-                          (dir / "one_view.ply").string() + " --out " + (dir / "fuse.json").string(), true);
+                              (dir / "one_view.ply").string() + " --out " + (dir / "fuse.json").string(),
+                          true);
   EXPECT_EQ(fuse.code, 0) << fuse.out;
   const CliRun conv = run(std::string("dataset convert ") + spec + " --out " + (dir / "plain").string(), true);
   EXPECT_EQ(conv.code, 0) << conv.out;
@@ -113,8 +117,8 @@ void expectFarSide(const Scene& s, const std::string& gain, const std::string& e
   ASSERT_TRUE(j.at("chosen").is_number()) << gain;
   const nlohmann::json& c = j.at("candidates").at(j.at("chosen").get<size_t>());
   const double px = c.at("position_m").at(0).get<double>() - cx, py = c.at("position_m").at(1).get<double>() - cy;
-  EXPECT_LT(px * cam_x + py * cam_y, 0.0) << gain << ": chose phi " << c.at("phi_deg") << " for a camera at (" << cam_x
-                                          << ", " << cam_y << ")";
+  EXPECT_LT(px * cam_x + py * cam_y, 0.0)
+      << gain << ": chose phi " << c.at("phi_deg") << " for a camera at (" << cam_x << ", " << cam_y << ")";
   EXPECT_EQ(j.at("candidates").size(), 16u);
   EXPECT_EQ(j.at("gain"), gain);
   EXPECT_TRUE(j.at("gain_meaning").is_string());
@@ -172,13 +176,15 @@ TEST(NbvCli, BadInputExitCodesAndNoPartialOutput) {
   std::ofstream(bad_pose) << "1 0 0 0\n0 2 0 0\n0 0 1 0\n0 0 0 1\n";
   const Scene& s = scene();
   CliRun r = run("nbv --volume " + s.volume.string() + " --bbox " + s.bbox + " --camera-pose " + bad_pose.string() +
-                     " --out " + out.string(), true);
+                     " --out " + out.string(),
+                 true);
   EXPECT_EQ(r.code, 1) << r.out;
   EXPECT_NE(r.out.find("bad_pose.txt"), std::string::npos) << r.out;
   EXPECT_FALSE(fs::exists(out));
   // A box outside the volume: usage error naming --bbox.
   r = run("nbv --volume " + s.volume.string() + " --bbox 3,3,3,3.1,3.1,3.1 --camera-pose " + s.pose.string() +
-              " --out " + out.string(), true);
+              " --out " + out.string(),
+          true);
   EXPECT_EQ(r.code, 2) << r.out;
   EXPECT_NE(r.out.find("--bbox"), std::string::npos) << r.out;
   EXPECT_FALSE(fs::exists(out));
@@ -188,7 +194,9 @@ TEST(NbvCli, BadInputExitCodesAndNoPartialOutput) {
   r = run(nbvArgs("--gamma 3 --out " + out.string()), true);
   EXPECT_EQ(r.code, 2) << r.out;
   EXPECT_NE(r.out.find("--gamma"), std::string::npos) << r.out;
-  r = run("nbv --volume " + (scratch() / "missing.pgv").string() + " --bbox 0,0,0,1,1,1 --camera-pose " + s.pose.string(), true);
+  r = run(
+      "nbv --volume " + (scratch() / "missing.pgv").string() + " --bbox 0,0,0,1,1,1 --camera-pose " + s.pose.string(),
+      true);
   EXPECT_EQ(r.code, 1) << r.out;
   EXPECT_NE(r.out.find("missing.pgv"), std::string::npos) << r.out;
   r = run(nbvArgs("--q 0,0,0 --out " + out.string()), true);
@@ -199,6 +207,7 @@ TEST(NbvCli, BadInputExitCodesAndNoPartialOutput) {
 TEST(NbvCli, HelpNamesEveryFlagWithUnits) {
   const CliRun r = run("nbv --help");
   EXPECT_EQ(r.code, 0);
-  for (const char* flag : {"--volume", "--bbox", "--camera-pose", "--gain", "--out-ply", "--robot", "--hand-eye", "--gamma", "[m]", "[rad]", "[deg]"})
+  for (const char* flag : {"--volume", "--bbox", "--camera-pose", "--gain", "--out-ply", "--robot", "--hand-eye",
+                           "--gamma", "[m]", "[rad]", "[deg]"})
     EXPECT_NE(r.out.find(flag), std::string::npos) << flag;
 }

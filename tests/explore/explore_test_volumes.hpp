@@ -23,8 +23,10 @@ inline Eigen::AlignedBox3d objectBox(double cx) {
 }
 
 inline double sceneSdf(const Eigen::Vector3d& p, double cx) {
-  const double q[3] = {std::abs(p.x() - cx) - kHalf[0], std::abs(p.y()) - kHalf[1], std::abs(p.z() - kHalf[2]) - kHalf[2]};
-  const double out = std::sqrt(std::pow(std::max(q[0], 0.0), 2) + std::pow(std::max(q[1], 0.0), 2) + std::pow(std::max(q[2], 0.0), 2));
+  const double q[3] = {std::abs(p.x() - cx) - kHalf[0], std::abs(p.y()) - kHalf[1],
+                       std::abs(p.z() - kHalf[2]) - kHalf[2]};
+  const double out =
+      std::sqrt(std::pow(std::max(q[0], 0.0), 2) + std::pow(std::max(q[1], 0.0), 2) + std::pow(std::max(q[2], 0.0), 2));
   const double in = std::min(std::max(q[0], std::max(q[1], q[2])), 0.0);
   return std::min(out + in, p.z());
 }
@@ -45,7 +47,9 @@ inline bool rayMeetsBox(const Eigen::Vector3d& p, const Eigen::Vector3d& d, cons
   return t0 <= t1;
 }
 
-inline Eigen::Vector3d seenDirection(int seen_from) { return Eigen::Vector3d(seen_from * std::sqrt(0.5), 0.0, std::sqrt(0.5)); }
+inline Eigen::Vector3d seenDirection(int seen_from) {
+  return Eigen::Vector3d(seen_from * std::sqrt(0.5), 0.0, std::sqrt(0.5));
+}
 
 inline fusion::TsdfVolume halfObservedBox(double cx, int seen_from) {
   const Eigen::AlignedBox3d box(Eigen::Vector3d(cx - 0.15, -0.15, -0.03), Eigen::Vector3d(cx + 0.15, 0.15, 0.27));
@@ -60,8 +64,9 @@ inline fusion::TsdfVolume halfObservedBox(double cx, int seen_from) {
         const Eigen::AlignedBox3d inner(objectBox(cx).min().array() + kXi, objectBox(cx).max().array() - kXi);
         const bool shadow = p.z() < -kXi || rayMeetsBox(p, seenDirection(seen_from), inner);
         fusion::VoxelValue v{0.f, 0.f, 0.81f, 0.0375f};  // unknown
-        if (!shadow && sdf >= kXi) v.mu = nan;        // free
-        else if (!shadow && sdf > -kXi) {              // the measured band
+        if (!shadow && sdf >= kXi)
+          v.mu = nan;                      // free
+        else if (!shadow && sdf > -kXi) {  // the measured band
           v.mu = static_cast<float>(sdf / kXi);
           v.W = 5.f;
         }
@@ -73,7 +78,8 @@ inline fusion::TsdfVolume halfObservedBox(double cx, int seen_from) {
 
 /// The camera that "saw" the volume: 0.4 m from the box centre on the seen side, 45 deg up.
 inline Transform seeingCamera(double cx, int seen_from) {
-  return explore::candidatePose(objectBox(cx).center(), 3.14159265358979323846 / 4, seen_from > 0 ? 0.0 : 3.14159265358979323846, 0.4);
+  return explore::candidatePose(objectBox(cx).center(), 3.14159265358979323846 / 4,
+                                seen_from > 0 ? 0.0 : 3.14159265358979323846, 0.4);
 }
 
 }  // namespace probgrasp::explore_test

@@ -121,7 +121,8 @@ TEST(RayBox, ObliqueMissesAndBruteForce) {
   int hits = 0;
   for (int n = 0; n < 300; ++n) {
     const Eigen::Vector3d o(uniform(rng, -1, 1), uniform(rng, -1, 1), uniform(rng, -1, 1));
-    const Eigen::Vector3d d = Eigen::Vector3d(uniform(rng, -1, 1), uniform(rng, -1, 1), uniform(rng, -1, 1)).normalized();
+    const Eigen::Vector3d d =
+        Eigen::Vector3d(uniform(rng, -1, 1), uniform(rng, -1, 1), uniform(rng, -1, 1)).normalized();
     const RayInterval i = intersectRayBox(o, d, box);
     // Sample the line densely: inside exactly on [d_min, d_max].
     double lo = INFINITY, hi = -INFINITY;

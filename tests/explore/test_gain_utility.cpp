@@ -22,12 +22,14 @@ fusion::VoxelValue voxel(float mu, float W) { return {mu, W, 0.f, 0.f}; }
 TEST(Gain, Eq68EntropyByHand) {
   EXPECT_NEAR(gaussianEntropy(1.0), 1.4189385332046727, 1e-15);  // 1/2 ln(2 pi) + 1/2
   // W = 4 with the prior sigma0^2 = 1: sigma^2 = 1 / 5, H = 1/2 ln(1.2566371) + 1/2 = 0.6142196
-  EXPECT_NEAR(voxelGainValue(GainKind::AverageEntropy, voxel(0.3f, 4.f), 1.0), 0.5 * std::log(2 * kPi / 5) + 0.5, 1e-12);
+  EXPECT_NEAR(voxelGainValue(GainKind::AverageEntropy, voxel(0.3f, 4.f), 1.0), 0.5 * std::log(2 * kPi / 5) + 0.5,
+              1e-12);
   EXPECT_NEAR(voxelGainValue(GainKind::AverageEntropy, voxel(0.3f, 4.f), 1.0), 0.6142196, 1e-6);
   // A wide prior leaves eq 68's 1/W: W = 4, sigma0^2 = 1e12: H = 1/2 ln(pi / 2) + 1/2 = 0.7257913526
   EXPECT_NEAR(voxelGainValue(GainKind::SummedEntropy, voxel(-0.3f, 4.f), 1e12), 0.7257913526447274, 1e-9);
   // Unknown: the prior variance 1.81: 1/2 ln(2 pi 1.81) + 1/2 = 1/2 ln(11.3725654) + 1/2 = 1.7156020
-  EXPECT_NEAR(voxelGainValue(GainKind::AverageEntropy, voxel(0.f, 0.f), 1.81), 0.5 * std::log(2 * kPi * 1.81) + 0.5, 1e-15);
+  EXPECT_NEAR(voxelGainValue(GainKind::AverageEntropy, voxel(0.f, 0.f), 1.81), 0.5 * std::log(2 * kPi * 1.81) + 0.5,
+              1e-15);
   EXPECT_NEAR(voxelGainValue(GainKind::AverageEntropy, voxel(0.f, 0.f), 1.81), 1.7156020, 1e-6);
   // Differential entropy is negative for W + 1 > 2 pi e = 17.08.
   EXPECT_LT(voxelGainValue(GainKind::AverageEntropy, voxel(0.1f, 16.2f), 1.0), 0.0);
@@ -57,19 +59,23 @@ TEST(Gain, Eq67CombinesAndNamesParse) {
 
 TEST(Gain, PosteriorVarianceAndMeaning) {
   EXPECT_DOUBLE_EQ(posteriorVariance(0.0, 1.81), 1.81);
-  EXPECT_DOUBLE_EQ(posteriorVariance(4.0, 1.0), 0.2);     // 1 / (4 + 1)
+  EXPECT_DOUBLE_EQ(posteriorVariance(4.0, 1.0), 0.2);          // 1 / (4 + 1)
   EXPECT_DOUBLE_EQ(posteriorVariance(0.02, 1.0), 1.0 / 1.02);  // a grazing D435 measurement: about the prior
   // More weight, less entropy, and unknown is the most uncertain.
-  EXPECT_GT(voxelGainValue(GainKind::AverageEntropy, voxel(0.f, 0.f), 1.0), voxelGainValue(GainKind::AverageEntropy, voxel(0.2f, 0.01f), 1.0));
+  EXPECT_GT(voxelGainValue(GainKind::AverageEntropy, voxel(0.f, 0.f), 1.0),
+            voxelGainValue(GainKind::AverageEntropy, voxel(0.2f, 0.01f), 1.0));
   // The meaning names the variance for proposed and the weight count for the others.
-  EXPECT_NE(gainMeaning(GainKind::AverageEntropy, fusion::Variant::Proposed).find("posterior variance"), std::string::npos);
-  EXPECT_NE(gainMeaning(GainKind::AverageEntropy, fusion::Variant::BylowConst).find("no variance meaning"), std::string::npos);
+  EXPECT_NE(gainMeaning(GainKind::AverageEntropy, fusion::Variant::Proposed).find("posterior variance"),
+            std::string::npos);
+  EXPECT_NE(gainMeaning(GainKind::AverageEntropy, fusion::Variant::BylowConst).find("no variance meaning"),
+            std::string::npos);
 }
 
 TEST(Utility, Eq71GreatCircleByHand) {
   const Eigen::Vector3d c(0.5, 0, 0.1);
   EXPECT_NEAR(greatCircleCost(c, c + Eigen::Vector3d(1, 0, 0), c + Eigen::Vector3d(0, 2, 0)), kPi / 2, 1e-15);
-  EXPECT_NEAR(greatCircleCost(c, c + Eigen::Vector3d(1, 1, 1), c + Eigen::Vector3d(3, 3, 3)), 0.0, 1e-15);  // radius ignored
+  EXPECT_NEAR(greatCircleCost(c, c + Eigen::Vector3d(1, 1, 1), c + Eigen::Vector3d(3, 3, 3)), 0.0,
+              1e-15);  // radius ignored
   EXPECT_NEAR(greatCircleCost(c, c + Eigen::Vector3d(0, 0, 1), c + Eigen::Vector3d(0, 0, -0.2)), kPi, 1e-15);
   EXPECT_EQ(greatCircleCost(c, c, c + Eigen::Vector3d(1, 0, 0)), 0.0);
 }

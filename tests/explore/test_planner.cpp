@@ -6,8 +6,8 @@
 #include <fstream>
 
 #include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
 #include <yaml-cpp/yaml.h>
+#include <nlohmann/json.hpp>
 
 #include "explore_test_volumes.hpp"
 #include "probgrasp/core/error.hpp"
@@ -20,7 +20,8 @@ using namespace probgrasp::explore;
 using namespace probgrasp::explore_test;
 
 namespace {
-const GainKind kGains[] = {GainKind::AverageEntropy, GainKind::SummedEntropy, GainKind::RearSide, GainKind::UnknownCount};
+const GainKind kGains[] = {GainKind::AverageEntropy, GainKind::SummedEntropy, GainKind::RearSide,
+                           GainKind::UnknownCount};
 
 fusion::FusionParams proposed() {
   fusion::FusionParams fp;
@@ -42,8 +43,8 @@ TEST(Planner, NbvOfAHalfObservedBoxIsOnItsUnobservedSide) {
       const NbvResult r = planner.plan(vol, proposed(), seeingCamera(cx, seen), g);
       ASSERT_GE(r.chosen, 0) << gainName(g);
       const CandidateResult& c = *r.chosenCandidate();
-      EXPECT_LT(sideOf(c, cx) * seen, 0.0) << gainName(g) << " seen from " << seen << " chose phi "
-                                           << c.view.phi_rad * 180 / 3.14159265358979323846;
+      EXPECT_LT(sideOf(c, cx) * seen, 0.0)
+          << gainName(g) << " seen from " << seen << " chose phi " << c.view.phi_rad * 180 / 3.14159265358979323846;
       EXPECT_GT(c.visible_voxels, 0);
       EXPECT_EQ(r.ranking.front(), r.chosen);
     }
@@ -111,7 +112,7 @@ TEST(Planner, PreparedRaysAreKeptAcrossCalls) {
   for (size_t i = 0; i < a.candidates.size(); ++i) {
     EXPECT_EQ(a.candidates[i].rays, static_cast<int64_t>(planner.rays(i).size()));
     EXPECT_GT(a.candidates[i].rays, 0);
-    EXPECT_LT(a.candidates[i].rays, 64 * 48);  // only rays meeting the box are kept
+    EXPECT_LT(a.candidates[i].rays, 64 * 48);               // only rays meeting the box are kept
     EXPECT_EQ(a.candidates[i].gain, b.candidates[i].gain);  // the gain does not depend on the camera...
   }
   EXPECT_NE(a.candidates[0].cost_rad, b.candidates[0].cost_rad);  // ...the cost does
@@ -144,7 +145,8 @@ TEST(Planner, UnreachableCandidatesAreNeverChosen) {
   }
   ASSERT_GT(reachable, 0);
   ASSERT_LT(reachable, static_cast<int>(r.candidates.size()));
-  ASSERT_FALSE(r.candidates[static_cast<size_t>(r.ranking.front())].reachable) << "the test needs an unreachable best view";
+  ASSERT_FALSE(r.candidates[static_cast<size_t>(r.ranking.front())].reachable)
+      << "the test needs an unreachable best view";
   ASSERT_GE(r.chosen, 0);
   EXPECT_TRUE(r.chosenCandidate()->reachable);
   for (int i : r.ranking) {
@@ -174,9 +176,15 @@ TEST(Planner, BadInputIsAClearError) {
   };
   const Intrinsics k = defaultSensorIntrinsics();
   // No overlap with the volume.
-  throwsNaming([&] { ViewPlanner(grid, Eigen::AlignedBox3d(Eigen::Vector3d(2, 2, 2), Eigen::Vector3d(2.1, 2.1, 2.1)), k); }, "bbox");
+  throwsNaming(
+      [&] { ViewPlanner(grid, Eigen::AlignedBox3d(Eigen::Vector3d(2, 2, 2), Eigen::Vector3d(2.1, 2.1, 2.1)), k); },
+      "bbox");
   // Reaching outside the volume (the workspace).
-  throwsNaming([&] { ViewPlanner(grid, Eigen::AlignedBox3d(Eigen::Vector3d(0.3, -0.03, 0.0), Eigen::Vector3d(0.45, 0.03, 0.1)), k); }, "bbox");
+  throwsNaming(
+      [&] {
+        ViewPlanner(grid, Eigen::AlignedBox3d(Eigen::Vector3d(0.3, -0.03, 0.0), Eigen::Vector3d(0.45, 0.03, 0.1)), k);
+      },
+      "bbox");
   // A camera pose that is not a rotation.
   const ViewPlanner planner(grid, objectBox(cx), k);
   Transform bad = seeingCamera(cx, +1);

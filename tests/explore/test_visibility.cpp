@@ -30,21 +30,25 @@ fusion::TsdfVolume fig35Volume() {
   fusion::TsdfVolume vol(Eigen::AlignedBox3d(Eigen::Vector3d::Zero(), Eigen::Vector3d(2.0, 0.5, 2.0)), kH, 2 * kH,
                          {0.f, 0.f}, 1e9, /*dense=*/true);
   EXPECT_EQ(vol.voxelDims(), Eigen::Vector3i(32, 8, 32));
-  auto set = [&](int x, int y, int z, float mu, float W) { vol.setVoxel({x, y, z}, fusion::VoxelValue{mu, W, 0.f, 0.f}); };
+  auto set = [&](int x, int y, int z, float mu, float W) {
+    vol.setVoxel({x, y, z}, fusion::VoxelValue{mu, W, 0.f, 0.f});
+  };
   for (int z = 0; z < 32; ++z)
     for (int y = 0; y < 8; ++y)
       for (int x = 0; x < 32; ++x) {
-        if (z < 9 && x >= 12) set(x, y, z, 0.f, 0.f);  // unknown: object interior and shadow
-        else set(x, y, z, kNaN, 0.f);                  // known free
+        if (z < 9 && x >= 12)
+          set(x, y, z, 0.f, 0.f);  // unknown: object interior and shadow
+        else
+          set(x, y, z, kNaN, 0.f);  // known free
       }
   for (int y = 0; y < 8; ++y) {
-    for (int x = 11; x < 21; ++x) set(x, y, 9, 0.5f, 1.f);  // top: positive band
+    for (int x = 11; x < 21; ++x) set(x, y, 9, 0.5f, 1.f);   // top: positive band
     for (int x = 12; x < 21; ++x) set(x, y, 8, -0.5f, 1.f);  // top: negative band
     for (int z = 0; z < 9; ++z) {
       set(11, y, z, 0.5f, 1.f);   // left: positive band
       set(12, y, z, -0.5f, 1.f);  // left: negative band
     }
-    set(14, y, 10, 1.f, 3.f);     // t = 1 (a clamped traditional voxel): neither marked nor a surface
+    set(14, y, 10, 1.f, 3.f);  // t = 1 (a clamped traditional voxel): neither marked nor a surface
   }
   set(28, 5, 4, 0.5f, 1.f);
   set(27, 5, 4, -0.5f, 1.f);
@@ -89,8 +93,8 @@ TEST(Visibility, BoxRegionIsTheVoxelCentresInsideTheBbox) {
 }
 
 TEST(Visibility, VoxelClasses) {
-  EXPECT_EQ(voxelClass(kNaN, 0.f), 2);    // known free reads as t = +1
-  EXPECT_EQ(voxelClass(0.3f, 0.f), 0);    // W = 0: unknown, whatever mu holds
+  EXPECT_EQ(voxelClass(kNaN, 0.f), 2);  // known free reads as t = +1
+  EXPECT_EQ(voxelClass(0.3f, 0.f), 0);  // W = 0: unknown, whatever mu holds
   EXPECT_EQ(voxelClass(-0.3f, 2.f), -1);
   EXPECT_EQ(voxelClass(0.3f, 2.f), 1);
   EXPECT_EQ(voxelClass(1.0f, 2.f), 2);
@@ -126,8 +130,9 @@ TEST(Visibility, RaysMissingTheBoxArePreparedAsNothing) {
   const auto vol = fig35Volume();
   const GridGeometry grid = GridGeometry::of(vol);
   const BoxRegion region = boxRegion(grid, fig35Bbox());
-  EXPECT_FALSE(prepareRay(grid, region, Eigen::Vector3d(5 * kH, 3.5 * kH, 40 * kH), {0, 0, -1}));     // beside the box
-  EXPECT_FALSE(prepareRay(grid, region, Eigen::Vector3d(14.5 * kH, 3.5 * kH, 40 * kH), {0, 0, 1}));   // box behind the camera
+  EXPECT_FALSE(prepareRay(grid, region, Eigen::Vector3d(5 * kH, 3.5 * kH, 40 * kH), {0, 0, -1}));  // beside the box
+  EXPECT_FALSE(
+      prepareRay(grid, region, Eigen::Vector3d(14.5 * kH, 3.5 * kH, 40 * kH), {0, 0, 1}));  // box behind the camera
   // A ray from inside the volume starts at the focal point (d >= 0), not at the volume face.
   const auto inside = prepareRay(grid, region, Eigen::Vector3d(14.5 * kH, 3.5 * kH, 20 * kH), {0, 0, -1});
   ASSERT_TRUE(inside);

@@ -2,9 +2,9 @@
 // trip, truncated, foreign, corrupt), PLY round trip, ray casting.
 #include <cstring>
 #include <filesystem>
-#include <limits>
 #include <fstream>
 #include <iterator>
+#include <limits>
 
 #include <gtest/gtest.h>
 
@@ -265,7 +265,8 @@ TEST(Mesh, MarchingCubesOfAFusedSphereLiesOnTheSphere) {
   for (size_t t = 0; t < m.mesh.triangleCount(); ++t) {
     const Eigen::Vector3d ctr = (m.mesh.vertices[m.mesh.triangles[t][0]].cast<double>() +
                                  m.mesh.vertices[m.mesh.triangles[t][1]].cast<double>() +
-                                 m.mesh.vertices[m.mesh.triangles[t][2]].cast<double>()) / 3;
+                                 m.mesh.vertices[m.mesh.triangles[t][2]].cast<double>()) /
+                                3;
     wind += m.mesh.faceNormal(t).cast<double>().dot((ctr - c).normalized()) > 0 ? 1 : 0;
   }
   EXPECT_LT(err / m.mesh.vertexCount(), 0.25 * 0.002);

@@ -57,7 +57,7 @@ TEST(IncidenceEstimate, WindowTamesEnsensoLevelNoise) {
   const double err1 = medianAbsError(depth, k, n, 1);
   const double err3 = medianAbsError(depth, k, n, 3);
   std::printf("median |theta error|: r=1 %.4f rad, r=3 %.4f rad\n", err1, err3);
-  EXPECT_GT(err1, 0.1);            // +-1 px differences: about 0.13 rad off here
-  EXPECT_LT(err3, 0.5 * err1);     // the window helps at least 2x
-  EXPECT_LT(err3, 0.06);           // and lands within ~3.5 deg
+  EXPECT_GT(err1, 0.1);         // +-1 px differences: about 0.13 rad off here
+  EXPECT_LT(err3, 0.5 * err1);  // the window helps at least 2x
+  EXPECT_LT(err3, 0.06);        // and lands within ~3.5 deg
 }

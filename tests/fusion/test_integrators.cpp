@@ -307,8 +307,8 @@ TEST(Integrators, DepthSizeMismatchIsADataError) {
 }
 
 TEST(Variants, NamesRoundTripAndUnknownIsAUsageError) {
-  for (Variant v : {Variant::Proposed, Variant::SensorModel, Variant::BylowExp, Variant::BylowLin,
-                    Variant::BylowConst, Variant::Traditional, Variant::Open3D, Variant::Open3DScalable})
+  for (Variant v : {Variant::Proposed, Variant::SensorModel, Variant::BylowExp, Variant::BylowLin, Variant::BylowConst,
+                    Variant::Traditional, Variant::Open3D, Variant::Open3DScalable})
     EXPECT_EQ(parseVariant(variantName(v)), v);
   EXPECT_THROW(parseVariant("kinfu"), UsageError);
   EXPECT_TRUE(usesSigmaThreshold(Variant::Proposed));

@@ -5,8 +5,8 @@
 #include <cmath>
 #include <random>
 
-#include <Eigen/QR>
 #include <gtest/gtest.h>
+#include <Eigen/QR>
 #include <nlohmann/json.hpp>
 
 #include "probgrasp/core/error.hpp"
@@ -65,16 +65,17 @@ TEST(PointToPlaneStep, MatchesAnIndependentSolveOfEq17) {
     src.push_back(p.cast<float>());
     dst.push_back(q.cast<float>());
     nrm.push_back(n.cast<float>());
-    const Eigen::Vector3d ps = src.back().cast<double>(), qs = dst.back().cast<double>(), ns = nrm.back().cast<double>();
+    const Eigen::Vector3d ps = src.back().cast<double>(), qs = dst.back().cast<double>(),
+                          ns = nrm.back().cast<double>();
     A.row(i).head<3>() = ps.cross(ns).transpose();
     A.row(i).tail<3>() = ns.transpose();
     b(i) = (qs - ps).dot(ns);
   }
   const Eigen::VectorXd x = A.colPivHouseholderQr().solve(b);
-  const Eigen::Matrix3d R = (Eigen::AngleAxisd(x(2), Eigen::Vector3d::UnitZ()) *
-                             Eigen::AngleAxisd(x(1), Eigen::Vector3d::UnitY()) *
-                             Eigen::AngleAxisd(x(0), Eigen::Vector3d::UnitX()))
-                                .toRotationMatrix();
+  const Eigen::Matrix3d R =
+      (Eigen::AngleAxisd(x(2), Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(x(1), Eigen::Vector3d::UnitY()) *
+       Eigen::AngleAxisd(x(0), Eigen::Vector3d::UnitX()))
+          .toRotationMatrix();
   const Transform step = pointToPlaneStep(src, dst, nrm);
   // PCL accumulates A^T A in double but forms each row's products in float: 1e-7 relative.
   EXPECT_LT((step.linear() - R).cwiseAbs().maxCoeff(), 1e-6);
@@ -94,8 +95,8 @@ TEST(IcpRefinement, RecoversA4mm1degPerturbation) {
   for (int view : {5, 7}) {
     const Transform truth = scenes::tabletopView(view);
     const DepthFrame f = scenes::makeFrame(k, truth, scene, view);
-    const Transform reported = scenes::perturb(truth, 0.004 * Eigen::Vector3d(1, -2, 1).normalized(),
-                                               Eigen::Vector3d(-1, 1, 2), 1.0 * kDeg);
+    const Transform reported =
+        scenes::perturb(truth, 0.004 * Eigen::Vector3d(1, -2, 1).normalized(), Eigen::Vector3d(-1, 1, 2), 1.0 * kDeg);
     ASSERT_NEAR((reported.translation() - truth.translation()).norm(), 0.004, 1e-12);
     ASSERT_NEAR(rotationError(reported, truth), 1.0 * kDeg, 1e-12);
     const IcpResult r = alignToModel(integ->volume(), f.depth, k, reported, p, 0.05, 3.0);
@@ -130,7 +131,8 @@ TEST(IcpRefinement, TooFewInliersLeavesThePoseUnchanged) {
   // An empty model (nothing fused yet): no ray-cast surface at all.
   static const sensor::ConstantModel noise(0.0005);
   const auto empty = makeIntegrator(tabletopParams(), noise);
-  const IcpResult e = alignToModel(empty->volume(), scenes::makeFrame(k, reported, scene).depth, k, reported, p, 0.05, 3.0);
+  const IcpResult e =
+      alignToModel(empty->volume(), scenes::makeFrame(k, reported, scene).depth, k, reported, p, 0.05, 3.0);
   EXPECT_FALSE(e.applied);
   EXPECT_EQ(e.model_pixels, 0u);
   EXPECT_TRUE(e.T_W_C.isApprox(reported, 0.0));
@@ -143,9 +145,10 @@ TEST(IcpRefinement, APlaneAloneIsDegenerateAndLeavesThePoseUnchanged) {
   const auto integ = fuseTrueViews(floor, 3);
   const Intrinsics k = scenes::tabletopIntrinsics();
   const Transform truth = scenes::tabletopView(4);
-  const Transform reported = scenes::perturb(truth, Eigen::Vector3d(0.002, 0.001, 0), Eigen::Vector3d::UnitZ(), 0.5 * kDeg);
-  const IcpResult r = alignToModel(integ->volume(), scenes::makeFrame(k, truth, floor).depth, k, reported, IcpParams{},
-                                   0.05, 3.0);
+  const Transform reported =
+      scenes::perturb(truth, Eigen::Vector3d(0.002, 0.001, 0), Eigen::Vector3d::UnitZ(), 0.5 * kDeg);
+  const IcpResult r =
+      alignToModel(integ->volume(), scenes::makeFrame(k, truth, floor).depth, k, reported, IcpParams{}, 0.05, 3.0);
   EXPECT_FALSE(r.applied);
   EXPECT_TRUE(r.T_W_C.isApprox(reported, 0.0));
   EXPECT_NE(r.status.find("degenerate"), std::string::npos) << r.status;
@@ -190,8 +193,13 @@ TEST(PoseRefiner, FirstFrameDefinesTheModelAndTheCorrectionRuns) {
 
 TEST(PoseRefinementParams, ConfigKeysAndValidation) {
   FusionParams p;
-  applyFusionConfig(p, {{"refine_poses", "icp"}, {"icp_iterations", 3}, {"icp_max_distance_m", 0.005},
-                        {"icp_max_normal_angle_deg", 20}, {"icp_min_inliers", 100}, {"icp_pixel_stride", 1}},
+  applyFusionConfig(p,
+                    {{"refine_poses", "icp"},
+                     {"icp_iterations", 3},
+                     {"icp_max_distance_m", 0.005},
+                     {"icp_max_normal_angle_deg", 20},
+                     {"icp_min_inliers", 100},
+                     {"icp_pixel_stride", 1}},
                     "test");
   EXPECT_EQ(p.refine_poses, PoseRefinement::Icp);
   EXPECT_EQ(p.icp.iterations, 3);

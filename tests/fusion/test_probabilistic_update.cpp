@@ -6,9 +6,9 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "../common/repo_data.hpp"
 #include "probgrasp/core/random.hpp"
 #include "probgrasp/fusion/probabilistic_update.hpp"
-#include "../common/repo_data.hpp"
 
 using namespace probgrasp;
 using namespace probgrasp::fusion;
@@ -24,8 +24,9 @@ TEST(ProbabilisticUpdate, MatchesGoldenStatesInDoubleAndFloat) {
       probabilisticUpdate(d, t, s2);
       probabilisticUpdate(f, static_cast<float>(t), static_cast<float>(s2));
       const auto& ref = seq["states"][i];
-      for (auto [name, got, gotf] : {std::tuple{"mu", d.mu, double(f.mu)}, std::tuple{"tau_sq", d.tau_sq, double(f.tau_sq)},
-                                     std::tuple{"v", d.v, double(f.v)}, std::tuple{"W", d.W, double(f.W)}}) {
+      for (auto [name, got, gotf] :
+           {std::tuple{"mu", d.mu, double(f.mu)}, std::tuple{"tau_sq", d.tau_sq, double(f.tau_sq)},
+            std::tuple{"v", d.v, double(f.v)}, std::tuple{"W", d.W, double(f.W)}}) {
         const double want = ref[name];
         EXPECT_NEAR(got, want, 1e-12 * std::max(1.0, std::abs(want))) << seq["name"] << " step " << i << " " << name;
         EXPECT_NEAR(gotf, want, 2e-5 * std::max(1.0, std::abs(want))) << seq["name"] << " step " << i << " " << name;

@@ -37,7 +37,8 @@ std::optional<double> sceneHit(const Eigen::Vector3d& o, const Eigen::Vector3d& 
 
 Transform view(int i) {
   const double phi = 1.1 * i;
-  const Eigen::Vector3d eye = kCentre + 0.25 * Eigen::Vector3d(0.5 * std::cos(phi), 0.5 * std::sin(phi), 1.0).normalized();
+  const Eigen::Vector3d eye =
+      kCentre + 0.25 * Eigen::Vector3d(0.5 * std::cos(phi), 0.5 * std::sin(phi), 1.0).normalized();
   return scenes::lookAt(eye, kCentre, Eigen::Vector3d::UnitX());
 }
 
@@ -113,7 +114,8 @@ Coverage coverage(Variant variant) {
   p.variant = variant;
   p.voxel_size_m = kVoxel;
   p.truncation_m = 3 * kVoxel;
-  p.bounds = Eigen::AlignedBox3d(kCentre - Eigen::Vector3d::Constant(0.035), kCentre + Eigen::Vector3d::Constant(0.035));
+  p.bounds =
+      Eigen::AlignedBox3d(kCentre - Eigen::Vector3d::Constant(0.035), kCentre + Eigen::Vector3d::Constant(0.035));
   p.allocation = "sparse";
   auto integ = makeIntegrator(p, noise);
   for (int i = 0; i < 4; ++i) integ->integrate(scenes::makeFrame(k, view(i), sceneHit, i), k);
@@ -158,8 +160,8 @@ void expectCoverage(Variant variant) {
   EXPECT_LT(e[e.size() * 95 / 100], 0.5 * kVoxel) << variantName(variant) << " 95th percentile depth error";
   EXPECT_LT(e[e.size() * 99 / 100], 2 * kVoxel) << variantName(variant) << " 99th percentile depth error";
   std::printf("%s: %zu of %zu hit, error percentiles 50/95/99/max %.3f %.3f %.3f %.3f voxels\n",
-              variantName(variant).c_str(), c.hit, c.eligible, e[e.size() / 2] / kVoxel, e[e.size() * 95 / 100] / kVoxel,
-              e[e.size() * 99 / 100] / kVoxel, e.back() / kVoxel);
+              variantName(variant).c_str(), c.hit, c.eligible, e[e.size() / 2] / kVoxel,
+              e[e.size() * 95 / 100] / kVoxel, e[e.size() * 99 / 100] / kVoxel, e.back() / kVoxel);
 }
 
 }  // namespace

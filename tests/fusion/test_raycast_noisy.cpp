@@ -31,7 +31,8 @@ constexpr double kPlaneZ = 0.3;
 Transform view(int i) {
   const double phi = 1.1 * i;
   const Eigen::Vector3d target(0, 0, kPlaneZ);
-  const Eigen::Vector3d eye = target + 0.25 * Eigen::Vector3d(0.4 * std::cos(phi), 0.4 * std::sin(phi), 1.0).normalized();
+  const Eigen::Vector3d eye =
+      target + 0.25 * Eigen::Vector3d(0.4 * std::cos(phi), 0.4 * std::sin(phi), 1.0).normalized();
   return scenes::lookAt(eye, target, Eigen::Vector3d::UnitX());
 }
 
@@ -55,7 +56,8 @@ NoisyResult castNoisy(Variant variant, double noise_voxels) {
   p.variant = variant;
   p.voxel_size_m = kVoxel;
   p.truncation_m = 3 * kVoxel;
-  p.bounds = Eigen::AlignedBox3d(Eigen::Vector3d(-0.04, -0.04, kPlaneZ - 0.01), Eigen::Vector3d(0.04, 0.04, kPlaneZ + 0.01));
+  p.bounds =
+      Eigen::AlignedBox3d(Eigen::Vector3d(-0.04, -0.04, kPlaneZ - 0.01), Eigen::Vector3d(0.04, 0.04, kPlaneZ + 0.01));
   p.allocation = "sparse";
   auto integ = makeIntegrator(p, noise_model);
   std::mt19937_64 rng(42);
@@ -91,15 +93,16 @@ NoisyResult castNoisy(Variant variant, double noise_voxels) {
   std::vector<double> c_abs, c_signed;
   for (const SurfacePoint& s : integ->extractSurface({})) {
     if (std::abs(s.position.x()) > 0.02 || std::abs(s.position.y()) > 0.02) continue;  // away from the band's rim
-    const double behind = (kPlaneZ - double(s.position.z())) / kVoxel;  // cameras above: lower = behind
+    const double behind = (kPlaneZ - double(s.position.z())) / kVoxel;                 // cameras above: lower = behind
     c_abs.push_back(std::abs(behind));
     c_signed.push_back(behind);
   }
   out.cloud_median_abs = median(c_abs);
   out.cloud_median_signed = median(c_signed);
-  std::printf("%s noise %.1f voxels: %zu of %zu hit; cast |err| %.3f signed %.3f; cloud |err| %.3f signed %.3f (voxels)\n",
-              variantName(variant).c_str(), noise_voxels, out.hit, out.eligible, out.cast_median_abs,
-              out.cast_median_signed, out.cloud_median_abs, out.cloud_median_signed);
+  std::printf(
+      "%s noise %.1f voxels: %zu of %zu hit; cast |err| %.3f signed %.3f; cloud |err| %.3f signed %.3f (voxels)\n",
+      variantName(variant).c_str(), noise_voxels, out.hit, out.eligible, out.cast_median_abs, out.cast_median_signed,
+      out.cloud_median_abs, out.cloud_median_signed);
   return out;
 }
 

@@ -25,11 +25,11 @@
 #include "../../lib/fusion/src/band_blocks_kernel.hpp"
 #include "../../lib/fusion/src/frame_prep.hpp"
 #include "../../lib/fusion/src/update_kernel.hpp"
+#include "../common/repo_data.hpp"
 #include "analytic_scenes.hpp"
 #include "probgrasp/core/cpu_dispatch.hpp"
 #include "probgrasp/fusion/fusion.hpp"
 #include "probgrasp/sensor/noise_model.hpp"
-#include "../common/repo_data.hpp"
 
 using namespace probgrasp;
 using namespace probgrasp::fusion;
@@ -91,7 +91,7 @@ detail::RowMeasurements randomMeasurements(std::mt19937& rng, float xi) {
   detail::RowMeasurements m;
   for (int x = 0; x < kBlockSide; ++x) {
     m.psi[x] = (4.f * U(rng) - 1.5f) * xi;  // behind, in the band, beyond it
-    if (U(rng) < 0.05f) m.psi[x] = xi;        // t == 1 exactly: still fused
+    if (U(rng) < 0.05f) m.psi[x] = xi;      // t == 1 exactly: still fused
     m.sigma_sq[x] = U(rng) < 0.05f ? 1e-6f : 2.f * U(rng) + 1e-4f;
     m.use[x] = (U(rng) < 0.8f && m.psi[x] >= -xi) ? ~0u : 0u;
   }
@@ -147,40 +147,41 @@ TEST(UpdateKernel, ProposedRowMatchesGoldenAlg2States) {
   ASSERT_GE(seqs.size(), 5u);
   ASSERT_LE(seqs.size(), size_t(kBlockSide));
   for (SimdLevel level : levels()) {
-  SCOPED_TRACE(simdLevelName(level));
-  const detail::RowKernel row = detail::updateKernels(Variant::Proposed, level).row;
-  RowState st{};
-  for (size_t x = 0; x < seqs.size(); ++x) {
-    st.ch[0][x] = 0.f, st.ch[1][x] = 0.f;
-    st.ch[2][x] = seqs[x]["tau0_sq"].get<float>(), st.ch[3][x] = seqs[x]["v0"].get<float>();
-  }
-  float* ch[4] = {st.ch[0], st.ch[1], st.ch[2], st.ch[3]};
-  const detail::UpdateConstants k{1.f, 0.f, 0.f};
-  size_t checked = 0;
-  for (size_t i = 0;; ++i) {
-    detail::RowMeasurements m{};
-    bool any = false;
-    for (size_t x = 0; x < seqs.size(); ++x)
-      if (i < seqs[x]["t"].size()) {
-        m.psi[x] = seqs[x]["t"][i].get<float>();
-        m.sigma_sq[x] = seqs[x]["sigma_sq"][i].get<float>();
-        m.use[x] = ~0u;
-        any = true;
-      }
-    if (!any) break;
-    row(ch, 0, m, k);
+    SCOPED_TRACE(simdLevelName(level));
+    const detail::RowKernel row = detail::updateKernels(Variant::Proposed, level).row;
+    RowState st{};
     for (size_t x = 0; x < seqs.size(); ++x) {
-      if (!m.use[x]) continue;
-      const auto& ref = seqs[x]["states"][i];
-      int c = 0;
-      for (const char* name : {"mu", "W", "tau_sq", "v"}) {
-        const double want = ref[name];
-        EXPECT_NEAR(st.ch[c++][x], want, 2e-5 * std::max(1.0, std::abs(want))) << seqs[x]["name"] << " step " << i << " " << name;
-      }
-      ++checked;
+      st.ch[0][x] = 0.f, st.ch[1][x] = 0.f;
+      st.ch[2][x] = seqs[x]["tau0_sq"].get<float>(), st.ch[3][x] = seqs[x]["v0"].get<float>();
     }
-  }
-  EXPECT_GE(checked, 150u);
+    float* ch[4] = {st.ch[0], st.ch[1], st.ch[2], st.ch[3]};
+    const detail::UpdateConstants k{1.f, 0.f, 0.f};
+    size_t checked = 0;
+    for (size_t i = 0;; ++i) {
+      detail::RowMeasurements m{};
+      bool any = false;
+      for (size_t x = 0; x < seqs.size(); ++x)
+        if (i < seqs[x]["t"].size()) {
+          m.psi[x] = seqs[x]["t"][i].get<float>();
+          m.sigma_sq[x] = seqs[x]["sigma_sq"][i].get<float>();
+          m.use[x] = ~0u;
+          any = true;
+        }
+      if (!any) break;
+      row(ch, 0, m, k);
+      for (size_t x = 0; x < seqs.size(); ++x) {
+        if (!m.use[x]) continue;
+        const auto& ref = seqs[x]["states"][i];
+        int c = 0;
+        for (const char* name : {"mu", "W", "tau_sq", "v"}) {
+          const double want = ref[name];
+          EXPECT_NEAR(st.ch[c++][x], want, 2e-5 * std::max(1.0, std::abs(want)))
+              << seqs[x]["name"] << " step " << i << " " << name;
+        }
+        ++checked;
+      }
+    }
+    EXPECT_GE(checked, 150u);
   }
 }
 
@@ -209,8 +210,10 @@ struct KernelScene {
       DepthFrame f = scenes::makeFrame(k, scenes::lookAt(eyes[i], Eigen::Vector3d::Zero()), hit, i);
       for (int v = 0; v < k.height; ++v)
         for (int u = 0; u < k.width; ++u) {
-          if (U(rng) < 0.03f) f.depth(u, v) = 0.f;
-          else if (f.depth(u, v) > 0) f.depth(u, v) += N(rng);
+          if (U(rng) < 0.03f)
+            f.depth(u, v) = 0.f;
+          else if (f.depth(u, v) > 0)
+            f.depth(u, v) += N(rng);
         }
       frames.push_back(std::move(f));
     }
@@ -337,14 +340,18 @@ void expectDenseIntegrationEqualsPlainLoop() {
 
 }  // namespace
 
-TEST(UpdateKernel, DenseProposedIntegrationEqualsPlainLoop) { expectDenseIntegrationEqualsPlainLoop<Variant::Proposed>(); }
+TEST(UpdateKernel, DenseProposedIntegrationEqualsPlainLoop) {
+  expectDenseIntegrationEqualsPlainLoop<Variant::Proposed>();
+}
 TEST(UpdateKernel, DenseSensorModelIntegrationEqualsPlainLoop) {
   expectDenseIntegrationEqualsPlainLoop<Variant::SensorModel>();
 }
 TEST(UpdateKernel, DenseTraditionalIntegrationEqualsPlainLoop) {
   expectDenseIntegrationEqualsPlainLoop<Variant::Traditional>();
 }
-TEST(UpdateKernel, DenseBylowExpIntegrationEqualsPlainLoop) { expectDenseIntegrationEqualsPlainLoop<Variant::BylowExp>(); }
+TEST(UpdateKernel, DenseBylowExpIntegrationEqualsPlainLoop) {
+  expectDenseIntegrationEqualsPlainLoop<Variant::BylowExp>();
+}
 
 TEST(UpdateKernel, SparseBlocksAreTheBandOfEveryValidPixel) {
   // The per-pixel definition: blocks within +-xi (axis-aligned) of each back-projected
@@ -400,7 +407,9 @@ struct Boxes {
     for (auto& a : lo) a.assign(size_t(w), 0);
     for (auto& a : hi) a.assign(size_t(w), 0);
   }
-  detail::BandBoxOut out() { return {{lo[0].data(), lo[1].data(), lo[2].data()}, {hi[0].data(), hi[1].data(), hi[2].data()}}; }
+  detail::BandBoxOut out() {
+    return {{lo[0].data(), lo[1].data(), lo[2].data()}, {hi[0].data(), hi[1].data(), hi[2].data()}};
+  }
 };
 
 }  // namespace
@@ -452,7 +461,8 @@ TEST(UpdateKernel, BandBoxesOfEveryLaneTypeEqualTheScalarPath) {
         ASSERT_EQ(got, want) << simdLevelName(level) << " trial " << trial;
       }
       for (size_t u = 0; u < z.size(); ++u) {
-        const bool in = simd.lo[0][u] <= simd.hi[0][u] && simd.lo[1][u] <= simd.hi[1][u] && simd.lo[2][u] <= simd.hi[2][u];
+        const bool in =
+            simd.lo[0][u] <= simd.hi[0][u] && simd.lo[1][u] <= simd.hi[1][u] && simd.lo[2][u] <= simd.hi[2][u];
         (in ? inside : outside) += z[u] > 0;
       }
     }

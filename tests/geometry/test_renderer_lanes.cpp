@@ -79,8 +79,13 @@ Reference shadeWithEigen(const Eigen::Matrix3d& R, const Eigen::Vector3d& o, dou
   Eigen::Vector3d n_C = R.transpose() * n;
   if (n_C.dot(d_C) > 0) n_C = -n_C;
   const double c = std::min(1.0, std::abs(denom) / d_C.norm());
-  const double p = ((((((-0.0012624911 * c + 0.0066700901) * c - 0.0170881256) * c + 0.0308918810) * c -
-                       0.0501743046) * c + 0.0889789874) * c - 0.2145988016) * c + 1.5707963050;
+  const double p =
+      ((((((-0.0012624911 * c + 0.0066700901) * c - 0.0170881256) * c + 0.0308918810) * c - 0.0501743046) * c +
+        0.0889789874) *
+           c -
+       0.2145988016) *
+          c +
+      1.5707963050;
   r.depth = static_cast<float>(z);
   r.normal = n_C.cast<float>();
   r.incidence = static_cast<float>(std::sqrt(1.0 - c) * p);

@@ -14,7 +14,6 @@
 #include <string>
 #include <vector>
 
-
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
@@ -25,7 +24,9 @@ namespace fs = std::filesystem;
 namespace {
 
 using probgrasp::test_support::CliRun;
-CliRun run(const std::string& args, bool with_stderr = false) { return probgrasp::test_support::runCli(args, with_stderr); }
+CliRun run(const std::string& args, bool with_stderr = false) {
+  return probgrasp::test_support::runCli(args, with_stderr);
+}
 
 std::string slurp(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);
@@ -36,7 +37,8 @@ std::string slurp(const fs::path& p) {
 
 fs::path scratch() {
   static const fs::path p = [] {
-    fs::path d = fs::path(PROBGRASP_TEST_TMP) / ("grasp_cli-" + std::to_string(::getpid()));  // ctest runs cases as parallel processes
+    fs::path d = fs::path(PROBGRASP_TEST_TMP) /
+                 ("grasp_cli-" + std::to_string(::getpid()));  // ctest runs cases as parallel processes
     fs::remove_all(d);
     fs::create_directories(d);
     return d;
@@ -47,8 +49,8 @@ fs::path scratch() {
 // Signed distance [m]: a 4 x 6 x 8 cm box standing on a table whose top is z = 0.
 double sceneSdf(double x, double y, double z) {
   const double q[3] = {std::abs(x) - 0.02, std::abs(y) - 0.03, std::abs(z - 0.04) - 0.04};
-  const double out = std::sqrt(std::pow(std::max(q[0], 0.0), 2) + std::pow(std::max(q[1], 0.0), 2) +
-                               std::pow(std::max(q[2], 0.0), 2));
+  const double out =
+      std::sqrt(std::pow(std::max(q[0], 0.0), 2) + std::pow(std::max(q[1], 0.0), 2) + std::pow(std::max(q[2], 0.0), 2));
   const double in = std::min(std::max(q[0], std::max(q[1], q[2])), 0.0);
   return std::min(out + in, z);
 }
@@ -262,8 +264,8 @@ TEST(CliGrasp, FramesAndControllerFields) {
   ASSERT_EQ(w.code, 0) << w.out;
   const auto jw = nlohmann::json::parse(w.out);
   const auto& g = jw.at("grasps").at(0);
-  for (const char* key : {"tcp_pose", "flange_pose", "pregrasp_pose", "approach_distance_m", "opening_m",
-                          "expected_width_m", "checks"})
+  for (const char* key :
+       {"tcp_pose", "flange_pose", "pregrasp_pose", "approach_distance_m", "opening_m", "expected_width_m", "checks"})
     EXPECT_TRUE(g.contains(key)) << key;
   // The camera frame: a pure translation by (1, 2, 3) shifts every position by -(1, 2, 3).
   const CliRun c = run(base() + " --top 1 --frame camera --camera-pose 1,2,3,0,0,0,1");

@@ -11,7 +11,6 @@
 #include <sstream>
 #include <string>
 
-
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
@@ -31,7 +30,8 @@ nlohmann::json readJson(const fs::path& p) {
 
 fs::path scratch() {
   static const fs::path p = [] {
-    fs::path d = fs::path(PROBGRASP_TEST_TMP) / ("replay_cli-" + std::to_string(::getpid()));  // ctest runs cases as parallel processes
+    fs::path d = fs::path(PROBGRASP_TEST_TMP) /
+                 ("replay_cli-" + std::to_string(::getpid()));  // ctest runs cases as parallel processes
     fs::remove_all(d);
     fs::create_directories(d);
     // The scene cache and the default force-closure table stay inside the test folder.
@@ -92,7 +92,8 @@ TEST(CliReplay, TimelineFollowsThePolicyRate) {
     for (const char* key : {"best_p_fc", "candidates", "grasp_available", "top_grasp", "evaluated"})
       EXPECT_TRUE(s.contains(key)) << key;
     for (const char* key : {"pairs", "collision_free", "grasps"}) EXPECT_TRUE(s.at("candidates").contains(key)) << key;
-    for (const char* key : {"integrate", "contacts", "pairs", "poses", "ik"}) EXPECT_TRUE(s.at("timing_ms").contains(key));
+    for (const char* key : {"integrate", "contacts", "pairs", "poses", "ik"})
+      EXPECT_TRUE(s.at("timing_ms").contains(key));
     const double p = s.at("best_p_fc").get<double>();
     EXPECT_GE(p, 0.0);
     EXPECT_LE(p, 1.0);
@@ -227,7 +228,8 @@ TEST(CliReplay, SensorRateFusionReachesTheDefaultThreshold) {
   const fs::path out = scratch() / "rate.json";
   const std::string spec =
       "'synth:tabletop?object=cylinder&views=8&frames_per_view=30&seed=1&gt=1&config=" + cfg.string() + "'";
-  const CliRun r = run("replay " + spec + kBox + " --integrate all --fc-lut " + table().string() + " --out " + out.string());
+  const CliRun r =
+      run("replay " + spec + kBox + " --integrate all --fc-lut " + table().string() + " --out " + out.string());
   ASSERT_EQ(r.code, 0) << r.out;
   const nlohmann::json j = readJson(out);
   EXPECT_EQ(j["summary"]["sequence_frames"], 240);

@@ -27,8 +27,8 @@ inline fusion::TsdfVolume makeVolume(const Eigen::AlignedBox3d& box, double vs, 
 }
 
 struct FillOptions {
-  bool mark_free = true;      ///< voxels with sdf > xi become known-free (NaN)
-  bool fill_inside = false;   ///< voxels with sdf < -xi get mu = -1 and the weight (else unknown)
+  bool mark_free = true;     ///< voxels with sdf > xi become known-free (NaN)
+  bool fill_inside = false;  ///< voxels with sdf < -xi get mu = -1 and the weight (else unknown)
 };
 
 /// Writes every voxel of the grid from `sdf` [m] (positive outside the object).

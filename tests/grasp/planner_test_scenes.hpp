@@ -172,8 +172,7 @@ inline Transform ringCamera(double elevation_rad, double azimuth_rad) {
 /// of `views_per_ring` cameras 0.45 m from (0, 0, 0.04) at each of `elevations_deg`,
 /// azimuths spread over [az0, az0 + span), and fuses the exact depth (no noise).
 inline FusedScene fuseObject(const TriangleMesh& object, const Transform& T_W_O, int views_per_ring = 12,
-                             std::vector<double> elevations_deg = {25, 55}, double az0_deg = 0,
-                             double span_deg = 360) {
+                             std::vector<double> elevations_deg = {25, 55}, double az0_deg = 0, double span_deg = 360) {
   geometry::Renderer r;
   addTableAndObject(r, object, T_W_O);
   const Intrinsics k = sceneIntrinsics();

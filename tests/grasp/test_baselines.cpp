@@ -48,14 +48,14 @@ TEST(Baselines, PairScoreEq19HandComputation) {
 TEST(Baselines, ClusterQualityEq20HandBuiltSet) {
   // Grasp frame: z = approach, y = closing axis; pads at y = +-0.02.
   std::vector<Contact> c = {
-      contact({0.000, -0.020, 0.000}, {0, -1, 0}),          // 0 left pad
-      contact({0.000, 0.020, 0.000}, inXY(80)),             // 1 right pad, 10 deg off
-      contact({0.005, -0.021, 0.004}, {0, -1, 0}),          // 2 left pad, offset in x and z
-      contact({0.005, 0.019, -0.004}, {0, 1, 0}),           // 3 right pad
-      contact({0.000, -0.020, 0.020}, {0, -1, 0}),          // 4 too deep (|z| > 0.00925)
-      contact({0.000, 0.020, 0.020}, {0, 1, 0}),            // 5 too deep
-      contact({0.012, -0.020, 0.000}, {0, -1, 0}),          // 6 beyond the pad width (|x| > 0.00875)
-      contact({0.000, 0.010, 0.000}, {0, -1, 0}),           // 7 right side, but paired with 1 (same side)
+      contact({0.000, -0.020, 0.000}, {0, -1, 0}),  // 0 left pad
+      contact({0.000, 0.020, 0.000}, inXY(80)),     // 1 right pad, 10 deg off
+      contact({0.005, -0.021, 0.004}, {0, -1, 0}),  // 2 left pad, offset in x and z
+      contact({0.005, 0.019, -0.004}, {0, 1, 0}),   // 3 right pad
+      contact({0.000, -0.020, 0.020}, {0, -1, 0}),  // 4 too deep (|z| > 0.00925)
+      contact({0.000, 0.020, 0.020}, {0, 1, 0}),    // 5 too deep
+      contact({0.012, -0.020, 0.000}, {0, -1, 0}),  // 6 beyond the pad width (|x| > 0.00875)
+      contact({0.000, 0.010, 0.000}, {0, -1, 0}),   // 7 right side, but paired with 1 (same side)
   };
   auto pr = [](uint32_t a, uint32_t b) {
     ContactPair q;
@@ -90,8 +90,8 @@ TEST(Baselines, ClusterQualityEq20HandBuiltSet) {
 
   // sigma controls the saturation: larger clusters count more.
   p.sigma = 2.0;
-  EXPECT_NEAR(clusterQuality(c, pairs, Eigen::Isometry3d::Identity(), p), (1 - std::exp(-6.0)) * want / (1 - std::exp(-1.5)),
-              1e-12);
+  EXPECT_NEAR(clusterQuality(c, pairs, Eigen::Isometry3d::Identity(), p),
+              (1 - std::exp(-6.0)) * want / (1 - std::exp(-1.5)), 1e-12);
   // No member: 0.
   EXPECT_EQ(clusterQuality(c, {pr(4, 5)}, Eigen::Isometry3d::Identity(), p, &members), 0.0);
   EXPECT_EQ(members, 0u);

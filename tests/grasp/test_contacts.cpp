@@ -281,8 +281,9 @@ TEST(Contacts, BoxEdgesRejectedFacesKept) {
 
 TEST(Contacts, DeterministicForAnyThreadCount) {
   fusion::TsdfVolume vol = tv::makeVolume(kGrid, kVs, kXi);
-  tv::fill(vol, tv::sphereSdf(Eigen::Vector3d(0.0321, 0.0318, 0.0324), 0.02),
-           [](const Eigen::Vector3i& v, const Eigen::Vector3d&) { return float(5 + (v.x() * 7 + v.y() * 3 + v.z()) % 11); });
+  tv::fill(
+      vol, tv::sphereSdf(Eigen::Vector3d(0.0321, 0.0318, 0.0324), 0.02),
+      [](const Eigen::Vector3i& v, const Eigen::Vector3d&) { return float(5 + (v.x() * 7 + v.y() * 3 + v.z()) % 11); });
   const int before = threadCount();
   setThreadCount(1);
   const ContactSet a = extractContacts(vol, tv::handParams(vol), kGrid, ContactParams{});

@@ -98,8 +98,9 @@ TEST(Gripper, PandaPalmBoxCoversTheHandMesh) {
   const std::string file = std::string(PROBGRASP_SOURCE_DIR) + "/datasets/robots/panda/meshes/collision/hand.stl";
   const Eigen::Isometry3d T_tcp_hand(Eigen::Translation3d(0, 0, -0.1034));
   // The mount agrees: the hand frame is the flange turned Rz(-pi/4), the TCP 0.1034 m along it.
-  EXPECT_TRUE((g.T_flange_tcp * T_tcp_hand).matrix().isApprox(
-      Eigen::Isometry3d(Eigen::AngleAxisd(-M_PI / 4, Eigen::Vector3d::UnitZ())).matrix(), 1e-12));
+  EXPECT_TRUE((g.T_flange_tcp * T_tcp_hand)
+                  .matrix()
+                  .isApprox(Eigen::Isometry3d(Eigen::AngleAxisd(-M_PI / 4, Eigen::Vector3d::UnitZ())).matrix(), 1e-12));
   auto inside = [&](const Eigen::Vector3d& p) {
     for (const GripperBox& b : g.boxes) {
       if (b.finger != 0) continue;

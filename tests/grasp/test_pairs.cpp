@@ -107,7 +107,9 @@ TEST(Pairs, AcceleratedEqualsBruteForceOnSphereAndBoxContacts) {
   fusion::TsdfVolume vol =
       tv::makeVolume(Eigen::AlignedBox3d(Eigen::Vector3d::Zero(), Eigen::Vector3d::Constant(0.12)), 0.003, 0.009);
   tv::fill(vol, tv::sphereSdf(Eigen::Vector3d(0.0601, 0.0598, 0.0603), 0.035),
-           [](const Eigen::Vector3i& v, const Eigen::Vector3d&) { return float(40 + (v.x() * 7 + v.y() * 3 + v.z()) % 200); });
+           [](const Eigen::Vector3i& v, const Eigen::Vector3d&) {
+             return float(40 + (v.x() * 7 + v.y() * 3 + v.z()) % 200);
+           });
   const ContactSet sphere = extractContacts(vol, tv::handParams(vol), vol.box(), ContactParams{});
   const ContactSet box = boxContacts(Eigen::Vector3d(0.0201, 0.0303, 0.0252), 300.f);
   for (const ContactSet* s : {&sphere, &box})
@@ -146,7 +148,7 @@ TEST(Pairs, NarrowBoxGivesParallelFacePairsOnly) {
     const Contact& b = s.contacts[q.b];
     const Eigen::Vector3d u = (a.position - b.position).normalized();
     EXPECT_GT(std::abs(u.x()), std::cos(15 * kPi / 180));  // across the narrow side only
-    EXPECT_LT(faceAngle(a.normal, 0), 10 * kPi / 180);      // face normals, no edge contacts
+    EXPECT_LT(faceAngle(a.normal, 0), 10 * kPi / 180);     // face normals, no edge contacts
     EXPECT_LT(faceAngle(b.normal, 0), 10 * kPi / 180);
     EXPECT_NEAR(q.width_m, 0.0402, 0.004);
     best = std::max(best, q.p_fc);

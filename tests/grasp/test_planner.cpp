@@ -272,8 +272,8 @@ TEST(Planner, JsonAndDeterminism) {
   // Without a robot the reachability fields are null, not false / 0.
   EXPECT_TRUE(g.at("ik_ok").is_null());
   EXPECT_TRUE(ja.at("stats").at("reachable").is_null());
-  for (const char* key : {"tcp_pose", "flange_pose", "pregrasp_pose", "approach_distance_m", "opening_m",
-                          "expected_width_m", "checks"})
+  for (const char* key :
+       {"tcp_pose", "flange_pose", "pregrasp_pose", "approach_distance_m", "opening_m", "expected_width_m", "checks"})
     EXPECT_TRUE(g.contains(key)) << key;
   EXPECT_TRUE(g.at("checks").at("hand_free").get<bool>());
   EXPECT_TRUE(g.at("checks").at("approach").get<bool>());
@@ -284,18 +284,19 @@ TEST(Planner, JsonAndDeterminism) {
   ASSERT_EQ(R.size(), 9u);
   ASSERT_EQ(q.size(), 4u);
   const Eigen::Matrix3d Rq =
-      Eigen::Quaterniond(q[3].get<double>(), q[0].get<double>(), q[1].get<double>(), q[2].get<double>()).toRotationMatrix();
+      Eigen::Quaterniond(q[3].get<double>(), q[0].get<double>(), q[1].get<double>(), q[2].get<double>())
+          .toRotationMatrix();
   for (int i = 0; i < 9; ++i) EXPECT_NEAR(Rq(i / 3, i % 3), R[i].get<double>(), 1e-9);
   EXPECT_EQ(g.at("contacts").size(), 2u);
   EXPECT_NEAR(g.at("width_m").get<double>(), a.grasps[0].width_m, 1e-15);
   const auto& st = ja.at("stats");
-  for (const char* key : {"contacts", "pairs", "pairs_resolved", "collision_free", "reachable", "best_p_fc",
-                          "pose_min_weight"})
+  for (const char* key :
+       {"contacts", "pairs", "pairs_resolved", "collision_free", "reachable", "best_p_fc", "pose_min_weight"})
     EXPECT_TRUE(st.contains(key)) << key;
   // The eq 108 gate as applied: the default -1 resolves to the extraction's weight threshold.
   const fusion::FusionParams& fp = narrowBox().params;
-  const double gate = fusion::usesSigmaThreshold(fp.variant) ? 1.0 / (fp.sigma_threshold * fp.sigma_threshold)
-                                                             : fp.weight_threshold;
+  const double gate =
+      fusion::usesSigmaThreshold(fp.variant) ? 1.0 / (fp.sigma_threshold * fp.sigma_threshold) : fp.weight_threshold;
   EXPECT_DOUBLE_EQ(st.at("pose_min_weight").get<double>(), gate);
   GraspParams literal = p;
   literal.poses.min_weight = 0;

@@ -53,8 +53,9 @@ const FusedScene& boxUnderRoof() {
 // The box floating: no table in the volume (the space below z = 0 reads free), so only
 // the support plane check keeps the hand above z = 0.
 const FusedScene& boxWithoutTable() {
-  static const FusedScene s = grasp_test::analyticScene(
-      [](const Eigen::Vector3d& p) { return grasp_test::boxSdf(p, {0, 0, 0.04}, {0.02, 0.03, 0.04}); });
+  static const FusedScene s = grasp_test::analyticScene([](const Eigen::Vector3d& p) {
+    return grasp_test::boxSdf(p, {0, 0, 0.04}, {0.02, 0.03, 0.04});
+  });
   return s;
 }
 
@@ -92,7 +93,8 @@ TEST(PlannerExecution, ApproachSweepRejectsPreGraspsThroughTheRoof) {
   for (const Grasp& g : without.grasps) {
     double inside = 1e9;
     for (const Eigen::Vector3d& q : panda().volumePoints(0.08, h))
-      inside = std::min(inside, grasp_test::boxSdf(g.T_W_pregrasp * q, {0, 0, kRoofBottom + 0.005}, {0.14, 0.14, 0.005}));
+      inside =
+          std::min(inside, grasp_test::boxSdf(g.T_W_pregrasp * q, {0, 0, kRoofBottom + 0.005}, {0.14, 0.14, 0.005}));
     through += inside < -h ? 1 : 0;
   }
   EXPECT_GT(through, 0);
@@ -232,11 +234,16 @@ TEST(PlannerExecution, EmptyResultSaysWhy) {
   EXPECT_TRUE(toJson(plan(narrowBox(), GraspParams{})).at("reason").is_null());
   // Every approach blocked: the reason names eq 108 as what removed the best candidate.
   auto vol = grasp_test::copyVolume(narrowBox().volume());
-  grasp_test::markUnknown(*vol, Eigen::AlignedBox3d(Eigen::Vector3d(-0.2, -0.2, 0.085), Eigen::Vector3d(0.2, 0.2, 0.3)));
-  grasp_test::markUnknown(*vol, Eigen::AlignedBox3d(Eigen::Vector3d(0.03, -0.2, 0.003), Eigen::Vector3d(0.2, 0.2, 0.3)));
-  grasp_test::markUnknown(*vol, Eigen::AlignedBox3d(Eigen::Vector3d(-0.2, -0.2, 0.003), Eigen::Vector3d(-0.03, 0.2, 0.3)));
-  grasp_test::markUnknown(*vol, Eigen::AlignedBox3d(Eigen::Vector3d(-0.2, 0.04, 0.003), Eigen::Vector3d(0.2, 0.2, 0.3)));
-  grasp_test::markUnknown(*vol, Eigen::AlignedBox3d(Eigen::Vector3d(-0.2, -0.2, 0.003), Eigen::Vector3d(0.2, -0.04, 0.3)));
+  grasp_test::markUnknown(*vol,
+                          Eigen::AlignedBox3d(Eigen::Vector3d(-0.2, -0.2, 0.085), Eigen::Vector3d(0.2, 0.2, 0.3)));
+  grasp_test::markUnknown(*vol,
+                          Eigen::AlignedBox3d(Eigen::Vector3d(0.03, -0.2, 0.003), Eigen::Vector3d(0.2, 0.2, 0.3)));
+  grasp_test::markUnknown(*vol,
+                          Eigen::AlignedBox3d(Eigen::Vector3d(-0.2, -0.2, 0.003), Eigen::Vector3d(-0.03, 0.2, 0.3)));
+  grasp_test::markUnknown(*vol,
+                          Eigen::AlignedBox3d(Eigen::Vector3d(-0.2, 0.04, 0.003), Eigen::Vector3d(0.2, 0.2, 0.3)));
+  grasp_test::markUnknown(*vol,
+                          Eigen::AlignedBox3d(Eigen::Vector3d(-0.2, -0.2, 0.003), Eigen::Vector3d(0.2, -0.04, 0.3)));
   const GraspResult blocked = planGrasps(*vol, narrowBox().params, kTarget, panda(), lut(), GraspParams{});
   ASSERT_GT(blocked.pairs, 0u);
   ASSERT_TRUE(blocked.grasps.empty());

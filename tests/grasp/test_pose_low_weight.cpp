@@ -115,7 +115,8 @@ std::unique_ptr<fusion::TsdfVolume> thinPlateSeenTwice() {
         const Eigen::Vector3d c = vol->voxelCenter({i, j, k});
         const double dz = std::abs(c.z() - 0.121875);  // centred on a voxel row
         if (dz >= kXi || std::abs(c.x()) > 0.1 || std::abs(c.y()) > 0.12) continue;
-        vol->setVoxel({i, j, k}, fusion::VoxelValue{static_cast<float>(std::clamp((dz - kH / 2) / kXi, -1.0, 1.0)), 2.f, 0.f, 0.f});
+        vol->setVoxel({i, j, k}, fusion::VoxelValue{static_cast<float>(std::clamp((dz - kH / 2) / kXi, -1.0, 1.0)), 2.f,
+                                                    0.f, 0.f});
       }
   return vol;
 }

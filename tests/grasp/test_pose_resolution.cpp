@@ -73,7 +73,7 @@ TEST(PoseResolution, HalfCircleGridAndFrames) {
       EXPECT_NEAR(std::acos(std::clamp(R.col(2).dot(poses[k - 1].linear().col(2)), -1.0, 1.0)), M_PI / 18, 1e-9);
     }
   }
-  EXPECT_TRUE(poses[9].linear().col(2).isApprox(-u, 1e-12));                    // straight down
+  EXPECT_TRUE(poses[9].linear().col(2).isApprox(-u, 1e-12));                          // straight down
   EXPECT_TRUE(poses[0].linear().col(2).isApprox(-poses[18].linear().col(2), 1e-12));  // both horizontal
   // Another step: round(pi / step) + 1 poses.
   pp.angle_step_rad = M_PI / 4;
@@ -199,7 +199,8 @@ TEST(PoseResolution, UnknownSpaceBlocksPoses) {
   const Eigen::Vector3d p1(0, 0.02, 0.07), p2(0, -0.02, 0.07);
   // Unknown space above the box (never observed): the top approach goes.
   auto vol = analyticVolume(kWorld, kH, kXi, sceneSdf);
-  grasp_test::markUnknown(*vol, Eigen::AlignedBox3d(Eigen::Vector3d(-0.06, -0.1, 0.1), Eigen::Vector3d(0.06, 0.1, 0.3)));
+  grasp_test::markUnknown(*vol,
+                          Eigen::AlignedBox3d(Eigen::Vector3d(-0.06, -0.1, 0.1), Eigen::Vector3d(0.06, 0.1, 0.3)));
   const ResolvedPose r = resolvePose(*vol, g, s, p1, p2, pp);
   const ResolvedPose known = resolvePose(tableScene(), g, s, p1, p2, pp);
   ASSERT_TRUE(known.found);
@@ -249,7 +250,8 @@ TEST(PoseResolution, ValueGridGivesTheVolumesAnswers) {
   const GripperModel g = panda();
   const GripperSamples s = sampleGripper(g, 0.08, kH);
   const PoseValueGrid whole(*vol, kWorld, pp);
-  const PoseValueGrid part(*vol, Eigen::AlignedBox3d(Eigen::Vector3d(-0.03, -0.03, 0.03), Eigen::Vector3d(0.03, 0.03, 0.09)), pp);
+  const PoseValueGrid part(
+      *vol, Eigen::AlignedBox3d(Eigen::Vector3d(-0.03, -0.03, 0.03), Eigen::Vector3d(0.03, 0.03, 0.09)), pp);
   EXPECT_EQ(whole.voxels(), 80u * 80u * 80u);
   EXPECT_LT(part.voxels(), whole.voxels() / 50);
   int found = 0;
@@ -332,7 +334,8 @@ TEST(PoseResolution, AxisRejectionAndHintsMatchTheExhaustiveSearch) {
     for (double x : {-0.035, -0.02, 0.0, 0.03, 0.06, 0.09})
       for (double z : {0.03, 0.045, 0.06, 0.075})
         for (double yaw : {0.0, 0.35, 1.1, 1.5708}) {
-          const Eigen::Vector3d d(-std::sin(yaw), std::cos(yaw), 0), c(x + 0.0011, 0.001, z + 0.0013);  // off the voxel faces
+          const Eigen::Vector3d d(-std::sin(yaw), std::cos(yaw), 0),
+              c(x + 0.0011, 0.001, z + 0.0013);  // off the voxel faces
           const Eigen::Vector3d p1 = c + 0.021 * d, p2 = c - 0.021 * d;
           const ResolvedPose a = resolvePose(*vol, g, s, p1, p2, fast);
           const ResolvedPose b = resolvePose(*vol, g, s, p1, p2, full);

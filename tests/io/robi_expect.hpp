@@ -5,7 +5,9 @@
 namespace probgrasp::test::robi_tiny {
 constexpr int kWidth = 8, kHeight = 6;
 constexpr double kUnitM = 0.03125e-3;
-inline int ensensoCounts(int view, int u, int v) { return (u == 0 && v == 0) ? 0 : 16000 + 10 * u + 100 * v + (view - 70); }
+inline int ensensoCounts(int view, int u, int v) {
+  return (u == 0 && v == 0) ? 0 : 16000 + 10 * u + 100 * v + (view - 70);
+}
 inline int gtCounts(int u, int v) { return 16000 + u + v; }
 /// Camera of Ensenso view K in world, metres.
 inline Eigen::Matrix4d camPose(int view) {

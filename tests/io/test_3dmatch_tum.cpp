@@ -151,14 +151,14 @@ TEST(Tum, AssociatesByNearestTimestampAndUsesFreiburgIntrinsics) {
   EXPECT_LT((f0.T_W_C.translation() - Eigen::Vector3d(1, 2, 3)).norm(), 1e-12);
   EXPECT_LT((f0.T_W_C.linear() - Eigen::Matrix3d::Identity()).norm(), 1e-12);
   // qz = qw = sqrt(1/2): 90 deg about z.
-  EXPECT_LT((f1.T_W_C.linear() - Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitZ()).toRotationMatrix()).norm(), 1e-9);
+  EXPECT_LT((f1.T_W_C.linear() - Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitZ()).toRotationMatrix()).norm(),
+            1e-9);
   EXPECT_FLOAT_EQ(f1.depth(3, 3), static_cast<float>(5100 / 5000.0));
   EXPECT_EQ(f1.depth(0, 0), 0.0f);
   // A wider tolerance picks up the third frame (nearest pose: 2.0).
   auto wide = openDataset("dir:" + dir.string() + "?max_dt_s=1.5");
   ASSERT_EQ(wide->size(), 3u);
-  EXPECT_LT((wide->frame(2).T_W_C.linear() -
-             Eigen::Quaterniond(0.5, 0.5, 0.5, 0.5).toRotationMatrix()).norm(), 1e-12);
+  EXPECT_LT((wide->frame(2).T_W_C.linear() - Eigen::Quaterniond(0.5, 0.5, 0.5, 0.5).toRotationMatrix()).norm(), 1e-12);
   auto fr1 = openDataset("dir:" + dir.string() + "?freiburg=1");
   EXPECT_DOUBLE_EQ(fr1->intrinsics().fx, 517.3);
   auto given = openDataset("dir:" + dir.string() + "?fx=525&fy=525&cx=3.5&cy=2.5");

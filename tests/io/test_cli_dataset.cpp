@@ -68,9 +68,12 @@ TEST(CliDataset, ConvertThenInfo) {
   ASSERT_EQ(i.code, 0);
   EXPECT_EQ(nlohmann::json::parse(i.out).at("frames"), 3);
   // Existing output without --overwrite: usage error; with it: fine.
-  EXPECT_EQ(run("dataset convert " + quote("robi:" + fixtureScene().string()) + " --out " + quote(out.string())).code, 2);
+  EXPECT_EQ(run("dataset convert " + quote("robi:" + fixtureScene().string()) + " --out " + quote(out.string())).code,
+            2);
   EXPECT_EQ(run("dataset convert " + quote("robi:" + fixtureScene().string()) + " --out " + quote(out.string()) +
-                " --overwrite").code, 0);
+                " --overwrite")
+                .code,
+            0);
 }
 
 TEST(CliDataset, ExitCodes) {
@@ -91,7 +94,9 @@ TEST(CliDataset, ExitCodes) {
   }
   const fs::path out = bad / "out";
   EXPECT_EQ(run("dataset convert " + quote("robi:" + (bad / "robi_tiny/Tiny/Scene_1").string()) + " --out " +
-                quote(out.string())).code, 1);
+                quote(out.string()))
+                .code,
+            1);
   EXPECT_FALSE(fs::exists(out));
 }
 
@@ -118,7 +123,8 @@ TEST(CliDataset, InfoGivesBoxesAsArrays) {
     for (const auto& v : extra.at(key)) EXPECT_TRUE(v.is_number()) << key;
   }
   // Table 9's cube: 0.3 m wide, from 0.03 m below the table top (z = 0).
-  EXPECT_NEAR(extra.at("workspace_bounds_m")[3].get<double>() - extra.at("workspace_bounds_m")[0].get<double>(), 0.3, 1e-9);
+  EXPECT_NEAR(extra.at("workspace_bounds_m")[3].get<double>() - extra.at("workspace_bounds_m")[0].get<double>(), 0.3,
+              1e-9);
   EXPECT_NEAR(extra.at("workspace_bounds_m")[2].get<double>(), -0.03, 1e-9);
   EXPECT_EQ(extra.at("object"), "cylinder");
   EXPECT_EQ(extra.at("model_unit"), "mm");

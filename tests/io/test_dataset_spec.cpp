@@ -36,7 +36,8 @@ TEST(DatasetSpec, BareExistingFolderIsDir) {
 TEST(DatasetSpec, BadSyntaxIsUsageError) {
   expectError<UsageError>([] { parseDatasetSpec(""); }, {"empty"});
   expectError<UsageError>([] { parseDatasetSpec(":x"); }, {"empty kind"});
-  expectError<UsageError>([] { parseDatasetSpec("/no/such/folder/anywhere"); }, {"/no/such/folder/anywhere", "KIND:PATH"});
+  expectError<UsageError>([] { parseDatasetSpec("/no/such/folder/anywhere"); },
+                          {"/no/such/folder/anywhere", "KIND:PATH"});
   expectError<UsageError>([] { parseDatasetSpec("robi:x?gt"); }, {"'gt'", "key=value"});
   expectError<UsageError>([] { parseDatasetSpec("robi:x?a=1&&b=2"); }, {"key=value"});
   expectError<UsageError>([] { parseDatasetSpec("robi:x?a="); }, {"'a='"});
@@ -75,7 +76,8 @@ TEST(DatasetSpec, RegisteredKindsOpen) {
     k.width = 2;
     k.height = 1;
     k.fx = k.fy = 1;
-    return std::make_unique<InMemorySequence>(meta, k, std::vector<DepthFrame>(static_cast<size_t>(spec.getInt("n", 0))));
+    return std::make_unique<InMemorySequence>(meta, k,
+                                              std::vector<DepthFrame>(static_cast<size_t>(spec.getInt("n", 0))));
   });
   auto seq = openDataset("testkind:abc?n=3");
   EXPECT_EQ(seq->size(), 3u);

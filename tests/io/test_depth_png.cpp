@@ -26,7 +26,8 @@ TEST(DepthPng, WritesRoundedCountsAndReadsMetres) {
   ASSERT_EQ(raw.type(), CV_16UC1);
   for (int v = 0; v < 3; ++v)
     for (int u = 0; u < 5; ++u)
-      EXPECT_EQ(raw.at<std::uint16_t>(v, u), static_cast<std::uint16_t>(std::lround(static_cast<double>(d(u, v)) / unit)));
+      EXPECT_EQ(raw.at<std::uint16_t>(v, u),
+                static_cast<std::uint16_t>(std::lround(static_cast<double>(d(u, v)) / unit)));
   const DepthImage back = readDepthPng(path, unit, 5, 3);
   for (int v = 0; v < 3; ++v)
     for (int u = 0; u < 5; ++u) {
@@ -39,7 +40,7 @@ TEST(DepthPng, WritesRoundedCountsAndReadsMetres) {
 TEST(DepthPng, OutOfRangeBecomesInvalidAndIsCounted) {
   const auto dir = probgrasp::test::scratch();
   DepthImage d(4, 1, 1.0f);
-  d(0, 0) = 70.0f;  // 70000 counts of 1 mm: beyond 16 bits
+  d(0, 0) = 70.0f;                                    // 70000 counts of 1 mm: beyond 16 bits
   d(1, 0) = std::numeric_limits<float>::quiet_NaN();  // invalid input stays invalid, not counted
   d(2, 0) = -1.0f;
   d(3, 0) = 0.0002f;  // rounds to 0 counts: lost

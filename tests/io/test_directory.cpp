@@ -126,11 +126,14 @@ TEST(PlainDirectory, ConvertsTheRobiFixture) {
 TEST(PlainDirectory, NoPartialOutputAndNoSilentOverwrite) {
   const fs::path out = probgrasp::test::scratch() / "out";
   const InMemorySequence good = makeSequence(1);
-  const ThrowingSequence bad(good.metadata(), good.intrinsics(), [&] {
-    std::vector<DepthFrame> f;
-    for (size_t i = 0; i < good.size(); ++i) f.push_back(good.frame(i));
-    return f;
-  }(), good.scene());
+  const ThrowingSequence bad(
+      good.metadata(), good.intrinsics(),
+      [&] {
+        std::vector<DepthFrame> f;
+        for (size_t i = 0; i < good.size(); ++i) f.push_back(good.frame(i));
+        return f;
+      }(),
+      good.scene());
   expectError<DataError>([&] { writeDirectoryDataset(bad, out); }, {"broken.png"});
   EXPECT_FALSE(fs::exists(out));
   for (const auto& e : fs::directory_iterator(out.parent_path())) ADD_FAILURE() << "left behind: " << e.path();
@@ -156,7 +159,8 @@ TEST(PlainDirectory, BadDatasetJson) {
   edit([](nlohmann::json& e) { e["frames"][1]["T_W_C"][0][0] = 3.0; });
   expectError<DataError>([&] { openDataset("dir:" + out.string()); }, {"dataset.json", "frames[1].T_W_C"});
   edit([](nlohmann::json& e) { e["frames"][0].erase("timestamp_s"); });
-  expectError<DataError>([&] { openDataset("dir:" + out.string()); }, {"dataset.json", "frames[0].timestamp_s", "missing"});
+  expectError<DataError>([&] { openDataset("dir:" + out.string()); },
+                         {"dataset.json", "frames[0].timestamp_s", "missing"});
   edit([](nlohmann::json& e) { e["intrinsics"]["fx"] = 0; });
   expectError<DataError>([&] { openDataset("dir:" + out.string()); }, {"dataset.json", "fx"});
   edit([](nlohmann::json& e) { e["intrinsics"]["fy"] = -2; });
@@ -169,6 +173,7 @@ TEST(PlainDirectory, BadDatasetJson) {
   edit([](nlohmann::json&) {});
   expectError<UsageError>([&] { openDataset("dir:" + out.string() + "?fx=3"); }, {"fx"});
   const fs::path empty = probgrasp::test::scratch("_empty");
-  expectError<DataError>([&] { openDataset("dir:" + empty.string()); }, {empty.string(), "dataset.json", "groundtruth.txt"});
+  expectError<DataError>([&] { openDataset("dir:" + empty.string()); },
+                         {empty.string(), "dataset.json", "groundtruth.txt"});
   expectError<DataError>([&] { openDataset("dir:" + (empty / "nope").string()); }, {"nope", "not found"});
 }

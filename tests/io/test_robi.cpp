@@ -32,10 +32,11 @@ TEST(RobiViewMapping, MatchesToolkitReadme) {
     for (int j = 0; j <= 16; ++j) EXPECT_EQ(robiGtViewToSensorView(scene, j), 71 + j);
     EXPECT_EQ(robiGtViewToSensorView(scene, 17), -1);
   }
-  const std::vector<int> scene67 = {12, 13, 14, 16, 18, 22, 24, 25, 26, 27, 28, 29, 30, 31, 32,
-                                    33, 34, 35, 36, 37, 38, 39, 40, 41};
+  const std::vector<int> scene67 = {12, 13, 14, 16, 18, 22, 24, 25, 26, 27, 28, 29,
+                                    30, 31, 32, 33, 34, 35, 36, 37, 38, 39, 40, 41};
   for (int scene : {6, 7}) {
-    for (size_t j = 0; j < scene67.size(); ++j) EXPECT_EQ(robiGtViewToSensorView(scene, static_cast<int>(j)), scene67[j]);
+    for (size_t j = 0; j < scene67.size(); ++j)
+      EXPECT_EQ(robiGtViewToSensorView(scene, static_cast<int>(j)), scene67[j]);
     EXPECT_EQ(robiGtViewToSensorView(scene, 24), -1);
   }
   for (int scene : {4, 5}) {
@@ -143,8 +144,8 @@ TEST(RobiReader, ModelsFolder) {
   EXPECT_NE(none->metadata().extra.at("models").find("not found"), std::string::npos);
   auto given = openDataset("robi:" + scene + "?models=" + elsewhere.string());
   EXPECT_TRUE(given->scene().objects[1].mesh);
-  probgrasp::test::expectError<DataError>([&] { openDataset("robi:" + scene + "?models=" + (root / "models").string()); },
-                                          {"Tiny.{ply,stl,obj}"});
+  probgrasp::test::expectError<DataError>(
+      [&] { openDataset("robi:" + scene + "?models=" + (root / "models").string()); }, {"Tiny.{ply,stl,obj}"});
 }
 
 namespace {
@@ -279,13 +280,16 @@ TEST(RobiWriter, RefusesConflictsAndBadData) {
   RobiSceneData other = d;
   other.scene_number = 3;
   other.intrinsics.fx = 20;
-  probgrasp::test::expectError<DataError>([&] { writeRobiScene(other, root); }, {"Ensenso_DEPTH.yml", "different intrinsics"});
+  probgrasp::test::expectError<DataError>([&] { writeRobiScene(other, root); },
+                                          {"Ensenso_DEPTH.yml", "different intrinsics"});
   RobiSceneData dup = makeScene(1);
   dup.scene.objects[1].name = dup.scene.objects[0].name;
-  probgrasp::test::expectError<DataError>([&] { writeRobiScene(dup, probgrasp::test::scratch("_dup")); }, {"duplicate", "part_0"});
+  probgrasp::test::expectError<DataError>([&] { writeRobiScene(dup, probgrasp::test::scratch("_dup")); },
+                                          {"duplicate", "part_0"});
   RobiSceneData wrong = makeScene(1);
   wrong.frames[1].depth = DepthImage(3, 3, 0.5f);
-  probgrasp::test::expectError<DataError>([&] { writeRobiScene(wrong, probgrasp::test::scratch("_size")); }, {"3x3", "7x5"});
+  probgrasp::test::expectError<DataError>([&] { writeRobiScene(wrong, probgrasp::test::scratch("_size")); },
+                                          {"3x3", "7x5"});
 }
 
 TEST(RobiWriter, ScenesSharingARootKeepTheirOwnModels) {

@@ -25,7 +25,8 @@ class RobiBadInput : public ::testing::Test {
 };
 
 TEST_F(RobiBadInput, MissingFilesAndFolders) {
-  expectError<DataError>([&] { openDataset("robi:" + (root / "Tiny" / "Scene_9").string()); }, {"Scene_9", "not found"});
+  expectError<DataError>([&] { openDataset("robi:" + (root / "Tiny" / "Scene_9").string()); },
+                         {"Scene_9", "not found"});
   fs::remove(scene / "Ensenso" / "list.txt");
   expectError<DataError>([&] { openDataset(spec); }, {"list.txt", "not found"});
   writeText(scene / "Ensenso" / "list.txt", "view_71\nview_99\n");
@@ -44,7 +45,8 @@ TEST_F(RobiBadInput, MissingCameraFileListsWhereItLooked) {
   fs::remove_all(root / "cam");
   expectError<DataError>([&] { openDataset(spec); },
                          {"Ensenso_DEPTH.yml", (scene / "cam").string(), (root / "cam").string(), "?cam="});
-  expectError<DataError>([&] { openDataset(spec + "?cam=" + (root / "nope.yml").string()); }, {"nope.yml", "not found"});
+  expectError<DataError>([&] { openDataset(spec + "?cam=" + (root / "nope.yml").string()); },
+                         {"nope.yml", "not found"});
 }
 
 TEST_F(RobiBadInput, CorruptPngWrongDepthChannelsAndSize) {

@@ -100,8 +100,12 @@ ReportParams params(const fs::path& out, std::vector<std::string> inputs) {
 
 TEST(ReportBase64, Rfc4648Vectors) {
   // RFC 4648 section 10.
-  const std::pair<const char*, const char*> v[] = {{"", ""},         {"f", "Zg=="},     {"fo", "Zm8="},
-                                                   {"foo", "Zm9v"},  {"foob", "Zm9vYg=="}, {"fooba", "Zm9vYmE="},
+  const std::pair<const char*, const char*> v[] = {{"", ""},
+                                                   {"f", "Zg=="},
+                                                   {"fo", "Zm8="},
+                                                   {"foo", "Zm9v"},
+                                                   {"foob", "Zm9vYg=="},
+                                                   {"fooba", "Zm9vYmE="},
                                                    {"foobar", "Zm9vYmFy"}};
   for (const auto& [in, out] : v) EXPECT_EQ(base64(in, std::strlen(in)), out) << in;
   const unsigned char bytes[] = {0x00, 0xff, 0xfe, 0x80, 0x7f};
@@ -113,18 +117,23 @@ TEST(ReportInputs, DetectsEveryKindByContent) {
   // The file names say nothing: only the content decides.
   EXPECT_EQ(detectInput(writeFile(d / "a", R"({"kind": "probgrasp-eval-results", "results": []})").string()).kind,
             InputKind::EvalResults);
-  const std::pair<const char*, InputKind> commands[] = {
-      {"montecarlo", InputKind::MonteCarlo}, {"control fig41", InputKind::Fig41},
-      {"robot collision-map bench", InputKind::CollisionBench}, {"grasp", InputKind::Grasp},
-      {"replay", InputKind::Replay}, {"nbv", InputKind::Nbv}, {"fuse", InputKind::Fuse}};
+  const std::pair<const char*, InputKind> commands[] = {{"montecarlo", InputKind::MonteCarlo},
+                                                        {"control fig41", InputKind::Fig41},
+                                                        {"robot collision-map bench", InputKind::CollisionBench},
+                                                        {"grasp", InputKind::Grasp},
+                                                        {"replay", InputKind::Replay},
+                                                        {"nbv", InputKind::Nbv},
+                                                        {"fuse", InputKind::Fuse}};
   for (const auto& [c, k] : commands)
     EXPECT_EQ(detectInput(writeFile(d / "b", std::string(R"({"command": ")") + c + "\"}").string()).kind, k) << c;
-  const auto sim = detectInput(writeFile(d / "c", "{\"outcome\": \"success\", \"ST\": 1}\n\n{\"outcome\": \"abort\"}\n").string());
+  const auto sim =
+      detectInput(writeFile(d / "c", "{\"outcome\": \"success\", \"ST\": 1}\n\n{\"outcome\": \"abort\"}\n").string());
   EXPECT_EQ(sim.kind, InputKind::SimTrials);
   ASSERT_EQ(sim.json.size(), 2u);
   EXPECT_EQ(sim.json[1]["outcome"], "abort");
   EXPECT_EQ(detectInput(writeFile(d / "d.json", "ply\nformat ascii 1.0\nend_header\n").string()).kind, InputKind::Ply);
-  EXPECT_EQ(detectInput(writeFile(d / "e.ply", std::string("PGVOLUME\x01\0\0\0", 12)).string()).kind, InputKind::Volume);
+  EXPECT_EQ(detectInput(writeFile(d / "e.ply", std::string("PGVOLUME\x01\0\0\0", 12)).string()).kind,
+            InputKind::Volume);
   EXPECT_EQ(detectInput("synth:bin?fill=low&material=matte").kind, InputKind::Dataset);
 }
 
@@ -164,8 +173,9 @@ TEST(ReportPly, ReadsAsciiFacesAndBinaryMixedTypes) {
   EXPECT_EQ(a.triangles, tris);
 
   // Binary: double x, float y, short z, uchar q per vertex.
-  std::string bin = "ply\nformat binary_little_endian 1.0\nelement vertex 2\nproperty double x\nproperty float y\n"
-                    "property short z\nproperty uchar q\nend_header\n";
+  std::string bin =
+      "ply\nformat binary_little_endian 1.0\nelement vertex 2\nproperty double x\nproperty float y\n"
+      "property short z\nproperty uchar q\nend_header\n";
   auto put = [&bin](const auto v) { bin.append(reinterpret_cast<const char*>(&v), sizeof(v)); };
   put(1.25);
   put(-2.5f);
@@ -189,12 +199,14 @@ TEST(ReportPly, ReadsAsciiFacesAndBinaryMixedTypes) {
   const std::string e = errorOf<DataError>([&] { readPly(writeFile(d / "c.ply", cut)); });
   EXPECT_NE(e.find("c.ply"), std::string::npos) << e;
   EXPECT_NE(e.find("vertex 1"), std::string::npos) << e;
-  EXPECT_NE(errorOf<DataError>([&] { readPly(writeFile(d / "e.ply", "ply\nformat binary_big_endian 1.0\nend_header\n")); })
-                .find("binary_big_endian"),
+  EXPECT_NE(errorOf<DataError>([&] {
+              readPly(writeFile(d / "e.ply", "ply\nformat binary_big_endian 1.0\nend_header\n"));
+            }).find("binary_big_endian"),
             std::string::npos);
   EXPECT_NE(errorOf<DataError>([&] {
-              readPly(writeFile(d / "f.ply", "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nelement face 1\n"
-                                             "property list uchar int vertex_indices\nend_header\n0\n3 0 1 2\n"));
+              readPly(writeFile(d / "f.ply",
+                                "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nelement face 1\n"
+                                "property list uchar int vertex_indices\nend_header\n0\n3 0 1 2\n"));
             }).find("out of range"),
             std::string::npos);
 }
@@ -266,8 +278,9 @@ TEST(ReportWrite, CloudBuffersRoundTripAndDecimate) {
 
 TEST(ReportWrite, PlyWithoutSigmaIsASectionSayingSo) {
   const fs::path d = tmpDir("nosigma");
-  writeFile(d / "p.ply", "ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nproperty float y\nproperty float z\n"
-                         "end_header\n0 0 0\n1 1 1\n");
+  writeFile(d / "p.ply",
+            "ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nproperty float y\nproperty float z\n"
+            "end_header\n0 0 0\n1 1 1\n");
   writeReport(params(d / "rep", {(d / "p.ply").string()}));
   const nlohmann::json page = pageJson(d / "rep");
   ASSERT_EQ(page["sections"].size(), 1u);
@@ -287,8 +300,9 @@ TEST(ReportWrite, BadInputLeavesNoFolder) {
   EXPECT_FALSE(fs::exists(d / "rep"));
   // A folder that is not a report is never replaced.
   writeFile(d / "precious.txt", "keep");
-  writeFile(d / "ok.ply", "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\nproperty float z\n"
-                          "end_header\n0 0 0\n");
+  writeFile(d / "ok.ply",
+            "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\nproperty float z\n"
+            "end_header\n0 0 0\n");
   EXPECT_THROW(writeReport(params(d, {(d / "ok.ply").string()})), UsageError);
   EXPECT_EQ(readFile(d / "precious.txt"), "keep");
   EXPECT_THROW(writeReport(params(d / "rep", {})), UsageError);
@@ -301,11 +315,21 @@ TEST(ReportWrite, EvalTablesAreTheTableCommandsCells) {
   const fs::path d = tmpDir("eval");
   // One scene, one variant: 8 of 10 points inliers (distance sum 8 mm), 9 of 12 GT points
   // covered; ME = 3 mm / 10 points, WE = 2 mm / 4.
-  const nlohmann::json r = {
-      {"scene", "s1"}, {"variant", "proposed"}, {"category", "matte"}, {"bin", "low"},
-      {"n_points", 10}, {"n_gt_points", 12},
-      {"counts", {{"n_inliers", 8}, {"n_outliers", 2}, {"n_gt_inliers", 9}, {"inlier_distance_sum_mm", 8.0},
-                  {"me_n", 10}, {"error_sum_mm", 3.0}, {"weighted_error_sum_mm", 2.0}, {"weight_sum", 4.0}}}};
+  const nlohmann::json r = {{"scene", "s1"},
+                            {"variant", "proposed"},
+                            {"category", "matte"},
+                            {"bin", "low"},
+                            {"n_points", 10},
+                            {"n_gt_points", 12},
+                            {"counts",
+                             {{"n_inliers", 8},
+                              {"n_outliers", 2},
+                              {"n_gt_inliers", 9},
+                              {"inlier_distance_sum_mm", 8.0},
+                              {"me_n", 10},
+                              {"error_sum_mm", 3.0},
+                              {"weighted_error_sum_mm", 2.0},
+                              {"weight_sum", 4.0}}}};
   writeFile(d / "r.json", nlohmann::json({{"kind", "probgrasp-eval-results"}, {"results", {r}}}).dump());
   writeReport(params(d / "rep", {(d / "r.json").string()}));
   const nlohmann::json s = pageJson(d / "rep")["sections"][0];
@@ -327,7 +351,8 @@ namespace {
 /// The first layer of `kind` whose name contains `needle`.
 const nlohmann::json* layerNamed(const nlohmann::json& page, const std::string& needle, const std::string& kind = "") {
   for (const auto& l : page["layers"])
-    if (l["name"].get<std::string>().find(needle) != std::string::npos && (kind.empty() || l["kind"] == kind)) return &l;
+    if (l["name"].get<std::string>().find(needle) != std::string::npos && (kind.empty() || l["kind"] == kind))
+      return &l;
   return nullptr;
 }
 std::vector<float> floatsOf(const fs::path& rep, const nlohmann::json& id) {
@@ -342,10 +367,15 @@ TEST(ReportWrite, GraspsAreGripperWireframesColouredByPfc) {
   const fs::path d = tmpDir("grasp");
   const auto makeGrasp = [](double x, double p) {
     return nlohmann::json{{"pose", {{"position_m", {x, 0.0, 0.1}}, {"rotation", {1, 0, 0, 0, 1, 0, 0, 0, 1}}}},
-                          {"approach", {0, 0, 1}}, {"width_m", 0.04}, {"p_fc", p}, {"feasible", true},
+                          {"approach", {0, 0, 1}},
+                          {"width_m", 0.04},
+                          {"p_fc", p},
+                          {"feasible", true},
                           {"contacts", {{{"position_m", {x, 0.02, 0.1}}}, {{"position_m", {x, -0.02, 0.1}}}}}};
   };
-  const nlohmann::json g = {{"command", "grasp"}, {"gripper", "panda_hand"}, {"bbox_m", {0, -0.1, 0, 0.2, 0.1, 0.2}},
+  const nlohmann::json g = {{"command", "grasp"},
+                            {"gripper", "panda_hand"},
+                            {"bbox_m", {0, -0.1, 0, 0.2, 0.1, 0.2}},
                             {"grasps", {makeGrasp(0.05, 0.9), makeGrasp(0.15, 0.4)}},
                             {"parameters", {{"poses", {{"opening_margin_m", 0.005}, {"open_to_max", false}}}}}};
   writeFile(d / "g.json", g.dump());
@@ -353,7 +383,8 @@ TEST(ReportWrite, GraspsAreGripperWireframesColouredByPfc) {
   const nlohmann::json page = pageJson(d / "rep");
   const auto* lines = layerNamed(page, "(grippers)", "lines");
   ASSERT_NE(lines, nullptr);
-  const grasp::GripperModel hand = grasp::loadGripperByName("panda_hand", std::string(PROBGRASP_SOURCE_DIR) + "/configs");
+  const grasp::GripperModel hand =
+      grasp::loadGripperByName("panda_hand", std::string(PROBGRASP_SOURCE_DIR) + "/configs");
   // Per grasp: 12 edges per box, 2 vertices each, and the contact segment.
   const size_t per = hand.boxes.size() * 24 + 2;
   EXPECT_EQ((*lines)["count"], 2 * per);

@@ -100,7 +100,8 @@ TEST(CollisionMap, KnnMatchesBruteForceAndFileRoundTrips) {
   for (int t = 0; t < 30; ++t) {
     Eigen::VectorXd q(6);
     for (int j = 0; j < 6; ++j)
-      q[j] = probgrasp::uniform(rng, map.grid().lower[j], map.grid().lower[j] + (map.grid().counts[j] - 1) * map.grid().step);
+      q[j] = probgrasp::uniform(rng, map.grid().lower[j],
+                                map.grid().lower[j] + (map.grid().counts[j] - 1) * map.grid().step);
     const size_t k = 50;
     map.knn(q, k, idx, dist);
     loaded.knn(q, k, idx2, dist2);
@@ -203,7 +204,8 @@ TEST(CollisionMap, TreeOrderKeepsCellsAndStaysExact) {
   for (int t = 0; t < 20; ++t) {
     Eigen::VectorXd q(6);
     for (int j = 0; j < 6; ++j)
-      q[j] = probgrasp::uniform(rng, reindexed.grid().lower[j], reindexed.grid().lower[j] + reindexed.grid().counts[j] * reindexed.grid().step);
+      q[j] = probgrasp::uniform(rng, reindexed.grid().lower[j],
+                                reindexed.grid().lower[j] + reindexed.grid().counts[j] * reindexed.grid().step);
     std::vector<double> brute;
     for (size_t i = 0; i < grid_order.size(); ++i) brute.push_back((grid_order.configuration(i) - q).norm());
     std::sort(brute.begin(), brute.end());

@@ -14,7 +14,7 @@ TEST(Ik, PandaRoundTripsAreValid) {
   const RobotModel& m = panda();
   probgrasp::Rng rng = probgrasp::makeRng(21, 0);
   IkParams p;
-  p.time_budget_s = 0.05;  // generous: validity, not time, is tested here
+  p.time_budget_s = 0.05;    // generous: validity, not time, is tested here
   p.cpu_time_budget = true;  // preemption on a loaded machine must not eat the budget
   int ok = 0;
   const int n = 300;

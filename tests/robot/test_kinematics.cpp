@@ -94,7 +94,9 @@ TEST(RobotModel, BadInputNamesFileAndField) {
   const std::string dir = std::string(PROBGRASP_TEST_TMP);
   std::filesystem::create_directories(dir);
   const std::string p = dir + "/bad_robot.yaml";
-  std::ofstream(p) << "name: x\ndh_convention: modified\njoints:\n  - {a_m: 0, d_m: 0.3, alpha_rad: 0, theta_offset_rad: 0, theta_sign: 1, lower_rad: 1, upper_rad: -1, max_velocity_rad_s: 1, max_acceleration_rad_s2: 1}\n";
+  std::ofstream(p)
+      << "name: x\ndh_convention: modified\njoints:\n  - {a_m: 0, d_m: 0.3, alpha_rad: 0, theta_offset_rad: 0, "
+         "theta_sign: 1, lower_rad: 1, upper_rad: -1, max_velocity_rad_s: 1, max_acceleration_rad_s2: 1}\n";
   try {
     loadRobotModel(p);
     FAIL();

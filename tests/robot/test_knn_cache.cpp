@@ -96,7 +96,8 @@ TEST(KnnCache, FarQueriesMissAndStayExact) {
   for (int s = 0; s < 50; ++s) {
     Eigen::VectorXd q(6);
     for (int j = 0; j < 6; ++j)
-      q[j] = probgrasp::uniform(rng, map.grid().lower[j], map.grid().lower[j] + (map.grid().counts[j] - 1) * map.grid().step);
+      q[j] = probgrasp::uniform(rng, map.grid().lower[j],
+                                map.grid().lower[j] + (map.grid().counts[j] - 1) * map.grid().step);
     cache.knn(q, idx, dist);
     expectExact(map, q, 20, idx, dist, s);
   }

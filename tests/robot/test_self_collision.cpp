@@ -4,22 +4,23 @@
 #include <memory>
 #include <set>
 
-#include <assimp/Importer.hpp>
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
 #include <fcl/fcl.h>
+#include <assimp/Importer.hpp>
 
+#include "../common/repo_data.hpp"
 #include "probgrasp/core/random.hpp"
 #include "probgrasp/robot/self_collision.hpp"
 #include "robot_test_util.hpp"
-#include "../common/repo_data.hpp"
 
 using namespace probgrasp::robot;
 using probgrasp::robot::test::panda;
 
 namespace {
 Eigen::Vector3d randomPoint(probgrasp::Rng& rng, double s) {
-  return Eigen::Vector3d(probgrasp::uniform(rng, -s, s), probgrasp::uniform(rng, -s, s), probgrasp::uniform(rng, -s, s));
+  return Eigen::Vector3d(probgrasp::uniform(rng, -s, s), probgrasp::uniform(rng, -s, s),
+                         probgrasp::uniform(rng, -s, s));
 }
 
 double bruteForceSegmentDistance(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1, const Eigen::Vector3d& q0,
@@ -43,7 +44,8 @@ fcl::Transform3d capsulePose(const Eigen::Vector3d& a, const Eigen::Vector3d& b)
 TEST(SelfCollision, SegmentDistanceMatchesBruteForceSampling) {
   probgrasp::Rng rng = probgrasp::makeRng(11, 0);
   for (int t = 0; t < 60; ++t) {
-    const Eigen::Vector3d p0 = randomPoint(rng, 1), p1 = randomPoint(rng, 1), q0 = randomPoint(rng, 1), q1 = randomPoint(rng, 1);
+    const Eigen::Vector3d p0 = randomPoint(rng, 1), p1 = randomPoint(rng, 1), q0 = randomPoint(rng, 1),
+                          q1 = randomPoint(rng, 1);
     const double d = segmentSegmentDistance(p0, p1, q0, q1);
     const double b = bruteForceSegmentDistance(p0, p1, q0, q1);
     EXPECT_LE(d, b + 1e-12);
@@ -58,7 +60,8 @@ TEST(SelfCollision, CapsuleDistanceMatchesFcl) {
   probgrasp::Rng rng = probgrasp::makeRng(12, 0);
   int compared = 0;
   for (int t = 0; t < 200; ++t) {
-    const Eigen::Vector3d a0 = randomPoint(rng, 0.5), a1 = randomPoint(rng, 0.5), b0 = randomPoint(rng, 0.5), b1 = randomPoint(rng, 0.5);
+    const Eigen::Vector3d a0 = randomPoint(rng, 0.5), a1 = randomPoint(rng, 0.5), b0 = randomPoint(rng, 0.5),
+                          b1 = randomPoint(rng, 0.5);
     const double ra = probgrasp::uniform(rng, 0.01, 0.08), rb = probgrasp::uniform(rng, 0.01, 0.08);
     const double d = capsuleDistance(a0, a1, ra, b0, b1, rb);
     if (d <= 0.0) continue;  // FCL distance is defined for separated shapes

@@ -9,11 +9,11 @@
 #include <fmt/format.h>
 #include <yaml-cpp/yaml.h>
 
+#include "../common/repo_data.hpp"
 #include "probgrasp/core/error.hpp"
 #include "probgrasp/core/random.hpp"
 #include "probgrasp/robot/kinematics.hpp"
 #include "robot_test_util.hpp"
-#include "../common/repo_data.hpp"
 
 using namespace probgrasp::robot;
 using probgrasp::robot::test::panda;
@@ -40,8 +40,8 @@ std::string writeUrdf(const std::string& name, const std::vector<UrdfJoint>& joi
     os << "  <link name=\"l_" << j.name << "\"/>\n";
     os << "  <joint name=\"" << j.name << "\" type=\"" << (j.fixed ? "fixed" : "revolute") << "\">\n";
     os << "    <parent link=\"" << parent << "\"/><child link=\"l_" << j.name << "\"/>\n";
-    os << "    <origin xyz=\"" << j.xyz[0] << " " << j.xyz[1] << " " << j.xyz[2] << "\" rpy=\"" << j.rpy[0] << " " << j.rpy[1] << " "
-       << j.rpy[2] << "\"/>\n";
+    os << "    <origin xyz=\"" << j.xyz[0] << " " << j.xyz[1] << " " << j.xyz[2] << "\" rpy=\"" << j.rpy[0] << " "
+       << j.rpy[1] << " " << j.rpy[2] << "\"/>\n";
     if (!j.fixed) {
       os << "    <axis xyz=\"" << j.axis[0] << " " << j.axis[1] << " " << j.axis[2] << "\"/>\n";
       os << "    <limit lower=\"" << j.lower << "\" upper=\"" << j.upper << "\" effort=\"87\" velocity=\"2.175\"/>\n";
@@ -119,7 +119,8 @@ TEST(UrdfLoader, ChainFromDhTableMatchesDhModelFk) {
 // The published franka_description joint origins (robots_fer_kinematics.yaml, the numbers
 // the real URDF is generated from) against the DH model.
 TEST(UrdfLoader, PublishedFrankaOriginsMatchDhModelFk) {
-  const std::string yaml = probgrasp::test_support::repoPath("datasets/robots/panda/description/robots_fer_kinematics.yaml").string();
+  const std::string yaml =
+      probgrasp::test_support::repoPath("datasets/robots/panda/description/robots_fer_kinematics.yaml").string();
   const YAML::Node k = YAML::LoadFile(yaml);
   std::vector<UrdfJoint> joints;
   for (int i = 1; i <= 8; ++i) {

@@ -17,7 +17,8 @@ namespace {
 // Uniform within the limits shrunk by `inset` (so the joint-limit rule does not fire).
 Eigen::VectorXd insetRandom(const RobotModel& m, probgrasp::Rng& rng, double inset) {
   Eigen::VectorXd q(m.dof());
-  for (int j = 0; j < m.dof(); ++j) q[j] = probgrasp::uniform(rng, m.joints[j].lower_rad + inset, m.joints[j].upper_rad - inset);
+  for (int j = 0; j < m.dof(); ++j)
+    q[j] = probgrasp::uniform(rng, m.joints[j].lower_rad + inset, m.joints[j].upper_rad - inset);
   return q;
 }
 }  // namespace
@@ -134,7 +135,7 @@ TEST(Validity, SingularConfigurationIsRejected) {
   Eigen::VectorXd q = m.ready;
   q[1] = 0.0;
   q[3] = m.joints[3].upper_rad - 0.06;  // nearly straight elbow
-  q[5] = m.joints[5].lower_rad + 0.06;   // nearly straight wrist
+  q[5] = m.joints[5].lower_rad + 0.06;  // nearly straight wrist
   const CollisionMapParams p;
   const double w = manipulability(jacobian(m, q, m.flangeId()));
   EXPECT_EQ((solutionInvalidityReasons(m, p, q) & kLowManipulability) != 0, w < p.min_manipulability);

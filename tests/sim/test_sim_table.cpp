@@ -23,12 +23,22 @@ TEST(SimTable, MeanIntervalAndRows) {
   EXPECT_NEAR(m.value, 2.0, 1e-12);
   EXPECT_NEAR(m.hi - m.value, 1.96 * 1.0 / std::sqrt(3.0), 1e-12);
   std::vector<nlohmann::json> t = {
-      {{"setup", "single"}, {"policy", "a"}, {"outcome", "success"}, {"st_sim_s", 2.0}, {"distance_m", 0.1}, {"analytic_agrees", true}},
+      {{"setup", "single"},
+       {"policy", "a"},
+       {"outcome", "success"},
+       {"st_sim_s", 2.0},
+       {"distance_m", 0.1},
+       {"analytic_agrees", true}},
       {{"setup", "single"}, {"policy", "a"}, {"outcome", "abort"}, {"st_sim_s", 20.0}, {"distance_m", 1.0}},
-      {{"setup", "single"}, {"policy", "b"}, {"outcome", "failure"}, {"st_sim_s", 4.0}, {"distance_m", 0.3}, {"analytic_agrees", false}}};
+      {{"setup", "single"},
+       {"policy", "b"},
+       {"outcome", "failure"},
+       {"st_sim_s", 4.0},
+       {"distance_m", 0.3},
+       {"analytic_agrees", false}}};
   const std::string md = renderSimTable(t, TableFormat::Markdown);
   EXPECT_NE(md.find("| single | a | 2 | 50 % ["), std::string::npos) << md;
-  EXPECT_NE(md.find("| 2.0 ["), std::string::npos) << md;   // ST over executed trials only
+  EXPECT_NE(md.find("| 2.0 ["), std::string::npos) << md;  // ST over executed trials only
   EXPECT_NE(md.find("| 1/1 |"), std::string::npos) << md;
   EXPECT_NE(md.find("| single | b | 1 | 0 % ["), std::string::npos) << md;
   EXPECT_NE(renderSimTable(t, TableFormat::Latex).find("50 \\%"), std::string::npos);

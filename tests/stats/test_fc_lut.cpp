@@ -5,15 +5,15 @@
 #include <filesystem>
 #include <fstream>
 
-#include <Eigen/Geometry>
 #include <gtest/gtest.h>
+#include <Eigen/Geometry>
 #include <nlohmann/json.hpp>
 
+#include "../common/repo_data.hpp"
 #include "probgrasp/core/error.hpp"
 #include "probgrasp/core/random.hpp"
 #include "probgrasp/stats/fc_lut.hpp"
 #include "projected_normal_quadrature.hpp"
-#include "../common/repo_data.hpp"
 
 using namespace probgrasp;
 using namespace probgrasp::stats;
@@ -158,11 +158,13 @@ TEST(FcLut, MonotoneInAngleAndInRatioInsideTheCone) {
 TEST(FcLut, LookUpIsBilinearAndZeroOutside) {
   const FcLut& lut = defaultTable();
   for (int i = 0; i < 90; i += 7)
-    for (int j = 0; j < 200; j += 13) EXPECT_NEAR(lut.probability(lut.angleAt(i), lut.ratioAt(j)), lut.node(i, j), 1e-6);
+    for (int j = 0; j < 200; j += 13)
+      EXPECT_NEAR(lut.probability(lut.angleAt(i), lut.ratioAt(j)), lut.node(i, j), 1e-6);
   EXPECT_NEAR(lut.probability(lut.angleAt(89), lut.ratioAt(199)), lut.node(89, 199), 1e-6);
   // Midpoint of a cell: the mean of its four corners.
   const double a = (lut.angleAt(10) + lut.angleAt(11)) / 2, r = (lut.ratioAt(40) + lut.ratioAt(41)) / 2;
-  EXPECT_NEAR(lut.probability(a, r), (lut.node(10, 40) + lut.node(11, 40) + lut.node(10, 41) + lut.node(11, 41)) / 4, 1e-6);
+  EXPECT_NEAR(lut.probability(a, r), (lut.node(10, 40) + lut.node(11, 40) + lut.node(10, 41) + lut.node(11, 41)) / 4,
+              1e-6);
   // Along one axis: linear.
   const double r3 = lut.ratioAt(40) + 0.25 * (lut.ratioAt(41) - lut.ratioAt(40));
   EXPECT_NEAR(lut.probability(lut.angleAt(10), r3), 0.75 * lut.node(10, 40) + 0.25 * lut.node(10, 41), 1e-6);
@@ -300,7 +302,8 @@ TEST(PForceClosure, ProductOfBothSidesAlongTheContactLine) {
   EXPECT_NEAR(pForceClosure(lut, p1, g1t, R * D * R.transpose(), p2, g2, S),
               lut.probability(0.2, 4.0) * lut.probability(0.0, 4.0), 1e-5);
   // Scale invariance: g -> c g, Sigma -> c^2 Sigma.
-  EXPECT_NEAR(pForceClosure(lut, p1, 3 * g1t, 9 * D, p2, 3 * g2, 9 * S), pForceClosure(lut, p1, g1t, D, p2, g2, S), 1e-6);
+  EXPECT_NEAR(pForceClosure(lut, p1, 3 * g1t, 9 * D, p2, 3 * g2, 9 * S), pForceClosure(lut, p1, g1t, D, p2, g2, S),
+              1e-6);
   // Degenerate inputs.
   EXPECT_EQ(pForceClosure(lut, p1, Eigen::Vector3d::Zero(), S, p2, g2, S), 0.0);
   EXPECT_EQ(pForceClosure(lut, p1, g1, S, p1, g2, S), 0.0);
@@ -318,7 +321,8 @@ TEST(PForceClosure, AgreesWithQuadratureOnRandomContacts) {
   Rng rng = makeRng(11);
   int inside = 0;
   for (int n = 0; n < 200; ++n) {
-    const Eigen::Vector3d line = Eigen::Vector3d(standardNormal(rng), standardNormal(rng), standardNormal(rng)).normalized();
+    const Eigen::Vector3d line =
+        Eigen::Vector3d(standardNormal(rng), standardNormal(rng), standardNormal(rng)).normalized();
     Eigen::Vector3d g(standardNormal(rng), standardNormal(rng), standardNormal(rng));
     g = (line + 0.5 * g).normalized() * uniform(rng, 0.1, 2.0);
     const double sd = uniform(rng, 0.05, 1.0);

@@ -7,8 +7,8 @@
 #include <numeric>
 
 #include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
 #include <yaml-cpp/yaml.h>
+#include <nlohmann/json.hpp>
 
 #include "probgrasp/core/error.hpp"
 #include "probgrasp/core/parallel.hpp"
@@ -129,7 +129,8 @@ TEST(MonteCarlo, CellsRunTheFusionModulesUpdate) {
   const size_t im = r.argmin_me, iw = r.argmin_we;
   for (size_t c = 0; c < 81; ++c) {
     double md = 0, vd = 0, vw = 0;
-    const double Ci = std::accumulate(cs[c].begin(), cs[c].end(), 0.0), Cj = std::accumulate(cs[iw].begin(), cs[iw].end(), 0.0);
+    const double Ci = std::accumulate(cs[c].begin(), cs[c].end(), 0.0),
+                 Cj = std::accumulate(cs[iw].begin(), cs[iw].end(), 0.0);
     for (std::uint64_t n = 0; n < p.trials; ++n) md += (xs[c][n] - xs[im][n]) / p.trials;
     for (std::uint64_t n = 0; n < p.trials; ++n) {
       vd += std::pow(xs[c][n] - xs[im][n] - md, 2) / (p.trials - 1);
@@ -268,7 +269,9 @@ TEST(MonteCarlo, TauHatApproachesTheTrueTauForPositiveV0) {
   // Fig 31: with v0 > 0 the median tau_hat^2 after 60 measurements approaches the true
   // tau^2 from the prior tau0^2 (cell (3,3): tau0^2 = 1.125e-4 m^2 = tau_2^2); with v0 = 0
   // it stays at tau0^2.
-  auto medians = [](const MonteCarloResult& r, size_t j, int k, int step) { return r.traces[j].second.tau_sq[k][step][1]; };
+  auto medians = [](const MonteCarloResult& r, size_t j, int k, int step) {
+    return r.traces[j].second.tau_sq[k][step][1];
+  };
   {
     // A sensor with a moderate constant sigma (2 mm): tau is learnable in every trial.
     const sensor::ConstantModel two_mm(0.002);
@@ -347,7 +350,9 @@ TEST(MonteCarlo, ConfigFileHoldsTheDefaultsAndBadInputIsRejected) {
 
   for (auto bad : {+[](MonteCarloParams& x) { x.z_min_m = 0; }, +[](MonteCarloParams& x) { x.theta_max_deg = 90; },
                    +[](MonteCarloParams& x) { x.n_tau = 1; }, +[](MonteCarloParams& x) { x.trials = 0; },
-                   +[](MonteCarloParams& x) { x.trace_cells = {{9, 0}}; }}) {
+                   +[](MonteCarloParams& x) {
+                     x.trace_cells = {{9, 0}};
+                   }}) {
     MonteCarloParams x;
     bad(x);
     EXPECT_THROW(runMonteCarlo(x, kD435), UsageError);

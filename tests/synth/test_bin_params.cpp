@@ -27,8 +27,8 @@ TEST(BinParams, SpecKeysAndDefaults) {
   EXPECT_NEAR(k.fx, 1083.097046 / 2, 1e-9);
   EXPECT_DOUBLE_EQ(k.depth_unit_m, 3.125e-5);
 
-  const BinSceneParams p =
-      binParamsFromSpec(io::parseDatasetSpec("synth:bin?fill=low&material=chrome&seed=7&views=5&sensor=d435&gt=1&resolution=full"));
+  const BinSceneParams p = binParamsFromSpec(
+      io::parseDatasetSpec("synth:bin?fill=low&material=chrome&seed=7&views=5&sensor=d435&gt=1&resolution=full"));
   EXPECT_EQ(p.fill, Fill::Low);
   EXPECT_EQ(p.material, MaterialClass::Chrome);
   EXPECT_EQ(p.seed, 7u);
@@ -37,8 +37,9 @@ TEST(BinParams, SpecKeysAndDefaults) {
   EXPECT_EQ(p.intrinsics().width, 1280);
   EXPECT_EQ(binParamsFromSpec(io::parseDatasetSpec("synth:bin?fill=low")).viewCount(), 10);
 
-  for (const char* bad : {"synth:bin?fill=half", "synth:bin?material=gold", "synth:bin?seed=x", "synth:bin?views=-1",
-                          "synth:bin?sensor=lidar", "synth:bin?colour=red", "synth:bin?gt=maybe", "synth:bin?settle=magic"})
+  for (const char* bad :
+       {"synth:bin?fill=half", "synth:bin?material=gold", "synth:bin?seed=x", "synth:bin?views=-1",
+        "synth:bin?sensor=lidar", "synth:bin?colour=red", "synth:bin?gt=maybe", "synth:bin?settle=magic"})
     EXPECT_THROW(binParamsFromSpec(io::parseDatasetSpec(bad)), UsageError) << bad;
 }
 
@@ -48,7 +49,8 @@ TEST(BinParams, CanonicalSpecIgnoresGtAndOrder) {
   EXPECT_EQ(canonicalBinSpec(a), canonicalBinSpec(b));
   EXPECT_EQ(cacheEntryName(io::parseDatasetSpec("synth:bin?seed=2&material=glossy&gt=1")),
             cacheEntryName(io::parseDatasetSpec("synth:bin?material=glossy&seed=2")));
-  EXPECT_NE(cacheEntryName(io::parseDatasetSpec("synth:bin?seed=2")), cacheEntryName(io::parseDatasetSpec("synth:bin?seed=3")));
+  EXPECT_NE(cacheEntryName(io::parseDatasetSpec("synth:bin?seed=2")),
+            cacheEntryName(io::parseDatasetSpec("synth:bin?seed=3")));
   EXPECT_EQ(canonicalBinSpec(a).find("gt="), std::string::npos);
 }
 

@@ -94,8 +94,9 @@ TEST(PoseDrift, SpecKeysAndCanonicalNames) {
       binParamsFromSpec(io::parseDatasetSpec("synth:bin?fill=low&material=glossy&pose_error_mm=4&pose_error_deg=0.5"));
   EXPECT_DOUBLE_EQ(d.pose_error_mm, 4.0);
   EXPECT_DOUBLE_EQ(d.pose_error_deg, 0.5);
-  EXPECT_EQ(canonicalBinSpec(d), "synth:bin?fill=low&material=glossy&pose_error_deg=0.5&pose_error_mm=4&resolution=half"
-                                 "&seed=1&sensor=ensenso&settle=bullet&views=10");
+  EXPECT_EQ(canonicalBinSpec(d),
+            "synth:bin?fill=low&material=glossy&pose_error_deg=0.5&pose_error_mm=4&resolution=half"
+            "&seed=1&sensor=ensenso&settle=bullet&views=10");
   EXPECT_THROW(binParamsFromSpec(io::parseDatasetSpec("synth:bin?pose_error_mm=-1")), UsageError);
   EXPECT_THROW(binParamsFromSpec(io::parseDatasetSpec("synth:bin?pose_error_deg=200")), UsageError);
   EXPECT_THROW(binParamsFromSpec(io::parseDatasetSpec("synth:bin?pose_error_mm=abc")), UsageError);

@@ -10,10 +10,10 @@
 #include <nlohmann/json.hpp>
 
 #include "probgrasp/core/error.hpp"
-#include "synth_test_cache.hpp"
 #include "probgrasp/io/dataset_spec.hpp"
 #include "probgrasp/synth/bin_scene.hpp"
 #include "probgrasp/synth/synth.hpp"
+#include "synth_test_cache.hpp"
 
 namespace fs = std::filesystem;
 using namespace probgrasp;
@@ -22,7 +22,6 @@ using namespace probgrasp::synth;
 namespace {
 
 const char* kSpec = "synth:bin?fill=low&material=glossy&seed=3&views=2";
-
 
 // Each test gets its own cache folder.
 class SynthDataset : public test_support::SynthCacheTest {};

@@ -10,13 +10,13 @@
 
 #include <nlohmann/json.hpp>
 
+#include "../common/repo_data.hpp"
 #include "probgrasp/core/error.hpp"
-#include "synth_test_cache.hpp"
 #include "probgrasp/io/dataset_spec.hpp"
 #include "probgrasp/synth/synth.hpp"
 #include "probgrasp/synth/tabletop_scene.hpp"
 #include "probgrasp/synth/ycb_model.hpp"
-#include "../common/repo_data.hpp"
+#include "synth_test_cache.hpp"
 
 namespace fs = std::filesystem;
 using namespace probgrasp;
@@ -97,7 +97,8 @@ TEST(TabletopParams, SpecKeysDefaultsAndConfigFile) {
   EXPECT_EQ(p.seed, 7u);
   EXPECT_EQ(p.objects, 3);
   EXPECT_EQ(p.sensor, "d435");
-  EXPECT_EQ(canonicalTabletopSpec(p), "synth:tabletop?object=box&objects=3&resolution=640x480&seed=7&sensor=d435&views=5");
+  EXPECT_EQ(canonicalTabletopSpec(p),
+            "synth:tabletop?object=box&objects=3&resolution=640x480&seed=7&sensor=d435&views=5");
 
   // configs/synth/tabletop.yaml holds exactly the compiled-in defaults.
   const TabletopParams file = loadTabletopParams(std::string(PROBGRASP_SOURCE_DIR) + "/configs/synth/tabletop.yaml");
@@ -105,11 +106,11 @@ TEST(TabletopParams, SpecKeysDefaultsAndConfigFile) {
 }
 
 TEST(TabletopParams, BadInputNamesTheKey) {
-  for (const char* bad : {"synth:tabletop?object=pyramid", "synth:tabletop?object=Ycb../x", "synth:tabletop?views=0",
-                          "synth:tabletop?objects=0", "synth:tabletop?seed=-1", "synth:tabletop?sensor=lidar",
-                          "synth:tabletop?resolution=800x600", "synth:tabletop?colour=red",
-                          "synth:tabletop?frames_per_view=0", "synth:tabletop?frames_per_view=301",
-                          "synth:tabletop?views=100&frames_per_view=31"}) {
+  for (const char* bad :
+       {"synth:tabletop?object=pyramid", "synth:tabletop?object=Ycb../x", "synth:tabletop?views=0",
+        "synth:tabletop?objects=0", "synth:tabletop?seed=-1", "synth:tabletop?sensor=lidar",
+        "synth:tabletop?resolution=800x600", "synth:tabletop?colour=red", "synth:tabletop?frames_per_view=0",
+        "synth:tabletop?frames_per_view=301", "synth:tabletop?views=100&frames_per_view=31"}) {
     EXPECT_THROW(fromSpec(bad), UsageError) << bad;
   }
   try {
@@ -235,8 +236,9 @@ TEST_F(Tabletop, NoiseFreeDepthMatchesTheAnalyticTablePlane) {
         const Eigen::Vector3d hit = o + t * d;
         if (std::abs(hit.x() - 0.5) > 0.45 || std::abs(hit.y()) > 0.45) continue;  // well inside the table
         Eigen::AlignedBox3d grown = target;
-        grown.extend(target.min() - Eigen::Vector3d::Constant(0.01)).extend(target.max() + Eigen::Vector3d::Constant(0.01));
-        if (segmentHitsBox(o, d, 0.0, t, grown)) continue;  // the object may occlude or smear it
+        grown.extend(target.min() - Eigen::Vector3d::Constant(0.01))
+            .extend(target.max() + Eigen::Vector3d::Constant(0.01));
+        if (segmentHitsBox(o, d, 0.0, t, grown)) continue;           // the object may occlude or smear it
         const double theta = std::acos(std::abs(d.z()) / d.norm());  // incidence on the plane
         const float z = f.depth(u, v);
         if (theta > 85 * M_PI / 180) {
@@ -356,7 +358,8 @@ TEST(TabletopYcb, MustardBottleStandsOnTheTable) {
   const Eigen::Vector3d size = m.mesh.bounds().sizes();
   EXPECT_NEAR(size.z(), 0.19, 0.015);
   EXPECT_NEAR(std::max(size.x(), size.y()), 0.095, 0.015);
-  const TabletopLayout l = makeTabletopLayout(fromSpec("synth:tabletop?object=YcbMustardBottle&ycb_root=" + root.string()));
+  const TabletopLayout l =
+      makeTabletopLayout(fromSpec("synth:tabletop?object=YcbMustardBottle&ycb_root=" + root.string()));
   EXPECT_NEAR(l.target_bounds.min().z(), 0.0, 1e-3);
   EXPECT_NEAR(l.target_bounds.center().x(), 0.5, 1e-6);
 

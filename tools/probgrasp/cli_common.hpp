@@ -6,22 +6,22 @@
 #include <string>
 #include <vector>
 
+#include <yaml-cpp/yaml.h>
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
-#include <yaml-cpp/yaml.h>
 
 #include "probgrasp/core/stage_timer.hpp"
 
 namespace probgrasp::cli {
 
 struct GlobalOptions {
-  std::string config_path;    ///< --config FILE.yaml
-  std::uint64_t seed = 1;     ///< --seed
-  int threads = 0;            ///< --threads (0 = all cores)
+  std::string config_path;  ///< --config FILE.yaml
+  std::uint64_t seed = 1;   ///< --seed
+  int threads = 0;          ///< --threads (0 = all cores)
   std::string log_level = "warn";
   bool quiet = false;
-  bool timing = false;        ///< --timing: add a "timing" object to results
-  StageTimer timer;           ///< stages recorded by the running command
+  bool timing = false;  ///< --timing: add a "timing" object to results
+  StageTimer timer;     ///< stages recorded by the running command
 
   /// The --config file, loaded once (empty node when none was given).
   const YAML::Node& config() const;

@@ -68,22 +68,29 @@ void registerControl(CLI::App& app, GlobalOptions& g) {
   auto o = std::make_shared<ControlOptions>();
   auto* control = app.add_subcommand("control", "Null-space repulsive controller (thesis 4.5, eq 81-90)");
   control->require_subcommand(1);
-  auto* f = control->add_subcommand("fig41", "Fig 41: both laws for alpha 0..0.2, beta 10, from ready to a goal across self-collision");
+  auto* f = control->add_subcommand(
+      "fig41", "Fig 41: both laws for alpha 0..0.2, beta 10, from ready to a goal across self-collision");
   f->add_option("--robot", o->robot, "Robot (default panda)");
-  f->add_option("--map", o->map, "Collision map file (robot collision-map build); default: the cached map at --map-step-deg");
-  f->add_option("--map-step-deg", o->map_step_deg,
-                "Grid step [deg] of the cached map used when --map is absent (default 7.5, the thesis's; built once into "
-                "$PROBGRASP_CACHE_DIR/collision_map, ~3 min, 5.5 GB peak, 3.6 GB on disk; 15: a coarse map in seconds, on "
-                "which the proposed law stops at a joint limit)")
+  f->add_option("--map", o->map,
+                "Collision map file (robot collision-map build); default: the cached map at --map-step-deg");
+  f->add_option(
+       "--map-step-deg", o->map_step_deg,
+       "Grid step [deg] of the cached map used when --map is absent (default 7.5, the thesis's; built once into "
+       "$PROBGRASP_CACHE_DIR/collision_map, ~3 min, 5.5 GB peak, 3.6 GB on disk; 15: a coarse map in seconds, on "
+       "which the proposed law stops at a joint limit)")
       ->check(CLI::PositiveNumber);
   f->add_option("--alphas", o->alphas, "Comma list of alpha values (default 0,0.02,...,0.2)");
   f->add_option("--beta", o->beta, "Null-space weight beta (default 10)");
   f->add_option("--d-thr-rad", o->d_thr, "Activation threshold d_thr [rad] (default 0.3)")->check(CLI::PositiveNumber);
   f->add_option("--k", o->k, "Neighbours per query (default 500)")->check(CLI::PositiveNumber);
-  f->add_option("--knn-cache", o->knn_cache, "Neighbours cached between steps, exact by the triangle inequality (default 2000; 0: query the KD-tree every step)")->check(CLI::NonNegativeNumber);
+  f->add_option("--knn-cache", o->knn_cache,
+                "Neighbours cached between steps, exact by the triangle inequality (default 2000; 0: query the KD-tree "
+                "every step)")
+      ->check(CLI::NonNegativeNumber);
   f->add_option("--dt-s", o->dt, "Control period [s] (default 0.001)")->check(CLI::PositiveNumber);
   f->add_option("--speed-m-s", o->speed, "Desired linear speed l_vd [m/s] (default 0.05)")->check(CLI::PositiveNumber);
-  f->add_option("--max-time-s", o->max_time, "Simulated time limit per run [s] (default 30)")->check(CLI::PositiveNumber);
+  f->add_option("--max-time-s", o->max_time, "Simulated time limit per run [s] (default 30)")
+      ->check(CLI::PositiveNumber);
   f->add_option("--target", o->target, "Scan target x,y,z [m] (default 0.35,0.30,0.10)");
   f->add_option("--goal", o->goal, "Camera goal position x,y,z [m] (default -0.15,0.35,0.45)");
   f->add_option("--csv-dir", o->csv_dir, "Write per-run trajectories / joint velocities as CSV here");
@@ -100,7 +107,6 @@ void registerControl(CLI::App& app, GlobalOptions& g) {
     });
   });
 }
-
 
 }  // namespace
 PROBGRASP_REGISTER_COMMAND(control, registerControl);

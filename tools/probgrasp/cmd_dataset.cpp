@@ -44,8 +44,9 @@ void registerDatasetCommands(CLI::App& app, GlobalOptions& g) {
   dataset->require_subcommand(1);
 
   auto info = std::make_shared<InfoParams>();
-  auto* info_cmd = dataset->add_subcommand("info", "Describe a dataset as JSON (frames, size, intrinsics, depth unit, "
-                                                   "camera pose bounds [m], objects with pose and world bbox [m])");
+  auto* info_cmd = dataset->add_subcommand("info",
+                                           "Describe a dataset as JSON (frames, size, intrinsics, depth unit, "
+                                           "camera pose bounds [m], objects with pose and world bbox [m])");
   info_cmd->add_option("spec", info->spec, kSpecHelp)->required();
   info_cmd->add_option("--out", info->out, "Write the JSON here (atomically) instead of stdout");
   info_cmd->callback([info, &g] {
@@ -63,10 +64,12 @@ void registerDatasetCommands(CLI::App& app, GlobalOptions& g) {
 
   auto convert = std::make_shared<ConvertParams>();
   auto* convert_cmd = dataset->add_subcommand(
-      "convert", "Rewrite any dataset in the plain directory format (dataset.json + depth/NNNNNN.png); the folder "
-                 "appears only when complete");
+      "convert",
+      "Rewrite any dataset in the plain directory format (dataset.json + depth/NNNNNN.png); the folder "
+      "appears only when complete");
   convert_cmd->add_option("spec", convert->spec, kSpecHelp)->required();
-  convert_cmd->add_option("--out", convert->out, "Output folder (must not exist or be empty unless --overwrite)")->required();
+  convert_cmd->add_option("--out", convert->out, "Output folder (must not exist or be empty unless --overwrite)")
+      ->required();
   convert_cmd->add_flag("--overwrite", convert->overwrite, "Replace an existing output folder (default: refuse)");
   convert_cmd->callback([convert, &g] {
     setAction([convert, &g] {
@@ -86,8 +89,9 @@ void registerDatasetCommands(CLI::App& app, GlobalOptions& g) {
 
   auto objects = std::make_shared<ObjectsParams>();
   auto* objects_cmd = dataset->add_subcommand(
-      "objects", "List the YCB objects synth:tabletop?object=NAME can use, as JSON: name, whether a visual mesh "
-                 "is present (else the collision mesh is used), mass [kg] from model.urdf");
+      "objects",
+      "List the YCB objects synth:tabletop?object=NAME can use, as JSON: name, whether a visual mesh "
+      "is present (else the collision mesh is used), mass [kg] from model.urdf");
   objects_cmd->add_option("--ycb-root", objects->ycb_root,
                           "YCB folder (default: $PROBGRASP_YCB_DIR, else the repository's datasets/ycb, else the "
                           "installed share/probgrasp/datasets/ycb)");
@@ -117,9 +121,11 @@ void registerDatasetCommands(CLI::App& app, GlobalOptions& g) {
 
   auto synth_p = std::make_shared<SynthParams>();
   auto* synth_cmd = dataset->add_subcommand(
-      "synth", "Write a synthetic dataset in ROBI layout (NAME like bin?fill=low&material=glossy; --seed is used "
-               "when NAME has no seed)");
-  synth_cmd->add_option("name", synth_p->name, "Synthetic dataset name with optional ?key=value parameters")->required();
+      "synth",
+      "Write a synthetic dataset in ROBI layout (NAME like bin?fill=low&material=glossy; --seed is used "
+      "when NAME has no seed)");
+  synth_cmd->add_option("name", synth_p->name, "Synthetic dataset name with optional ?key=value parameters")
+      ->required();
   synth_cmd->add_option("--out", synth_p->out, "Output folder (written atomically)")->required();
   synth_cmd->add_flag("--overwrite", synth_p->overwrite, "Replace an existing output folder (default: refuse)");
   synth_cmd->callback([synth_p, &g] {

@@ -54,7 +54,8 @@ void writeEvalReport(const EvalArgs& a, const nlohmann::json& result) {
   if (!a.export_ply.empty()) {
     // File names are <scene>_<variant>_sigma_unthresholded.ply and <scene>_<variant>_gt.ply.
     std::vector<std::string> names;
-    for (const auto& e : std::filesystem::directory_iterator(a.export_ply)) names.push_back(e.path().filename().string());
+    for (const auto& e : std::filesystem::directory_iterator(a.export_ply))
+      names.push_back(e.path().filename().string());
     std::string scene;
     const auto prefixOf = [](const std::string& name, const std::string& suffix) -> std::optional<std::string> {
       if (name.size() <= suffix.size() || name.compare(name.size() - suffix.size(), suffix.size(), suffix) != 0)
@@ -96,8 +97,9 @@ void registerEval(CLI::App& app, GlobalOptions& g) {
   sub->add_option("specs", a->specs,
                   "Dataset specs of the NOISY recordings (the ground truth is the same spec with gt=1), or scene "
                   "list files (*.yaml, e.g. eval/robi.yaml). Default: the standard synth:bin scenes");
-  sub->add_option("--variants", a->variants,
-                  "all, or a comma list of proposed, sensor-model, bylow-exp, bylow-lin, bylow-const, traditional, open3d")
+  sub->add_option(
+         "--variants", a->variants,
+         "all, or a comma list of proposed, sensor-model, bylow-exp, bylow-lin, bylow-const, traditional, open3d")
       ->capture_default_str();
   sub->add_option("--out", a->out, "Write the results JSON to this file (atomically)");
   sub->add_flag("--json", a->json, "Print the results JSON on stdout instead of the tables");
@@ -105,19 +107,25 @@ void registerEval(CLI::App& app, GlobalOptions& g) {
   sub->add_option("--jobs", a->jobs, "Scenes evaluated in parallel (each fuses its variants one after another)")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
-  sub->add_option("--shard", a->shard,
-                  "Evaluate only shard i of n (scenes k with k mod n = i-1, in list order); merge with `probgrasp table`")
+  sub->add_option(
+         "--shard", a->shard,
+         "Evaluate only shard i of n (scenes k with k mod n = i-1, in list order); merge with `probgrasp table`")
       ->capture_default_str();
   sub->add_option("--export-ply", a->export_ply,
                   "Write per scene and variant: *_error.ply (thresholded, coloured by error, >= 2 mm dark red), "
                   "*_sigma_unthresholded.ply (coloured by sigma), *_gt.ply into this folder");
   sub->add_option("--robi-root", a->robi_root, "ROBI dataset root for scene lists (overrides the list's `root`)");
-  sub->add_option("--voxel-size", a->voxel_size_m, "Voxel edge [m] for every scene (default: the scene list's / dataset's; FusionParams 0.0005)");
-  sub->add_option("--truncation", a->truncation_m, "Truncation distance xi [m] (default: the scene list's; FusionParams 0.0015)");
-  sub->add_option("--sensor", a->sensor, "Noise model for proposed / sensor-model (d435|ensenso|kinect|constant|FILE.yaml; default: the dataset's)");
+  sub->add_option("--voxel-size", a->voxel_size_m,
+                  "Voxel edge [m] for every scene (default: the scene list's / dataset's; FusionParams 0.0005)");
+  sub->add_option("--truncation", a->truncation_m,
+                  "Truncation distance xi [m] (default: the scene list's; FusionParams 0.0015)");
+  sub->add_option(
+      "--sensor", a->sensor,
+      "Noise model for proposed / sensor-model (d435|ensenso|kinect|constant|FILE.yaml; default: the dataset's)");
   sub->add_option("--inlier-threshold", a->inlier_threshold_m, "Inlier distance [m] (default 0.002, Table 3)");
   sub->add_option("--object-distance", a->object_distance_m, "Object mask distance [m] (default 0.01, Table 3)");
-  sub->add_option("--tt-voxel", a->tt_voxel_m, "Common spacing [m] for the Tanks-and-Temples scores (default: 2 x voxel size)");
+  sub->add_option("--tt-voxel", a->tt_voxel_m,
+                  "Common spacing [m] for the Tanks-and-Temples scores (default: 2 x voxel size)");
   sub->add_option("--refine-poses", a->refine_poses,
                   "none | icp: ICP pose refinement of the noisy recordings (thesis 2.2.4; the ground truth is never "
                   "refined) (default: config, none)")

@@ -30,7 +30,8 @@ void registerFcLut(CLI::App& app, GlobalOptions& g) {
       ->check(CLI::Range(0.0, 90.0));
   cmd->add_option("--angles", o->angles, "Grid nodes over the expected angle [0, pi/4] rad (default 90)")
       ->check(CLI::Range(2, 100000));
-  cmd->add_option("--ratios", o->ratios, "Grid nodes over the ratio (0, 10] (default 200)")->check(CLI::Range(2, 100000));
+  cmd->add_option("--ratios", o->ratios, "Grid nodes over the ratio (0, 10] (default 200)")
+      ->check(CLI::Range(2, 100000));
   cmd->add_option("--table", o->table, "Table file to read for --query");
   cmd->add_option("--query", o->query,
                   "ANGLE_RAD,RATIO: expected angle [rad] between the gradient mean and the contact line, and "
@@ -43,7 +44,8 @@ void registerFcLut(CLI::App& app, GlobalOptions& g) {
         if (!o->out.empty() || o->trials || o->friction_deg || o->angles || o->ratios)
           throwUsageError("--query", "cannot be combined with building options (--out, --trials, ...)");
         const auto q = parseNumberList(o->query, "--query", 2);
-        if (std::isnan(q[0]) || std::isnan(q[1])) throwUsageError("--query", "ANGLE_RAD and RATIO must be numbers, not NaN");
+        if (std::isnan(q[0]) || std::isnan(q[1]))
+          throwUsageError("--query", "ANGLE_RAD and RATIO must be numbers, not NaN");
         std::optional<stats::FcLut> lut;
         {
           auto timing = g.timer.scope("fc_lut.load");

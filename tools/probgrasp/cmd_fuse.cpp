@@ -104,16 +104,14 @@ void runFuse(const FuseOptions& o, GlobalOptions& g) {
       refined += c.refined ? 1 : 0;
     }
     j["pose_corrections"] = pc;
-    j["pose_refinement"] = {{"frames_refined", refined},
-                            {"max_translation_m", max_t},
-                            {"max_rotation_rad", max_r}};
+    j["pose_refinement"] = {{"frames_refined", refined}, {"max_translation_m", max_t}, {"max_rotation_rad", max_r}};
   }
-  j["memory"] = {{"bytes", r.integrator->memoryBytes()},
-                 {"allocated_voxels", r.integrator->allocatedVoxels()},
-                 {"bytes_per_allocated_voxel", r.integrator->allocatedVoxels()
-                                                   ? double(r.integrator->memoryBytes()) / r.integrator->allocatedVoxels()
-                                                   : 0.0},
-                 {"limit_bytes", p.memory_limit_bytes}};
+  j["memory"] = {
+      {"bytes", r.integrator->memoryBytes()},
+      {"allocated_voxels", r.integrator->allocatedVoxels()},
+      {"bytes_per_allocated_voxel",
+       r.integrator->allocatedVoxels() ? double(r.integrator->memoryBytes()) / r.integrator->allocatedVoxels() : 0.0},
+      {"limit_bytes", p.memory_limit_bytes}};
   j["elapsed_ms"] = {{"fuse_total", ms(t0, t1)},
                      {"integrate_per_frame", r.frames_fused ? ms(t0, t1) / r.frames_fused : 0.0},
                      {"extract", ms(t1, t2)}};
@@ -135,7 +133,8 @@ void registerFuse(CLI::App& app, GlobalOptions& g) {
                   "Surface points (x y z nx ny nz sigma weight): PLY, or binary PCD when the name ends in .pcd")
       ->required();
   sub->add_option("--out-volume", o->out_volume, "Volume file (.pgv, versioned binary) [none]");
-  sub->add_option("--out-mesh", o->out_mesh, "Marching-cubes mesh: PLY, or Wavefront OBJ when the name ends in .obj [none]");
+  sub->add_option("--out-mesh", o->out_mesh,
+                  "Marching-cubes mesh: PLY, or Wavefront OBJ when the name ends in .obj [none]");
   sub->add_option("--out-npz", o->out_npz,
                   "Dense grid for numpy.load: float32 (nx,ny,nz) mu [xi units], W, sigma = sqrt(1/W) (+ tau_sq, v "
                   "for proposed), box_m, origin_m, voxel_size_m, truncation_m [m] [none]");

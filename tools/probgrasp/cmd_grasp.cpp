@@ -10,13 +10,13 @@
 
 #include "cli_common.hpp"
 #include "grasp_options.hpp"
-#include "volume_inputs.hpp"
 #include "probgrasp/core/error.hpp"
 #include "probgrasp/core/transform.hpp"
 #include "probgrasp/fusion/volume_file.hpp"
 #include "probgrasp/geometry/mesh_io.hpp"
 #include "probgrasp/grasp/planner.hpp"
 #include "probgrasp/robot/collision_map.hpp"
+#include "volume_inputs.hpp"
 
 namespace fs = std::filesystem;
 
@@ -35,7 +35,8 @@ Eigen::Isometry3d outputFrame(const GraspOptions& o, const GraspSetup& setup) {
     if (o.camera_pose.empty()) throwUsageError("--frame", "camera needs --camera-pose x,y,z,qx,qy,qz,qw");
     const auto v = parseNumberList(o.camera_pose, "--camera-pose", 7);
     try {
-      return transformFromXyzQuat({v[0], v[1], v[2]}, {v[3], v[4], v[5], v[6]}, "--camera-pose", "quaternion").inverse();
+      return transformFromXyzQuat({v[0], v[1], v[2]}, {v[3], v[4], v[5], v[6]}, "--camera-pose", "quaternion")
+          .inverse();
     } catch (const DataError& e) {
       throwUsageError("--camera-pose", e.what());
     }
@@ -74,7 +75,8 @@ void runGrasp(const GraspOptions& o, GlobalOptions& g) {
   if (!o.out_mesh.empty() && !r.grasps.empty()) {
     // The gripper at each reported grasp, at its pre-grasp opening, in world.
     TriangleMesh merged;
-    for (const grasp::Grasp& gr : r.grasps) merged.append(gripper.mesh(setup.openingFor(gr.width_m)).transformed(gr.T_W_tcp));
+    for (const grasp::Grasp& gr : r.grasps)
+      merged.append(gripper.mesh(setup.openingFor(gr.width_m)).transformed(gr.T_W_tcp));
     StageTimer::Scope s(&g.timer, "write_mesh");
     geometry::writeMeshPly(merged, o.out_mesh);
   }

@@ -26,10 +26,12 @@ struct HandEyeOptions {
 
 void registerHandEye(CLI::App& app, GlobalOptions& g) {
   auto o = std::make_shared<HandEyeOptions>();
-  auto* cmd = app.add_subcommand("handeye", "Hand-eye calibration: camera in flange (eye-in-hand) or in base (eye-to-hand)");
-  cmd->add_option("--data", o->data,
-                  "Folder with cal_data.yaml (data: [{image, pose}]) or images each with a same-stem pose file "
-                  "(YAML or text: 4x4, x y z qx qy qz qw, or x y z rx ry rz axis-angle [m, rad]); poses are flange in base")
+  auto* cmd =
+      app.add_subcommand("handeye", "Hand-eye calibration: camera in flange (eye-in-hand) or in base (eye-to-hand)");
+  cmd->add_option(
+         "--data", o->data,
+         "Folder with cal_data.yaml (data: [{image, pose}]) or images each with a same-stem pose file "
+         "(YAML or text: 4x4, x y z qx qy qz qw, or x y z rx ry rz axis-angle [m, rad]); poses are flange in base")
       ->required();
   cmd->add_option("--target", o->target,
                   "Target: chessboard|circles|acircles|mcircles:COLSxROWS:SPACING_M, or "
@@ -41,12 +43,18 @@ void registerHandEye(CLI::App& app, GlobalOptions& g) {
       ->required();
   cmd->add_option("--out", o->out, "YAML transform file to write (T_E_C, or T_B_C for eye-to-hand)")->required();
   cmd->add_option("--residuals", o->residuals, "JSON residuals file (default: stdout)");
-  cmd->add_option("--method", o->method, "Closed-form start: tsai|park|horaud|andreff|daniilidis")->capture_default_str();
-  cmd->add_option("--mode", o->mode, "eye-in-hand (camera on flange) | eye-to-hand (camera fixed)")->capture_default_str();
+  cmd->add_option("--method", o->method, "Closed-form start: tsai|park|horaud|andreff|daniilidis")
+      ->capture_default_str();
+  cmd->add_option("--mode", o->mode, "eye-in-hand (camera on flange) | eye-to-hand (camera fixed)")
+      ->capture_default_str();
   cmd->add_flag("--no-refine", o->no_refine, "Skip the joint Ceres refinement on reprojection error");
   cmd->add_flag("--refine-intrinsics", o->refine_intrinsics, "Also refine fx fy cx cy");
-  cmd->add_option("--max-iterations", o->max_iterations, "Ceres iterations")->capture_default_str()->check(CLI::PositiveNumber);
-  cmd->add_option("--min-images", o->min_images, "Fewest usable views (>= 3)")->capture_default_str()->check(CLI::Range(3, 100000));
+  cmd->add_option("--max-iterations", o->max_iterations, "Ceres iterations")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--min-images", o->min_images, "Fewest usable views (>= 3)")
+      ->capture_default_str()
+      ->check(CLI::Range(3, 100000));
   cmd->add_option("--min-rotation-axis-spread", o->min_axis_spread,
                   "Reject robot motions whose relative rotations share one axis: sqrt(l2/l1) of the rotation vectors' "
                   "scatter below this (0..1; 0.02 = axes within 1.1 deg)")
@@ -75,7 +83,8 @@ void registerHandEye(CLI::App& app, GlobalOptions& g) {
         if (auto v = configValue(g, "handeye.refine")) o->no_refine = !v->as<bool>(false);
       if (o->max_iterations < 1) throwUsageError("handeye.max_iterations", "must be >= 1");
       if (o->min_images < 3) throwUsageError("handeye.min_images", "must be >= 3");
-      const FieldFlags flags = {{"HandEyeParams::method", "--method"}, {"HandEyeParams::mode", "--mode"}, {"target", "--target"}};
+      const FieldFlags flags = {
+          {"HandEyeParams::method", "--method"}, {"HandEyeParams::mode", "--mode"}, {"target", "--target"}};
       calib::HandEyeParams p;
       withFlagNames(flags, [&] {
         p.method = calib::parseHandEyeMethod(o->method);

@@ -46,8 +46,7 @@ void registerMonteCarlo(CLI::App& app, GlobalOptions& g) {
     setAction([o, &g] {
       stats::MonteCarloParams p;
       p.seed = g.seed;
-      if (auto section = configValue(g, "montecarlo"))
-        stats::applyMonteCarloConfig(*section, g.config_path, p);
+      if (auto section = configValue(g, "montecarlo")) stats::applyMonteCarloConfig(*section, g.config_path, p);
       if (o->trials) p.trials = *o->trials;
       if (o->trace_trials) p.trace_trials = *o->trace_trials;
       if (o->draw) p.draw = stats::parseDrawMode(*o->draw, "--draw");
@@ -68,9 +67,10 @@ void registerMonteCarlo(CLI::App& app, GlobalOptions& g) {
       j["sensor"] = model->parameters();
       const auto& a = r.cells[r.argmin_me];
       const auto& b = r.cells[r.argmin_we];
-      spdlog::info("montecarlo: {} trials/cell, {:.3g} updates in {:.2f} s ({:.3g} updates/s); argmin ME ({},{}) "
-                   "{:.4g} m, argmin WE ({},{}) {:.4g} m",
-                   p.trials, r.updates, r.wall_s, r.updates / r.wall_s, a.l, a.m, a.me, b.l, b.m, b.we);
+      spdlog::info(
+          "montecarlo: {} trials/cell, {:.3g} updates in {:.2f} s ({:.3g} updates/s); argmin ME ({},{}) "
+          "{:.4g} m, argmin WE ({},{}) {:.4g} m",
+          p.trials, r.updates, r.wall_s, r.updates / r.wall_s, a.l, a.m, a.me, b.l, b.m, b.we);
       emitResult(j, o->out, g);
     });
   });

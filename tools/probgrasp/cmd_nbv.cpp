@@ -8,13 +8,13 @@
 
 #include "cli_common.hpp"
 #include "grasp_options.hpp"
-#include "volume_inputs.hpp"
 #include "probgrasp/calib/calib_data.hpp"
 #include "probgrasp/core/error.hpp"
 #include "probgrasp/eval/ply_export.hpp"
 #include "probgrasp/explore/next_best_view.hpp"
 #include "probgrasp/fusion/volume_file.hpp"
 #include "probgrasp/robot/robot_model.hpp"
+#include "volume_inputs.hpp"
 
 namespace fs = std::filesystem;
 
@@ -55,17 +55,23 @@ void resolveParams(const NbvOptions& o, const GlobalOptions& g, explore::Planner
   if (o.prior_variance) p.prior_variance = *o.prior_variance;
   if (!o.intrinsics.empty()) {
     const calib::CameraCalibration cam = calib::readCameraIntrinsics(o.intrinsics);
-    if (cam.k.width <= 0 || cam.k.height <= 0) throwDataError(o.intrinsics, "width", "the sensor size (width, height) is needed");
+    if (cam.k.width <= 0 || cam.k.height <= 0)
+      throwDataError(o.intrinsics, "width", "the sensor size (width, height) is needed");
     sensor = cam.k;
   }
 }
 
 // Library parameter names -> the flags that set them (CLI.md: errors name the flag).
 std::string flagOf(const std::string& what) {
-  static const std::pair<const char*, const char*> names[] = {
-      {"bbox:", "--bbox"},           {"camera_pose:", "--camera-pose"}, {"theta_deg:", "--theta"},
-      {"phi_count:", "--phi-count"}, {"radius_m:", "--radius"},         {"min_range_m:", "--min-range"},
-      {"gamma:", "--gamma"},         {"resolution_factor:", "--resolution-factor"}, {"prior_variance:", "--prior-variance"}};
+  static const std::pair<const char*, const char*> names[] = {{"bbox:", "--bbox"},
+                                                              {"camera_pose:", "--camera-pose"},
+                                                              {"theta_deg:", "--theta"},
+                                                              {"phi_count:", "--phi-count"},
+                                                              {"radius_m:", "--radius"},
+                                                              {"min_range_m:", "--min-range"},
+                                                              {"gamma:", "--gamma"},
+                                                              {"resolution_factor:", "--resolution-factor"},
+                                                              {"prior_variance:", "--prior-variance"}};
   for (const auto& [field, flag] : names)
     if (what.rfind(field, 0) == 0) return std::string(flag) + what.substr(std::string(field).size() - 1);
   return what;
@@ -85,8 +91,10 @@ void writeFrusta(const std::string& path, const explore::NbvResult& r, const Int
     const Transform& T = c.view.T_W_C;
     const Eigen::Vector3d apex = T.translation();
     Eigen::Vector3d corner[4];
-    const double us[4] = {-0.5, k.width - 0.5, k.width - 0.5, -0.5}, vs[4] = {-0.5, -0.5, k.height - 0.5, k.height - 0.5};
-    for (int i = 0; i < 4; ++i) corner[i] = T * (depth_m * Eigen::Vector3d((us[i] - k.cx) / k.fx, (vs[i] - k.cy) / k.fy, 1.0));
+    const double us[4] = {-0.5, k.width - 0.5, k.width - 0.5, -0.5},
+                 vs[4] = {-0.5, -0.5, k.height - 0.5, k.height - 0.5};
+    for (int i = 0; i < 4; ++i)
+      corner[i] = T * (depth_m * Eigen::Vector3d((us[i] - k.cx) / k.fx, (vs[i] - k.cy) / k.fy, 1.0));
     auto edge = [&](const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
       const int n = std::max(2, static_cast<int>(std::ceil((b - a).norm() / 0.001)));
       for (int s = 0; s <= n; ++s) {
@@ -187,15 +195,20 @@ void registerNbv(CLI::App& app, GlobalOptions& g) {
   sub->add_option("--camera-pose", o->camera_pose,
                   "Current camera pose T_W_C file: 4x4 row-major, x y z qx qy qz qw, x y z rx ry rz, or YAML [m, rad]")
       ->required();
-  sub->add_option("--gain", o->gain, "average-entropy | summed-entropy | rear-side | unknown-count")->capture_default_str();
+  sub->add_option("--gain", o->gain, "average-entropy | summed-entropy | rear-side | unknown-count")
+      ->capture_default_str();
   sub->add_option("--out", o->out, "Write the JSON result here (default: stdout)");
-  sub->add_option("--out-ply", o->out_ply, "Write the candidate frusta as points coloured by utility (field sigma = utility scaled to [0, 1])");
+  sub->add_option("--out-ply", o->out_ply,
+                  "Write the candidate frusta as points coloured by utility (field sigma = utility scaled to [0, 1])");
   sub->add_option("--frustum-depth", o->frustum_depth_m, "Depth of the drawn frusta [m]")->capture_default_str();
   sub->add_option("--explore-config", o->explore_config, "Explore parameters YAML (default: configs/explore/nbv.yaml)");
-  sub->add_option("--intrinsics", o->intrinsics, "Sensor intrinsics YAML: width height fx fy cx cy [px] (default: the config's D435 640x480)");
-  sub->add_option("--theta", o->theta, "Candidate polar angles from the vertical, comma separated [deg] (default 15,30)");
+  sub->add_option("--intrinsics", o->intrinsics,
+                  "Sensor intrinsics YAML: width height fx fy cx cy [px] (default: the config's D435 640x480)");
+  sub->add_option("--theta", o->theta,
+                  "Candidate polar angles from the vertical, comma separated [deg] (default 15,30)");
   sub->add_option("--phi-count", o->phi_count, "Candidate azimuths per polar angle [1] (default 8: every 45 deg)");
-  sub->add_option("--radius", o->radius_m, "Fixed candidate sphere radius [m] (default: half the bbox diagonal + min range + 0.01)");
+  sub->add_option("--radius", o->radius_m,
+                  "Fixed candidate sphere radius [m] (default: half the bbox diagonal + min range + 0.01)");
   sub->add_option("--min-range", o->min_range_m, "Camera minimum range for the radius rule [m] (default 0.25, D435)");
   sub->add_option("--resolution-factor", o->resolution_factor, "Ray image / sensor resolution [1] (default 0.1)");
   sub->add_option("--gamma", o->gamma, "Eq 69 cost weight [1] (default 0.05)");
@@ -204,12 +217,22 @@ void registerNbv(CLI::App& app, GlobalOptions& g) {
                   "[normalized t^2] (default 1)");
   sub->add_option("--robot", o->robot, "Check reachability with this robot: panda | jaco7 | jaco6 | model.yaml");
   sub->add_option("--robot-base", o->robot_base, "Robot base in world: x,y,z[,qx,qy,qz,qw] [m] (default identity)");
-  sub->add_option("--q", o->q, "Current joint values, the IK seed, comma separated [rad] (default: the model's ready pose)");
-  sub->add_option("--hand-eye", o->hand_eye, "Flange -> camera transform file (handeye --out YAML or a pose file; default: the model's camera frame)");
-  sub->add_option("--table-height", o->table_height_m, "Table plane z in the robot base frame for the collision check [m] (default: none)");
-  sub->add_option("--limit-margin", o->limit_margin_rad, "Solutions closer than this to a joint limit are invalid [rad]")->capture_default_str();
-  sub->add_option("--min-manipulability", o->min_manipulability, "Solutions below this manipulability (eq 84) are invalid [1]")->capture_default_str();
-  sub->add_option("--ik-budget", o->ik_budget_s, "IK CPU-time budget per candidate [s]")->check(CLI::PositiveNumber)->capture_default_str();
+  sub->add_option("--q", o->q,
+                  "Current joint values, the IK seed, comma separated [rad] (default: the model's ready pose)");
+  sub->add_option(
+      "--hand-eye", o->hand_eye,
+      "Flange -> camera transform file (handeye --out YAML or a pose file; default: the model's camera frame)");
+  sub->add_option("--table-height", o->table_height_m,
+                  "Table plane z in the robot base frame for the collision check [m] (default: none)");
+  sub->add_option("--limit-margin", o->limit_margin_rad,
+                  "Solutions closer than this to a joint limit are invalid [rad]")
+      ->capture_default_str();
+  sub->add_option("--min-manipulability", o->min_manipulability,
+                  "Solutions below this manipulability (eq 84) are invalid [1]")
+      ->capture_default_str();
+  sub->add_option("--ik-budget", o->ik_budget_s, "IK CPU-time budget per candidate [s]")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   sub->callback([o, &g] { setAction([o, &g] { runNbv(*o, g); }); });
 }
 

@@ -73,9 +73,9 @@ Transform readPose(const std::string& path) {
       for (int c = 0; c < 4; ++c) m(r, c) = v[r * 4 + c];
     return makeRigidTransform(m, path, "pose");
   }
-  if (v.size() == 7)
-    return transformFromXyzQuat({v[0], v[1], v[2]}, {v[3], v[4], v[5], v[6]}, path, "pose");
-  throwDataError(path, "pose", "expected 16 numbers (4x4 T_W_C) or 7 (x y z qx qy qz qw), got " + std::to_string(v.size()));
+  if (v.size() == 7) return transformFromXyzQuat({v[0], v[1], v[2]}, {v[3], v[4], v[5], v[6]}, path, "pose");
+  throwDataError(path, "pose",
+                 "expected 16 numbers (4x4 T_W_C) or 7 (x y z qx qy qz qw), got " + std::to_string(v.size()));
 }
 
 struct RaycastOptions {
@@ -104,8 +104,10 @@ void runRaycast(const RaycastOptions& o, GlobalOptions& g) {
   j["hit_fraction"] = double(r.hits) / (double(k.width) * k.height);
   j["depth_unit_m"] = o.depth_unit_m;
   j["clipped_pixels"] = clipped;
-  j["parameters"] = {{"min_depth_m", o.params.min_depth_m}, {"max_depth_m", o.params.max_depth_m},
-                     {"min_weight", o.params.min_weight}, {"step_voxels", o.params.step_voxels}};
+  j["parameters"] = {{"min_depth_m", o.params.min_depth_m},
+                     {"max_depth_m", o.params.max_depth_m},
+                     {"min_weight", o.params.min_weight},
+                     {"step_voxels", o.params.step_voxels}};
   j["output"] = o.out;
   emitResult(j, o.out_json, g);
 }
@@ -121,7 +123,8 @@ void registerRaycast(CLI::App& app, GlobalOptions& g) {
   sub->add_option("--min-depth", o->params.min_depth_m, "Nearest depth searched [m]")->capture_default_str();
   sub->add_option("--max-depth", o->params.max_depth_m, "Farthest depth searched [m]")->capture_default_str();
   sub->add_option("--min-weight", o->params.min_weight, "Voxels with W <= this are ignored [1]")->capture_default_str();
-  sub->add_option("--step", o->params.step_voxels, "March step inside allocated blocks [voxels]")->capture_default_str();
+  sub->add_option("--step", o->params.step_voxels, "March step inside allocated blocks [voxels]")
+      ->capture_default_str();
   sub->add_option("--out-json", o->out_json, "Write the JSON summary here instead of stdout");
   sub->callback([o, &g] { setAction([o, &g] { runRaycast(*o, g); }); });
 }

@@ -140,12 +140,12 @@ void runReplay(const ReplayOptions& o, GlobalOptions& g) {
     s["frames_integrated"] = integrated;
     s["frames_fused"] = fused;
     s["frames_skipped"] = skipped;
-    nlohmann::json timing = {{"integrate", integrate_ms}, {"contacts", 0.0}, {"pairs", 0.0}, {"poses", 0.0}, {"ik", 0.0}};
+    nlohmann::json timing = {
+        {"integrate", integrate_ms}, {"contacts", 0.0}, {"pairs", 0.0}, {"poses", 0.0}, {"ik", 0.0}};
     if (new_data) {
       StageTimer st;
-      const grasp::GraspResult r =
-          grasp::planGrasps(integrator->volume(), integrator->params(), box, gripper, *setup.lut, setup.params,
-                            setup.reachability(), &st);
+      const grasp::GraspResult r = grasp::planGrasps(integrator->volume(), integrator->params(), box, gripper,
+                                                     *setup.lut, setup.params, setup.reachability(), &st);
       for (const char* stage : {"contacts", "pairs", "poses", "ik"}) {
         timing[stage] = stageTotal(st, stage);
         g.timer.record(stage, stageTotal(st, stage));

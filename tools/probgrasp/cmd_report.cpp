@@ -24,14 +24,16 @@ void registerReport(CLI::App& app, GlobalOptions& g) {
       "volumes, and dataset specs (camera path and frusta). Prints a JSON summary on stdout.");
   sub->add_option("inputs", o->inputs, "Result files or dataset specs (KIND:PATH?...)")->required();
   sub->add_option("--out", o->out, "Report folder (created; a previous report there is replaced)")->required();
-  sub->add_option("--max-points", o->max_points, "Clouds with more points are decimated to at most this many (every k-th point)")
+  sub->add_option("--max-points", o->max_points,
+                  "Clouds with more points are decimated to at most this many (every k-th point)")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
   sub->add_option("--max-frusta", o->max_frusta, "Camera frusta drawn per dataset spec (the path uses every frame)")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
   sub->add_option("--title", o->title, "Page title")->capture_default_str();
-  sub->add_option("--three-dir", o->three_dir, "Folder of libjs-three (three.min.js, examples/js/controls/OrbitControls.js)")
+  sub->add_option("--three-dir", o->three_dir,
+                  "Folder of libjs-three (three.min.js, examples/js/controls/OrbitControls.js)")
       ->capture_default_str();
   sub->callback([o, &g] {
     setAction([o, &g] {

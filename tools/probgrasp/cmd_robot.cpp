@@ -26,7 +26,8 @@ namespace {
 using namespace probgrasp::robot;
 
 struct RobotOptions {
-  std::string robot = "panda", q, frame = "flange", out, target, seed_q, ik_mode = "speed", map, region_lower, region_upper;
+  std::string robot = "panda", q, frame = "flange", out, target, seed_q, ik_mode = "speed", map, region_lower,
+              region_upper;
   bool ik_cpu_time = false;
   double ik_budget_s = 0.005, step_deg = 7.5, margin_rad = 0.05, min_manip = 0.02, table_m = NAN;
   int leaf = 100, k = 500, queries = 1000, parts = 0;
@@ -34,15 +35,16 @@ struct RobotOptions {
 
 // Library errors name parameter fields; these are the flags that set them.
 const FieldFlags& robotFlags() {
-  static const FieldFlags flags = {{"robot", "--robot"},
-                                   {"frame", "--frame"},
-                                   {"CollisionMapParams::frame", "--frame"},
-                                   {"CollisionMapParams::step_rad", "--step-deg"},
-                                   {"CollisionMapParams::region_lower_rad/region_upper_rad", "--region-lower/--region-upper"},
-                                   {"CollisionMapParams::leaf_size", "--leaf-size"},
-                                   {"IkParams::mode", "--ik-mode"},
-                                   {"IkParams::time_budget_s", "--ik-time-budget-s"},
-                                   {"samples", "--samples"}};
+  static const FieldFlags flags = {
+      {"robot", "--robot"},
+      {"frame", "--frame"},
+      {"CollisionMapParams::frame", "--frame"},
+      {"CollisionMapParams::step_rad", "--step-deg"},
+      {"CollisionMapParams::region_lower_rad/region_upper_rad", "--region-lower/--region-upper"},
+      {"CollisionMapParams::leaf_size", "--leaf-size"},
+      {"IkParams::mode", "--ik-mode"},
+      {"IkParams::time_budget_s", "--ik-time-budget-s"},
+      {"samples", "--samples"}};
   return flags;
 }
 
@@ -113,7 +115,9 @@ void registerRobot(CLI::App& app, GlobalOptions& g) {
       const RobotModel m = loadRobot(o->robot, configDir());
       nlohmann::json j = {{"command", "robot info"}, {"robot", m.name}, {"source", m.source}, {"dof", m.dof()}};
       for (const Joint& jt : m.joints)
-        j["joints"].push_back({{"lower_rad", jt.lower_rad}, {"upper_rad", jt.upper_rad}, {"max_velocity_rad_s", jt.max_velocity_rad_s},
+        j["joints"].push_back({{"lower_rad", jt.lower_rad},
+                               {"upper_rad", jt.upper_rad},
+                               {"max_velocity_rad_s", jt.max_velocity_rad_s},
                                {"max_acceleration_rad_s2", jt.max_acceleration_rad_s2}});
       for (const auto& f : m.frames) j["frames"].push_back(f.name);
       j["capsules"] = m.capsules.size();
@@ -123,7 +127,8 @@ void registerRobot(CLI::App& app, GlobalOptions& g) {
     });
   });
 
-  auto* fk = robot->add_subcommand("fk", "Forward kinematics: position [m], rotation (3x3 row-major), manipulability, Jacobian");
+  auto* fk = robot->add_subcommand(
+      "fk", "Forward kinematics: position [m], rotation (3x3 row-major), manipulability, Jacobian");
   addCommon(fk, *o);
   fk->add_option("--q", o->q, "Joint values q1,...,qn [rad] (default: the ready pose)");
   fk->callback([o, &g] {
@@ -140,7 +145,9 @@ void registerRobot(CLI::App& app, GlobalOptions& g) {
   auto* ik = robot->add_subcommand("ik", "Inverse kinematics (LMA + SLSQP) for the frame pose of --q (or --target)");
   addCommon(ik, *o);
   ik->add_option("--q", o->q, "Configuration whose frame pose is the target [rad] (default ready)");
-  ik->add_option("--target", o->target, "Target pose x,y,z [m],roll,pitch,yaw [rad], R = Rz(yaw) Ry(pitch) Rx(roll), in the base frame (overrides --q)");
+  ik->add_option(
+      "--target", o->target,
+      "Target pose x,y,z [m],roll,pitch,yaw [rad], R = Rz(yaw) Ry(pitch) Rx(roll), in the base frame (overrides --q)");
   ik->add_option("--seed-q", o->seed_q, "IK seed configuration [rad] (default ready)");
   ik->add_option("--ik-mode", o->ik_mode, "speed | distance | manipulability (default speed)");
   ik->add_option("--ik-time-budget-s", o->ik_budget_s, "Time budget [s] (default 0.005)")->check(CLI::PositiveNumber);
@@ -163,8 +170,8 @@ void registerRobot(CLI::App& app, GlobalOptions& g) {
       p.frame_id = frame;
       p.seed = g.seed;
       const IkResult r = solveIk(m, T, parseQ(m, o->seed_q, "--seed-q"), p);
-      nlohmann::json j = {{"command", "robot ik"}, {"robot", m.name}, {"ok", r.ok}, {"attempts", r.attempts},
-                          {"solver", r.solver}, {"elapsed_s", r.elapsed_s}};
+      nlohmann::json j = {{"command", "robot ik"},  {"robot", m.name},    {"ok", r.ok},
+                          {"attempts", r.attempts}, {"solver", r.solver}, {"elapsed_s", r.elapsed_s}};
       if (r.ok) {
         j["solution"] = poseJson(m, r.q, frame);
         // The exact validity of the full solution (joint 7 included) at the default margins.
@@ -187,12 +194,16 @@ void registerRobot(CLI::App& app, GlobalOptions& g) {
     c->add_option("--limit-margin-rad", o->margin_rad, "Invalid within this of a joint limit [rad] (default 0.05)");
     c->add_option("--min-manipulability", o->min_manip, "Invalid below this manipulability at --frame (default 0.02)");
     c->add_option("--table-height-m", o->table_m, "Optional table plane z [m] (default none)");
-    c->add_option("--region-lower", o->region_lower, "Restricted region lower bounds, 6 values [rad] (default joint limits)");
-    c->add_option("--region-upper", o->region_upper, "Restricted region upper bounds, 6 values [rad] (default joint limits)");
+    c->add_option("--region-lower", o->region_lower,
+                  "Restricted region lower bounds, 6 values [rad] (default joint limits)");
+    c->add_option("--region-upper", o->region_upper,
+                  "Restricted region upper bounds, 6 values [rad] (default joint limits)");
     c->add_option("--leaf-size", o->leaf, "KD-tree leaf size (default 100)")->check(CLI::PositiveNumber);
-    c->add_option("--index-parts", o->parts, "KD-subtrees built in parallel (default 0: one per 25e6 cells)")->check(CLI::NonNegativeNumber);
+    c->add_option("--index-parts", o->parts, "KD-subtrees built in parallel (default 0: one per 25e6 cells)")
+        ->check(CLI::NonNegativeNumber);
   };
-  auto* build = cm->add_subcommand("build", "Build the map file (--map FILE.pgcmap, its KD-tree beside it in FILE.pgcmap.kdtree) and print stats");
+  auto* build = cm->add_subcommand(
+      "build", "Build the map file (--map FILE.pgcmap, its KD-tree beside it in FILE.pgcmap.kdtree) and print stats");
   addMap(build);
   build->add_option("--map", o->map, "Map file to write")->required();
   build->callback([o, &g] {
@@ -211,7 +222,9 @@ void registerRobot(CLI::App& app, GlobalOptions& g) {
       j["command"] = "robot collision-map build";
       j["map"] = o->map;
       j["file_bytes"] = static_cast<double>(std::filesystem::file_size(o->map));
-      j["kdtree_file_bytes"] = std::filesystem::exists(o->map + ".kdtree") ? static_cast<double>(std::filesystem::file_size(o->map + ".kdtree")) : 0.0;
+      j["kdtree_file_bytes"] = std::filesystem::exists(o->map + ".kdtree")
+                                   ? static_cast<double>(std::filesystem::file_size(o->map + ".kdtree"))
+                                   : 0.0;
       j["kdtree_bytes"] = map.indexBytes();
       emitResult(j, o->out, g);
     });
@@ -237,10 +250,13 @@ void registerRobot(CLI::App& app, GlobalOptions& g) {
       emitResult(j, o->out, g);
     });
   });
-  auto* explain = cm->add_subcommand("explain", "Why the surface cells are invalid: exact count at joint-limit grid layers, reasons of --samples random cells");
+  auto* explain = cm->add_subcommand(
+      "explain",
+      "Why the surface cells are invalid: exact count at joint-limit grid layers, reasons of --samples random cells");
   addCommon(explain, *o);
   explain->add_option("--map", o->map, "Map file")->required();
-  explain->add_option("--samples", o->queries, "Surface cells sampled for the reason breakdown (default 1000)")->check(CLI::PositiveNumber);
+  explain->add_option("--samples", o->queries, "Surface cells sampled for the reason breakdown (default 1000)")
+      ->check(CLI::PositiveNumber);
   explain->callback([o, &g] {
     robotAction([o, &g] {
       const RobotModel m = loadRobot(o->robot, configDir());

@@ -55,8 +55,9 @@ void runSim(const SimOptions& o, GlobalOptions& g) {
   const sim::Policy policy = sim::parsePolicy(o.policy, "--policy");
   if (o.trials < 1) throwUsageError("--trials", "must be at least 1");
   const auto [shard, shards] = parseShard(o.shard);
-  const std::string cfg_path =
-      o.sim_config.empty() ? (fs::path(configDir()) / "sim" / (sim::setupName(setup) + ".yaml")).string() : o.sim_config;
+  const std::string cfg_path = o.sim_config.empty()
+                                   ? (fs::path(configDir()) / "sim" / (sim::setupName(setup) + ".yaml")).string()
+                                   : o.sim_config;
   if (!fs::exists(cfg_path)) throwDataError(cfg_path, "", "sim config file not found");
   const sim::SimConfig cfg = sim::loadSimConfig(cfg_path);
 
@@ -113,11 +114,11 @@ void runSim(const SimOptions& o, GlobalOptions& g) {
       const fs::path dir = fs::path(o.record) / ("trial_" + std::to_string(i));
       io::writeDirectoryDataset(seq, dir, true);
       const auto b = scene.targetObject().worldBounds();
-      writeFileAtomically(dir / "bbox.json",
-                          nlohmann::json({{"bbox_m", {b.min().x(), b.min().y(), b.min().z(), b.max().x(), b.max().y(),
-                                                      b.max().z()}}})
-                                  .dump(2) +
-                              "\n");
+      writeFileAtomically(
+          dir / "bbox.json",
+          nlohmann::json({{"bbox_m", {b.min().x(), b.min().y(), b.min().z(), b.max().x(), b.max().y(), b.max().z()}}})
+                  .dump(2) +
+              "\n");
     }
     spdlog::info("sim trial {}: {} after {} views ({:.1f} s simulated)", i, r.outcome, r.views, r.st_sim_s);
     progress.advance();
@@ -133,7 +134,8 @@ void runSim(const SimOptions& o, GlobalOptions& g) {
 void registerSim(CLI::App& app, GlobalOptions& g) {
   auto o = std::make_shared<SimOptions>();
   CLI::App* sub = app.add_subcommand(
-      "sim", "Closed-loop grasping in simulation (thesis 5.4, Table 10): one JSON line per trial; see lib/sim/README.md");
+      "sim",
+      "Closed-loop grasping in simulation (thesis 5.4, Table 10): one JSON line per trial; see lib/sim/README.md");
   sub->add_option("--setup", o->setup, "single (one YCB object) | clutter (four boxes / cylinders)")->required();
   sub->add_option("--policy", o->policy,
                   "initial-view | circular | forced-N (circular, no stop before N views) | ours (next best view, "
@@ -156,7 +158,8 @@ void registerSim(CLI::App& app, GlobalOptions& g) {
   sub->add_option("--angle-step", o->grasp.angle_step_deg, "Approach angle step on the half circle [deg]")
       ->check(CLI::Range(0.1, 180.0))
       ->capture_default_str();
-  sub->add_option("--robot", o->grasp.robot, "Check grasp reachability (IK) with this robot: panda | model.yaml (default: none)");
+  sub->add_option("--robot", o->grasp.robot,
+                  "Check grasp reachability (IK) with this robot: panda | model.yaml (default: none)");
   sub->callback([o, &g] { setAction([o, &g] { runSim(*o, g); }); });
 }
 

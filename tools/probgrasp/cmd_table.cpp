@@ -19,13 +19,17 @@ struct TableArgs {
 
 void registerTable(CLI::App& app, GlobalOptions& g) {
   auto args = std::make_shared<TableArgs>();
-  CLI::App* sub = app.add_subcommand("table", "Print Table 4 (reconstruction) or Table 5 (uncertainty) from eval results");
-  sub->add_option("results", args->files, "Results JSON files written by `probgrasp eval --out` (shards are merged), or `sim --out` JSONL with --kind sim")
+  CLI::App* sub =
+      app.add_subcommand("table", "Print Table 4 (reconstruction) or Table 5 (uncertainty) from eval results");
+  sub->add_option("results", args->files,
+                  "Results JSON files written by `probgrasp eval --out` (shards are merged), or `sim --out` JSONL with "
+                  "--kind sim")
       ->required()
       ->check(CLI::ExistingFile);
   sub->add_option("--kind", args->kind,
                   "reconstruction = Table 4 (point distance mm, outliers %, completeness %, F-score % per bin x "
-                  "category and Total); uncertainty = Table 5 (ME mm, WE mm, WE/ME per variant); sim = Table 10 from `probgrasp sim` trial lines (SR, FR, AR, ST, D with 95 % "
+                  "category and Total); uncertainty = Table 5 (ME mm, WE mm, WE/ME per variant); sim = Table 10 from "
+                  "`probgrasp sim` trial lines (SR, FR, AR, ST, D with 95 % "
                   "intervals per setup and policy)")
       ->check(CLI::IsMember({"reconstruction", "uncertainty", "sim"}))
       ->capture_default_str();

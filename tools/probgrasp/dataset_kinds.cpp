@@ -38,12 +38,14 @@ Transform readHandEye(const std::string& path) {
   }
   const std::string parent = root["parent"] ? root["parent"].as<std::string>("") : "";
   if (parent != "flange")
-    throwDataError(path, "parent", "'" + parent + "': joint-angle poses need an eye-in-hand calibration (parent: flange)");
+    throwDataError(path, "parent",
+                   "'" + parent + "': joint-angle poses need an eye-in-hand calibration (parent: flange)");
   const YAML::Node m = root["matrix"];
   if (!m || !m.IsSequence() || m.size() != 4) throwDataError(path, "matrix", "expected 4 rows of 4 numbers");
   Eigen::Matrix4d M;
   for (int i = 0; i < 4; ++i) {
-    if (!m[i].IsSequence() || m[i].size() != 4) throwDataError(path, fmt::format("matrix[{}]", i), "expected 4 numbers");
+    if (!m[i].IsSequence() || m[i].size() != 4)
+      throwDataError(path, fmt::format("matrix[{}]", i), "expected 4 numbers");
     for (int j = 0; j < 4; ++j) {
       try {
         M(i, j) = m[i][j].as<double>();
@@ -59,7 +61,8 @@ Transform readHandEye(const std::string& path) {
 io::JointPoseResolver jointPoseResolver() {
   return [](const io::DatasetSpec& spec) {
     if (!spec.has("robot")) throwUsageError("bag: robot", "pose_format=joints needs robot=panda|jaco7|jaco6|FILE");
-    if (!spec.has("handeye")) throwUsageError("bag: handeye", "pose_format=joints needs handeye=X.yaml (probgrasp handeye)");
+    if (!spec.has("handeye"))
+      throwUsageError("bag: handeye", "pose_format=joints needs handeye=X.yaml (probgrasp handeye)");
     auto model = std::make_shared<robot::RobotModel>(robot::loadRobot(spec.get("robot"), configDir()));
     const Transform T_E_C = readHandEye(spec.get("handeye"));
     return std::function<Transform(const Eigen::VectorXd&, const std::string&)>(

@@ -8,8 +8,8 @@
 #include <optional>
 #include <string>
 
-#include <CLI/CLI.hpp>
 #include <yaml-cpp/yaml.h>
+#include <CLI/CLI.hpp>
 
 #include "cli_common.hpp"
 #include "probgrasp/core/error.hpp"
@@ -51,10 +51,13 @@ inline void addFusionOptions(CLI::App* sub, FusionCliOptions& o, bool with_varia
   sub->add_option("--voxel-size", o.voxel_size,
                   "Voxel edge [m] (default from configs/fusion: 0.0005 ROBI, 0.00375 sim/tabletop)");
   sub->add_option("--truncation", o.truncation, "Truncation distance xi [m] (default from config)");
-  sub->add_option("--bounds", o.bounds, "Volume box: auto (from frustums and depth range) or x0,y0,z0,x1,y1,z1 [m] (default: the config's, else "
-                  "the dataset's suggested workspace as synth:tabletop's Table 9 cube, else auto)");
-  sub->add_option("--sensor", o.sensor,
-                  "Noise model: d435 | ensenso | kinect | constant | FILE.yaml (default: the dataset's sensor, else config)");
+  sub->add_option(
+      "--bounds", o.bounds,
+      "Volume box: auto (from frustums and depth range) or x0,y0,z0,x1,y1,z1 [m] (default: the config's, else "
+      "the dataset's suggested workspace as synth:tabletop's Table 9 cube, else auto)");
+  sub->add_option(
+      "--sensor", o.sensor,
+      "Noise model: d435 | ensenso | kinect | constant | FILE.yaml (default: the dataset's sensor, else config)");
   sub->add_option("--memory-limit-gb", o.memory_limit_gb, "Refuse volumes larger than this [GiB] (default 8)");
   sub->add_option("--refine-poses", o.refine_poses,
                   "none | icp: frame-to-model point-to-plane ICP of each frame's pose against a ray cast of the "

@@ -53,7 +53,8 @@ inline void addGraspOptions(CLI::App* sub, GraspCliOptions& o, const std::string
   sub->add_option("--p-threshold", o.p_threshold, "Force-closure probability threshold P_thr (eq 107) [1]")
       ->check(CLI::Range(0.0, 1.0))
       ->capture_default_str();
-  sub->add_option("--gripper", o.gripper, "configs/grippers/NAME.yaml or a path to a gripper YAML")->capture_default_str();
+  sub->add_option("--gripper", o.gripper, "configs/grippers/NAME.yaml or a path to a gripper YAML")
+      ->capture_default_str();
   sub->add_option("--max-width", o.max_width_m, "Widest contact pair [m] (default: the gripper's maximum opening)");
   sub->add_option("--max-pairs", o.max_pairs, "Pose resolutions tried at most" + per + " [1]")
       ->check(CLI::PositiveNumber)
@@ -119,8 +120,8 @@ inline void addGraspOptions(CLI::App* sub, GraspCliOptions& o, const std::string
   sub->add_option("--collision-map", o.collision_map, "Joint-space collision map file (robot collision-map build)");
   sub->add_option("--map-min-distance", o.map_min_distance_rad,
                   "With --collision-map: also reject IK solutions whose nearest invalid surface cell is closer "
-                 "than this [rad] (0: the map is not consulted); the exact joint-limit and self-collision "
-                 "check of the solution always decides")
+                  "than this [rad] (0: the map is not consulted); the exact joint-limit and self-collision "
+                  "check of the solution always decides")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   sub->add_option("--ik-budget", o.ik_budget_s, "IK time budget per grasp [s]")
@@ -190,7 +191,9 @@ inline void resolveGraspSetup(const GraspCliOptions& o, GlobalOptions& g, GraspS
   p.poses.opening_margin_m = o.opening_margin_m;
   if (o.pose_min_weight) p.poses.min_weight = *o.pose_min_weight;
   using Rule = grasp::PoseParams::LowWeightRule;
-  p.poses.low_weight = o.low_weight_rule == "free" ? Rule::Free : o.low_weight_rule == "mean-sign" ? Rule::MeanSign : Rule::Probability;
+  p.poses.low_weight = o.low_weight_rule == "free"        ? Rule::Free
+                       : o.low_weight_rule == "mean-sign" ? Rule::MeanSign
+                                                          : Rule::Probability;
   p.poses.max_occupied_probability = o.max_occupied_probability;
   if (!(o.max_occupied_probability > 0 && o.max_occupied_probability < 1))
     throwUsageError("--max-occupied-probability", "must lie in (0, 1)");
@@ -210,7 +213,8 @@ inline void resolveGraspSetup(const GraspCliOptions& o, GlobalOptions& g, GraspS
   ex.standoffs_m = parseNumberList(o.standoffs_m, "--standoffs-m");
   if (ex.standoffs_m.empty()) throwUsageError("--standoffs-m", "give at least one depth (0: eq 109 alone)");
   for (double d : ex.standoffs_m)
-    if (!std::isfinite(d) || std::abs(d) > 0.05) throwUsageError("--standoffs-m", "every depth must be finite, |d| <= 0.05 m");
+    if (!std::isfinite(d) || std::abs(d) > 0.05)
+      throwUsageError("--standoffs-m", "every depth must be finite, |d| <= 0.05 m");
   s.gripper = grasp::loadGripperByName(o.gripper, configDir());
   p.pairs.max_width_m = o.max_width_m ? std::min(*o.max_width_m, s.gripper.max_opening_m) : s.gripper.max_opening_m;
   p.cluster.contact_length_m = s.gripper.finger_contact_length_m;

@@ -34,7 +34,9 @@ int main(int argc, char** argv) {
   GlobalOptions g;
   app.add_option("--config", g.config_path, "YAML file with parameter values (command-line flags win)");
   app.add_option("--seed", g.seed, "Seed of every random process")->capture_default_str();
-  app.add_option("--threads", g.threads, "Worker threads (0 = all cores)")->capture_default_str()->check(CLI::NonNegativeNumber);
+  app.add_option("--threads", g.threads, "Worker threads (0 = all cores)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   app.add_option("--log-level", g.log_level, "Log level")
       ->check(CLI::IsMember({"error", "warn", "info", "debug"}))
       ->capture_default_str();

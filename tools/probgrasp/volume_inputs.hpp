@@ -4,8 +4,8 @@
 // against its bounds. Header-only like fuse_options.hpp.
 #include <string>
 
-#include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
+#include <nlohmann/json.hpp>
 
 #include "grasp_options.hpp"
 #include "probgrasp/core/error.hpp"

@@ -7,9 +7,9 @@
 #include <fstream>
 #include <sstream>
 
-#include <opencv2/calib3d.hpp>
 #include <spdlog/spdlog.h>
 #include <yaml-cpp/yaml.h>
+#include <opencv2/calib3d.hpp>
 
 #include "probgrasp/core/error.hpp"
 
@@ -54,8 +54,9 @@ Transform fromNumbers(const std::vector<double>& v, const std::string& path) {
     if (r.norm() > 0) R = Eigen::AngleAxisd(r.norm(), r.normalized()).toRotationMatrix();
     return makeRigidTransform(R, {v[0], v[1], v[2]}, path, "x y z rx ry rz");
   }
-  throwDataError(path, "", "expected 16 (4x4), 7 (x y z qx qy qz qw) or 6 (x y z rx ry rz) numbers, got " +
-                               std::to_string(v.size()));
+  throwDataError(
+      path, "",
+      "expected 16 (4x4), 7 (x y z qx qy qz qw) or 6 (x y z rx ry rz) numbers, got " + std::to_string(v.size()));
 }
 
 bool isImage(const fs::path& p) {
@@ -159,9 +160,8 @@ Transform readPoseFile(const std::string& path) {
   }
   const double x = number(n, "x", path), y = number(n, "y", path), z = number(n, "z", path);
   if (n["qw"])
-    return fromNumbers({x, y, z, number(n, "qx", path), number(n, "qy", path), number(n, "qz", path),
-                        number(n, "qw", path)},
-                       path);
+    return fromNumbers(
+        {x, y, z, number(n, "qx", path), number(n, "qy", path), number(n, "qz", path), number(n, "qw", path)}, path);
   if (n["rx"]) return fromNumbers({x, y, z, number(n, "rx", path), number(n, "ry", path), number(n, "rz", path)}, path);
   throwDataError(path, "", "expected qx qy qz qw or rx ry rz (axis-angle, rad) or matrix");
 }

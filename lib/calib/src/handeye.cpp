@@ -7,12 +7,12 @@
 
 #include <fmt/format.h>
 
-#include <Eigen/Eigenvalues>
 #include <ceres/ceres.h>
 #include <ceres/rotation.h>
+#include <spdlog/spdlog.h>
+#include <Eigen/Eigenvalues>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core/eigen.hpp>
-#include <spdlog/spdlog.h>
 
 #include "probgrasp/core/error.hpp"
 
@@ -120,11 +120,16 @@ HandEyeMethod parseHandEyeMethod(const std::string& name) {
 }
 std::string toString(HandEyeMethod m) {
   switch (m) {
-    case HandEyeMethod::Tsai: return "tsai";
-    case HandEyeMethod::Park: return "park";
-    case HandEyeMethod::Horaud: return "horaud";
-    case HandEyeMethod::Andreff: return "andreff";
-    case HandEyeMethod::Daniilidis: return "daniilidis";
+    case HandEyeMethod::Tsai:
+      return "tsai";
+    case HandEyeMethod::Park:
+      return "park";
+    case HandEyeMethod::Horaud:
+      return "horaud";
+    case HandEyeMethod::Andreff:
+      return "andreff";
+    case HandEyeMethod::Daniilidis:
+      return "daniilidis";
   }
   return "?";
 }
@@ -150,8 +155,8 @@ Transform solveTargetPose(const std::vector<Eigen::Vector2d>& image_points,
   cv::Mat rvec, tvec;
   const bool planar = std::all_of(object_points.begin(), object_points.end(),
                                   [](const Eigen::Vector3d& p) { return std::abs(p.z()) < 1e-12; });
-  bool ok = cv::solvePnP(obj, img, K, cv::noArray(), rvec, tvec, false,
-                         planar ? cv::SOLVEPNP_IPPE : cv::SOLVEPNP_ITERATIVE);
+  bool ok =
+      cv::solvePnP(obj, img, K, cv::noArray(), rvec, tvec, false, planar ? cv::SOLVEPNP_IPPE : cv::SOLVEPNP_ITERATIVE);
   if (ok) ok = cv::solvePnP(obj, img, K, cv::noArray(), rvec, tvec, true, cv::SOLVEPNP_ITERATIVE);
   if (!ok) throwDataError(source, "target", "PnP failed");
   cv::Mat R;
@@ -183,17 +188,19 @@ double rotationAxisSpread(const std::vector<Transform>& T_B_E, HandEyeMode mode)
 HandEyeResult calibrateHandEye(const std::vector<HandEyeObservation>& views, const Intrinsics& k,
                                const HandEyeParams& params) {
   if (views.size() < std::max<size_t>(params.min_images, 3))
-    throwDataError("handeye", "views",
-                   fmt::format("{} usable views, at least {} needed", views.size(), std::max<size_t>(params.min_images, 3)));
+    throwDataError(
+        "handeye", "views",
+        fmt::format("{} usable views, at least {} needed", views.size(), std::max<size_t>(params.min_images, 3)));
   {
     std::vector<Transform> poses;
     for (const auto& v : views) poses.push_back(v.T_B_E);
     const double spread = rotationAxisSpread(poses, params.mode);
     if (!(spread >= params.min_rotation_axis_spread))
-      throwDataError("handeye", "T_B_E",
-                     fmt::format("degenerate robot motion: the relative rotations share one axis (axis spread {:.3g} < "
-                                 "min_rotation_axis_spread {:.3g}); rotate the flange about at least two clearly different axes",
-                                 spread, params.min_rotation_axis_spread));
+      throwDataError(
+          "handeye", "T_B_E",
+          fmt::format("degenerate robot motion: the relative rotations share one axis (axis spread {:.3g} < "
+                      "min_rotation_axis_spread {:.3g}); rotate the flange about at least two clearly different axes",
+                      spread, params.min_rotation_axis_spread));
   }
   HandEyeResult res;
   res.params = params;
@@ -333,7 +340,8 @@ nlohmann::json toJson(const HandEyeResult& r) {
   j[in_hand ? "T_E_C" : "T_B_C"] = poseJson(r.X);
   j[in_hand ? "T_E_C_initial" : "T_B_C_initial"] = poseJson(r.X_initial);
   j[in_hand ? "T_B_T" : "T_E_T"] = poseJson(r.Y);
-  j["intrinsics"] = {{"fx", r.intrinsics.fx}, {"fy", r.intrinsics.fy}, {"cx", r.intrinsics.cx}, {"cy", r.intrinsics.cy}};
+  j["intrinsics"] = {
+      {"fx", r.intrinsics.fx}, {"fy", r.intrinsics.fy}, {"cx", r.intrinsics.cx}, {"cy", r.intrinsics.cy}};
   auto& imgs = j["images"] = nlohmann::json::array();
   for (const auto& i : r.images)
     imgs.push_back({{"image", i.source},

@@ -43,16 +43,23 @@ double parsePositive(const std::string& text, const std::string& option, const s
 
 #ifdef PROBGRASP_HAS_ARUCO
 const std::map<std::string, int>& arucoDictionaries() {
-  static const std::map<std::string, int> d = {
-      {"DICT_4X4_50", cv::aruco::DICT_4X4_50},     {"DICT_4X4_100", cv::aruco::DICT_4X4_100},
-      {"DICT_4X4_250", cv::aruco::DICT_4X4_250},   {"DICT_4X4_1000", cv::aruco::DICT_4X4_1000},
-      {"DICT_5X5_50", cv::aruco::DICT_5X5_50},     {"DICT_5X5_100", cv::aruco::DICT_5X5_100},
-      {"DICT_5X5_250", cv::aruco::DICT_5X5_250},   {"DICT_5X5_1000", cv::aruco::DICT_5X5_1000},
-      {"DICT_6X6_50", cv::aruco::DICT_6X6_50},     {"DICT_6X6_100", cv::aruco::DICT_6X6_100},
-      {"DICT_6X6_250", cv::aruco::DICT_6X6_250},   {"DICT_6X6_1000", cv::aruco::DICT_6X6_1000},
-      {"DICT_7X7_50", cv::aruco::DICT_7X7_50},     {"DICT_7X7_100", cv::aruco::DICT_7X7_100},
-      {"DICT_7X7_250", cv::aruco::DICT_7X7_250},   {"DICT_7X7_1000", cv::aruco::DICT_7X7_1000},
-      {"DICT_ARUCO_ORIGINAL", cv::aruco::DICT_ARUCO_ORIGINAL}};
+  static const std::map<std::string, int> d = {{"DICT_4X4_50", cv::aruco::DICT_4X4_50},
+                                               {"DICT_4X4_100", cv::aruco::DICT_4X4_100},
+                                               {"DICT_4X4_250", cv::aruco::DICT_4X4_250},
+                                               {"DICT_4X4_1000", cv::aruco::DICT_4X4_1000},
+                                               {"DICT_5X5_50", cv::aruco::DICT_5X5_50},
+                                               {"DICT_5X5_100", cv::aruco::DICT_5X5_100},
+                                               {"DICT_5X5_250", cv::aruco::DICT_5X5_250},
+                                               {"DICT_5X5_1000", cv::aruco::DICT_5X5_1000},
+                                               {"DICT_6X6_50", cv::aruco::DICT_6X6_50},
+                                               {"DICT_6X6_100", cv::aruco::DICT_6X6_100},
+                                               {"DICT_6X6_250", cv::aruco::DICT_6X6_250},
+                                               {"DICT_6X6_1000", cv::aruco::DICT_6X6_1000},
+                                               {"DICT_7X7_50", cv::aruco::DICT_7X7_50},
+                                               {"DICT_7X7_100", cv::aruco::DICT_7X7_100},
+                                               {"DICT_7X7_250", cv::aruco::DICT_7X7_250},
+                                               {"DICT_7X7_1000", cv::aruco::DICT_7X7_1000},
+                                               {"DICT_ARUCO_ORIGINAL", cv::aruco::DICT_ARUCO_ORIGINAL}};
   return d;
 }
 
@@ -130,8 +137,10 @@ std::optional<TargetDetection> orderModifiedGrid(const TargetSpec& spec, const s
   double best_size = 0, second = 0;
   for (int i = 0; i < 4; ++i) {
     const double s = sizeNear(at(corners[i].first, corners[i].second));
-    if (s > best_size) second = best_size, best_size = s, best = i;
-    else if (s > second) second = s;
+    if (s > best_size)
+      second = best_size, best_size = s, best = i;
+    else if (s > second)
+      second = s;
   }
   if (best < 0 || best_size < 1.2 * second) return std::nullopt;
   const auto [r0, c0] = corners[best];
@@ -139,8 +148,7 @@ std::optional<TargetDetection> orderModifiedGrid(const TargetSpec& spec, const s
     bool transpose, flip_r, flip_c;
   };
   std::vector<Labelling> candidates;
-  for (int t = 0; t < (rows == cols ? 2 : 1); ++t)
-    candidates.push_back({t == 1, r0 != 0, c0 != 0});
+  for (int t = 0; t < (rows == cols ? 2 : 1); ++t) candidates.push_back({t == 1, r0 != 0, c0 != 0});
   auto pointAt = [&](const Labelling& l, int i, int j) {  // model (i along x, j along y)
     int r = l.transpose ? i : j, c = l.transpose ? j : i;
     if (l.flip_r) r = rows - 1 - r;
@@ -171,12 +179,18 @@ TargetSpec parseTargetSpec(const std::string& text, const std::string& option) {
   TargetSpec s;
   s.text = text;
   const std::string& type = parts[0];
-  if (type == "chessboard") s.type = TargetType::Chessboard;
-  else if (type == "circles") s.type = TargetType::Circles;
-  else if (type == "acircles") s.type = TargetType::AsymmetricCircles;
-  else if (type == "mcircles") s.type = TargetType::ModifiedCircles;
-  else if (type == "charuco") s.type = TargetType::Charuco;
-  else throwUsageError(option, "'" + type + "': unknown target type (chessboard|circles|acircles|mcircles|charuco)");
+  if (type == "chessboard")
+    s.type = TargetType::Chessboard;
+  else if (type == "circles")
+    s.type = TargetType::Circles;
+  else if (type == "acircles")
+    s.type = TargetType::AsymmetricCircles;
+  else if (type == "mcircles")
+    s.type = TargetType::ModifiedCircles;
+  else if (type == "charuco")
+    s.type = TargetType::Charuco;
+  else
+    throwUsageError(option, "'" + type + "': unknown target type (chessboard|circles|acircles|mcircles|charuco)");
   const auto dims = split(parts[1], 'x');
   int c = 0, r = 0;
   char extra = 0;
@@ -238,8 +252,7 @@ std::optional<TargetDetection> detectTarget(const TargetSpec& spec, const GrayIm
   std::vector<cv::Point2f> pts;
   switch (spec.type) {
     case TargetType::Chessboard: {
-      if (!cv::findChessboardCorners(img, pattern, pts,
-                                     cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE))
+      if (!cv::findChessboardCorners(img, pattern, pts, cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE))
         return std::nullopt;
       cv::cornerSubPix(img, pts, cv::Size(5, 5), cv::Size(-1, -1),
                        cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 50, 1e-3));

@@ -2,8 +2,8 @@
 
 #include <algorithm>
 #include <chrono>
-#include <ctime>
 #include <cmath>
+#include <ctime>
 
 #include "probgrasp/core/error.hpp"
 #include "probgrasp/robot/kinematics.hpp"
@@ -22,11 +22,16 @@ std::string lawName(Law l) { return l == Law::kProposed ? "proposed" : "potentia
 
 std::string outcomeName(Outcome o) {
   switch (o) {
-    case Outcome::kReached: return "reached";
-    case Outcome::kSelfCollision: return "self_collision";
-    case Outcome::kLowManipulability: return "low_manipulability";
-    case Outcome::kJointLimit: return "joint_limit";
-    case Outcome::kStalled: return "stalled";
+    case Outcome::kReached:
+      return "reached";
+    case Outcome::kSelfCollision:
+      return "self_collision";
+    case Outcome::kLowManipulability:
+      return "low_manipulability";
+    case Outcome::kJointLimit:
+      return "joint_limit";
+    case Outcome::kStalled:
+      return "stalled";
   }
   return "?";
 }
@@ -107,7 +112,8 @@ Eigen::MatrixXd mappedNullSpace(const Eigen::MatrixXd& J, int mapped, double lam
   Eigen::MatrixXd N = Eigen::MatrixXd::Zero(n, n);
   if (mapped == 0) return N;
   const Eigen::MatrixXd Jm = J.leftCols(mapped);
-  N.topLeftCorner(mapped, mapped) = Eigen::MatrixXd::Identity(mapped, mapped) - pseudoInverse(Jm, lambda) * Jm;  // note 12
+  N.topLeftCorner(mapped, mapped) =
+      Eigen::MatrixXd::Identity(mapped, mapped) - pseudoInverse(Jm, lambda) * Jm;  // note 12
   return N;
 }
 
@@ -116,15 +122,18 @@ Controller::Controller(const robot::RobotModel& model, const robot::CollisionMap
   cam_ = p_.camera_frame >= 0 ? p_.camera_frame : m_.frameId("camera");
   if (!(p_.dt_s > 0)) throwUsageError("ControllerParams::dt_s", "must be > 0");
   if (p_.alpha < 0 || p_.beta < 0) throwUsageError("ControllerParams::alpha/beta", "must be >= 0");
-  if (map_ && p_.knn_cache > 0) cache_ = std::make_unique<robot::KnnCache>(*map_, std::max<size_t>(p_.k, 1), p_.knn_cache);
+  if (map_ && p_.knn_cache > 0)
+    cache_ = std::make_unique<robot::KnnCache>(*map_, std::max<size_t>(p_.k, 1), p_.knn_cache);
 }
 
 // k nearest map cells into idx_/dist_ (through the cache when on: exact either way).
 // With the cache the query always asks for p_.k (a k = 1 request is its first entry).
 void Controller::nearest(const Eigen::VectorXd& q, size_t k) {
   ++queries_;
-  if (cache_) cache_->knn(q, idx_, dist_);
-  else map_->knn(q, k, idx_, dist_);
+  if (cache_)
+    cache_->knn(q, idx_, dist_);
+  else
+    map_->knn(q, k, idx_, dist_);
 }
 
 StepInfo Controller::step(const Eigen::VectorXd& q) {
@@ -151,7 +160,8 @@ StepInfo Controller::step(const Eigen::VectorXd& q) {
     if (p_.law == Law::kProposed) {
       const double a = activation(info.nearest_rad, p_.d_thr_rad);
       info.activation = a;
-      const Eigen::MatrixXd N = mappedNullSpace(Jr, std::min<int>(static_cast<int>(q.size()), robot::kMapDims), p_.damping);
+      const Eigen::MatrixXd N =
+          mappedNullSpace(Jr, std::min<int>(static_cast<int>(q.size()), robot::kMapDims), p_.damping);
       info.qdot += p_.alpha * ((1.0 - a) * g + p_.beta * a * (N * g));  // eq 89, A = a I
     } else {
       info.qdot += p_.alpha * g;  // eq 90
@@ -166,7 +176,8 @@ StepInfo Controller::step(const Eigen::VectorXd& q) {
 Eigen::VectorXd limitVelocity(const Eigen::VectorXd& qdot, const Eigen::VectorXd& prev, const Eigen::VectorXd& vmax,
                               const Eigen::VectorXd& amax, double dt) {
   const Eigen::Index n = qdot.size();
-  if (prev.size() != n || vmax.size() != n || amax.size() != n) throwUsageError("qdot", "velocity and limit vectors differ in size");
+  if (prev.size() != n || vmax.size() != n || amax.size() != n)
+    throwUsageError("qdot", "velocity and limit vectors differ in size");
   // 1. The command scaled uniformly into the velocity box |u_i| <= vmax_i (direction kept).
   double scale = 1.0;
   for (Eigen::Index i = 0; i < n; ++i)
@@ -224,12 +235,17 @@ Simulation simulate(const robot::RobotModel& m, Controller& c, const Eigen::Vect
       s.camera.push_back(T.translation());
     }
     bool stop = true;
-    if (checker.check(P).colliding()) s.outcome = Outcome::kSelfCollision;
-    else if (robot::jointLimitDistance(m, q) < 0) s.outcome = Outcome::kJointLimit;
-    else if (robot::manipulability(robot::jacobian(m, P, m.flangeId())) < sp.min_manipulability) s.outcome = Outcome::kLowManipulability;
+    if (checker.check(P).colliding())
+      s.outcome = Outcome::kSelfCollision;
+    else if (robot::jointLimitDistance(m, q) < 0)
+      s.outcome = Outcome::kJointLimit;
+    else if (robot::manipulability(robot::jacobian(m, P, m.flangeId())) < sp.min_manipulability)
+      s.outcome = Outcome::kLowManipulability;
     else if ((T.translation() - p.goal_position).norm() < sp.goal_tolerance_m &&
-             lookAtAngular(T, p.scan_target).norm() < sp.look_tolerance_rad) s.outcome = Outcome::kReached;
-    else stop = false;
+             lookAtAngular(T, p.scan_target).norm() < sp.look_tolerance_rad)
+      s.outcome = Outcome::kReached;
+    else
+      stop = false;
     if (stop) break;
     const double speed = (T.translation() - prev_cam).norm() / p.dt_s;
     prev_cam = T.translation();

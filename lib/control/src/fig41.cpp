@@ -50,23 +50,24 @@ nlohmann::json runFig41(const robot::RobotModel& m, const robot::CollisionMap& m
       Controller c(m, &map, cp);
       const Simulation s = simulate(m, c, m.ready, p.sim);
       const double final_err = (s.camera.back() - p.goal_position).norm();
-      spdlog::info("fig41 {} alpha {:.2f}: {} after {} steps, min distance {:.3f} rad", lawName(law), alpha, outcomeName(s.outcome),
-                   s.steps, s.min_distance_rad);
-      nlohmann::json r = {{"law", lawName(law)},
-                          {"alpha", alpha},
-                          {"outcome", outcomeName(s.outcome)},
-                          {"steps", s.steps},
-                          {"min_distance_rad", s.min_distance_rad},
-                          {"final_goal_error_m", final_err},
-                          {"mean_step_ms", s.mean_step_seconds * 1e3},
-                          {"max_step_ms", s.max_step_seconds * 1e3},
-                          {"mean_step_cpu_ms", s.mean_step_cpu_seconds * 1e3},
-                          {"median_step_cpu_ms", s.median_step_cpu_seconds * 1e3},
-                          {"p99_step_cpu_ms", s.p99_step_cpu_seconds * 1e3},
-                          {"max_step_cpu_ms", s.max_step_cpu_seconds * 1e3},
-                          {"knn_queries", s.knn_queries},
-                          {"knn_cache_hits", s.knn_cache_hits},
-                          {"knn_cache_hit_rate", s.knn_queries ? double(s.knn_cache_hits) / double(s.knn_queries) : 0.0}};
+      spdlog::info("fig41 {} alpha {:.2f}: {} after {} steps, min distance {:.3f} rad", lawName(law), alpha,
+                   outcomeName(s.outcome), s.steps, s.min_distance_rad);
+      nlohmann::json r = {
+          {"law", lawName(law)},
+          {"alpha", alpha},
+          {"outcome", outcomeName(s.outcome)},
+          {"steps", s.steps},
+          {"min_distance_rad", s.min_distance_rad},
+          {"final_goal_error_m", final_err},
+          {"mean_step_ms", s.mean_step_seconds * 1e3},
+          {"max_step_ms", s.max_step_seconds * 1e3},
+          {"mean_step_cpu_ms", s.mean_step_cpu_seconds * 1e3},
+          {"median_step_cpu_ms", s.median_step_cpu_seconds * 1e3},
+          {"p99_step_cpu_ms", s.p99_step_cpu_seconds * 1e3},
+          {"max_step_cpu_ms", s.max_step_cpu_seconds * 1e3},
+          {"knn_queries", s.knn_queries},
+          {"knn_cache_hits", s.knn_cache_hits},
+          {"knn_cache_hit_rate", s.knn_queries ? double(s.knn_cache_hits) / double(s.knn_queries) : 0.0}};
       r["trajectory"] = trajectoryJson(s, p.json_sample_s);
       if (!p.csv_dir.empty()) {
         const std::string file = fmt::format("{}/fig41_{}_alpha{:.2f}.csv", p.csv_dir, lawName(law), alpha);

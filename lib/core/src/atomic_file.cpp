@@ -47,7 +47,8 @@ void writeFileAtomically(const fs::path& path, const std::function<void(std::ost
 }
 
 void writeFileAtomically(const fs::path& path, const std::string& contents) {
-  writeFileAtomically(path, [&](std::ostream& out) { out.write(contents.data(), static_cast<std::streamsize>(contents.size())); });
+  writeFileAtomically(
+      path, [&](std::ostream& out) { out.write(contents.data(), static_cast<std::streamsize>(contents.size())); });
 }
 
 AtomicDirectory::AtomicDirectory(fs::path target, bool overwrite) : target_(std::move(target)), overwrite_(overwrite) {

@@ -37,8 +37,13 @@ bool Intrinsics::operator==(const Intrinsics& o) const {
 }
 
 nlohmann::json toJson(const Intrinsics& k) {
-  return {{"width", k.width}, {"height", k.height}, {"fx", k.fx},  {"fy", k.fy},
-          {"cx", k.cx},       {"cy", k.cy},         {"depth_unit_m", k.depth_unit_m}};
+  return {{"width", k.width},
+          {"height", k.height},
+          {"fx", k.fx},
+          {"fy", k.fy},
+          {"cx", k.cx},
+          {"cy", k.cy},
+          {"depth_unit_m", k.depth_unit_m}};
 }
 
 Intrinsics intrinsicsFromJson(const nlohmann::json& j, const std::string& source) {

@@ -15,8 +15,8 @@ InMemorySequence::InMemorySequence(SequenceMetadata meta, Intrinsics k, std::vec
 
 DepthFrame InMemorySequence::frame(size_t i) const {
   if (i >= frames_.size())
-    throwDataError(meta_.spec, "frame", "index " + std::to_string(i) + " out of range (" +
-                                            std::to_string(frames_.size()) + " frames)");
+    throwDataError(meta_.spec, "frame",
+                   "index " + std::to_string(i) + " out of range (" + std::to_string(frames_.size()) + " frames)");
   return frames_[i];
 }
 

@@ -18,7 +18,8 @@ StageTimer::Scope::Scope(StageTimer* timer, std::string stage)
 
 StageTimer::Scope::~Scope() {
   if (timer_)
-    timer_->record(stage_, std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start_).count());
+    timer_->record(stage_,
+                   std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start_).count());
 }
 
 double quantile(std::vector<double> values, double q) {

@@ -2,8 +2,8 @@
 
 #include <cmath>
 
-#include <Eigen/SVD>
 #include <fmt/format.h>
+#include <Eigen/SVD>
 #include <nlohmann/json.hpp>
 
 #include "probgrasp/core/error.hpp"
@@ -36,8 +36,8 @@ Transform makeRigidTransform(const Eigen::Matrix4d& m, const std::string& source
   if (!m.allFinite()) throwDataError(source, field, "pose contains NaN or infinite values");
   const Eigen::RowVector4d last = m.row(3);
   if ((last - Eigen::RowVector4d(0, 0, 0, 1)).cwiseAbs().maxCoeff() > 1e-9)
-    throwDataError(source, field, fmt::format("last row must be (0 0 0 1), got ({} {} {} {})", last(0), last(1),
-                                              last(2), last(3)));
+    throwDataError(source, field,
+                   fmt::format("last row must be (0 0 0 1), got ({} {} {} {})", last(0), last(1), last(2), last(3)));
   return makeRigidTransform(m.topLeftCorner<3, 3>(), m.topRightCorner<3, 1>(), source, field, tolerance);
 }
 

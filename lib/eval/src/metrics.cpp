@@ -95,10 +95,12 @@ UncertaintyMetrics uncertaintyFromCounts(const UncertaintyCounts& c) {
 namespace {
 void checkSigma(const std::vector<double>& errors, const std::vector<double>& sigma) {
   if (errors.size() != sigma.size())
-    throwDataError("", "sigma", "expected one sigma per error (" + std::to_string(errors.size()) + "), got " +
-                                    std::to_string(sigma.size()));
+    throwDataError(
+        "", "sigma",
+        "expected one sigma per error (" + std::to_string(errors.size()) + "), got " + std::to_string(sigma.size()));
   for (size_t i = 0; i < sigma.size(); ++i) {
-    if (!(sigma[i] > 0)) throwDataError("", "sigma[" + std::to_string(i) + "]", "must be > 0 (got " + std::to_string(sigma[i]) + ")");
+    if (!(sigma[i] > 0))
+      throwDataError("", "sigma[" + std::to_string(i) + "]", "must be > 0 (got " + std::to_string(sigma[i]) + ")");
     if (!std::isfinite(errors[i]) || errors[i] < 0)
       throwDataError("", "error[" + std::to_string(i) + "]", "must be finite and >= 0");
   }
@@ -122,7 +124,8 @@ std::vector<ErrorSigmaBin> errorVersusSigma(const std::vector<double>& errors, c
                                             const ErrorSigmaParams& p) {
   checkSigma(errors, sigma);
   if (p.bins < 1) throwUsageError("error_vs_sigma.bins", "must be >= 1");
-  if (!(p.trim_fraction >= 0 && p.trim_fraction < 0.5)) throwUsageError("error_vs_sigma.trim_fraction", "must be in [0, 0.5)");
+  if (!(p.trim_fraction >= 0 && p.trim_fraction < 0.5))
+    throwUsageError("error_vs_sigma.trim_fraction", "must be in [0, 0.5)");
   const size_t n = errors.size();
   std::vector<size_t> order(n);
   std::iota(order.begin(), order.end(), size_t{0});
@@ -186,7 +189,8 @@ std::vector<Eigen::Vector3f> voxelDownsample(const std::vector<Eigen::Vector3f>&
   for (size_t k = 0; k < e.size();) {
     size_t j = k;
     Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-    while (j < e.size() && e[j].x == e[k].x && e[j].y == e[k].y && e[j].z == e[k].z) sum += points[e[j++].i].cast<double>();
+    while (j < e.size() && e[j].x == e[k].x && e[j].y == e[k].y && e[j].z == e[k].z)
+      sum += points[e[j++].i].cast<double>();
     out.push_back((sum / static_cast<double>(j - k)).cast<float>());
     k = j;
   }
@@ -194,8 +198,8 @@ std::vector<Eigen::Vector3f> voxelDownsample(const std::vector<Eigen::Vector3f>&
 }
 
 std::vector<PrecisionRecall> tanksAndTemples(const std::vector<Eigen::Vector3f>& rec,
-                                            const std::vector<Eigen::Vector3f>& gt,
-                                            const std::vector<double>& thresholds, double voxel_m) {
+                                             const std::vector<Eigen::Vector3f>& gt,
+                                             const std::vector<double>& thresholds, double voxel_m) {
   const std::vector<Eigen::Vector3f> r = voxel_m > 0 ? voxelDownsample(rec, voxel_m) : rec;
   const std::vector<Eigen::Vector3f> g = voxel_m > 0 ? voxelDownsample(gt, voxel_m) : gt;
   std::vector<double> d_rg, d_gr;
@@ -223,15 +227,21 @@ std::vector<PrecisionRecall> tanksAndTemples(const std::vector<Eigen::Vector3f>&
 }
 
 nlohmann::json toJson(const ErrorSigmaBin& b) {
-  return {{"inv_sigma_lo", b.inv_sigma_lo}, {"inv_sigma_hi", b.inv_sigma_hi}, {"count", b.count},
-          {"median_mm", numberOrNull(b.median_m * 1e3)}, {"q375_mm", numberOrNull(b.q375_m * 1e3)},
-          {"q625_mm", numberOrNull(b.q625_m * 1e3)}, {"q25_mm", numberOrNull(b.q25_m * 1e3)},
+  return {{"inv_sigma_lo", b.inv_sigma_lo},
+          {"inv_sigma_hi", b.inv_sigma_hi},
+          {"count", b.count},
+          {"median_mm", numberOrNull(b.median_m * 1e3)},
+          {"q375_mm", numberOrNull(b.q375_m * 1e3)},
+          {"q625_mm", numberOrNull(b.q625_m * 1e3)},
+          {"q25_mm", numberOrNull(b.q25_m * 1e3)},
           {"q75_mm", numberOrNull(b.q75_m * 1e3)}};
 }
 
 nlohmann::json toJson(const PrecisionRecall& p) {
-  return {{"threshold_mm", p.threshold_m * 1e3}, {"precision_pct", numberOrNull(p.precision * 100)},
-          {"recall_pct", numberOrNull(p.recall * 100)}, {"fscore_pct", numberOrNull(p.fscore * 100)}};
+  return {{"threshold_mm", p.threshold_m * 1e3},
+          {"precision_pct", numberOrNull(p.precision * 100)},
+          {"recall_pct", numberOrNull(p.recall * 100)},
+          {"fscore_pct", numberOrNull(p.fscore * 100)}};
 }
 
 }  // namespace probgrasp::eval

@@ -101,8 +101,9 @@ nlohmann::json EvalParams::toJson() const {
           {"tt_thresholds_m", tt_thresholds_m},
           {"tt_voxel_m", tt_voxel_m},
           {"error_vs_sigma", {{"bins", error_sigma.bins}, {"trim_fraction", error_sigma.trim_fraction}}},
-          {"me_we", "apply_threshold=false (sigma_thr = inf, W_thr = 0); error = distance to the nearest point of the "
-                    "thresholded GT reconstruction; sigma_p^2 = 1/min(W1, W2)"}};
+          {"me_we",
+           "apply_threshold=false (sigma_thr = inf, W_thr = 0); error = distance to the nearest point of the "
+           "thresholded GT reconstruction; sigma_p^2 = 1/min(W1, W2)"}};
 }
 
 void parseShard(const std::string& text, int& index, int& count) {
@@ -147,7 +148,8 @@ SceneList standardScenes(const std::string& config_dir) {
     EvalScene s;
     s.spec = spec;
     const std::string fill = specParam(spec, "fill"), material = specParam(spec, "material");
-    s.name = "synth-" + (fill.empty() ? std::string("bin") : fill) + "-" + (material.empty() ? std::string("default") : material);
+    s.name = "synth-" + (fill.empty() ? std::string("bin") : fill) + "-" +
+             (material.empty() ? std::string("default") : material);
     s.bin = fill;
     s.category = material;
     s.fusion = listed.fusion;  // the file's shared fusion settings
@@ -269,8 +271,8 @@ std::vector<SceneVariantResult> evaluateScene(const EvalScene& scene, const Eval
       fs::create_directories(dir);
       const std::string stem = sanitize(name) + "_" + vname;
       const std::vector<double> err_thr = nearestDistances(s_hat.points, gt_index);
-      writeColouredPly(dir / (stem + "_error.ply"), {s_hat.points, s_hat.normals, s_hat.sigma, err_thr}, ColourBy::Error,
-                       params.inlier_threshold_m);
+      writeColouredPly(dir / (stem + "_error.ply"), {s_hat.points, s_hat.normals, s_hat.sigma, err_thr},
+                       ColourBy::Error, params.inlier_threshold_m);
       writeColouredPly(dir / (stem + "_sigma_unthresholded.ply"), {s_all.points, s_all.normals, s_all.sigma, err},
                        ColourBy::Sigma);
       writeColouredPly(dir / (stem + "_gt.ply"),

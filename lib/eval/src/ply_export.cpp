@@ -51,7 +51,8 @@ void writeColouredPly(const std::filesystem::path& path, const ColouredCloud& c,
       o.write(reinterpret_cast<const char*>(f), sizeof f);
       Eigen::Matrix<unsigned char, 3, 1> rgb;
       if (by == ColourBy::Error)
-        rgb = c.error_m[i] >= error_max_m ? Eigen::Matrix<unsigned char, 3, 1>(128, 0, 0) : jetColour(c.error_m[i] / error_max_m);
+        rgb = c.error_m[i] >= error_max_m ? Eigen::Matrix<unsigned char, 3, 1>(128, 0, 0)
+                                          : jetColour(c.error_m[i] / error_max_m);
       else
         rgb = jetColour(c.sigma[i] / sigma_max);
       o.write(reinterpret_cast<const char*>(rgb.data()), 3);

@@ -101,7 +101,8 @@ SceneVariantResult resultFromJson(const nlohmann::json& j, const std::string& sr
   rc.n_outliers = getCount(c, "n_outliers", src, wc);
   rc.n_gt_inliers = getCount(c, "n_gt_inliers", src, wc);
   rc.inlier_distance_sum_m = getNumber(c, "inlier_distance_sum_mm", src, wc) * 1e-3;
-  if (rc.n_inliers + rc.n_outliers != rc.n_points) throwDataError(src, wc + "n_inliers", "n_inliers + n_outliers != n_points");
+  if (rc.n_inliers + rc.n_outliers != rc.n_points)
+    throwDataError(src, wc + "n_inliers", "n_inliers + n_outliers != n_points");
   if (rc.n_gt_inliers > rc.n_gt_points) throwDataError(src, wc + "n_gt_inliers", "larger than n_gt_points");
   r.reconstruction = reconstructionFromCounts(rc);
   UncertaintyCounts uc;
@@ -166,15 +167,16 @@ std::vector<SceneVariantResult> loadResults(const std::filesystem::path& file) {
 }
 
 int variantRank(const std::string& v) {
-  static const std::array<const char*, 8> order = {"proposed", "sensor-model", "bylow-exp", "bylow-lin",
-                                                   "bylow-const", "traditional", "open3d", "open3d-scalable"};
+  static const std::array<const char*, 8> order = {"proposed",    "sensor-model", "bylow-exp", "bylow-lin",
+                                                   "bylow-const", "traditional",  "open3d",    "open3d-scalable"};
   for (size_t i = 0; i < order.size(); ++i)
     if (v == order[i]) return static_cast<int>(i);
   return static_cast<int>(order.size());
 }
 
 int categoryRank(const std::string& c) {
-  static const std::array<const char*, 6> order = {"large_size", "complex_shape", "high_gloss", "matte", "glossy", "chrome"};
+  static const std::array<const char*, 6> order = {"large_size", "complex_shape", "high_gloss",
+                                                   "matte",      "glossy",        "chrome"};
   for (size_t i = 0; i < order.size(); ++i)
     if (c == order[i]) return static_cast<int>(i);
   return static_cast<int>(order.size());

@@ -79,15 +79,19 @@ SceneList loadSceneList(const std::string& path, const std::string& root_overrid
       const std::string k = kv.first.as<std::string>();
       const nlohmann::json v = toJson(kv.second, path, "metrics." + k);
       if (!v.is_number() || !(v.get<double>() > 0)) throwDataError(path, "metrics." + k, "expected a number > 0");
-      if (k == "inlier_threshold_m") out.inlier_threshold_m = v.get<double>();
-      else if (k == "object_distance_m") out.object_distance_m = v.get<double>();
-      else throwDataError(path, "metrics." + k, "unknown key (expected inlier_threshold_m, object_distance_m)");
+      if (k == "inlier_threshold_m")
+        out.inlier_threshold_m = v.get<double>();
+      else if (k == "object_distance_m")
+        out.object_distance_m = v.get<double>();
+      else
+        throwDataError(path, "metrics." + k, "unknown key (expected inlier_threshold_m, object_distance_m)");
     }
   }
   const auto scenes = doc["scenes"];
   if (!scenes) return out;
   if (!scenes.IsSequence()) throwDataError(path, "scenes", "expected a list");
-  fs::path root = root_override.empty() ? fs::path(doc["root"] ? str(doc["root"], path, "root") : "") : fs::path(root_override);
+  fs::path root =
+      root_override.empty() ? fs::path(doc["root"] ? str(doc["root"], path, "root") : "") : fs::path(root_override);
   if (!root.empty() && root.is_relative() && root_override.empty()) root = fs::path(path).parent_path() / root;
   const std::string sensor = doc["sensor"] ? str(doc["sensor"], path, "sensor") : "Ensenso";
   const std::string views = doc["noisy_views"] ? str(doc["noisy_views"], path, "noisy_views") : "all";

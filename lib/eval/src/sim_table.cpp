@@ -86,11 +86,16 @@ std::string renderSimTable(const std::vector<nlohmann::json>& trials, TableForma
     }
     Row& r = rows[it->second];
     ++r.trials;
-    if (outcome == "success") ++r.success;
-    else if (outcome == "failure") ++r.failure;
-    else if (outcome == "abort") ++r.abort;
-    else if (outcome == "no-path") ++r.no_path;
-    else throwDataError("trial " + std::to_string(i), "outcome", "unknown outcome '" + outcome + "'");
+    if (outcome == "success")
+      ++r.success;
+    else if (outcome == "failure")
+      ++r.failure;
+    else if (outcome == "abort")
+      ++r.abort;
+    else if (outcome == "no-path")
+      ++r.no_path;
+    else
+      throwDataError("trial " + std::to_string(i), "outcome", "unknown outcome '" + outcome + "'");
     if (outcome == "success" || outcome == "failure") {
       r.st.push_back(t.at("st_sim_s").get<double>());
       r.d.push_back(t.at("distance_m").get<double>());
@@ -98,8 +103,8 @@ std::string renderSimTable(const std::vector<nlohmann::json>& trials, TableForma
       if (t.value("analytic_agrees", false)) ++r.agree;
     }
   }
-  const std::vector<std::string> head = {"Setup", "Policy", "Trials", "SR", "FR", "AR", "ST (s)", "D (m)", "no-path",
-                                         "Analytic agrees"};
+  const std::vector<std::string> head = {"Setup", "Policy", "Trials", "SR",      "FR",
+                                         "AR",    "ST (s)", "D (m)",  "no-path", "Analytic agrees"};
   std::vector<std::vector<std::string>> cells;
   for (const Row& r : rows) {
     const size_t n = r.trials - r.no_path;
@@ -126,7 +131,8 @@ std::string renderSimTable(const std::vector<nlohmann::json>& trials, TableForma
       os << join(c, ",") << "\n";
     }
   } else if (format == TableFormat::Latex) {
-    os << "\\begin{tabular}{" << std::string(head.size(), 'l') << "}\n\\hline\n" << join(head, " & ") << " \\\\\n\\hline\n";
+    os << "\\begin{tabular}{" << std::string(head.size(), 'l') << "}\n\\hline\n"
+       << join(head, " & ") << " \\\\\n\\hline\n";
     for (auto row : cells) {
       for (auto& c : row) {
         std::string e;
@@ -137,7 +143,7 @@ std::string renderSimTable(const std::vector<nlohmann::json>& trials, TableForma
     }
     os << "\\hline\n\\end{tabular}\n";
   } else {
-    os << "| " << join(head, " | ") << " |\n|" << std::string() ;
+    os << "| " << join(head, " | ") << " |\n|" << std::string();
     for (size_t i = 0; i < head.size(); ++i) os << "---|";
     os << "\n";
     for (const auto& row : cells) os << "| " << join(row, " | ") << " |\n";

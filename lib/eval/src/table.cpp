@@ -18,7 +18,8 @@ namespace probgrasp::eval {
 namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-double meanOfFinite(const std::vector<const SceneVariantResult*>& rs, const std::function<double(const SceneVariantResult&)>& f) {
+double meanOfFinite(const std::vector<const SceneVariantResult*>& rs,
+                    const std::function<double(const SceneVariantResult&)>& f) {
   double s = 0;
   size_t n = 0;
   for (const auto* r : rs) {
@@ -164,7 +165,8 @@ std::string renderReconstruction(const std::vector<SceneVariantResult>& results,
     std::vector<ReconstructionMetrics> m;
     for (const auto& v : variants) {
       auto it = per_variant.find(v);
-      m.push_back(it == per_variant.end() ? reconstructionFromCounts({}) : aggregateReconstruction(it->second, opt.aggregation));
+      m.push_back(it == per_variant.end() ? reconstructionFromCounts({})
+                                          : aggregateReconstruction(it->second, opt.aggregation));
     }
     for (const auto& x : m) row.push_back(cell(x.point_distance_m * 1e3, 2));
     for (const auto& x : m) row.push_back(cell(x.outlier_fraction * 100, 1));

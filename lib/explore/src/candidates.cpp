@@ -15,9 +15,8 @@ double deg(double d) { return d * kPi / 180.0; }
 }  // namespace
 
 nlohmann::json CandidateParams::toJson() const {
-  return {{"theta_deg", theta_deg},         {"phi_count", phi_count},
-          {"phi_offset_deg", phi_offset_deg}, {"min_range_m", min_range_m},
-          {"range_margin_m", range_margin_m}, {"radius_m", radius_m}};
+  return {{"theta_deg", theta_deg},     {"phi_count", phi_count},           {"phi_offset_deg", phi_offset_deg},
+          {"min_range_m", min_range_m}, {"range_margin_m", range_margin_m}, {"radius_m", radius_m}};
 }
 
 double candidateRadius(const Eigen::AlignedBox3d& bbox, const CandidateParams& p) {
@@ -29,9 +28,9 @@ double candidateRadius(const Eigen::AlignedBox3d& bbox, const CandidateParams& p
 
 Transform candidatePose(const Eigen::Vector3d& centre, double theta, double phi, double r) {
   const double st = std::sin(theta), ct = std::cos(theta), sp = std::sin(phi), cp = std::cos(phi);
-  const Eigen::Vector3d u_r(st * cp, st * sp, ct);        // dp/dr
-  const Eigen::Vector3d u_theta(ct * cp, ct * sp, -st);   // dp/dtheta / r
-  const Eigen::Vector3d u_phi(-sp, cp, 0.0);              // dp/dphi / (r sin theta), defined at theta = 0 too
+  const Eigen::Vector3d u_r(st * cp, st * sp, ct);       // dp/dr
+  const Eigen::Vector3d u_theta(ct * cp, ct * sp, -st);  // dp/dtheta / r
+  const Eigen::Vector3d u_phi(-sp, cp, 0.0);             // dp/dphi / (r sin theta), defined at theta = 0 too
   Transform T = Transform::Identity();
   // Eq 63 with note 9: image x along rising phi, image y along rising theta, z to the centre.
   T.linear().col(0) = u_phi;
@@ -46,7 +45,8 @@ std::vector<ViewCandidate> makeCandidates(const Eigen::AlignedBox3d& bbox, const
     throwUsageError("bbox", "the target box must be finite and non-empty");
   if (p.theta_deg.empty()) throwUsageError("theta_deg", "needs at least one polar angle");
   for (double t : p.theta_deg)
-    if (!(t >= 0 && t <= 90)) throwUsageError("theta_deg", "polar angles must lie in [0, 90] deg, got " + std::to_string(t));
+    if (!(t >= 0 && t <= 90))
+      throwUsageError("theta_deg", "polar angles must lie in [0, 90] deg, got " + std::to_string(t));
   if (p.phi_count < 1) throwUsageError("phi_count", "must be >= 1");
   if (!std::isfinite(p.phi_offset_deg)) throwUsageError("phi_offset_deg", "must be finite");
   if (!(p.radius_m > 0)) {

@@ -45,7 +45,8 @@ void applyExploreConfig(PlannerParams& p, Intrinsics& sensor, const nlohmann::js
     if (key == "theta_deg") {
       if (!v.is_array() || v.empty()) throwDataError(source, key, "must be a non-empty list of angles [deg]");
       p.candidates.theta_deg.clear();
-      for (size_t i = 0; i < v.size(); ++i) p.candidates.theta_deg.push_back(number(v[i], source, key + "[" + std::to_string(i) + "]"));
+      for (size_t i = 0; i < v.size(); ++i)
+        p.candidates.theta_deg.push_back(number(v[i], source, key + "[" + std::to_string(i) + "]"));
     } else if (key == "phi_count") {
       const double x = number(v, source, key);
       if (x != std::floor(x) || x < 1 || x > 360) throwDataError(source, key, "must be an integer in [1, 360]");
@@ -70,11 +71,15 @@ void applyExploreConfig(PlannerParams& p, Intrinsics& sensor, const nlohmann::js
       p.step_voxels = number(v, source, key);
     } else if (key == "check_all_reachability") {
       // YAML converted by the CLI keeps booleans as the strings "true" / "false".
-      if (v.is_boolean()) p.check_all_reachability = v.get<bool>();
-      else if (v.is_string() && (v == "true" || v == "false")) p.check_all_reachability = v == "true";
-      else throwDataError(source, key, "must be true or false");
+      if (v.is_boolean())
+        p.check_all_reachability = v.get<bool>();
+      else if (v.is_string() && (v == "true" || v == "false"))
+        p.check_all_reachability = v == "true";
+      else
+        throwDataError(source, key, "must be true or false");
     } else if (key == "sensor") {
-      if (!v.is_object()) throwDataError(source, key, "must be a map {width_px, height_px, fx_px, fy_px, cx_px, cy_px}");
+      if (!v.is_object())
+        throwDataError(source, key, "must be a map {width_px, height_px, fx_px, fy_px, cx_px, cy_px}");
       nlohmann::json k = toJson(sensor);
       static const std::set<std::string> known{"width_px", "height_px", "fx_px", "fy_px", "cx_px", "cy_px"};
       for (const auto& [sk, sv] : v.items()) {
@@ -91,7 +96,8 @@ void applyExploreConfig(PlannerParams& p, Intrinsics& sensor, const nlohmann::js
   rethrowAsData(source, [&] {
     // The same checks the planner makes, at load time so the file is named.
     makeCandidates(Eigen::AlignedBox3d(Eigen::Vector3d::Zero(), Eigen::Vector3d::Ones()), p.candidates);
-    if (!(p.resolution_factor > 0 && p.resolution_factor <= 1)) throwUsageError("resolution_factor", "must lie in (0, 1]");
+    if (!(p.resolution_factor > 0 && p.resolution_factor <= 1))
+      throwUsageError("resolution_factor", "must lie in (0, 1]");
     if (!(p.gamma >= 0 && p.gamma <= 1)) throwUsageError("gamma", "must lie in [0, 1]");
     if (!(p.step_voxels > 0 && p.step_voxels <= 4)) throwUsageError("step_voxels", "must lie in (0, 4] voxels");
     if (!(p.prior_variance > 0)) throwUsageError("prior_variance_normalized", "must be > 0");
@@ -125,7 +131,8 @@ nlohmann::json toJson(const NbvResult& r, fusion::Variant variant) {
                       {"candidates", cands},
                       {"ranking", r.ranking}};
   j["chosen"] = r.chosen >= 0 ? nlohmann::json(r.chosen) : nlohmann::json(nullptr);
-  j["chosen_pose"] = r.chosen >= 0 ? probgrasp::toJson(r.candidates[size_t(r.chosen)].view.T_W_C) : nlohmann::json(nullptr);
+  j["chosen_pose"] =
+      r.chosen >= 0 ? probgrasp::toJson(r.candidates[size_t(r.chosen)].view.T_W_C) : nlohmann::json(nullptr);
   return j;
 }
 

@@ -21,10 +21,14 @@ GainKind parseGainKind(const std::string& name, const std::string& option) {
 
 std::string gainName(GainKind kind) {
   switch (kind) {
-    case GainKind::AverageEntropy: return "average-entropy";
-    case GainKind::SummedEntropy: return "summed-entropy";
-    case GainKind::RearSide: return "rear-side";
-    case GainKind::UnknownCount: return "unknown-count";
+    case GainKind::AverageEntropy:
+      return "average-entropy";
+    case GainKind::SummedEntropy:
+      return "summed-entropy";
+    case GainKind::RearSide:
+      return "rear-side";
+    case GainKind::UnknownCount:
+      return "unknown-count";
   }
   return "";
 }
@@ -42,8 +46,10 @@ double voxelGainValue(GainKind kind, const fusion::VoxelValue& v, double prior_v
     case GainKind::AverageEntropy:
     case GainKind::SummedEntropy:
       return gaussianEntropy(posteriorVariance(s == fusion::VoxelState::Unknown ? 0.0 : v.W, prior_variance));  // eq 68
-    case GainKind::RearSide: return s == fusion::VoxelState::Measured && v.mu < 0 ? 1.0 : 0.0;
-    case GainKind::UnknownCount: return s == fusion::VoxelState::Unknown ? 1.0 : 0.0;
+    case GainKind::RearSide:
+      return s == fusion::VoxelState::Measured && v.mu < 0 ? 1.0 : 0.0;
+    case GainKind::UnknownCount:
+      return s == fusion::VoxelState::Unknown ? 1.0 : 0.0;
   }
   return 0.0;
 }
@@ -57,16 +63,21 @@ std::string gainMeaning(GainKind kind, fusion::Variant variant) {
   switch (kind) {
     case GainKind::RearSide:
       return "number of visible measured voxels with mu < 0 (behind the observed surface; Breyer et al. 2022)";
-    case GainKind::UnknownCount: return "number of visible voxels never observed (W = 0)";
-    default: break;
+    case GainKind::UnknownCount:
+      return "number of visible voxels never observed (W = 0)";
+    default:
+      break;
   }
-  const std::string what = kind == GainKind::AverageEntropy ? "mean over the visible voxels of " : "sum over the visible voxels of ";
+  const std::string what =
+      kind == GainKind::AverageEntropy ? "mean over the visible voxels of " : "sum over the visible voxels of ";
   if (variant == fusion::Variant::Proposed || variant == fusion::Variant::SensorModel)
-    return what + "H = 1/2 log(2 pi sigma^2) + 1/2 with sigma^2 = 1/(W + 1/sigma0^2) the posterior variance of mu "
-                  "(eq 67-68: 1/W is its estimation variance; sigma0^2 the prior_variance, never observed voxels have it)";
-  return what + "H = 1/2 log(2 pi / (W + 1/sigma0^2)) + 1/2 with W this variant's accumulated measurement weight (a "
-                "count, no variance meaning: H only falls as measurements accumulate; never observed voxels have sigma0^2, "
-                "the prior_variance)";
+    return what +
+           "H = 1/2 log(2 pi sigma^2) + 1/2 with sigma^2 = 1/(W + 1/sigma0^2) the posterior variance of mu "
+           "(eq 67-68: 1/W is its estimation variance; sigma0^2 the prior_variance, never observed voxels have it)";
+  return what +
+         "H = 1/2 log(2 pi / (W + 1/sigma0^2)) + 1/2 with W this variant's accumulated measurement weight (a "
+         "count, no variance meaning: H only falls as measurements accumulate; never observed voxels have sigma0^2, "
+         "the prior_variance)";
 }
 
 }  // namespace probgrasp::explore

@@ -24,7 +24,8 @@ void checkParams(const PlannerParams& p) {
     throwUsageError("resolution_factor", "must lie in (0, 1]");
   if (!(p.gamma >= 0 && p.gamma <= 1)) throwUsageError("gamma", "must lie in [0, 1]");
   if (!(p.step_voxels > 0 && p.step_voxels <= 4)) throwUsageError("step_voxels", "must lie in (0, 4] voxels");
-  if (!(p.prior_variance > 0) || !std::isfinite(p.prior_variance)) throwUsageError("prior_variance", "must be > 0 (normalized t^2)");
+  if (!(p.prior_variance > 0) || !std::isfinite(p.prior_variance))
+    throwUsageError("prior_variance", "must be > 0 (normalized t^2)");
   if (!std::isfinite(p.bbox_padding_m)) throwUsageError("bbox_padding_m", "must be finite");
 }
 
@@ -33,22 +34,26 @@ void checkPose(const Transform& T, const std::string& field) {
   if (!T.matrix().allFinite()) throwUsageError(field, "not finite");
   const double err = (R.transpose() * R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
   if (err > 1e-6 || R.determinant() <= 0)
-    throwUsageError(field, "the rotation is not orthonormal with det +1 (max |R^T R - I| = " + std::to_string(err) + ")");
+    throwUsageError(field,
+                    "the rotation is not orthonormal with det +1 (max |R^T R - I| = " + std::to_string(err) + ")");
 }
 
 // Per box voxel what a visible voxel contributes under `gain` (computed once per step, not
 // once per candidate).
-std::vector<float> regionValues(const fusion::TsdfVolume& vol, const BoxRegion& region, GainKind gain, double prior_variance) {
+std::vector<float> regionValues(const fusion::TsdfVolume& vol, const BoxRegion& region, GainKind gain,
+                                double prior_variance) {
   std::vector<float> values(static_cast<size_t>(region.voxelCount()), 0.f);
   const Eigen::Vector3i s = region.size();
-  const float unknown = static_cast<float>(voxelGainValue(gain, fusion::VoxelValue{0.f, 0.f, 0.f, 0.f}, prior_variance));
+  const float unknown =
+      static_cast<float>(voxelGainValue(gain, fusion::VoxelValue{0.f, 0.f, 0.f, 0.f}, prior_variance));
   parallelForChunks(static_cast<size_t>(s.z()), 1, [&](size_t z0, size_t z1) {
     for (size_t z = z0; z < z1; ++z)
       for (int y = 0; y < s.y(); ++y)
         for (int x = 0; x < s.x(); ++x) {
           const Eigen::Vector3i ijk = region.lo + Eigen::Vector3i(x, y, static_cast<int>(z));
           const auto v = vol.voxel(ijk);
-          values[static_cast<size_t>(region.local(ijk))] = v ? static_cast<float>(voxelGainValue(gain, *v, prior_variance)) : unknown;
+          values[static_cast<size_t>(region.local(ijk))] =
+              v ? static_cast<float>(voxelGainValue(gain, *v, prior_variance)) : unknown;
         }
   });
   return values;
@@ -135,7 +140,8 @@ NbvResult ViewPlanner::plan(const fusion::TsdfVolume& vol, const fusion::FusionP
       r.view = candidates_[c];
       r.rays = static_cast<int64_t>(rays_[c].size());
       double sum = 0;
-      for (const PreparedRay& ray : rays_[c]) castRay(classes, region_, ray, mask.data(), values.data(), sum, r.visible_voxels);
+      for (const PreparedRay& ray : rays_[c])
+        castRay(classes, region_, ray, mask.data(), values.data(), sum, r.visible_voxels);
       r.gain = combineGain(gain, sum, r.visible_voxels);
       r.cost_rad = greatCircleCost(centre, T_W_C.translation(), r.view.T_W_C.translation());  // eq 71
       r.reachable = true;

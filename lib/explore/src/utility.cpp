@@ -8,7 +8,8 @@
 
 namespace probgrasp::explore {
 
-double greatCircleCost(const Eigen::Vector3d& centre, const Eigen::Vector3d& camera_W, const Eigen::Vector3d& candidate_W) {
+double greatCircleCost(const Eigen::Vector3d& centre, const Eigen::Vector3d& camera_W,
+                       const Eigen::Vector3d& candidate_W) {
   const Eigen::Vector3d a = camera_W - centre, b = candidate_W - centre;
   const double na = a.norm(), nb = b.norm();
   if (!(na > 0) || !(nb > 0)) return 0.0;

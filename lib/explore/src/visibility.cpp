@@ -13,9 +13,7 @@ GridGeometry GridGeometry::of(const fusion::TsdfVolume& vol) {
   return {vol.origin(), vol.voxelSize(), vol.voxelDims(), vol.truncation()};
 }
 
-Eigen::AlignedBox3d GridGeometry::box() const {
-  return {origin, origin + dims.cast<double>() * voxel_size_m};
-}
+Eigen::AlignedBox3d GridGeometry::box() const { return {origin, origin + dims.cast<double>() * voxel_size_m}; }
 
 bool GridGeometry::operator==(const GridGeometry& o) const {
   return origin == o.origin && voxel_size_m == o.voxel_size_m && dims == o.dims && truncation_m == o.truncation_m;
@@ -57,7 +55,8 @@ BoxRegion boxRegion(const GridGeometry& grid, const Eigen::AlignedBox3d& bbox) {
 }
 
 Eigen::AlignedBox3d regionCells(const GridGeometry& grid, const BoxRegion& box) {
-  return {grid.origin + box.lo.cast<double>() * grid.voxel_size_m, grid.origin + box.hi.cast<double>() * grid.voxel_size_m};
+  return {grid.origin + box.lo.cast<double>() * grid.voxel_size_m,
+          grid.origin + box.hi.cast<double>() * grid.voxel_size_m};
 }
 
 std::optional<PreparedRay> prepareRay(const GridGeometry& grid, const BoxRegion& box, const Eigen::Vector3d& origin_W,
@@ -105,7 +104,8 @@ VoxelClassGrid VoxelClassGrid::of(const fusion::TsdfVolume& vol, std::optional<B
           for (int z = 0; z < fusion::kBlockSide; ++z)
             for (int y = 0; y < fusion::kBlockSide; ++y)
               for (int x = 0; x < fusion::kBlockSide; ++x) {
-                const Eigen::Vector3i q = Eigen::Vector3i(bx, by, bz) * fusion::kBlockSide + Eigen::Vector3i(x, y, z) - g.lo;
+                const Eigen::Vector3i q =
+                    Eigen::Vector3i(bx, by, bz) * fusion::kBlockSide + Eigen::Vector3i(x, y, z) - g.lo;
                 if ((q.array() < 0).any() || (q.array() >= g.dims.array()).any()) continue;
                 const int o = fusion::voxelOffset(x, y, z);
                 g.cls[static_cast<size_t>(q.x() + nx * q.y() + nxy * q.z())] = voxelClass(mu[o], W[o]);
@@ -141,16 +141,19 @@ void castRay(const VoxelClassGrid& grid, const BoxRegion& box, const PreparedRay
     // the floor except within rounding below 0 (the face voxel, harmless).
     const int x = static_cast<int>(start.x() + fs * ray.step.x()), y = static_cast<int>(start.y() + fs * ray.step.y()),
               z = static_cast<int>(start.z() + fs * ray.step.z());
-    if (static_cast<unsigned>(x) >= static_cast<unsigned>(nx) || static_cast<unsigned>(y) >= static_cast<unsigned>(ny) ||
-        static_cast<unsigned>(z) >= static_cast<unsigned>(nz))
+    if (static_cast<unsigned>(x) >= static_cast<unsigned>(nx) ||
+        static_cast<unsigned>(y) >= static_cast<unsigned>(ny) || static_cast<unsigned>(z) >= static_cast<unsigned>(nz))
       continue;  // rounding at a face (or, in a part, outside it)
     const int8_t c = cls[x + nx * y + nxy * z];
     if (c * prev < 0) break;  // the first sign change: a surface (from outside or inside)
     prev = c;
-    if (c >= 2) continue;     // free or t >= 1: ignored
-    const unsigned lx = static_cast<unsigned>(x + grid.lo.x() - box.lo.x()), ly = static_cast<unsigned>(y + grid.lo.y() - box.lo.y()),
+    if (c >= 2) continue;  // free or t >= 1: ignored
+    const unsigned lx = static_cast<unsigned>(x + grid.lo.x() - box.lo.x()),
+                   ly = static_cast<unsigned>(y + grid.lo.y() - box.lo.y()),
                    lz = static_cast<unsigned>(z + grid.lo.z() - box.lo.z());
-    if (lx >= static_cast<unsigned>(bs.x()) || ly >= static_cast<unsigned>(bs.y()) || lz >= static_cast<unsigned>(bs.z())) continue;
+    if (lx >= static_cast<unsigned>(bs.x()) || ly >= static_cast<unsigned>(bs.y()) ||
+        lz >= static_cast<unsigned>(bs.z()))
+      continue;
     const int64_t l = lx + static_cast<int64_t>(bs.x()) * ly + bsxy * lz;
     if (mask[l]) continue;
     mask[l] = 1;  // eq 66: each voxel once per candidate

@@ -10,11 +10,13 @@ namespace probgrasp::fusion {
 
 std::vector<float> denseChannel(const TsdfVolume& vol, int c) {
   if (c < 0 || c >= vol.channels())
-    throwUsageError("channel", "the volume has " + std::to_string(vol.channels()) + " channels, not channel " + std::to_string(c));
+    throwUsageError("channel",
+                    "the volume has " + std::to_string(vol.channels()) + " channels, not channel " + std::to_string(c));
   const Eigen::Vector3i n = vol.voxelDims();
   const double voxels = double(n.x()) * n.y() * n.z();
   if (voxels * sizeof(float) > vol.memoryLimitBytes())
-    throwDataError("dense grid", "memory_limit_gb", "a dense copy of " + std::to_string(voxels) + " voxels exceeds the limit");
+    throwDataError("dense grid", "memory_limit_gb",
+                   "a dense copy of " + std::to_string(voxels) + " voxels exceeds the limit");
   std::vector<float> out(static_cast<size_t>(voxels), vol.initialValues()[static_cast<size_t>(c)]);
   for (size_t id = 0; id < vol.blockCount(); ++id) {
     const float* src = vol.channel(static_cast<int32_t>(id), c);

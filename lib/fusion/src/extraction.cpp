@@ -30,9 +30,12 @@ struct Reader {
       e[a] = 1;
       float mp, wp, mm, wm;
       const bool hp = get(ijk + e, mp, wp), hm = get(ijk - e, mm, wm);
-      if (hp && hm) g[a] = 0.5f * (mp - mm);
-      else if (hp) g[a] = mp - mu0;
-      else if (hm) g[a] = mu0 - mm;
+      if (hp && hm)
+        g[a] = 0.5f * (mp - mm);
+      else if (hp)
+        g[a] = mp - mu0;
+      else if (hm)
+        g[a] = mu0 - mm;
     }
     return g;
   }
@@ -86,8 +89,7 @@ std::vector<SurfacePoint> extractSurface(const TsdfVolume& vol, Variant variant,
               const double b1w = a2 / (a1 + a2), b2w = a1 / (a1 + a2);
               const Eigen::Vector3d pos = b1w * p1 + b2w * p2;
               if (p.crop && !p.crop->contains(pos)) continue;
-              const Eigen::Vector3f g =
-                  float(b1w) * rd.gradient(i1, m1) + float(b2w) * rd.gradient(i2, m2);
+              const Eigen::Vector3f g = float(b1w) * rd.gradient(i1, m1) + float(b2w) * rd.gradient(i2, m2);
               SurfacePoint sp;
               sp.position = pos.cast<float>();
               const float gn = g.norm();

@@ -14,7 +14,8 @@ namespace probgrasp::fusion {
 
 std::unique_ptr<Integrator> makeIntegrator(const FusionParams& params, const sensor::NoiseModel& noise) {
   if (!variantAvailable(params.variant))
-    throwUsageError("--variant", variantName(params.variant) + " is not available in this build (PROBGRASP_WITH_OPEN3D=OFF)");
+    throwUsageError("--variant",
+                    variantName(params.variant) + " is not available in this build (PROBGRASP_WITH_OPEN3D=OFF)");
   if (!params.bounds) throwUsageError("--bounds", "makeIntegrator needs bounds (use autoBounds or fuseSequence)");
   if (params.variant == Variant::Open3D || params.variant == Variant::Open3DScalable) {
 #ifdef PROBGRASP_FUSION_WITH_OPEN3D
@@ -48,8 +49,9 @@ Eigen::AlignedBox3d autoBounds(const Sequence& seq, const FusionParams& params, 
 FusionResult fuseSequence(const Sequence& seq, const FusionParams& params_in, const sensor::NoiseModel& noise,
                           StageTimer* timer, size_t first, size_t last) {
   last = std::min(last, seq.size());
-  if (first >= last) throwUsageError("--frames", "the frame range is empty (the sequence has " +
-                                                     std::to_string(seq.size()) + " frames)");
+  if (first >= last)
+    throwUsageError("--frames",
+                    "the frame range is empty (the sequence has " + std::to_string(seq.size()) + " frames)");
   FusionParams params = params_in;
   if (!params.bounds) {
     StageTimer::Scope s(timer, "bounds");

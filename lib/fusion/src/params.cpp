@@ -10,10 +10,10 @@
 namespace probgrasp::fusion {
 namespace {
 const std::pair<Variant, const char*> kNames[] = {
-    {Variant::Proposed, "proposed"},       {Variant::SensorModel, "sensor-model"},
-    {Variant::BylowExp, "bylow-exp"},      {Variant::BylowLin, "bylow-lin"},
-    {Variant::BylowConst, "bylow-const"},  {Variant::Traditional, "traditional"},
-    {Variant::Open3D, "open3d"},           {Variant::Open3DScalable, "open3d-scalable"},
+    {Variant::Proposed, "proposed"},      {Variant::SensorModel, "sensor-model"},
+    {Variant::BylowExp, "bylow-exp"},     {Variant::BylowLin, "bylow-lin"},
+    {Variant::BylowConst, "bylow-const"}, {Variant::Traditional, "traditional"},
+    {Variant::Open3D, "open3d"},          {Variant::Open3DScalable, "open3d-scalable"},
 };
 }  // namespace
 
@@ -41,8 +41,8 @@ bool variantAvailable(Variant v) {
 }
 
 std::vector<Variant> allVariants() {
-  std::vector<Variant> out = {Variant::Proposed,   Variant::SensorModel, Variant::BylowExp,
-                              Variant::BylowLin,   Variant::BylowConst,  Variant::Traditional};
+  std::vector<Variant> out = {Variant::Proposed, Variant::SensorModel, Variant::BylowExp,
+                              Variant::BylowLin, Variant::BylowConst,  Variant::Traditional};
   if (variantAvailable(Variant::Open3D)) out.push_back(Variant::Open3D);
   return out;
 }
@@ -95,51 +95,74 @@ void applyFusionConfig(FusionParams& p, const nlohmann::json& j, const std::stri
       if (!value.is_number()) throwDataError(source, key, "expected a number");
       return value.get<double>();
     };
-    if (key == "voxel_size_m") p.voxel_size_m = num();
-    else if (key == "truncation_m") p.truncation_m = num();
-    else if (key == "tau0_sq" || key == "tau0_sq_normalized") p.tau0_sq = num();
-    else if (key == "tau0_normalized") p.tau0_sq = num() * num();
-    else if (key == "v0" || key == "v0_normalized") p.v0 = num();
-    else if (key == "sigma_threshold" || key == "sigma_threshold_normalized") p.sigma_threshold = num();
-    else if (key == "weight_threshold") p.weight_threshold = num();
-    else if (key == "memory_limit_gb") p.memory_limit_bytes = num() * double(1ull << 30);
-    else if (key == "min_depth_m") p.min_depth_m = num();
-    else if (key == "max_depth_m") p.max_depth_m = num();
-    else if (key == "max_incidence_deg") p.max_incidence_rad = num() * M_PI / 180.0;
-    else if (key == "reference_depth_m") p.reference_depth_m = num();
-    else if (key == "reference_incidence_deg") p.reference_incidence_rad = num() * M_PI / 180.0;
-    else if (key == "normal_max_depth_jump_rel") p.normal_max_depth_jump_rel = num();
+    if (key == "voxel_size_m")
+      p.voxel_size_m = num();
+    else if (key == "truncation_m")
+      p.truncation_m = num();
+    else if (key == "tau0_sq" || key == "tau0_sq_normalized")
+      p.tau0_sq = num();
+    else if (key == "tau0_normalized")
+      p.tau0_sq = num() * num();
+    else if (key == "v0" || key == "v0_normalized")
+      p.v0 = num();
+    else if (key == "sigma_threshold" || key == "sigma_threshold_normalized")
+      p.sigma_threshold = num();
+    else if (key == "weight_threshold")
+      p.weight_threshold = num();
+    else if (key == "memory_limit_gb")
+      p.memory_limit_bytes = num() * double(1ull << 30);
+    else if (key == "min_depth_m")
+      p.min_depth_m = num();
+    else if (key == "max_depth_m")
+      p.max_depth_m = num();
+    else if (key == "max_incidence_deg")
+      p.max_incidence_rad = num() * M_PI / 180.0;
+    else if (key == "reference_depth_m")
+      p.reference_depth_m = num();
+    else if (key == "reference_incidence_deg")
+      p.reference_incidence_rad = num() * M_PI / 180.0;
+    else if (key == "normal_max_depth_jump_rel")
+      p.normal_max_depth_jump_rel = num();
     else if (key == "normal_radius_px") {
       const double r = num();
-      if (r < 1 || r > 16 || r != std::floor(r)) throwDataError(source, key, "expected a whole number of pixels in [1, 16]");
+      if (r < 1 || r > 16 || r != std::floor(r))
+        throwDataError(source, key, "expected a whole number of pixels in [1, 16]");
       p.normal_radius_px = static_cast<int>(r);
-    }
-    else if (key == "refine_poses") {
+    } else if (key == "refine_poses") {
       if (!value.is_string()) throwDataError(source, key, "expected none or icp");
       try {
         p.refine_poses = parsePoseRefinement(value.get<std::string>(), key);
       } catch (const UsageError&) {
         throwDataError(source, key, "expected none or icp, got '" + value.get<std::string>() + "'");
       }
-    }
-    else if (key.rfind("icp_", 0) == 0) {
+    } else if (key.rfind("icp_", 0) == 0) {
       const auto whole = [&]() {
         const double v = num();
         if (v != std::floor(v) || std::abs(v) > 1e9) throwDataError(source, key, "expected a whole number");
         return static_cast<int>(v);
       };
-      if (key == "icp_iterations") p.icp.iterations = whole();
-      else if (key == "icp_max_distance_m") p.icp.max_distance_m = num();
-      else if (key == "icp_max_normal_angle_deg") p.icp.max_normal_angle_rad = num() * M_PI / 180.0;
-      else if (key == "icp_min_inliers") p.icp.min_inliers = whole();
-      else if (key == "icp_pixel_stride") p.icp.pixel_stride = whole();
-      else if (key == "icp_normal_radius_px") p.icp.normal_radius_px = whole();
-      else if (key == "icp_max_step_m") p.icp.max_step_m = num();
-      else if (key == "icp_max_step_deg") p.icp.max_step_rad = num() * M_PI / 180.0;
-      else throwDataError(source, key, "unknown fusion parameter");
-    }
-    else if (key == "dense_auto_max_voxels") p.dense_auto_max_voxels = num();
-    else if (key == "open3d_block_count") p.open3d_block_count = static_cast<int>(num());
+      if (key == "icp_iterations")
+        p.icp.iterations = whole();
+      else if (key == "icp_max_distance_m")
+        p.icp.max_distance_m = num();
+      else if (key == "icp_max_normal_angle_deg")
+        p.icp.max_normal_angle_rad = num() * M_PI / 180.0;
+      else if (key == "icp_min_inliers")
+        p.icp.min_inliers = whole();
+      else if (key == "icp_pixel_stride")
+        p.icp.pixel_stride = whole();
+      else if (key == "icp_normal_radius_px")
+        p.icp.normal_radius_px = whole();
+      else if (key == "icp_max_step_m")
+        p.icp.max_step_m = num();
+      else if (key == "icp_max_step_deg")
+        p.icp.max_step_rad = num() * M_PI / 180.0;
+      else
+        throwDataError(source, key, "unknown fusion parameter");
+    } else if (key == "dense_auto_max_voxels")
+      p.dense_auto_max_voxels = num();
+    else if (key == "open3d_block_count")
+      p.open3d_block_count = static_cast<int>(num());
     else if (key == "sensor") {
       if (!value.is_string()) throwDataError(source, key, "expected a string");
       p.sensor = value.get<std::string>();

@@ -1,8 +1,8 @@
 // PoseRefiner (the running correction of a sequence), parameter checks, JSON.
 #include <cmath>
 
-#include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
+#include <nlohmann/json.hpp>
 
 #include "probgrasp/core/error.hpp"
 #include "probgrasp/fusion/pose_refinement.hpp"

@@ -7,11 +7,11 @@
 // distance to the world origin.
 #include <cmath>
 
-#include <Eigen/Eigenvalues>
 #include <fmt/format.h>
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
 #include <pcl/registration/transformation_estimation_point_to_plane_lls.h>
+#include <Eigen/Eigenvalues>
 
 #include "probgrasp/fusion/pose_refinement.hpp"
 #include "probgrasp/fusion/raycast.hpp"
@@ -166,7 +166,8 @@ IcpResult alignToModel(const TsdfVolume& model, const DepthImage& depth, const I
                               p.min_inliers, cast.hits, samples.size()));
     const double cond = conditioning(pr);
     if (!(cond >= kMinConditioning))
-      return fail(fmt::format("degenerate geometry: eigenvalue ratio of A^T A {:.3g} < {:.0e}", cond, kMinConditioning));
+      return fail(
+          fmt::format("degenerate geometry: eigenvalue ratio of A^T A {:.3g} < {:.0e}", cond, kMinConditioning));
     const Transform step = pointToPlaneStep(pr.src, pr.dst, pr.normals);
     const double step_t = step.translation().norm();
     const double step_r = Eigen::AngleAxisd(step.linear()).angle();

@@ -75,7 +75,8 @@ class VoxelReader {
   /// Block id of voxel ijk, or -1 outside the grid / unallocated.
   int32_t blockOf(int i, int j, int k) const {
     if (i < 0 || j < 0 || k < 0 || i >= dims_.x() || j >= dims_.y() || k >= dims_.z()) return -1;
-    return vol_.blockIdLinear(i / kBlockSide + int64_t(bdims_.x()) * (j / kBlockSide + int64_t(bdims_.y()) * (k / kBlockSide)));
+    return vol_.blockIdLinear(i / kBlockSide +
+                              int64_t(bdims_.x()) * (j / kBlockSide + int64_t(bdims_.y()) * (k / kBlockSide)));
   }
   bool blockHasMeasured(int32_t id) const { return id >= 0 && has_measured_[static_cast<size_t>(id)]; }
 

@@ -57,8 +57,10 @@ std::vector<SurfacePoint> readSurfacePly(const std::filesystem::path& path) {
     if (w == "format") {
       std::string f;
       ss >> f;
-      if (f == "ascii") ascii = true;
-      else if (f != "binary_little_endian") throwDataError(src, "format", "unsupported PLY format " + f);
+      if (f == "ascii")
+        ascii = true;
+      else if (f != "binary_little_endian")
+        throwDataError(src, "format", "unsupported PLY format " + f);
     } else if (w == "element") {
       std::string e;
       ss >> e >> n;

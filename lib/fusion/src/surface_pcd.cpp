@@ -36,8 +36,8 @@ void writeSurfacePcd(const std::filesystem::path& path, const std::vector<Surfac
   }
   // PCL's own header for a binary PCD; as pcl::PCDWriter::writeBinary, the DATA line and
   // the packed points follow it.
-  const std::string header = pcl::PCDWriter().generateHeaderBinary(cloud, Eigen::Vector4f::Zero(),
-                                                                   Eigen::Quaternionf::Identity());
+  const std::string header =
+      pcl::PCDWriter().generateHeaderBinary(cloud, Eigen::Vector4f::Zero(), Eigen::Quaternionf::Identity());
   writeFileAtomically(path, [&](std::ostream& os) {
     os << header << "DATA binary\n";
     os.write(reinterpret_cast<const char*>(cloud.data.data()), static_cast<std::streamsize>(cloud.data.size()));

@@ -24,8 +24,7 @@ namespace probgrasp::fusion::detail {
 namespace {
 
 std::vector<float> initialChannels(const FusionParams& p) {
-  if (p.variant == Variant::Proposed)
-    return {0.f, 0.f, static_cast<float>(p.tau0_sq), static_cast<float>(p.v0)};
+  if (p.variant == Variant::Proposed) return {0.f, 0.f, static_cast<float>(p.tau0_sq), static_cast<float>(p.v0)};
   return {0.f, 0.f};
 }
 
@@ -91,8 +90,10 @@ TsdfIntegrator::TsdfIntegrator(const FusionParams& params, const sensor::NoiseMo
                                          initialChannels(params_), params_.memory_limit_bytes, chooseDense(params_));
   params_.bounds = volume_->box();
   params_.allocation = volume_->dense() ? "dense" : "sparse";
-  volume_->metadata = {{"variant", variantName(params_.variant)}, {"parameters", params_.toJson()},
-                       {"noise_model", noise.name()}, {"noise_parameters", noise.parameters()}};
+  volume_->metadata = {{"variant", variantName(params_.variant)},
+                       {"parameters", params_.toJson()},
+                       {"noise_model", noise.name()},
+                       {"noise_parameters", noise.parameters()}};
   stamp_.assign(static_cast<size_t>(volume_->blockDims().prod()), 0u);
 }
 
@@ -209,8 +210,14 @@ void TsdfIntegrator::integrate(const DepthFrame& frame, const Intrinsics& k) {
   prepareFrame(frame, k, framePrepParams(params_, need_sigma ? noise_ : nullptr), f);
   const std::vector<int32_t> ids = touchedBlocks(f, k, frame.T_W_C);
   const Transform T_C_W = frame.T_W_C.inverse();
-  Camera cam{static_cast<float>(k.fx), static_cast<float>(k.fy), static_cast<float>(k.cx), static_cast<float>(k.cy),
-             k.width, k.height, T_C_W.linear().cast<float>(), T_C_W.translation().cast<float>()};
+  Camera cam{static_cast<float>(k.fx),
+             static_cast<float>(k.fy),
+             static_cast<float>(k.cx),
+             static_cast<float>(k.cy),
+             k.width,
+             k.height,
+             T_C_W.linear().cast<float>(),
+             T_C_W.translation().cast<float>()};
   const float xi = static_cast<float>(params_.truncation_m);
   const UpdateConstants uk{1.f / xi, static_cast<float>(params_.tau0_sq), static_cast<float>(params_.v0)};
   integrateBlocks(*volume_, params_.variant, ids, cam, f, uk, xi);

@@ -25,7 +25,7 @@ class TsdfIntegrator : public Integrator {
   const sensor::NoiseModel* noise_;
   std::unique_ptr<TsdfVolume> volume_;
   std::vector<uint32_t> stamp_;
-  PreparedFrame prepared_;                  ///< per-frame buffers, reused
+  PreparedFrame prepared_;                   ///< per-frame buffers, reused
   std::vector<std::vector<int64_t>> found_;  ///< touched blocks per row chunk, reused
   uint32_t frame_stamp_ = 0;
   size_t frames_ = 0;

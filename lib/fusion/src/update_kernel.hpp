@@ -72,9 +72,12 @@ struct BandUpdate {
       inverseVarianceUpdate(mu, W, t, sigma_sq);
     } else {
       float w;
-      if constexpr (V == Variant::BylowExp) w = bylowExpWeight(t);
-      else if constexpr (V == Variant::BylowLin) w = bylowLinWeight(t);
-      else w = bylowConstWeight(t);
+      if constexpr (V == Variant::BylowExp)
+        w = bylowExpWeight(t);
+      else if constexpr (V == Variant::BylowLin)
+        w = bylowLinWeight(t);
+      else
+        w = bylowConstWeight(t);
       if (!(w > 0.f)) return;
       if (std::isnan(mu)) mu = 0.f, W = 0.f;
       weightedAverageUpdate(mu, W, t, w);

@@ -61,9 +61,10 @@ Eigen::AlignedBox3d TsdfVolume::box() const {
 void TsdfVolume::checkMemory(size_t blocks) const {
   const double need = double(table_.size()) * sizeof(int32_t) + double(blocks) * bytesPerBlock();
   if (need > memory_limit_)
-    throwDataError("fusion", "memory_limit_gb",
-                   fmt::format("allocating {} blocks of {} voxels would need {:.3f} GB, more than the limit of {:.3f} GB",
-                               blocks, kBlockVoxels, need / 1e9, memory_limit_ / 1e9));
+    throwDataError(
+        "fusion", "memory_limit_gb",
+        fmt::format("allocating {} blocks of {} voxels would need {:.3f} GB, more than the limit of {:.3f} GB", blocks,
+                    kBlockVoxels, need / 1e9, memory_limit_ / 1e9));
 }
 
 int32_t TsdfVolume::allocate(int64_t linear) {
@@ -110,7 +111,8 @@ std::vector<int32_t> TsdfVolume::sortedBlockIds() const {
 
 Eigen::Vector3i TsdfVolume::voxelIndex(const Eigen::Vector3d& p_W) const {
   const Eigen::Vector3d g = (p_W - origin_) / voxel_size_;
-  return {static_cast<int>(std::floor(g.x())), static_cast<int>(std::floor(g.y())), static_cast<int>(std::floor(g.z()))};
+  return {static_cast<int>(std::floor(g.x())), static_cast<int>(std::floor(g.y())),
+          static_cast<int>(std::floor(g.z()))};
 }
 
 std::optional<VoxelValue> TsdfVolume::voxel(const Eigen::Vector3i& ijk) const {

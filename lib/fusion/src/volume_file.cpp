@@ -83,8 +83,9 @@ std::unique_ptr<TsdfVolume> loadVolume(const std::filesystem::path& path, double
   std::uint32_t version = 0, n = 0;
   get(&version, 4, "version");
   if (version != kVolumeFileVersion)
-    throwDataError(src, "version", "unsupported volume file version " + std::to_string(version) + " (this build reads " +
-                                       std::to_string(kVolumeFileVersion) + ")");
+    throwDataError(src, "version",
+                   "unsupported volume file version " + std::to_string(version) + " (this build reads " +
+                       std::to_string(kVolumeFileVersion) + ")");
   get(&n, 4, "header");
   if (n > file_size) throwDataError(src, "header", "truncated file (header length " + std::to_string(n) + ")");
   std::string header(n, '\0');
@@ -108,8 +109,7 @@ std::unique_ptr<TsdfVolume> loadVolume(const std::filesystem::path& path, double
     blocks = h.at("blocks").get<size_t>();
     const Eigen::AlignedBox3d box(Eigen::Vector3d(b[0], b[1], b[2]), Eigen::Vector3d(b[3], b[4], b[5]));
     const double vs = h.at("voxel_size_m").get<double>();
-    vol = std::make_unique<TsdfVolume>(box, vs, h.at("truncation_m").get<double>(), initial, memory_limit_bytes,
-                                       false);
+    vol = std::make_unique<TsdfVolume>(box, vs, h.at("truncation_m").get<double>(), initial, memory_limit_bytes, false);
     const auto dims = h.at("block_dims").get<std::vector<int>>();
     if (dims.size() != 3 || Eigen::Vector3i(dims[0], dims[1], dims[2]) != vol->blockDims())
       throwDataError(src, "block_dims", "do not match the box and voxel size");
@@ -120,9 +120,9 @@ std::unique_ptr<TsdfVolume> loadVolume(const std::filesystem::path& path, double
   const size_t block_bytes = vol->bytesPerBlock();
   const std::uint64_t expected = 16ull + n + blocks * (12ull + block_bytes) + 16ull;
   if (file_size < expected)
-    throwDataError(src, "blocks",
-                   "truncated file: " + std::to_string(file_size) + " bytes, the header promises " +
-                       std::to_string(expected));
+    throwDataError(
+        src, "blocks",
+        "truncated file: " + std::to_string(file_size) + " bytes, the header promises " + std::to_string(expected));
   if (file_size > expected) throwDataError(src, "blocks", "trailing bytes after the volume end marker");
   const Eigen::Vector3i bd = vol->blockDims();
   for (size_t i = 0; i < blocks; ++i) {

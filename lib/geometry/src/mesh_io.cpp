@@ -165,8 +165,8 @@ void writeMeshPly(const TriangleMesh& mesh, const std::string& path, bool ascii,
       path,
       [&](std::ostream& out) {
         out << "ply\n"
-            << (ascii ? "format ascii 1.0\n" : "format binary_little_endian 1.0\n")
-            << "comment probgrasp mesh, " << unit << "\n"
+            << (ascii ? "format ascii 1.0\n" : "format binary_little_endian 1.0\n") << "comment probgrasp mesh, "
+            << unit << "\n"
             << "element vertex " << mesh.vertices.size() << "\n"
             << "property float x\nproperty float y\nproperty float z\n"
             << "element face " << mesh.triangles.size() << "\n"

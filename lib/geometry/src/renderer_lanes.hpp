@@ -26,10 +26,10 @@ struct LaneFrame {
 /// Per hit lane; lanes past the count are padded with zeros (finite results, not stored).
 struct LaneInputs {
   alignas(32) double n0[kLanes], n1[kLanes], n2[kLanes], pd[kLanes];  ///< hit plane n . x = pd
-  alignas(32) double t[kLanes];                                        ///< Embree's float t
-  alignas(32) double dx[kLanes], dy[kLanes], dz[kLanes];               ///< world ray direction
-  alignas(32) double x_C[kLanes], y_C[kLanes];                         ///< camera ray direction (z = 1)
-  alignas(32) double x_sq[kLanes], y_sq[kLanes];                       ///< their squares
+  alignas(32) double t[kLanes];                                       ///< Embree's float t
+  alignas(32) double dx[kLanes], dy[kLanes], dz[kLanes];              ///< world ray direction
+  alignas(32) double x_C[kLanes], y_C[kLanes];                        ///< camera ray direction (z = 1)
+  alignas(32) double x_sq[kLanes], y_sq[kLanes];                      ///< their squares
 };
 
 /// Per lane; lanes whose depth is not in (0, max_depth] hold the miss values (0) and keep = 0.

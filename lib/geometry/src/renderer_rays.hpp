@@ -18,12 +18,12 @@ namespace probgrasp::geometry::detail {
 
 struct FrameRays {
   int width = 0, height = 0;
-  double R[3][3];      ///< R_W_C, R[i][j] = row i, column j
-  double o[3];         ///< camera centre in world
-  float org[3];        ///< the same in float, for Embree
-  double max_depth;    ///< [m]
-  float tfar;          ///< Embree's tfar: max_depth rounded up to float
-  std::vector<double> x_C, y_C;  ///< d_C components per column u / row v
+  double R[3][3];                  ///< R_W_C, R[i][j] = row i, column j
+  double o[3];                     ///< camera centre in world
+  float org[3];                    ///< the same in float, for Embree
+  double max_depth;                ///< [m]
+  float tfar;                      ///< Embree's tfar: max_depth rounded up to float
+  std::vector<double> x_C, y_C;    ///< d_C components per column u / row v
   std::vector<double> x_sq, y_sq;  ///< their squares (for |d_C|)
   /// Per column u: R.col(0) * x_C[u]; per row v: R.col(1) * y_C[v] (z already plus
   /// R(2, 2), the z-row sum order). One array per component, so that a tile row's

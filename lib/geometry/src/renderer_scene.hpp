@@ -21,9 +21,9 @@ struct SceneData {
   /// instead made repeated builds 30 % slower through page faults), reached through a
   /// flat pointer table, so a hit costs one dependent load for the plane's address.
   std::vector<std::vector<Plane>> plane_store;
-  std::vector<const Plane*> planes;  ///< planes[geomID][primID]
-  std::vector<std::int32_t> object_id;     ///< indexed by Embree geomID
-  std::vector<std::int32_t> material;      ///< indexed by Embree geomID
+  std::vector<const Plane*> planes;     ///< planes[geomID][primID]
+  std::vector<std::int32_t> object_id;  ///< indexed by Embree geomID
+  std::vector<std::int32_t> material;   ///< indexed by Embree geomID
 };
 
 }  // namespace probgrasp::geometry::detail

@@ -16,8 +16,8 @@ struct HitBatch {
   alignas(64) int v[kMax];
   alignas(64) std::uint32_t geom_id[kMax];  ///< RTC_INVALID_GEOMETRY_ID for a miss
   alignas(64) std::uint32_t prim_id[kMax];
-  alignas(64) float t[kMax];                ///< Embree's float hit distance
-  alignas(64) double dir_W[3][kMax];        ///< the double world direction of each ray
+  alignas(64) float t[kMax];          ///< Embree's float hit distance
+  alignas(64) double dir_W[3][kMax];  ///< the double world direction of each ray
 };
 
 /// Raw pointers into the output images (the compiler cannot keep std::vector's data

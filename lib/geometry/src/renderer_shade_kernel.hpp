@@ -9,7 +9,7 @@
 // so the results are bit-identical to it on every path; bench/geometry/render_digest checks.
 
 /// Abramowitz & Stegun 4.4.46: acos(c) = sqrt(1 - c) p(c) on [0, 1], |error| <= 2.2e-8 rad.
-constexpr double kAcos[8] = {-0.0012624911, 0.0066700901,  -0.0170881256, 0.0308918810,
+constexpr double kAcos[8] = {-0.0012624911, 0.0066700901, -0.0170881256, 0.0308918810,
                              -0.0501743046, 0.0889789874, -0.2145988016, 1.5707963050};
 
 template <class S>
@@ -39,8 +39,8 @@ inline void shadeLanesKernel(const LaneFrame& f, const LaneInputs& in, int count
     const D n_dot_o = dot3<S>(n0, o0, n1, o1, n2, o2);
     const D abs_denom = S::andnot(sign, denom);
     // Double-precision ray/plane intersection; the float t is kept for (near-)grazing rays.
-    const D depth = blend<S>(S::cmpgt(abs_denom, eps), S::div(S::sub(S::load(in.pd + i), n_dot_o), denom),
-                           S::load(in.t + i));
+    const D depth =
+        blend<S>(S::cmpgt(abs_denom, eps), S::div(S::sub(S::load(in.pd + i), n_dot_o), denom), S::load(in.t + i));
     const D keep = S::and_(S::cmpgt(depth, zero), S::cmpngt(depth, max_depth));
     // Camera-frame normal R^T n, turned to face the camera (n_C . d_C > 0: flip the sign).
     D a[3];

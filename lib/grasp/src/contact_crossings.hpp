@@ -23,8 +23,8 @@ struct ThresholdRule {
 };
 
 struct Crossing {
-  Contact contact;       ///< position, gradient and variance filled; normal when usable
-  bool usable = false;   ///< the gradient exists (eq 91 has a neighbour per axis) and is non-zero
+  Contact contact;      ///< position, gradient and variance filled; normal when usable
+  bool usable = false;  ///< the gradient exists (eq 91 has a neighbour per axis) and is non-zero
 };
 
 /// Zero crossings inside `box` in the canonical order of fusion::extractSurface (blocks

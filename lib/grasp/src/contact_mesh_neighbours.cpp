@@ -109,7 +109,8 @@ NeighbourAngles meshNeighbourAngles(const fusion::TsdfVolume& vol, const fusion:
   }
   for (const Eigen::Vector3i& t : mesh.mesh.triangles)
     for (int k = 0; k < 3; ++k)
-      out.link(vertex_crossing[static_cast<size_t>(t[k])], vertex_crossing[static_cast<size_t>(t[(k + 1) % 3])], crossings);
+      out.link(vertex_crossing[static_cast<size_t>(t[k])], vertex_crossing[static_cast<size_t>(t[(k + 1) % 3])],
+               crossings);
   return out;
 }
 

@@ -13,9 +13,12 @@ Evaluator parseEvaluator(const std::string& s) {
 
 std::string evaluatorName(Evaluator e) {
   switch (e) {
-    case Evaluator::Probabilistic: return "probabilistic";
-    case Evaluator::AntipodalEnergy: return "antipodal-energy";
-    case Evaluator::Cluster: return "cluster";
+    case Evaluator::Probabilistic:
+      return "probabilistic";
+    case Evaluator::AntipodalEnergy:
+      return "antipodal-energy";
+    case Evaluator::Cluster:
+      return "cluster";
   }
   return "probabilistic";
 }

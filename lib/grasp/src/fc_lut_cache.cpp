@@ -6,8 +6,8 @@
 #include <cstdlib>
 #include <filesystem>
 
-#include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
+#include <nlohmann/json.hpp>
 
 #include "probgrasp/core/error.hpp"
 #include "probgrasp/grasp/planner.hpp"
@@ -25,9 +25,9 @@ fs::path cacheFolder() {
 
 // FNV-1a over the canonical text of every parameter that changes the table's values.
 std::string paramsKey(const stats::FcLutParams& p) {
-  const nlohmann::json j = {{"n_angle", p.n_angle},     {"angle_max_rad", p.angle_max_rad},
-                            {"n_ratio", p.n_ratio},     {"ratio_max", p.ratio_max},
-                            {"trials", p.trials},       {"friction_angle_deg", p.friction_angle_deg},
+  const nlohmann::json j = {{"n_angle", p.n_angle}, {"angle_max_rad", p.angle_max_rad},
+                            {"n_ratio", p.n_ratio}, {"ratio_max", p.ratio_max},
+                            {"trials", p.trials},   {"friction_angle_deg", p.friction_angle_deg},
                             {"seed", p.seed}};
   std::uint64_t h = 1469598103934665603ull;
   for (const unsigned char c : j.dump()) {

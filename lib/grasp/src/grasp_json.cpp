@@ -60,7 +60,8 @@ nlohmann::json toJson(const Grasp& g, const Eigen::Isometry3d& T_F_W, const std:
   j["contacts"] = contacts;
   // Each evaluator's own score under its own name; p_fc only where it was computed.
   j["p_fc"] = g.p_fc ? nlohmann::json(*g.p_fc) : nlohmann::json(nullptr);
-  if (g.evaluator == Evaluator::AntipodalEnergy) j["energy"] = g.score > 0 ? nlohmann::json(1.0 / g.score) : nlohmann::json(nullptr);
+  if (g.evaluator == Evaluator::AntipodalEnergy)
+    j["energy"] = g.score > 0 ? nlohmann::json(1.0 / g.score) : nlohmann::json(nullptr);
   if (g.evaluator == Evaluator::Cluster) j["cluster_score"] = g.score;
   j["score"] = g.score;
   j["clearance_m"] = g.clearance_m;
@@ -139,19 +140,19 @@ nlohmann::json GraspParams::toJson() const {
                                : poses.low_weight == PoseParams::LowWeightRule::MeanSign ? "mean_sign"
                                                                                          : "probability"},
                 {"max_occupied_probability", poses.max_occupied_probability}};
-  j["execution"] = {{"support_plane_z_m", std::isfinite(execution.support_plane_z_m)
-                                              ? nlohmann::json(execution.support_plane_z_m)
-                                              : nlohmann::json(nullptr)},
-                    {"plane_clearance_m", execution.plane_clearance_m},
-                    {"check_support_plane", execution.check_support_plane},
-                    {"approach_distance_m", execution.approach_distance_m},
-                    {"check_approach", execution.check_approach},
-                    {"approach_unknown_blocks", execution.approach_unknown_blocks},
-                    {"alternative_poses", execution.alternative_poses},
-                    {"check_arm", execution.check_arm},
-                    {"nms_distance_m", execution.nms_distance_m},
-                    {"nms_angle_rad", execution.nms_angle_rad},
-                    {"standoffs_m", execution.standoffs_m}};
+  j["execution"] = {
+      {"support_plane_z_m", std::isfinite(execution.support_plane_z_m) ? nlohmann::json(execution.support_plane_z_m)
+                                                                       : nlohmann::json(nullptr)},
+      {"plane_clearance_m", execution.plane_clearance_m},
+      {"check_support_plane", execution.check_support_plane},
+      {"approach_distance_m", execution.approach_distance_m},
+      {"check_approach", execution.check_approach},
+      {"approach_unknown_blocks", execution.approach_unknown_blocks},
+      {"alternative_poses", execution.alternative_poses},
+      {"check_arm", execution.check_arm},
+      {"nms_distance_m", execution.nms_distance_m},
+      {"nms_angle_rad", execution.nms_angle_rad},
+      {"standoffs_m", execution.standoffs_m}};
   j["energy"] = {{"kappa_n_per_m", energy.kappa_n_per_m}};
   j["cluster"] = {{"sigma_per_pair", cluster.sigma},
                   {"contact_length_m", cluster.contact_length_m},

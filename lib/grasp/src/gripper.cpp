@@ -29,7 +29,8 @@ Eigen::Vector3i appendBoxPoints(const GripperBox& b, double spacing, std::vector
 
 std::vector<GripperBox> GripperModel::boxesAt(double opening_m) const {
   if (!(opening_m >= 0.0) || opening_m > max_opening_m + 1e-12)
-    throwUsageError("opening", "must be in [0, " + std::to_string(max_opening_m) + "] m, got " + std::to_string(opening_m));
+    throwUsageError("opening",
+                    "must be in [0, " + std::to_string(max_opening_m) + "] m, got " + std::to_string(opening_m));
   std::vector<GripperBox> out = boxes;
   for (GripperBox& b : out)
     if (b.finger != 0) b.T_tcp_box.pretranslate(Eigen::Vector3d(0, b.finger * opening_m / 2.0, 0));
@@ -37,7 +38,7 @@ std::vector<GripperBox> GripperModel::boxesAt(double opening_m) const {
 }
 
 std::vector<Eigen::Vector3d> GripperModel::volumePoints(double opening_m, double spacing_m,
-                                                       std::vector<Eigen::Vector3i>* lattice) const {
+                                                        std::vector<Eigen::Vector3i>* lattice) const {
   if (!(spacing_m > 0.0)) throwUsageError("spacing", "must be > 0 m");
   std::vector<Eigen::Vector3d> pts;
   if (lattice) lattice->clear();

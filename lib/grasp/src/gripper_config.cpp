@@ -85,8 +85,9 @@ GripperModel loadGripper(const std::string& yaml_path) {
   }
   if (!root.IsMap()) throwDataError(yaml_path, "", "expected a map of gripper parameters");
   const Reader r{yaml_path};
-  r.onlyKeys(root, {"name", "max_opening_m", "finger_contact_length_m", "finger_pad_width_m", "finger_thickness_m",
-                    "T_flange_tcp", "palm", "fingers"},
+  r.onlyKeys(root,
+             {"name", "max_opening_m", "finger_contact_length_m", "finger_pad_width_m", "finger_thickness_m",
+              "T_flange_tcp", "palm", "fingers"},
              "");
   GripperModel g;
   g.source = yaml_path;
@@ -116,7 +117,8 @@ GripperModel loadGripperByName(const std::string& name_or_path, const std::strin
   const fs::path p(name_or_path);
   if (p.extension() == ".yaml" || p.extension() == ".yml") return loadGripper(name_or_path);
   const fs::path cfg = fs::path(config_dir) / "grippers" / (name_or_path + ".yaml");
-  if (!fs::exists(cfg)) throwUsageError("--gripper", "unknown gripper '" + name_or_path + "' (no " + cfg.string() + ")");
+  if (!fs::exists(cfg))
+    throwUsageError("--gripper", "unknown gripper '" + name_or_path + "' (no " + cfg.string() + ")");
   return loadGripper(cfg.string());
 }
 

@@ -32,7 +32,8 @@ class SideBound {
     const double fr = s.ratio * p.n_ratio / p.ratio_max - 1.0;
     const int j = static_cast<int>(std::floor(fr));
     double m = fr < 0.5 ? lut_.zeroRatioLimit() : 0.0;
-    for (int c = std::max(0, j - 1); c <= std::min(p.n_ratio - 1, j + 2); ++c) m = std::max(m, double(colmax_[size_t(c)]));
+    for (int c = std::max(0, j - 1); c <= std::min(p.n_ratio - 1, j + 2); ++c)
+      m = std::max(m, double(colmax_[size_t(c)]));
     return m + 1e-6;
   }
 
@@ -51,8 +52,7 @@ float bestPairProbabilityBruteForce(const std::vector<Contact>& c, const stats::
   return best;
 }
 
-float bestPairProbability(const std::vector<Contact>& c, const stats::FcLut& lut, const PairParams& p,
-                          float at_least) {
+float bestPairProbability(const std::vector<Contact>& c, const stats::FcLut& lut, const PairParams& p, float at_least) {
   PairParams all = p;
   all.p_threshold = 0.0;
   findPairs({}, lut, all);  // validates the parameters (throws like findPairs)

@@ -3,8 +3,8 @@
 // cell lists its contacts in ascending index) and the visit of the cells a cone can reach.
 #include <algorithm>
 #include <cmath>
-#include <cstdint>
 #include <cstddef>
+#include <cstdint>
 #include <type_traits>
 #include <utility>
 #include <vector>
@@ -85,8 +85,8 @@ class PairGrid {
   /// The same with the half-angle given by its cosine and sine (precomputed per contact);
   /// cells whose points all have an index <= `after` are skipped (pairs a < b).
   template <typename F>
-  void visitCone(const Eigen::Vector3d& apex, const Eigen::Vector3d& axis, double ca, double sa, double length,
-                 F&& f, int64_t after = -1) const {
+  void visitCone(const Eigen::Vector3d& apex, const Eigen::Vector3d& axis, double ca, double sa, double length, F&& f,
+                 int64_t after = -1) const {
     if (items_.empty()) return;
     // Box of the cone cut by the sphere: apex plus the extremes of the spherical cap. Along
     // axis i, with th = angle(axis, e_i): the largest extent is cos(max(0, th - alpha)), the

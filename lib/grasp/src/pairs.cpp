@@ -129,30 +129,32 @@ std::vector<ContactPair> findPairs(const std::vector<Contact>& c, const stats::F
     const double cos2a = sa.cos_alpha * sa.cos_alpha;
     const size_t first = out.size();
     // b must lie in the cone around -n_a: a's line p_a - p_b within alpha_a of g_a.
-    grid.visitCone(sa.p, -sa.n, sa.cos_alpha, sa.sin_alpha, p.max_width_m,
-                   [&](uint32_t k0, uint32_t k1, uint32_t cell, const Eigen::Vector3d& to_cell) {
-      if (cones.excludes(cell, to_cell, rho)) return;
-      // A cell lists its contacts in ascending index: from the back, stop at b <= a.
-      for (uint32_t k = k1; k-- > k0;) {
-        const Slot& sb = slots[k];
-        if (sb.idx <= a) break;
-        if (!sb.possible) continue;
-        const Eigen::Vector3d line = sa.p - sb.p;
-        const double d2 = line.squaredNorm();
-        if (d2 > max2) continue;
-        // Cone pre-tests on both sides without a square root (each cone has a margin).
-        const double ta = sa.n.dot(line), tb = -sb.n.dot(line);
-        if (ta <= 0 || ta * ta < cos2a * d2 || tb <= 0 || tb * tb < sb.cos2 * d2) continue;
-        const double w = line.norm();
-        if (!(w >= p.min_width_m && w <= p.max_width_m)) continue;
-        ++visited;
-        const float pa = detail::sideProbability(lut, sa, line, w);
-        if (!(pa > thr)) continue;  // single side: P_fc <= p_a
-        const float pb = detail::sideProbability(lut, sides[sb.idx], -line, w);
-        if (!(pb > thr)) continue;
-        if (double(pa) * double(pb) > thr) out.push_back(makePair(a, sb.idx, pa, pb, w));
-      }
-    }, static_cast<int64_t>(a));
+    grid.visitCone(
+        sa.p, -sa.n, sa.cos_alpha, sa.sin_alpha, p.max_width_m,
+        [&](uint32_t k0, uint32_t k1, uint32_t cell, const Eigen::Vector3d& to_cell) {
+          if (cones.excludes(cell, to_cell, rho)) return;
+          // A cell lists its contacts in ascending index: from the back, stop at b <= a.
+          for (uint32_t k = k1; k-- > k0;) {
+            const Slot& sb = slots[k];
+            if (sb.idx <= a) break;
+            if (!sb.possible) continue;
+            const Eigen::Vector3d line = sa.p - sb.p;
+            const double d2 = line.squaredNorm();
+            if (d2 > max2) continue;
+            // Cone pre-tests on both sides without a square root (each cone has a margin).
+            const double ta = sa.n.dot(line), tb = -sb.n.dot(line);
+            if (ta <= 0 || ta * ta < cos2a * d2 || tb <= 0 || tb * tb < sb.cos2 * d2) continue;
+            const double w = line.norm();
+            if (!(w >= p.min_width_m && w <= p.max_width_m)) continue;
+            ++visited;
+            const float pa = detail::sideProbability(lut, sa, line, w);
+            if (!(pa > thr)) continue;  // single side: P_fc <= p_a
+            const float pb = detail::sideProbability(lut, sides[sb.idx], -line, w);
+            if (!(pb > thr)) continue;
+            if (double(pa) * double(pb) > thr) out.push_back(makePair(a, sb.idx, pa, pb, w));
+          }
+        },
+        static_cast<int64_t>(a));
     std::sort(out.begin() + static_cast<std::ptrdiff_t>(first), out.end(),
               [](const ContactPair& x, const ContactPair& y) { return x.b < y.b; });
   });

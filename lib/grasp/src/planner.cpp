@@ -30,9 +30,12 @@ struct RankedPair {
 
 double preScore(Evaluator e, const ContactPair& pr, const std::vector<Contact>& c, const GraspParams& p) {
   switch (e) {
-    case Evaluator::Probabilistic: return pr.p_fc;
-    case Evaluator::AntipodalEnergy: return energyScore(c[pr.a], c[pr.b], p.energy);
-    case Evaluator::Cluster: return pairScore(c[pr.a], c[pr.b]);
+    case Evaluator::Probabilistic:
+      return pr.p_fc;
+    case Evaluator::AntipodalEnergy:
+      return energyScore(c[pr.a], c[pr.b], p.energy);
+    case Evaluator::Cluster:
+      return pairScore(c[pr.a], c[pr.b]);
   }
   return 0;
 }
@@ -82,7 +85,8 @@ void checkReachability(const Reachability& reach, Grasp& g, const GripperModel& 
 bool sameBoxes(const std::vector<GripperBox>& a, const std::vector<GripperBox>& b) {
   if (a.size() != b.size()) return false;
   for (size_t i = 0; i < a.size(); ++i)
-    if (a[i].finger != b[i].finger || a[i].size_m != b[i].size_m || !(a[i].T_tcp_box.matrix() == b[i].T_tcp_box.matrix()))
+    if (a[i].finger != b[i].finger || a[i].size_m != b[i].size_m ||
+        !(a[i].T_tcp_box.matrix() == b[i].T_tcp_box.matrix()))
       return false;
   return true;
 }
@@ -131,7 +135,8 @@ GripperSamples shifted(const GripperSamples& s, double dz) {
 }
 
 // Lowest world z of the gripper's boxes at `opening_m` under T_W_tcp (their corners).
-double lowestPoint(const GripperModel& g, double opening_m, const Eigen::Isometry3d& T_W_tcp, const Eigen::Vector3d& up) {
+double lowestPoint(const GripperModel& g, double opening_m, const Eigen::Isometry3d& T_W_tcp,
+                   const Eigen::Vector3d& up) {
   double lo = std::numeric_limits<double>::infinity();
   for (const GripperBox& b : g.boxesAt(opening_m))
     for (int k = 0; k < 8; ++k) {
@@ -293,7 +298,7 @@ GraspResult planGrasps(const fusion::TsdfVolume& vol, const fusion::FusionParams
     return x.key != y.key ? x.key > y.key : x.pair < y.pair;
   };
   IncrementalSort<RankedPair, decltype(before)> ranked(std::move(order), before);
-  std::vector<GripperSamples> shifted_max;  // max_open per standoff, built once
+  std::vector<GripperSamples> shifted_max;    // max_open per standoff, built once
   std::optional<detail::ArmEnvironment> arm;  // built on the first IK solution
   for (size_t next = 0; next < ranked.size(); ++next) {
     if (feasible >= p.max_grasps || out.pairs_resolved >= static_cast<size_t>(p.max_pairs_resolved)) break;
@@ -373,7 +378,8 @@ GraspResult planGrasps(const fusion::TsdfVolume& vol, const fusion::FusionParams
     {
       StageTimer::Scope s(timer, "execution");
       auto environment = [&](const Eigen::Isometry3d& T, GraspChecks& ch) {
-        if (plane) ch.support_plane = lowestPoint(gripper, opening, T, up) >= ex.support_plane_z_m + ex.plane_clearance_m;
+        if (plane)
+          ch.support_plane = lowestPoint(gripper, opening, T, up) >= ex.support_plane_z_m + ex.plane_clearance_m;
         if (approach && ch.all()) ch.approach = minValue(swept->points_tcp, T) > 0.0;
       };
       environment(g.T_W_tcp, g.checks);
@@ -384,8 +390,10 @@ GraspResult planGrasps(const fusion::TsdfVolume& vol, const fusion::FusionParams
         std::vector<std::pair<double, Eigen::Isometry3d>> alternatives;
         for (const Eigen::Isometry3d& T : approachPoses(ca.position, cb.position, p.poses)) {
           double mn = 0, sum = 0;
-          if (grid) evaluatePose(*grid, *used, T, poses, &mn, &sum);
-          else evaluatePose(vol, *used, T, poses, &mn, &sum);
+          if (grid)
+            evaluatePose(*grid, *used, T, poses, &mn, &sum);
+          else
+            evaluatePose(vol, *used, T, poses, &mn, &sum);
           if (mn > 0.0) alternatives.emplace_back(sum, T);
         }
         std::stable_sort(alternatives.begin(), alternatives.end(),
@@ -399,8 +407,10 @@ GraspResult planGrasps(const fusion::TsdfVolume& vol, const fusion::FusionParams
           environment(T, ch);
           if (!ch.all()) continue;
           double mn = 0, s2 = 0;
-          if (grid) evaluatePose(*grid, *used, T_mid, poses, &mn, &s2);
-          else evaluatePose(vol, *used, T_mid, poses, &mn, &s2);
+          if (grid)
+            evaluatePose(*grid, *used, T_mid, poses, &mn, &s2);
+          else
+            evaluatePose(vol, *used, T_mid, poses, &mn, &s2);
           g.T_W_tcp = T;
           g.tsdf_sum = sum;
           g.clearance_m = mn * vol.truncation();
@@ -408,21 +418,24 @@ GraspResult planGrasps(const fusion::TsdfVolume& vol, const fusion::FusionParams
           break;
         }
       }
-      if (g.checks.support_plane && !*g.checks.support_plane) remove("support_plane", best_candidate);
-      else if (g.checks.approach && !*g.checks.approach) remove("approach", best_candidate);
+      if (g.checks.support_plane && !*g.checks.support_plane)
+        remove("support_plane", best_candidate);
+      else if (g.checks.approach && !*g.checks.approach)
+        remove("approach", best_candidate);
     }
     g.score = p.evaluator == Evaluator::Cluster ? clusterQuality(c, pairs, g.T_W_tcp, p.cluster) : rp.key;
     g.collision_free = g.checks.all();
     if (reach && g.collision_free) {
       StageTimer::Scope s(timer, "ik");
       checkReachability(*reach, g, gripper);
-      if (!g.ik_ok) remove("ik", best_candidate);
-      else if (!g.configuration_valid) remove("joint_valid", best_candidate);
+      if (!g.ik_ok)
+        remove("ik", best_candidate);
+      else if (!g.configuration_valid)
+        remove("joint_valid", best_candidate);
       if (g.ik_ok && g.configuration_valid) ++out.reachable;
       if (g.ik_ok && g.configuration_valid && ex.check_arm) {
         if (!arm) arm.emplace(vol, poses.min_weight);
-        g.checks.arm_environment =
-            arm->clear(*reach->robot, reach->T_W_base, g.q, plane ? ex.support_plane_z_m : NAN);
+        g.checks.arm_environment = arm->clear(*reach->robot, reach->T_W_base, g.q, plane ? ex.support_plane_z_m : NAN);
         if (!*g.checks.arm_environment) remove("arm_environment", best_candidate);
       }
     }
@@ -433,7 +446,8 @@ GraspResult planGrasps(const fusion::TsdfVolume& vol, const fusion::FusionParams
     // Diversity: two feasible grasps within the NMS thresholds are one grasp; the better
     // ranked one stays.
     if (g.feasible && nms) {
-      auto dup = std::find_if(found.begin(), found.end(), [&](const Grasp& f) { return f.feasible && similar(f, g, ex); });
+      auto dup =
+          std::find_if(found.begin(), found.end(), [&](const Grasp& f) { return f.feasible && similar(f, g, ex); });
       if (dup != found.end()) {
         ++out.suppressed;
         if (rankedBefore(g, *dup)) *dup = std::move(g);
@@ -447,11 +461,12 @@ GraspResult planGrasps(const fusion::TsdfVolume& vol, const fusion::FusionParams
   if (nms) {  // a replacement above may have moved a kept grasp next to another: greedy pass
     std::vector<Grasp> kept;
     for (Grasp& g : found) {
-      const bool dup = g.feasible && std::any_of(kept.begin(), kept.end(), [&](const Grasp& k) {
-                         return k.feasible && similar(k, g, ex);
-                       });
-      if (dup) ++out.suppressed;
-      else kept.push_back(std::move(g));
+      const bool dup = g.feasible && std::any_of(kept.begin(), kept.end(),
+                                                 [&](const Grasp& k) { return k.feasible && similar(k, g, ex); });
+      if (dup)
+        ++out.suppressed;
+      else
+        kept.push_back(std::move(g));
     }
     found = std::move(kept);
   }

@@ -26,7 +26,8 @@ struct Gate {
   PoseParams::LowWeightRule rule = PoseParams::LowWeightRule::Free;
   double max_occupied = 0.5;
   explicit Gate(const PoseParams& p)
-      : min_weight(p.min_weight > 0 ? static_cast<float>(p.min_weight) : 0.0f), rule(p.low_weight),
+      : min_weight(p.min_weight > 0 ? static_cast<float>(p.min_weight) : 0.0f),
+        rule(p.low_weight),
         max_occupied(p.max_occupied_probability) {
     if (!(max_occupied > 0.0 && max_occupied < 1.0)) throwUsageError("max_occupied_probability", "must lie in (0, 1)");
   }
@@ -41,9 +42,12 @@ inline float eq18Value(float mu, float W, const Gate& g) {
   if (!(W > 0.0f)) return 0.0f;
   if (!(W < g.min_weight)) return mu;
   switch (g.rule) {
-    case PoseParams::LowWeightRule::Free: return 1.0f;
-    case PoseParams::LowWeightRule::MeanSign: return mu > 0.0f ? 1.0f : mu;
-    case PoseParams::LowWeightRule::Probability: return g.probablyFree(mu, W) ? 1.0f : mu;
+    case PoseParams::LowWeightRule::Free:
+      return 1.0f;
+    case PoseParams::LowWeightRule::MeanSign:
+      return mu > 0.0f ? 1.0f : mu;
+    case PoseParams::LowWeightRule::Probability:
+      return g.probablyFree(mu, W) ? 1.0f : mu;
   }
   return mu;
 }
@@ -84,8 +88,7 @@ void eq18Row(const float* mu, const float* W, const Gate& g, int x0, int x1, flo
 class VoxelReader {
  public:
   VoxelReader(const fusion::TsdfVolume& vol, const PoseParams& p)
-      : vol_(vol), dims_(vol.voxelDims()), outside_(p.outside_is_occupied ? 0.0f : 1.0f),
-        gate_(p) {}
+      : vol_(vol), dims_(vol.voxelDims()), outside_(p.outside_is_occupied ? 0.0f : 1.0f), gate_(p) {}
 
   float value(const Eigen::Vector3d& g) const {  // g = grid coordinates (voxel units)
     const int i = static_cast<int>(std::floor(g.x())), j = static_cast<int>(std::floor(g.y())),
@@ -94,8 +97,8 @@ class VoxelReader {
     const int bx = i / fusion::kBlockSide, by = j / fusion::kBlockSide, bz = k / fusion::kBlockSide;
     const int32_t id = vol_.blockId(Eigen::Vector3i(bx, by, bz));
     if (id < 0) return 0.0f;
-    const int off = fusion::voxelOffset(i - bx * fusion::kBlockSide, j - by * fusion::kBlockSide,
-                                        k - bz * fusion::kBlockSide);
+    const int off =
+        fusion::voxelOffset(i - bx * fusion::kBlockSide, j - by * fusion::kBlockSide, k - bz * fusion::kBlockSide);
     return eq18Value(vol_.channel(id, 0)[off], vol_.channel(id, 1)[off], gate_);
   }
 
@@ -223,7 +226,7 @@ constexpr int kBrickSpacings = 4;
 void appendBricks(const std::vector<Eigen::Vector3d>& pts, size_t first_point,
                   const std::vector<Eigen::Vector3i>& lattice, bool front_first, GripperSamples& s) {
   const int B = kBrickSpacings;
-  std::vector<GripperSamples::Brick> boxes;          // begin/end filled when appended
+  std::vector<GripperSamples::Brick> boxes;         // begin/end filled when appended
   std::vector<std::vector<std::uint32_t>> members;  // each ascending
   size_t base = first_point;
   for (const Eigen::Vector3i& n : lattice) {
@@ -331,7 +334,8 @@ PoseScan scanPoseBricks(const PoseValueGrid& grid, const GripperSamples& s, cons
 std::vector<std::uint32_t> nearAxisPoints(const std::vector<Eigen::Vector3d>& pts, double radius) {
   std::vector<std::uint32_t> out;
   for (size_t i = 0; i < pts.size(); ++i)
-    if (pts[i].x() * pts[i].x() + pts[i].z() * pts[i].z() <= radius * radius) out.push_back(static_cast<std::uint32_t>(i));
+    if (pts[i].x() * pts[i].x() + pts[i].z() * pts[i].z() <= radius * radius)
+      out.push_back(static_cast<std::uint32_t>(i));
   return out;
 }
 
@@ -546,7 +550,8 @@ PoseValueGrid::PoseValueGrid(const fusion::TsdfVolume& vol, const Eigen::Aligned
         if (id < 0) {  // unknown: every tile it touches reads 0 somewhere
           for (int z = l.z() / kTile; z <= (h.z() - 1) / kTile; ++z)
             for (int y = l.y() / kTile; y <= (h.y() - 1) / kTile; ++y)
-              for (int x = l.x() / kTile; x <= (h.x() - 1) / kTile; ++x) busy[tileOf(x * kTile, y * kTile, z * kTile)] = 1;
+              for (int x = l.x() / kTile; x <= (h.x() - 1) / kTile; ++x)
+                busy[tileOf(x * kTile, y * kTile, z * kTile)] = 1;
           continue;
         }
         const float* mu = vol.channel(id, 0);
@@ -555,8 +560,9 @@ PoseValueGrid::PoseValueGrid(const fusion::TsdfVolume& vol, const Eigen::Aligned
           for (int y = l.y(); y < h.y(); ++y) {
             // Block offset of voxel (lo_.x() + x, lo_.y() + y, lo_.z() + z) is off + x.
             const int off = fusion::voxelOffset(0, y + lo_.y() - v0.y(), z + lo_.z() - v0.z()) + lo_.x() - v0.x();
-            float* row = values_.data() + static_cast<size_t>(dims_.x()) *
-                                              (static_cast<size_t>(y) + static_cast<size_t>(dims_.y()) * static_cast<size_t>(z));
+            float* row =
+                values_.data() + static_cast<size_t>(dims_.x()) *
+                                     (static_cast<size_t>(y) + static_cast<size_t>(dims_.y()) * static_cast<size_t>(z));
             std::uint8_t* brow = busy.data() + tileOf(0, y, z);
             eq18Row(mu + off, W + off, gate, l.x(), h.x(), row, brow);
           }
@@ -566,11 +572,11 @@ PoseValueGrid::PoseValueGrid(const fusion::TsdfVolume& vol, const Eigen::Aligned
   for (size_t z = 1; z <= static_cast<size_t>(tiles_.z()); ++z)
     for (size_t y = 1; y <= ty; ++y)
       for (size_t x = 1; x <= tx; ++x)
-        sat_[x + sx * (y + sy * z)] = busy[(x - 1) + tx * ((y - 1) + ty * (z - 1))] + sat_[(x - 1) + sx * (y + sy * z)] +
-                                      sat_[x + sx * ((y - 1) + sy * z)] + sat_[x + sx * (y + sy * (z - 1))] -
-                                      sat_[(x - 1) + sx * ((y - 1) + sy * z)] - sat_[(x - 1) + sx * (y + sy * (z - 1))] -
-                                      sat_[x + sx * ((y - 1) + sy * (z - 1))] +
-                                      sat_[(x - 1) + sx * ((y - 1) + sy * (z - 1))];
+        sat_[x + sx * (y + sy * z)] =
+            busy[(x - 1) + tx * ((y - 1) + ty * (z - 1))] + sat_[(x - 1) + sx * (y + sy * z)] +
+            sat_[x + sx * ((y - 1) + sy * z)] + sat_[x + sx * (y + sy * (z - 1))] -
+            sat_[(x - 1) + sx * ((y - 1) + sy * z)] - sat_[(x - 1) + sx * (y + sy * (z - 1))] -
+            sat_[x + sx * ((y - 1) + sy * (z - 1))] + sat_[(x - 1) + sx * ((y - 1) + sy * (z - 1))];
 }
 
 float PoseValueGrid::valueOutside(const Eigen::Vector3d& g) const {

@@ -126,8 +126,9 @@ std::vector<TimedPose> resolveJointPoses(const std::string& path, const DatasetS
     r = resolverSlot();
   }
   if (!r)
-    throwUsageError("bag: pose_format", "joints needs a robot model, and none is registered in this program "
-                                        "(the probgrasp CLI registers lib/robot's)");
+    throwUsageError("bag: pose_format",
+                    "joints needs a robot model, and none is registered in this program "
+                    "(the probgrasp CLI registers lib/robot's)");
   const std::vector<TimedJoints> joints = readTimedJoints(path);
   const std::function<Transform(const Eigen::VectorXd&, const std::string&)> map = r(spec);
   std::vector<TimedPose> poses;
@@ -137,7 +138,8 @@ std::vector<TimedPose> resolveJointPoses(const std::string& path, const DatasetS
 }
 
 long nearestPose(const std::vector<TimedPose>& poses, double t, double tolerance_s) {
-  const auto it = std::lower_bound(poses.begin(), poses.end(), t, [](const TimedPose& p, double x) { return p.t_s < x; });
+  const auto it =
+      std::lower_bound(poses.begin(), poses.end(), t, [](const TimedPose& p, double x) { return p.t_s < x; });
   long best = -1;
   double best_d = tolerance_s;
   for (auto c : {it, it == poses.begin() ? poses.end() : std::prev(it)}) {

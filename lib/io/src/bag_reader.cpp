@@ -35,8 +35,8 @@ void openBag(rosbag::Bag& bag, const std::string& path) {
 
 struct Topics {
   std::string depth, info, unit;
-  std::string colour, colour_info;     ///< empty when the bag has no colour stream
-  std::string depth_tf, colour_tf;     ///< RealSense extrinsics (geometry_msgs/Transform), may be empty
+  std::string colour, colour_info;  ///< empty when the bag has no colour stream
+  std::string depth_tf, colour_tf;  ///< RealSense extrinsics (geometry_msgs/Transform), may be empty
 };
 
 /// Fills the colour and extrinsics topics that exist in `types`.
@@ -78,7 +78,8 @@ Topics findTopics(const rosbag::Bag& bag, const DatasetSpec& spec) {
   for (const auto* c : all.getConnections()) types[c->topic] = c->datatype;
   if (spec.has("depth_topic")) {
     t.depth = spec.get("depth_topic");
-    if (!spec.has("info_topic")) throwUsageError("bag: info_topic", "needed with depth_topic (a sensor_msgs/CameraInfo topic)");
+    if (!spec.has("info_topic"))
+      throwUsageError("bag: info_topic", "needed with depth_topic (a sensor_msgs/CameraInfo topic)");
     t.info = spec.get("info_topic");
   } else {
     static const std::regex rs(R"(^(/device_\d+/sensor_\d+)/Depth_0/image/data$)");
@@ -92,11 +93,13 @@ Topics findTopics(const rosbag::Bag& bag, const DatasetSpec& spec) {
       }
     }
     if (t.depth.empty())
-      throwDataError(spec.path, "topics",
-                     "no RealSense depth topic /device_0/sensor_N/Depth_0/image/data; give ?depth_topic=...&info_topic=...");
+      throwDataError(
+          spec.path, "topics",
+          "no RealSense depth topic /device_0/sensor_N/Depth_0/image/data; give ?depth_topic=...&info_topic=...");
   }
   if (!types.count(t.depth)) throwDataError(spec.path, t.depth, "topic not in the bag");
-  if (types[t.depth] != "sensor_msgs/Image") throwDataError(spec.path, t.depth, "is " + types[t.depth] + ", not sensor_msgs/Image");
+  if (types[t.depth] != "sensor_msgs/Image")
+    throwDataError(spec.path, t.depth, "is " + types[t.depth] + ", not sensor_msgs/Image");
   if (!types.count(t.info)) throwDataError(spec.path, t.info, "camera_info topic not in the bag");
   if (types[t.info] != "sensor_msgs/CameraInfo")
     throwDataError(spec.path, t.info, "is " + types[t.info] + ", not sensor_msgs/CameraInfo");
@@ -111,7 +114,7 @@ double stampOf(const sensor_msgs::Image& img, const rosbag::MessageInstance& m) 
 }
 
 struct FrameRef {
-  ros::Time record_time;  ///< where the message sits in the bag
+  ros::Time record_time;   ///< where the message sits in the bag
   int same_time_rank = 0;  ///< among messages of the topic with the same record time
   double stamp_s = 0;
   Transform T_W_C = Transform::Identity();
@@ -131,8 +134,9 @@ ColorImage toColour(const sensor_msgs::Image& img, const std::string& where) {
   if (!rgb && !bgr) throwDataError(where, "encoding", "'" + img.encoding + "': expected rgb8 or bgr8");
   if (img.width == 0 || img.height == 0 || img.step < img.width * 3 ||
       img.data.size() < static_cast<size_t>(img.step) * img.height)
-    throwDataError(where, "data", fmt::format("{}x{} colour image with step {} but {} bytes", img.width, img.height,
-                                              img.step, img.data.size()));
+    throwDataError(
+        where, "data",
+        fmt::format("{}x{} colour image with step {} but {} bytes", img.width, img.height, img.step, img.data.size()));
   ColorImage c(static_cast<int>(img.width), static_cast<int>(img.height));
   for (uint32_t v = 0; v < img.height; ++v) {
     const uint8_t* row = img.data.data() + static_cast<size_t>(v) * img.step;
@@ -151,9 +155,10 @@ Transform fromRosTransform(const geometry_msgs::Transform& t, const std::string&
 
 std::string describeTransform(const Transform& T) {
   const Eigen::Matrix3d& R = T.linear();
-  return fmt::format("R [{:.9g} {:.9g} {:.9g}; {:.9g} {:.9g} {:.9g}; {:.9g} {:.9g} {:.9g}] | t [{:.9g} {:.9g} {:.9g}] m",
-                     R(0, 0), R(0, 1), R(0, 2), R(1, 0), R(1, 1), R(1, 2), R(2, 0), R(2, 1), R(2, 2),
-                     T.translation().x(), T.translation().y(), T.translation().z());
+  return fmt::format(
+      "R [{:.9g} {:.9g} {:.9g}; {:.9g} {:.9g} {:.9g}; {:.9g} {:.9g} {:.9g}] | t [{:.9g} {:.9g} {:.9g}] m", R(0, 0),
+      R(0, 1), R(0, 2), R(1, 0), R(1, 1), R(1, 2), R(2, 0), R(2, 1), R(2, 2), T.translation().x(), T.translation().y(),
+      T.translation().z());
 }
 
 DepthImage toDepth(const sensor_msgs::Image& img, double unit_m, const std::string& where) {
@@ -163,8 +168,9 @@ DepthImage toDepth(const sensor_msgs::Image& img, double unit_m, const std::stri
   const size_t bpp = u16 ? 2 : 4;
   if (img.width == 0 || img.height == 0 || img.step < img.width * bpp ||
       img.data.size() < static_cast<size_t>(img.step) * img.height)
-    throwDataError(where, "data", fmt::format("{}x{} image with step {} but {} bytes", img.width, img.height, img.step,
-                                              img.data.size()));
+    throwDataError(
+        where, "data",
+        fmt::format("{}x{} image with step {} but {} bytes", img.width, img.height, img.step, img.data.size()));
   DepthImage d(static_cast<int>(img.width), static_cast<int>(img.height));
   const bool swap = img.is_bigendian != 0;
   for (uint32_t v = 0; v < img.height; ++v) {
@@ -247,11 +253,14 @@ class BagSequence : public Sequence {
     out.timestamp_s = f.stamp_s;
     out.depth = toDepth(*img, k_.depth_unit_m, where);
     if (out.depth.width() != k_.width || out.depth.height() != k_.height)
-      throwDataError(where, "size", fmt::format("{}x{} differs from camera_info {}x{}", out.depth.width(),
-                                                out.depth.height(), k_.width, k_.height));
+      throwDataError(where, "size",
+                     fmt::format("{}x{} differs from camera_info {}x{}", out.depth.width(), out.depth.height(),
+                                 k_.width, k_.height));
     out.T_W_C = f.T_W_C;
     out.source = where;
-    if (colour) out.colour = toColour(*colour, path_ + ": " + topics_.colour + " @" + fmt::format("{:.6f}", colour_refs_[static_cast<size_t>(f.colour)].stamp_s));
+    if (colour)
+      out.colour = toColour(*colour, path_ + ": " + topics_.colour + " @" +
+                                         fmt::format("{:.6f}", colour_refs_[static_cast<size_t>(f.colour)].stamp_s));
     return out;
   }
 
@@ -277,7 +286,8 @@ class BagSequence : public Sequence {
       rosbag::View v(bag_, rosbag::TopicQuery(topics_.unit));
       for (const auto& m : v)
         if (auto f = m.instantiate<std_msgs::Float32>()) {
-          k_.depth_unit_m = std::stod(fmt::format("{}", f->data));  // shortest decimal of the float32: 0.001, not 0.0010000000475
+          k_.depth_unit_m =
+              std::stod(fmt::format("{}", f->data));  // shortest decimal of the float32: 0.001, not 0.0010000000475
           unit_source = topics_.unit;
           break;
         }
@@ -344,12 +354,14 @@ class BagSequence : public Sequence {
       meta_.extra["colour_messages"] = std::to_string(colour_refs_.size());
       meta_.extra["frames_with_colour"] = std::to_string(with_colour);
       if (colour_k_.width > 0)
-        meta_.extra["colour_intrinsics"] = fmt::format("{}x{} fx {} fy {} cx {} cy {}", colour_k_.width, colour_k_.height,
-                                                       colour_k_.fx, colour_k_.fy, colour_k_.cx, colour_k_.cy);
+        meta_.extra["colour_intrinsics"] =
+            fmt::format("{}x{} fx {} fy {} cx {} cy {}", colour_k_.width, colour_k_.height, colour_k_.fx, colour_k_.fy,
+                        colour_k_.cx, colour_k_.cy);
     }
     loadExtrinsics();
     std::string topics;
-    for (const auto& t : listTopics()) topics += (topics.empty() ? "" : "; ") + fmt::format("{} ({}, {})", t.topic, t.datatype, t.messages);
+    for (const auto& t : listTopics())
+      topics += (topics.empty() ? "" : "; ") + fmt::format("{} ({}, {})", t.topic, t.datatype, t.messages);
     meta_.extra["topics"] = topics;
   }
 

@@ -105,8 +105,8 @@ void DatasetSpec::allowOnly(std::initializer_list<const char*> allowed) const {
     if (!ok) {
       std::string list;
       for (const char* a : allowed) list += (list.empty() ? "" : ", ") + std::string(a);
-      throw UsageError(where(*this) + ": unknown parameter '" + key + "' for kind '" + kind + "' (allowed: " +
-                       (list.empty() ? "none" : list) + ")");
+      throw UsageError(where(*this) + ": unknown parameter '" + key + "' for kind '" + kind +
+                       "' (allowed: " + (list.empty() ? "none" : list) + ")");
     }
   }
 }

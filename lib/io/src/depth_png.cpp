@@ -15,12 +15,18 @@ namespace probgrasp::io {
 namespace {
 const char* depthName(int depth) {
   switch (depth) {
-    case CV_8U: return "8-bit unsigned";
-    case CV_8S: return "8-bit signed";
-    case CV_16U: return "16-bit unsigned";
-    case CV_16S: return "16-bit signed";
-    case CV_32F: return "32-bit float";
-    default: return "unsupported";
+    case CV_8U:
+      return "8-bit unsigned";
+    case CV_8S:
+      return "8-bit signed";
+    case CV_16U:
+      return "16-bit unsigned";
+    case CV_16S:
+      return "16-bit signed";
+    case CV_32F:
+      return "32-bit float";
+    default:
+      return "unsupported";
   }
 }
 }  // namespace
@@ -38,10 +44,11 @@ DepthImage readDepthPng(const std::string& path, double depth_unit_m, int expect
   }
   if (m.empty()) throwDataError(path, "", "cannot decode image (corrupt or not a PNG)");
   if (m.channels() != 1)
-    throwDataError(path, "channels", "expected a single-channel depth image, got " + std::to_string(m.channels()) +
-                                         " channels");
+    throwDataError(path, "channels",
+                   "expected a single-channel depth image, got " + std::to_string(m.channels()) + " channels");
   if (m.depth() != CV_16U)
-    throwDataError(path, "bit depth", std::string("expected 16-bit unsigned depth counts, got ") + depthName(m.depth()));
+    throwDataError(path, "bit depth",
+                   std::string("expected 16-bit unsigned depth counts, got ") + depthName(m.depth()));
   if ((expected_width > 0 && m.cols != expected_width) || (expected_height > 0 && m.rows != expected_height))
     throwDataError(path, "size",
                    std::to_string(m.cols) + "x" + std::to_string(m.rows) + " pixels, expected " +

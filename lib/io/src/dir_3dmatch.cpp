@@ -26,10 +26,10 @@ std::unique_ptr<Sequence> open3DMatchDirectory(const DatasetSpec& spec) {
     const fs::path kfile = dir / "camera-intrinsics.txt";
     k_source = kfile.string();
     std::error_code ec;
-    if (!fs::exists(kfile, ec))
-      throwDataError(kfile.string(), "", "not found (or give ?fx=&fy=&cx=&cy= in pixels)");
+    if (!fs::exists(kfile, ec)) throwDataError(kfile.string(), "", "not found (or give ?fx=&fy=&cx=&cy= in pixels)");
     const auto v = readNumbers(kfile);
-    if (v.size() != 9) throwDataError(kfile.string(), "K", "expected 9 numbers (3x3 matrix), got " + std::to_string(v.size()));
+    if (v.size() != 9)
+      throwDataError(kfile.string(), "K", "expected 9 numbers (3x3 matrix), got " + std::to_string(v.size()));
     if (v[1] != 0 || v[3] != 0 || v[6] != 0 || v[7] != 0 || v[8] != 1)
       throwDataError(kfile.string(), "K", "expected [fx 0 cx; 0 fy cy; 0 0 1]");
     k.fx = v[0];
@@ -48,7 +48,8 @@ std::unique_ptr<Sequence> open3DMatchDirectory(const DatasetSpec& spec) {
     pose_name.replace(pose_name.size() - std::string(".depth.png").size(), std::string::npos, ".pose.txt");
     const fs::path pose = dir / pose_name;
     const auto v = readNumbers(pose);
-    if (v.size() != 16) throwDataError(pose.string(), "pose", "expected 16 numbers (4x4 matrix), got " + std::to_string(v.size()));
+    if (v.size() != 16)
+      throwDataError(pose.string(), "pose", "expected 16 numbers (4x4 matrix), got " + std::to_string(v.size()));
     Eigen::Matrix4d m;
     for (int r = 0; r < 4; ++r)
       for (int c = 0; c < 4; ++c) m(r, c) = v[static_cast<size_t>(4 * r + c)];

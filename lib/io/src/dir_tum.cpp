@@ -27,7 +27,8 @@ namespace {
 struct Freiburg {
   double fx, fy, cx, cy;
 };
-constexpr Freiburg kFreiburg[3] = {{517.3, 516.5, 318.6, 255.3}, {520.9, 521.0, 325.1, 249.7}, {535.4, 539.2, 320.1, 247.6}};
+constexpr Freiburg kFreiburg[3] = {
+    {517.3, 516.5, 318.6, 255.3}, {520.9, 521.0, 325.1, 249.7}, {535.4, 539.2, 320.1, 247.6}};
 constexpr double kTumDepthUnitM = 1.0 / 5000.0;  // 5000 counts per metre
 
 std::vector<std::vector<std::string>> tokens(const fs::path& path) {
@@ -62,9 +63,10 @@ std::unique_ptr<Sequence> openTumDirectory(const DatasetSpec& spec) {
       if (std::regex_search(name, m, re)) fr = std::stoi(m[1].str());
     }
     if (fr < 1 || fr > 3)
-      throw UsageError("dataset spec '" + spec.text +
-                       "': TUM intrinsics unknown: the folder name names no freiburg1/2/3 camera; give ?freiburg=1|2|3 or "
-                       "?fx=&fy=&cx=&cy= [px]");
+      throw UsageError(
+          "dataset spec '" + spec.text +
+          "': TUM intrinsics unknown: the folder name names no freiburg1/2/3 camera; give ?freiburg=1|2|3 or "
+          "?fx=&fy=&cx=&cy= [px]");
     const Freiburg& f = kFreiburg[fr - 1];
     k.fx = f.fx;
     k.fy = f.fy;
@@ -81,11 +83,13 @@ std::unique_ptr<Sequence> openTumDirectory(const DatasetSpec& spec) {
     for (size_t i = 0; i < rows.size(); ++i) {
       const std::string field = "line " + std::to_string(i + 1);
       if (rows[i].size() != 8)
-        throwDataError(gt_path.string(), field, "expected 'timestamp tx ty tz qx qy qz qw', got " + std::to_string(rows[i].size()) + " values");
+        throwDataError(gt_path.string(), field,
+                       "expected 'timestamp tx ty tz qx qy qz qw', got " + std::to_string(rows[i].size()) + " values");
       double v[8];
       for (int c = 0; c < 8; ++c) v[c] = parseNumber(rows[i][static_cast<size_t>(c)], gt_path.string(), field);
       if (!std::isfinite(v[0])) throwDataError(gt_path.string(), field, "timestamp is not finite");
-      gt.emplace_back(v[0], transformFromXyzQuat({v[1], v[2], v[3]}, {v[4], v[5], v[6], v[7]}, gt_path.string(), field));
+      gt.emplace_back(v[0],
+                      transformFromXyzQuat({v[1], v[2], v[3]}, {v[4], v[5], v[6], v[7]}, gt_path.string(), field));
     }
     if (gt.empty()) throwDataError(gt_path.string(), "", "no poses");
     std::stable_sort(gt.begin(), gt.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
@@ -113,7 +117,8 @@ std::unique_ptr<Sequence> openTumDirectory(const DatasetSpec& spec) {
     }
   }
   if (refs.empty())
-    throwDataError(depth_list.string(), "", "no depth frame has a ground-truth pose within max_dt_s = " + std::to_string(max_dt) + " s");
+    throwDataError(depth_list.string(), "",
+                   "no depth frame has a ground-truth pose within max_dt_s = " + std::to_string(max_dt) + " s");
   const auto [w, h] = pngSize(refs.front().png);
   k.width = w;
   k.height = h;

@@ -36,13 +36,14 @@ namespace {
 constexpr const char* kPlainFormat = "probgrasp-dir";
 constexpr int kPlainVersion = 1;
 
-const nlohmann::json& field(const nlohmann::json& j, const std::string& key, const std::string& src, const std::string& path) {
+const nlohmann::json& field(const nlohmann::json& j, const std::string& key, const std::string& src,
+                            const std::string& path) {
   if (!j.is_object() || !j.contains(key)) throwDataError(src, path + key, "missing");
   return j.at(key);
 }
 
-std::string stringField(const nlohmann::json& j, const std::string& key, const std::string& src, const std::string& path,
-                        const std::string& fallback = "") {
+std::string stringField(const nlohmann::json& j, const std::string& key, const std::string& src,
+                        const std::string& path, const std::string& fallback = "") {
   if (!j.contains(key)) return fallback;
   if (!j.at(key).is_string()) throwDataError(src, path + key, "must be a string");
   return j.at(key).get<std::string>();
@@ -106,7 +107,8 @@ std::unique_ptr<Sequence> openPlainDirectory(const DatasetSpec& spec) {
     if (file.empty()) throwDataError(src, path + "file", "missing");
     r.png = dir / file;
     const auto& t = field(f, "timestamp_s", src, path);
-    if (!t.is_number() || !std::isfinite(t.get<double>())) throwDataError(src, path + "timestamp_s", "must be a finite number");
+    if (!t.is_number() || !std::isfinite(t.get<double>()))
+      throwDataError(src, path + "timestamp_s", "must be a finite number");
     r.timestamp_s = t.get<double>();
     r.T_W_C = transformFromJson(field(f, "T_W_C", src, path), src, path + "T_W_C");
     refs.push_back(r);
@@ -142,9 +144,10 @@ std::unique_ptr<Sequence> openDirectory(const DatasetSpec& spec) {
                !detail::numberedFiles(dir, "frame-", ".depth.png").empty()) {
       format = "3dmatch";
     } else {
-      throwDataError(spec.path, "",
-                     "not a known dir: flavour: expected dataset.json (probgrasp plain format), depth.txt + "
-                     "groundtruth.txt (TUM RGB-D) or frame-XXXXXX.depth.png + camera-intrinsics.txt (3DMatch / 7-Scenes)");
+      throwDataError(
+          spec.path, "",
+          "not a known dir: flavour: expected dataset.json (probgrasp plain format), depth.txt + "
+          "groundtruth.txt (TUM RGB-D) or frame-XXXXXX.depth.png + camera-intrinsics.txt (3DMatch / 7-Scenes)");
     }
   }
   if (format == "plain") return detail::openPlainDirectory(spec);

@@ -32,8 +32,7 @@ bool naturalLess(const std::string& a, const std::string& b);
 /// Files in `dir` whose names start with `prefix` and end with `suffix`, with the text in between
 /// (must be a non-negative integer) parsed; sorted by that number.
 std::vector<std::pair<long, std::filesystem::path>> numberedFiles(const std::filesystem::path& dir,
-                                                                  const std::string& prefix,
-                                                                  const std::string& suffix);
+                                                                  const std::string& prefix, const std::string& suffix);
 
 /// Transform with its translation multiplied by `scale` (unit conversion).
 Transform scaleTranslation(const Transform& t, double scale);

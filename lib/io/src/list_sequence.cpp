@@ -9,7 +9,8 @@ namespace probgrasp::io::detail {
 
 DepthFrame PngListSequence::frame(size_t i) const {
   if (i >= frames_.size())
-    throwDataError(meta_.spec, "frame", "index " + std::to_string(i) + " out of range (" + std::to_string(frames_.size()) + " frames)");
+    throwDataError(meta_.spec, "frame",
+                   "index " + std::to_string(i) + " out of range (" + std::to_string(frames_.size()) + " frames)");
   DepthFrame f;
   f.index = static_cast<int>(i);
   f.timestamp_s = frames_[i].timestamp_s;

@@ -19,7 +19,11 @@ class PngListSequence : public Sequence {
   /// `invalid_count` (> 0) is a raw count that marks invalid pixels besides 0 (7-Scenes: 65535).
   PngListSequence(SequenceMetadata meta, Intrinsics k, std::vector<PngFrameRef> frames, Scene scene,
                   int invalid_count = 0)
-      : meta_(std::move(meta)), k_(k), frames_(std::move(frames)), scene_(std::move(scene)), invalid_count_(invalid_count) {}
+      : meta_(std::move(meta)),
+        k_(k),
+        frames_(std::move(frames)),
+        scene_(std::move(scene)),
+        invalid_count_(invalid_count) {}
   const SequenceMetadata& metadata() const override { return meta_; }
   const Intrinsics& intrinsics() const override { return k_; }
   size_t size() const override { return frames_.size(); }

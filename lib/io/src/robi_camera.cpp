@@ -4,8 +4,8 @@
 
 #include <yaml-cpp/yaml.h>
 
-#include "probgrasp/core/error.hpp"
 #include "file_util.hpp"
+#include "probgrasp/core/error.hpp"
 #include "robi_common.hpp"
 
 namespace fs = std::filesystem;
@@ -45,7 +45,8 @@ Intrinsics readRobiCameraFile(const fs::path& path) {
   k.cy = number("cy");
   const double unit_mm = number("depth_unit");
   if (!std::isfinite(unit_mm) || unit_mm <= 0)
-    throwDataError(src, "depth_unit", "must be a positive number of millimetres per count, got " + std::to_string(unit_mm));
+    throwDataError(src, "depth_unit",
+                   "must be a positive number of millimetres per count, got " + std::to_string(unit_mm));
   k.depth_unit_m = unit_mm / 1000.0;  // ROBI: depth_unit is millimetres per count
   if (root["depth_unit_m"]) {
     const double unit_m = number("depth_unit_m");

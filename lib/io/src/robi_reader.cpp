@@ -6,8 +6,8 @@
 #include <regex>
 #include <set>
 
-#include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
+#include <nlohmann/json.hpp>
 
 #include "file_util.hpp"
 #include "list_sequence.hpp"
@@ -97,7 +97,8 @@ fs::path findCameraFile(const fs::path& scene_dir, const std::string& sensor) {
   }
   std::string list;
   for (const auto& p : looked) list += "\n  " + p.string();
-  throwDataError(scene_dir.string(), "cam", "no camera file " + name + " found (give ?cam=FILE.yml); looked in:" + list);
+  throwDataError(scene_dir.string(), "cam",
+                 "no camera file " + name + " found (give ?cam=FILE.yml); looked in:" + list);
 }
 
 // Reads a ROBI scene's metadata (intrinsics, poses, objects); the frames themselves are
@@ -125,7 +126,8 @@ RobiSceneReader::RobiSceneReader(const DatasetSpec& spec) {
     throwDataError(spec.path, "", "scene folder not found (expected robi:ROOT/OBJECT/Scene_N)");
   const fs::path scene_abs = fs::absolute(scene_dir, ec).lexically_normal();
   const std::string scene_name = (scene_abs.has_filename() ? scene_abs : scene_abs.parent_path()).filename().string();
-  const fs::path object_dir = scene_abs.has_filename() ? scene_abs.parent_path() : scene_abs.parent_path().parent_path();
+  const fs::path object_dir =
+      scene_abs.has_filename() ? scene_abs.parent_path() : scene_abs.parent_path().parent_path();
   const std::string object_name = object_dir.filename().string();
   const fs::path root = object_dir.parent_path();
   int scene_number = -1;
@@ -137,7 +139,8 @@ RobiSceneReader::RobiSceneReader(const DatasetSpec& spec) {
 
   const std::string sensor = spec.get("sensor", "Ensenso");
   if (sensor.empty() || sensor.find('/') != std::string::npos)
-    throw UsageError("dataset spec '" + spec.text + "': sensor: '" + sensor + "' is not a sensor folder name (Ensenso|RealSense)");
+    throw UsageError("dataset spec '" + spec.text + "': sensor: '" + sensor +
+                     "' is not a sensor folder name (Ensenso|RealSense)");
   const bool gt = spec.getBool("gt", false);
   const bool gt_subset = spec.getBool("gt_subset", false);
   const std::string pose_unit = spec.get("pose_unit", "auto");
@@ -174,11 +177,14 @@ RobiSceneReader::RobiSceneReader(const DatasetSpec& spec) {
   // GT views (GT_Depth_Raw/, or GT_Depth/ as the toolkit README calls it).
   fs::path gt_dir = scene_dir / "GT_Depth_Raw";
   if (!fs::is_directory(gt_dir, ec) && fs::is_directory(scene_dir / "GT_Depth", ec)) gt_dir = scene_dir / "GT_Depth";
-  auto gtToSensor = [&](int gt_view) { return identity_gt_mapping ? gt_view : robiGtViewToSensorView(scene_number, gt_view); };
+  auto gtToSensor = [&](int gt_view) {
+    return identity_gt_mapping ? gt_view : robiGtViewToSensorView(scene_number, gt_view);
+  };
   std::vector<ViewRef> views;
   if (gt || gt_subset) {
     if (!fs::is_directory(gt_dir, ec))
-      throwDataError((scene_dir / "GT_Depth_Raw").string(), "", "ground-truth depth folder not found (gt=1 / gt_subset=1)");
+      throwDataError((scene_dir / "GT_Depth_Raw").string(), "",
+                     "ground-truth depth folder not found (gt=1 / gt_subset=1)");
   }
   if (gt) {
     for (const auto& [number, png] : detail::numberedFiles(gt_dir, "DEPTH_view_", ".png")) {
@@ -193,7 +199,8 @@ RobiSceneReader::RobiSceneReader(const DatasetSpec& spec) {
         const int sv = gtToSensor(r.view);
         if (sv < 0)
           throwDataError(png.string(), "view index",
-                         "GT view " + std::to_string(r.view) + " has no sensor view in scene " + std::to_string(scene_number) +
+                         "GT view " + std::to_string(r.view) + " has no sensor view in scene " +
+                             std::to_string(scene_number) +
                              " (ROBI toolkit mapping) and no JSON of its own for the camera pose");
         r.json = sensorView(sv).json;
       }
@@ -217,7 +224,8 @@ RobiSceneReader::RobiSceneReader(const DatasetSpec& spec) {
       if (gt_subset && !keep.count(view)) continue;
       views.push_back(sensorView(view));
     }
-    if (views.empty()) throwDataError(list.string(), "", gt_subset ? "no listed view has ground-truth depth" : "lists no views");
+    if (views.empty())
+      throwDataError(list.string(), "", gt_subset ? "no listed view has ground-truth depth" : "lists no views");
   }
 
   // Poses, in file units first so the unit can be decided from all of them.
@@ -240,7 +248,8 @@ RobiSceneReader::RobiSceneReader(const DatasetSpec& spec) {
     if (!j.is_object()) throwDataError(gt_poses.string(), "", "expected an object of OBJECT_KEY: 4x4 pose");
     for (const auto& [key, value] : j.items())
       objects.push_back({key, {transformFromJson(value, gt_poses.string(), key), gt_poses.string()}});
-    std::sort(objects.begin(), objects.end(), [](const RawObject& a, const RawObject& b) { return detail::naturalLess(a.key, b.key); });
+    std::sort(objects.begin(), objects.end(),
+              [](const RawObject& a, const RawObject& b) { return detail::naturalLess(a.key, b.key); });
   } else {
     spdlog::warn("{}: not found: the scene has no ground-truth object poses", gt_poses.string());
   }
@@ -259,7 +268,8 @@ RobiSceneReader::RobiSceneReader(const DatasetSpec& spec) {
   std::vector<fs::path> model_dirs;
   if (spec.has("models")) {
     model_dirs.push_back(spec.get("models"));
-    if (!fs::is_directory(model_dirs[0], ec)) throwDataError(model_dirs[0].string(), "models", "models folder not found");
+    if (!fs::is_directory(model_dirs[0], ec))
+      throwDataError(model_dirs[0].string(), "models", "models folder not found");
   } else {
     model_dirs = {root / "models", root / "Models", root / "CAD_models", object_dir / "models"};
   }
@@ -285,7 +295,8 @@ RobiSceneReader::RobiSceneReader(const DatasetSpec& spec) {
     missing_models.insert(model);
     return meshes[model] = nullptr;
   };
-  auto objectFromInfo = [&](const std::string& key, const nlohmann::json& entry, const Transform& T_W_O, int fallback_id) {
+  auto objectFromInfo = [&](const std::string& key, const nlohmann::json& entry, const Transform& T_W_O,
+                            int fallback_id) {
     ObjectInstance o;
     o.name = key;
     o.T_W_O = T_W_O;
@@ -303,7 +314,8 @@ RobiSceneReader::RobiSceneReader(const DatasetSpec& spec) {
     static const std::regex re("^Object_([0-9]{1,6})$");
     if (std::regex_match(objects[i].key, m, re)) id = std::stoi(m[1].str());
     const nlohmann::json entry = info_objects.value(objects[i].key, nlohmann::json::object());
-    scene_.objects.push_back(objectFromInfo(objects[i].key, entry, detail::scaleTranslation(objects[i].pose.T, to_m), id));
+    scene_.objects.push_back(
+        objectFromInfo(objects[i].key, entry, detail::scaleTranslation(objects[i].pose.T, to_m), id));
   }
   // Fixtures (bin, table) only exist in probgrasp-written scenes: scene_info.json "fixtures".
   if (info.contains("fixtures")) {
@@ -337,7 +349,8 @@ RobiSceneReader::RobiSceneReader(const DatasetSpec& spec) {
     std::string names;
     for (const auto& n : missing_models) names += (names.empty() ? "" : ", ") + n;
     meta_.extra["models"] = "not found: " + names + " (looked in " + looked + ")";
-    spdlog::info("ROBI {}: no mesh for {} (looked in {}); objects have poses but no meshes", scene_.name, names, looked);
+    spdlog::info("ROBI {}: no mesh for {} (looked in {}); objects have poses but no meshes", scene_.name, names,
+                 looked);
   }
 }
 

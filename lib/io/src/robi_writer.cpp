@@ -59,7 +59,8 @@ void writeRobiScene(const RobiSceneData& data, const fs::path& root) {
   if (data.scene_number < 0) throwDataError(where, "scene_number", "must be non-negative");
   data.intrinsics.validate(where + ": intrinsics");
   if (!data.gt_frames.empty() && data.gt_frames.size() != data.frames.size())
-    throwDataError(where, "gt_frames", "must be empty or as many as frames (" + std::to_string(data.frames.size()) + ")");
+    throwDataError(where, "gt_frames",
+                   "must be empty or as many as frames (" + std::to_string(data.frames.size()) + ")");
 
   const fs::path scene_dir = root / data.object_name / ("Scene_" + std::to_string(data.scene_number));
   const fs::path depth_dir = scene_dir / data.sensor / "Depth";
@@ -151,12 +152,8 @@ void writeRobiScene(const RobiSceneData& data, const fs::path& root) {
   }
   for (const auto& o : data.scene.fixtures) info_fixtures[o.name] = entryFor(o, true);
   writeJson(scene_dir / "GT_world2obj.json", gt);
-  nlohmann::json info = {{"writer", "probgrasp"},
-                         {"gt_view_mapping", "identity"},
-                         {"pose_unit", "mm"},
-                         {"model_unit", "mm"},
-                         {"objects", info_objects},
-                         {"fixtures", info_fixtures}};
+  nlohmann::json info = {{"writer", "probgrasp"}, {"gt_view_mapping", "identity"}, {"pose_unit", "mm"},
+                         {"model_unit", "mm"},    {"objects", info_objects},       {"fixtures", info_fixtures}};
   if (!data.category.empty()) info["category"] = data.category;
   if (!data.scene.name.empty()) info["scene_name"] = data.scene.name;
   writeJson(scene_dir / "scene_info.json", info);

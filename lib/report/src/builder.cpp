@@ -27,7 +27,8 @@ std::string ReportBuilder::add(const void* data, size_t bytes, const char* dtype
   return buffers_.back().id;
 }
 
-nlohmann::json& ReportBuilder::addSection(const std::string& type, const std::string& source, const std::string& title) {
+nlohmann::json& ReportBuilder::addSection(const std::string& type, const std::string& source,
+                                          const std::string& title) {
   sections_.push_back({{"type", type},
                        {"id", "s" + std::to_string(sections_.size())},
                        {"source", source},
@@ -43,8 +44,6 @@ void ReportBuilder::hideExtraClouds() {
     if (l["kind"] == "points" && !shown.insert(l.value("role", "")).second) l["visible"] = false;
 }
 
-std::string reportCommand(const std::string& input) {
-  return "probgrasp report '" + input + "' --out REPORT_DIR";
-}
+std::string reportCommand(const std::string& input) { return "probgrasp report '" + input + "' --out REPORT_DIR"; }
 
 }  // namespace probgrasp::report

@@ -14,11 +14,14 @@ namespace probgrasp::report {
 namespace {
 
 // The "command" values of the toolkit's JSON results and what the report makes of them.
-const std::pair<const char*, InputKind> kCommands[] = {
-    {"montecarlo", InputKind::MonteCarlo}, {"control fig41", InputKind::Fig41},
-    {"robot collision-map bench", InputKind::CollisionBench}, {"grasp", InputKind::Grasp},
-    {"replay", InputKind::Replay}, {"nbv", InputKind::Nbv}, {"sim", InputKind::SimTrials},
-    {"fuse", InputKind::Fuse}};
+const std::pair<const char*, InputKind> kCommands[] = {{"montecarlo", InputKind::MonteCarlo},
+                                                       {"control fig41", InputKind::Fig41},
+                                                       {"robot collision-map bench", InputKind::CollisionBench},
+                                                       {"grasp", InputKind::Grasp},
+                                                       {"replay", InputKind::Replay},
+                                                       {"nbv", InputKind::Nbv},
+                                                       {"sim", InputKind::SimTrials},
+                                                       {"fuse", InputKind::Fuse}};
 
 std::string knownList() {
   std::string s = "kind probgrasp-eval-results";
@@ -38,7 +41,7 @@ InputKind jsonKind(const nlohmann::json& j, const std::string& src) {
       if (c == name) return k;
     throwDataError(src, "command", "the report cannot show results of '" + c + "' (known: " + knownList() + ")");
   }
-  if (j.contains("outcome")) return InputKind::SimTrials;  // one trial object
+  if (j.contains("outcome")) return InputKind::SimTrials;                               // one trial object
   if (j.contains("results") && j["results"].is_array()) return InputKind::EvalResults;  // older eval files
   throwDataError(src, "command", "missing: not a probgrasp result (known: " + knownList() + ")");
 }
@@ -47,18 +50,30 @@ InputKind jsonKind(const nlohmann::json& j, const std::string& src) {
 
 std::string kindName(InputKind k) {
   switch (k) {
-    case InputKind::EvalResults: return "eval";
-    case InputKind::MonteCarlo: return "montecarlo";
-    case InputKind::Fig41: return "fig41";
-    case InputKind::CollisionBench: return "collision-map-bench";
-    case InputKind::Grasp: return "grasp";
-    case InputKind::Replay: return "replay";
-    case InputKind::Nbv: return "nbv";
-    case InputKind::SimTrials: return "sim";
-    case InputKind::Fuse: return "fuse";
-    case InputKind::Ply: return "ply";
-    case InputKind::Volume: return "volume";
-    case InputKind::Dataset: return "dataset";
+    case InputKind::EvalResults:
+      return "eval";
+    case InputKind::MonteCarlo:
+      return "montecarlo";
+    case InputKind::Fig41:
+      return "fig41";
+    case InputKind::CollisionBench:
+      return "collision-map-bench";
+    case InputKind::Grasp:
+      return "grasp";
+    case InputKind::Replay:
+      return "replay";
+    case InputKind::Nbv:
+      return "nbv";
+    case InputKind::SimTrials:
+      return "sim";
+    case InputKind::Fuse:
+      return "fuse";
+    case InputKind::Ply:
+      return "ply";
+    case InputKind::Volume:
+      return "volume";
+    case InputKind::Dataset:
+      return "dataset";
   }
   return "?";
 }
@@ -67,7 +82,8 @@ DetectedInput detectDocument(const std::string& source, nlohmann::json json) {
   DetectedInput d;
   d.source = source;
   d.kind = jsonKind(json, source);
-  d.json = d.kind == InputKind::SimTrials && json.is_object() ? nlohmann::json::array({std::move(json)}) : std::move(json);
+  d.json =
+      d.kind == InputKind::SimTrials && json.is_object() ? nlohmann::json::array({std::move(json)}) : std::move(json);
   return d;
 }
 

@@ -14,10 +14,10 @@ enum class Scalar { I8, U8, I16, U16, I32, U32, F32, F64 };
 
 bool parseScalar(const std::string& t, Scalar& s) {
   static const std::pair<const char*, Scalar> names[] = {
-      {"char", Scalar::I8},    {"int8", Scalar::I8},     {"uchar", Scalar::U8},   {"uint8", Scalar::U8},
-      {"short", Scalar::I16},  {"int16", Scalar::I16},   {"ushort", Scalar::U16}, {"uint16", Scalar::U16},
-      {"int", Scalar::I32},    {"int32", Scalar::I32},   {"uint", Scalar::U32},   {"uint32", Scalar::U32},
-      {"float", Scalar::F32},  {"float32", Scalar::F32}, {"double", Scalar::F64}, {"float64", Scalar::F64}};
+      {"char", Scalar::I8},   {"int8", Scalar::I8},     {"uchar", Scalar::U8},   {"uint8", Scalar::U8},
+      {"short", Scalar::I16}, {"int16", Scalar::I16},   {"ushort", Scalar::U16}, {"uint16", Scalar::U16},
+      {"int", Scalar::I32},   {"int32", Scalar::I32},   {"uint", Scalar::U32},   {"uint32", Scalar::U32},
+      {"float", Scalar::F32}, {"float32", Scalar::F32}, {"double", Scalar::F64}, {"float64", Scalar::F64}};
   for (const auto& [n, v] : names)
     if (t == n) {
       s = v;
@@ -28,24 +28,64 @@ bool parseScalar(const std::string& t, Scalar& s) {
 
 size_t scalarBytes(Scalar s) {
   switch (s) {
-    case Scalar::I8: case Scalar::U8: return 1;
-    case Scalar::I16: case Scalar::U16: return 2;
-    case Scalar::I32: case Scalar::U32: case Scalar::F32: return 4;
-    case Scalar::F64: return 8;
+    case Scalar::I8:
+    case Scalar::U8:
+      return 1;
+    case Scalar::I16:
+    case Scalar::U16:
+      return 2;
+    case Scalar::I32:
+    case Scalar::U32:
+    case Scalar::F32:
+      return 4;
+    case Scalar::F64:
+      return 8;
   }
   return 0;
 }
 
 double decode(Scalar s, const char* p) {
   switch (s) {
-    case Scalar::I8: { std::int8_t v; std::memcpy(&v, p, 1); return v; }
-    case Scalar::U8: { std::uint8_t v; std::memcpy(&v, p, 1); return v; }
-    case Scalar::I16: { std::int16_t v; std::memcpy(&v, p, 2); return v; }
-    case Scalar::U16: { std::uint16_t v; std::memcpy(&v, p, 2); return v; }
-    case Scalar::I32: { std::int32_t v; std::memcpy(&v, p, 4); return v; }
-    case Scalar::U32: { std::uint32_t v; std::memcpy(&v, p, 4); return v; }
-    case Scalar::F32: { float v; std::memcpy(&v, p, 4); return v; }
-    case Scalar::F64: { double v; std::memcpy(&v, p, 8); return v; }
+    case Scalar::I8: {
+      std::int8_t v;
+      std::memcpy(&v, p, 1);
+      return v;
+    }
+    case Scalar::U8: {
+      std::uint8_t v;
+      std::memcpy(&v, p, 1);
+      return v;
+    }
+    case Scalar::I16: {
+      std::int16_t v;
+      std::memcpy(&v, p, 2);
+      return v;
+    }
+    case Scalar::U16: {
+      std::uint16_t v;
+      std::memcpy(&v, p, 2);
+      return v;
+    }
+    case Scalar::I32: {
+      std::int32_t v;
+      std::memcpy(&v, p, 4);
+      return v;
+    }
+    case Scalar::U32: {
+      std::uint32_t v;
+      std::memcpy(&v, p, 4);
+      return v;
+    }
+    case Scalar::F32: {
+      float v;
+      std::memcpy(&v, p, 4);
+      return v;
+    }
+    case Scalar::F64: {
+      double v;
+      std::memcpy(&v, p, 8);
+      return v;
+    }
   }
   return 0;
 }
@@ -96,8 +136,10 @@ PlyData readPly(const std::filesystem::path& path) {
     if (w == "format") {
       std::string f;
       ss >> f;
-      if (f == "ascii") ascii = true;
-      else if (f != "binary_little_endian") throwDataError(src, where, "unsupported PLY format '" + f + "'");
+      if (f == "ascii")
+        ascii = true;
+      else if (f != "binary_little_endian")
+        throwDataError(src, where, "unsupported PLY format '" + f + "'");
     } else if (w == "element") {
       Element e;
       if (!(ss >> e.name >> e.count)) throwDataError(src, where, "malformed element line");
@@ -160,8 +202,10 @@ PlyData readPly(const std::filesystem::path& path) {
         }
         if (is_face && (p.name == "vertex_indices" || p.name == "vertex_index")) {
           for (std::uint32_t idx : poly)
-            if (idx >= out.vertex_count) throwDataError(src, where, "vertex index " + std::to_string(idx) + " out of range");
-          for (size_t j = 2; j < poly.size(); ++j) out.triangles.insert(out.triangles.end(), {poly[0], poly[j - 1], poly[j]});
+            if (idx >= out.vertex_count)
+              throwDataError(src, where, "vertex index " + std::to_string(idx) + " out of range");
+          for (size_t j = 2; j < poly.size(); ++j)
+            out.triangles.insert(out.triangles.end(), {poly[0], poly[j - 1], poly[j]});
         }
       }
     }

@@ -29,29 +29,46 @@ const char* const kThreeFiles[][2] = {{"three.min.js", "three.min.js"},
 
 void dispatch(const DetectedInput& in, ReportBuilder& b) {
   switch (in.kind) {
-    case InputKind::EvalResults: return addEvalSection(in, b);
-    case InputKind::MonteCarlo: return addMonteCarloSection(in, b);
-    case InputKind::Fig41: return addFig41Section(in, b);
-    case InputKind::CollisionBench: return addCollisionBenchSection(in, b);
-    case InputKind::Grasp: return addGraspSection(in, b);
-    case InputKind::Replay: return addReplaySection(in, b);
-    case InputKind::Nbv: return addNbvSection(in, b);
-    case InputKind::SimTrials: return addSimSection(in, b);
-    case InputKind::Fuse: return addFuseSection(in, b);
-    case InputKind::Ply: return addPlySection(in, b);
-    case InputKind::Volume: return addVolumeSection(in, b);
-    case InputKind::Dataset: return addDatasetSection(in, b);
+    case InputKind::EvalResults:
+      return addEvalSection(in, b);
+    case InputKind::MonteCarlo:
+      return addMonteCarloSection(in, b);
+    case InputKind::Fig41:
+      return addFig41Section(in, b);
+    case InputKind::CollisionBench:
+      return addCollisionBenchSection(in, b);
+    case InputKind::Grasp:
+      return addGraspSection(in, b);
+    case InputKind::Replay:
+      return addReplaySection(in, b);
+    case InputKind::Nbv:
+      return addNbvSection(in, b);
+    case InputKind::SimTrials:
+      return addSimSection(in, b);
+    case InputKind::Fuse:
+      return addFuseSection(in, b);
+    case InputKind::Ply:
+      return addPlySection(in, b);
+    case InputKind::Volume:
+      return addVolumeSection(in, b);
+    case InputKind::Dataset:
+      return addDatasetSection(in, b);
   }
 }
 
 std::string htmlEscape(const std::string& s) {
   std::string o;
   for (char c : s) {
-    if (c == '<') o += "&lt;";
-    else if (c == '>') o += "&gt;";
-    else if (c == '&') o += "&amp;";
-    else if (c == '"') o += "&quot;";
-    else o += c;
+    if (c == '<')
+      o += "&lt;";
+    else if (c == '>')
+      o += "&gt;";
+    else if (c == '&')
+      o += "&amp;";
+    else if (c == '"')
+      o += "&quot;";
+    else
+      o += c;
   }
   return o;
 }
@@ -66,9 +83,12 @@ std::string indexHtml(const ReportParams& p, const ReportBuilder& b) {
     << "<noscript>This report needs JavaScript.</noscript>\n<nav id=\"toc\"></nav>\n<main id=\"main\"></main>\n"
     << "<script>window.PG = {buffers: {}, errors: []};\n"
        "PG.fail = function (msg) { PG.errors.push(String(msg)); var s = document.getElementById('status');\n"
-       "  s.dataset.errors = PG.errors.length; s.className = 'error'; s.textContent = 'error: ' + PG.errors.join(' | '); };\n"
-       "window.addEventListener('error', function (e) { PG.fail(e.message + ' (' + (e.filename || '') + ':' + (e.lineno || 0) + ')'); });\n"
-       "(function () { var ce = console.error; console.error = function () { PG.fail(Array.prototype.join.call(arguments, ' ')); ce.apply(console, arguments); }; })();\n"
+       "  s.dataset.errors = PG.errors.length; s.className = 'error'; s.textContent = 'error: ' + PG.errors.join(' | "
+       "'); };\n"
+       "window.addEventListener('error', function (e) { PG.fail(e.message + ' (' + (e.filename || '') + ':' + "
+       "(e.lineno || 0) + ')'); });\n"
+       "(function () { var ce = console.error; console.error = function () { "
+       "PG.fail(Array.prototype.join.call(arguments, ' ')); ce.apply(console, arguments); }; })();\n"
        "</script>\n";
   for (const auto& f : kThreeFiles) o << "<script src=\"assets/" << f[1] << "\"></script>\n";
   o << "<script src=\"data/report.js\"></script>\n";
@@ -90,7 +110,8 @@ void checkTarget(const fs::path& dir) {
   if (!fs::is_directory(dir, ec)) throwUsageError("--out", dir.string() + " exists and is not a folder");
   if (fs::is_empty(dir, ec)) return;
   if (fs::exists(dir / "index.html") && fs::exists(dir / "data" / "report.js")) return;
-  throwUsageError("--out", dir.string() + " is a non-empty folder that is not a probgrasp report (refusing to replace it)");
+  throwUsageError("--out",
+                  dir.string() + " is a non-empty folder that is not a probgrasp report (refusing to replace it)");
 }
 
 }  // namespace
@@ -138,9 +159,8 @@ nlohmann::json writeReport(const ReportParams& p) {
   writeText(root / "data" / "report.js", "PG.report = " + page.dump(-1, ' ', true) + ";\n");
   size_t bytes = 0;
   for (const auto& buf : b.buffers()) {
-    writeText(root / "data" / (buf.id + ".js"),
-              "PG.buffers." + buf.id + " = {dtype: '" + buf.dtype + "', bytes: " + std::to_string(buf.bytes) +
-                  ", b64: '" + buf.base64 + "'};\n");
+    writeText(root / "data" / (buf.id + ".js"), "PG.buffers." + buf.id + " = {dtype: '" + buf.dtype + "', bytes: " +
+                                                    std::to_string(buf.bytes) + ", b64: '" + buf.base64 + "'};\n");
     bytes += buf.bytes;
   }
   writeText(root / "index.html", indexHtml(p, b));
@@ -149,12 +169,9 @@ nlohmann::json writeReport(const ReportParams& p) {
   nlohmann::json sections = nlohmann::json::array();
   for (const auto& s : b.sections())
     sections.push_back({{"type", s["type"]}, {"source", s["source"]}, {"notes", s["notes"]}});
-  return {{"command", "report"},
-          {"index", (p.out_dir / "index.html").string()},
-          {"sections", sections},
-          {"layers", b.layers().size()},
-          {"buffers", b.buffers().size()},
-          {"buffer_bytes", bytes}};
+  return {{"command", "report"},           {"index", (p.out_dir / "index.html").string()},
+          {"sections", sections},          {"layers", b.layers().size()},
+          {"buffers", b.buffers().size()}, {"buffer_bytes", bytes}};
 }
 
 }  // namespace probgrasp::report

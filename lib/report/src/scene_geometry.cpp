@@ -32,7 +32,8 @@ std::optional<Eigen::Isometry3d> from16(const nlohmann::json& j) {
 
 void Wireframe::segment(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double value) {
   for (const Eigen::Vector3d* p : {&a, &b}) {
-    positions.insert(positions.end(), {static_cast<float>(p->x()), static_cast<float>(p->y()), static_cast<float>(p->z())});
+    positions.insert(positions.end(),
+                     {static_cast<float>(p->x()), static_cast<float>(p->y()), static_cast<float>(p->z())});
     values.push_back(static_cast<float>(value));
   }
 }
@@ -78,7 +79,8 @@ void addFrustum(Wireframe& w, const Eigen::Isometry3d& T_W_C, double fx, double 
   const Eigen::Vector3d apex = T_W_C.translation();
   Eigen::Vector3d c[4];
   const double us[4] = {-0.5, width - 0.5, width - 0.5, -0.5}, vs[4] = {-0.5, -0.5, height - 0.5, height - 0.5};
-  for (int i = 0; i < 4; ++i) c[i] = T_W_C * Eigen::Vector3d((us[i] - cx) / fx * depth_m, (vs[i] - cy) / fy * depth_m, depth_m);
+  for (int i = 0; i < 4; ++i)
+    c[i] = T_W_C * Eigen::Vector3d((us[i] - cx) / fx * depth_m, (vs[i] - cy) / fy * depth_m, depth_m);
   for (int i = 0; i < 4; ++i) {
     w.segment(apex, c[i], value);
     w.segment(c[i], c[(i + 1) % 4], value);
@@ -108,7 +110,8 @@ std::string addGraspLayers(ReportBuilder& b, const std::string& name, const nloh
     note = std::string("gripper model not found (") + e.what() + "): grasps drawn as contact segments only";
   }
   if (gripper_name.empty()) note = "no gripper named in the result: grasps drawn as contact segments only";
-  const nlohmann::json poses = parameters.is_object() ? parameters.value("poses", nlohmann::json::object()) : nlohmann::json::object();
+  const nlohmann::json poses =
+      parameters.is_object() ? parameters.value("poses", nlohmann::json::object()) : nlohmann::json::object();
   const bool open_to_max = poses.value("open_to_max", false);
   const double margin = poses.value("opening_margin_m", 0.0);
   Wireframe w;
@@ -121,8 +124,10 @@ std::string addGraspLayers(ReportBuilder& b, const std::string& name, const nloh
     const double p_fc = g.value("p_fc", 0.0);
     const double width = g.value("width_m", 0.0);
     if (gripper) {
-      const double opening = open_to_max ? gripper->max_opening_m : std::min(gripper->max_opening_m, width + 2 * margin);
-      for (const auto& box : gripper->boxesAt(std::max(0.0, opening))) addBoxEdges(w, *T * box.T_tcp_box, box.size_m, p_fc);
+      const double opening =
+          open_to_max ? gripper->max_opening_m : std::min(gripper->max_opening_m, width + 2 * margin);
+      for (const auto& box : gripper->boxesAt(std::max(0.0, opening)))
+        addBoxEdges(w, *T * box.T_tcp_box, box.size_m, p_fc);
     }
     if (g.contains("contacts") && g["contacts"].is_array() && g["contacts"].size() == 2) {
       const auto a = vec3(g["contacts"][0].value("position_m", nlohmann::json())),
@@ -137,8 +142,12 @@ std::string addGraspLayers(ReportBuilder& b, const std::string& name, const nloh
   }
   addLinesLayer(b, name + " (grippers)", w, "P_fc", 0.0, 1.0, name);
   if (!labels.empty())
-    b.addLayer({{"name", name + " (labels)"}, {"kind", "labels"}, {"group", name}, {"labels", labels},
-                {"value_name", "P_fc"}, {"range", {0.0, 1.0}}});
+    b.addLayer({{"name", name + " (labels)"},
+                {"kind", "labels"},
+                {"group", name},
+                {"labels", labels},
+                {"value_name", "P_fc"},
+                {"range", {0.0, 1.0}}});
   return note;
 }
 

@@ -67,9 +67,9 @@ void addEvalSection(const DetectedInput& in, ReportBuilder& b) {
   auto& s = b.addSection("eval", in.source, "Reconstruction evaluation (thesis 3.3.1)");
   s["table4"] = tableJson(rs, eval::TableKind::Reconstruction);
   s["table5"] = tableJson(rs, eval::TableKind::Uncertainty);
-  static const char* kKeys[] = {"scene",     "variant", "category", "bin",   "point_distance_mm", "outliers_pct",
-                                "completeness_pct", "fscore_pct", "me_mm", "we_mm", "we_over_me", "n_points",
-                                "n_gt_points"};
+  static const char* kKeys[] = {"scene",        "variant",          "category",   "bin",   "point_distance_mm",
+                                "outliers_pct", "completeness_pct", "fscore_pct", "me_mm", "we_mm",
+                                "we_over_me",   "n_points",         "n_gt_points"};
   nlohmann::json rows = nlohmann::json::array(), fig28 = nlohmann::json::array();
   for (const auto& r : j.at("results")) {
     nlohmann::json row = nlohmann::json::array();

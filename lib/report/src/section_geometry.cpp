@@ -39,8 +39,9 @@ size_t decimationStep(size_t n, size_t max_points) { return std::max<size_t>(1, 
 void addCloudLayer(ReportBuilder& b, nlohmann::json& section, const std::string& name, const Cloud& c, size_t original,
                    const std::string& role, double sigma_threshold) {
   const size_t n = c.xyz.size() / 3;
-  nlohmann::json layer = {{"name", name}, {"kind", "points"}, {"group", name}, {"count", n},
-                          {"position", b.addFloats(c.xyz)}, {"role", role}};
+  nlohmann::json layer = {
+      {"name", name}, {"kind", "points"}, {"group", name}, {"count", n}, {"position", b.addFloats(c.xyz)},
+      {"role", role}};
   if (n < original) {
     layer["decimated_from"] = original;
     section["notes"].push_back("decimated from " + std::to_string(original) + " to " + std::to_string(n) +
@@ -80,13 +81,18 @@ void addPlySection(const DetectedInput& in, ReportBuilder& b) {
     s["vertices"] = ply.vertex_count;
     s["triangles"] = ply.triangles.size() / 3;
     s["layer"] = in.source;
-    b.addLayer({{"name", in.source}, {"kind", "mesh"}, {"group", in.source}, {"count", ply.vertex_count},
-                {"position", b.addFloats(xyz)}, {"index", b.addUints(ply.triangles)},
-                {"triangles", ply.triangles.size() / 3}, {"role", gt ? "gt" : ""}});
+    b.addLayer({{"name", in.source},
+                {"kind", "mesh"},
+                {"group", in.source},
+                {"count", ply.vertex_count},
+                {"position", b.addFloats(xyz)},
+                {"index", b.addUints(ply.triangles)},
+                {"triangles", ply.triangles.size() / 3},
+                {"role", gt ? "gt" : ""}});
     return;
   }
-  auto& s = b.addSection("cloud", in.source, std::string(gt ? "Ground-truth cloud " : "Cloud ") +
-                                                 fs::path(in.source).filename().string());
+  auto& s = b.addSection("cloud", in.source,
+                         std::string(gt ? "Ground-truth cloud " : "Cloud ") + fs::path(in.source).filename().string());
   s["properties"] = ply.vertex_properties;
   if (ply.vertex_count == 0) {
     s["notes"].push_back("the PLY has no vertices: nothing to show");
@@ -104,8 +110,9 @@ void addPlySection(const DetectedInput& in, ReportBuilder& b) {
       for (const char* k : {"red", "green", "blue"}) c.rgb.push_back(static_cast<std::uint8_t>(ply.vertex.at(k)[i]));
   }
   if (!has_sigma)
-    s["notes"].push_back("no 'sigma' vertex property: this cloud is coloured by height (or its colours) and the sigma "
-                         "slider does not apply to it (write clouds with probgrasp fuse --out-cloud or eval --export-ply)");
+    s["notes"].push_back(
+        "no 'sigma' vertex property: this cloud is coloured by height (or its colours) and the sigma "
+        "slider does not apply to it (write clouds with probgrasp fuse --out-cloud or eval --export-ply)");
   if (has_error) s["notes"].push_back("per-point error_mm present: 'colour by error' shows the Fig 27 colouring");
   if (gt) s["notes"].push_back("ground truth (*_gt.ply): drawn beside the reconstruction, shifted along +x");
   addCloudLayer(b, s, in.source, c, ply.vertex_count, gt ? "gt" : "", 0);
@@ -120,8 +127,11 @@ void addVolumeSection(const DetectedInput& in, ReportBuilder& b) {
   ep.apply_threshold = false;  // the page's slider applies sigma_thr
   const auto pts = fusion::extractSurface(*vol, fp.variant, fp, ep);
   auto& s = b.addSection("volume", in.source, "Volume " + fs::path(in.source).filename().string() + " (" + vname + ")");
-  s["facts"] = {{"variant", vname}, {"voxel_size_m", vol->voxelSize()}, {"truncation_m", vol->truncation()},
-                {"allocated_blocks", vol->blockCount()}, {"surface_points_unthresholded", pts.size()}};
+  s["facts"] = {{"variant", vname},
+                {"voxel_size_m", vol->voxelSize()},
+                {"truncation_m", vol->truncation()},
+                {"allocated_blocks", vol->blockCount()},
+                {"surface_points_unthresholded", pts.size()}};
   double thr = 0;
   const auto params = vol->metadata.value("parameters", nlohmann::json::object());
   // FusionParams::toJson names it sigma_threshold_normalized (the resolved threshold).
@@ -132,15 +142,18 @@ void addVolumeSection(const DetectedInput& in, ReportBuilder& b) {
     s["notes"].push_back("the slider starts at the volume's extraction threshold sigma_thr = " + std::to_string(thr) +
                          " (normalized units): points above it are what extraction drops");
   else
-    s["notes"].push_back("no extraction sigma threshold in the volume's metadata: the slider starts at the largest sigma");
+    s["notes"].push_back(
+        "no extraction sigma threshold in the volume's metadata: the slider starts at the largest sigma");
   const size_t step = decimationStep(pts.size(), b.params().max_points);
   Cloud c;
   for (size_t i = 0; i < pts.size(); i += step) {
     c.xyz.insert(c.xyz.end(), {pts[i].position.x(), pts[i].position.y(), pts[i].position.z()});
     c.sigma.push_back(pts[i].sigma);
   }
-  if (pts.empty()) s["notes"].push_back("the volume has no surface crossings");
-  else addCloudLayer(b, s, in.source, c, pts.size(), "", thr);
+  if (pts.empty())
+    s["notes"].push_back("the volume has no surface crossings");
+  else
+    addCloudLayer(b, s, in.source, c, pts.size(), "", thr);
   const Eigen::AlignedBox3d box = vol->box();
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
   T.translation() = box.center();
@@ -153,7 +166,8 @@ void addMemoryCloudSection(const ReportCloud& cloud, ReportBuilder& b) {
   auto& s = b.addSection("cloud", cloud.name, "Cloud " + cloud.name);
   s["commands"] = nlohmann::json::array();
   const size_t n = cloud.points.size();
-  if (!cloud.sigma.empty() && cloud.sigma.size() != n) throwUsageError("clouds", cloud.name + ": sigma size differs from points");
+  if (!cloud.sigma.empty() && cloud.sigma.size() != n)
+    throwUsageError("clouds", cloud.name + ": sigma size differs from points");
   if (n == 0) {
     s["notes"].push_back("the cloud has no points");
     return;
@@ -181,7 +195,8 @@ void addDatasetSection(const DetectedInput& in, ReportBuilder& b) {
   const Intrinsics& k = seq->intrinsics();
   constexpr size_t kMaxPath = 2000;
   const size_t path_step = std::max<size_t>(1, (n + kMaxPath - 1) / kMaxPath);
-  const size_t frustum_step = std::max<size_t>(1, (n + b.params().max_frusta - 1) / std::max<size_t>(1, b.params().max_frusta));
+  const size_t frustum_step =
+      std::max<size_t>(1, (n + b.params().max_frusta - 1) / std::max<size_t>(1, b.params().max_frusta));
   std::vector<Eigen::Isometry3d> poses;
   std::vector<size_t> index;
   for (size_t i = 0; i < n; ++i) {

@@ -26,21 +26,24 @@ void addBoxLayer(ReportBuilder& b, const std::string& name, const nlohmann::json
 
 void addGraspSection(const DetectedInput& in, ReportBuilder& b) {
   const auto& j = in.json;
-  if (!j.contains("grasps") || !j["grasps"].is_array()) throwDataError(in.source, "grasps", "missing: not a grasp result");
+  if (!j.contains("grasps") || !j["grasps"].is_array())
+    throwDataError(in.source, "grasps", "missing: not a grasp result");
   auto& s = b.addSection("grasp", in.source, "Grasps ranked by the planner (thesis 5.1-5.3)");
   nlohmann::json rows = nlohmann::json::array();
   size_t rank = 0;
   for (const auto& g : j["grasps"]) {
     ++rank;
-    const auto pos = g.contains("pose") ? g["pose"].value("position_m", nlohmann::json(nullptr)) : nlohmann::json(nullptr);
+    const auto pos =
+        g.contains("pose") ? g["pose"].value("position_m", nlohmann::json(nullptr)) : nlohmann::json(nullptr);
     rows.push_back({rank, g.value("p_fc", nlohmann::json(nullptr)), g.value("score", nlohmann::json(nullptr)),
                     g.value("width_m", nlohmann::json(nullptr)), g.value("clearance_m", nlohmann::json(nullptr)),
                     g.value("collision_free", nlohmann::json(nullptr)), g.value("ik_ok", nlohmann::json(nullptr)),
                     g.value("feasible", nlohmann::json(nullptr)), pos});
   }
-  s["grasps"] = {{"columns", {"rank", "p_fc", "score", "width_m", "clearance_m", "collision_free", "ik_ok", "feasible",
-                              "position_m"}},
-                 {"rows", rows}};
+  s["grasps"] = {
+      {"columns",
+       {"rank", "p_fc", "score", "width_m", "clearance_m", "collision_free", "ik_ok", "feasible", "position_m"}},
+      {"rows", rows}};
   s["stats"] = j.value("stats", nlohmann::json::object());
   s["facts"] = {{"evaluator", j.value("parameters", nlohmann::json::object()).value("evaluator", "")},
                 {"gripper", j.value("gripper", "")},
@@ -51,14 +54,16 @@ void addGraspSection(const DetectedInput& in, ReportBuilder& b) {
                                           j.value("parameters", nlohmann::json::object()));
   if (!note.empty()) s["notes"].push_back(note);
   addBoxLayer(b, "target box " + in.source, j.value("bbox_m", nlohmann::json()), "grasps " + in.source);
-  s["commands"].push_back("/usr/bin/python3 eval/plots/grasp_scene.py CLOUD.ply " +
-                          (j.contains("mesh") ? "'" + j["mesh"].get<std::string>() + "'" : std::string("GRIPPER_MESH.ply")) +
-                          " --grasps '" + in.source + "' --out grasps.png");
+  s["commands"].push_back(
+      "/usr/bin/python3 eval/plots/grasp_scene.py CLOUD.ply " +
+      (j.contains("mesh") ? "'" + j["mesh"].get<std::string>() + "'" : std::string("GRIPPER_MESH.ply")) +
+      " --grasps '" + in.source + "' --out grasps.png");
 }
 
 void addReplaySection(const DetectedInput& in, ReportBuilder& b) {
   const auto& j = in.json;
-  if (!j.contains("steps") || !j["steps"].is_array()) throwDataError(in.source, "steps", "missing: not a replay timeline");
+  if (!j.contains("steps") || !j["steps"].is_array())
+    throwDataError(in.source, "steps", "missing: not a replay timeline");
   auto& s = b.addSection("replay", in.source, "Replay timeline: best P_fc over sequence time");
   nlohmann::json t = nlohmann::json::array(), p = t, fused = t, avail = t, eval = t;
   for (const auto& st : j["steps"]) {
@@ -68,18 +73,22 @@ void addReplaySection(const DetectedInput& in, ReportBuilder& b) {
     avail.push_back(st.value("grasp_available", false));
     eval.push_back(st.value("evaluated", false));
   }
-  s["timeline"] = {{"time_s", t}, {"best_p_fc", p}, {"frames_fused", fused}, {"grasp_available", avail}, {"evaluated", eval}};
+  s["timeline"] = {
+      {"time_s", t}, {"best_p_fc", p}, {"frames_fused", fused}, {"grasp_available", avail}, {"evaluated", eval}};
   s["summary"] = j.value("summary", nlohmann::json::object());
   const nlohmann::json params = j.value("parameters", nlohmann::json::object());
   s["p_threshold"] = params.value("pairs", nlohmann::json::object()).value("p_threshold", nlohmann::json(nullptr));
-  s["facts"] = {{"dataset", j.value("dataset", "")}, {"rate_hz", j.value("rate_hz", nlohmann::json(nullptr))},
-                {"integrate", j.value("integrate", "")}, {"evaluator", j.value("evaluator", "")}};
+  s["facts"] = {{"dataset", j.value("dataset", "")},
+                {"rate_hz", j.value("rate_hz", nlohmann::json(nullptr))},
+                {"integrate", j.value("integrate", "")},
+                {"evaluator", j.value("evaluator", "")}};
   if (j["steps"].empty()) s["notes"].push_back("the timeline has no steps");
   // The top grasp of the last evaluated step, in the 3D scene.
   for (auto it = j["steps"].rbegin(); it != j["steps"].rend(); ++it) {
     if (it->contains("top_grasp") && (*it)["top_grasp"].is_object()) {
-      const std::string note = addGraspLayers(b, "final top grasp " + in.source, nlohmann::json::array({(*it)["top_grasp"]}),
-                                              j.value("gripper", ""), params);
+      const std::string note =
+          addGraspLayers(b, "final top grasp " + in.source, nlohmann::json::array({(*it)["top_grasp"]}),
+                         j.value("gripper", ""), params);
       if (!note.empty()) s["notes"].push_back(note);
       break;
     }

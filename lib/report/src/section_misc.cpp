@@ -39,10 +39,12 @@ void addSimSection(const DetectedInput& in, ReportBuilder& b) {
   nlohmann::json rows = nlohmann::json::array();
   for (const auto& [key, g] : groups) {
     nlohmann::json row = {key.first, key.second, g.n};
-    for (const auto& o : outcomes) row.push_back(100.0 * static_cast<double>(g.outcomes.count(o) ? g.outcomes.at(o) : 0) / static_cast<double>(g.n));
+    for (const auto& o : outcomes)
+      row.push_back(100.0 * static_cast<double>(g.outcomes.count(o) ? g.outcomes.at(o) : 0) / static_cast<double>(g.n));
     for (const auto& k : numeric) {
       const auto it = g.sums.find(k);
-      row.push_back(it == g.sums.end() ? nlohmann::json(nullptr) : nlohmann::json(it->second.first / static_cast<double>(it->second.second)));
+      row.push_back(it == g.sums.end() ? nlohmann::json(nullptr)
+                                       : nlohmann::json(it->second.first / static_cast<double>(it->second.second)));
     }
     rows.push_back(row);
   }

@@ -57,7 +57,8 @@ nlohmann::json readTrajectory(const fs::path& csv) {
 
 void addFig41Section(const DetectedInput& in, ReportBuilder& b) {
   const auto& j = in.json;
-  if (!j.contains("runs") || !j["runs"].is_array()) throwDataError(in.source, "runs", "missing: not a control fig41 result");
+  if (!j.contains("runs") || !j["runs"].is_array())
+    throwDataError(in.source, "runs", "missing: not a control fig41 result");
   auto& s = b.addSection("fig41", in.source, "Controller comparison (thesis Fig 41, eq 89 vs eq 90)");
   s["setup"] = j.value("setup", nlohmann::json::object());
   nlohmann::json runs = nlohmann::json::array();
@@ -67,17 +68,21 @@ void addFig41Section(const DetectedInput& in, ReportBuilder& b) {
     if (r.contains("csv") && r["csv"].is_string()) {
       fs::path csv = r["csv"].get<std::string>();
       if (!fs::exists(csv)) csv = fs::path(in.source).parent_path() / csv.filename();
-      if (fs::exists(csv)) run["trajectory"] = readTrajectory(csv);
-      else ++missing;
+      if (fs::exists(csv))
+        run["trajectory"] = readTrajectory(csv);
+      else
+        ++missing;
     }
     runs.push_back(run);
   }
   s["runs"] = runs;
-  if (missing) s["notes"].push_back(std::to_string(missing) + " trajectory CSV files not found: those runs are not drawn");
+  if (missing)
+    s["notes"].push_back(std::to_string(missing) + " trajectory CSV files not found: those runs are not drawn");
   if (runs.empty() || !runs[0].contains("trajectory"))
     s["notes"].push_back("trajectories need `control fig41 --csv-dir DIR`; only the outcome table is shown");
   else
-    s["commands"].push_back("/usr/bin/python3 eval/plots/control_fig41.py '" + fs::path(in.source).parent_path().string() + "'");
+    s["commands"].push_back("/usr/bin/python3 eval/plots/control_fig41.py '" +
+                            fs::path(in.source).parent_path().string() + "'");
 }
 
 void addCollisionBenchSection(const DetectedInput& in, ReportBuilder& b) {

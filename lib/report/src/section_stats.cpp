@@ -14,8 +14,12 @@ void addMonteCarloSection(const DetectedInput& in, ReportBuilder& b) {
   for (const auto& c : j["cells"]) {
     for (const char* k : {"l", "m", "me", "we"})
       if (!c.contains(k)) throwDataError(in.source, std::string("cells[].") + k, "missing");
-    cells.push_back({{"l", c["l"]}, {"m", c["m"]}, {"me", c["me"]}, {"we", c["we"]},
-                     {"tau0_sq", c.value("tau0_sq", nlohmann::json(nullptr))}, {"v0", c.value("v0", nlohmann::json(nullptr))}});
+    cells.push_back({{"l", c["l"]},
+                     {"m", c["m"]},
+                     {"me", c["me"]},
+                     {"we", c["we"]},
+                     {"tau0_sq", c.value("tau0_sq", nlohmann::json(nullptr))},
+                     {"v0", c.value("v0", nlohmann::json(nullptr))}});
   }
   s["cells"] = cells;
   s["argmin"] = j.value("argmin", nlohmann::json::object());

@@ -39,16 +39,23 @@ double peakRssBytes() {
 nlohmann::json CollisionMapStats::toJson() const {
   // Counts as integers in the JSON (the struct keeps doubles for its arithmetic users).
   auto count = [](double v) { return static_cast<std::uint64_t>(v); };
-  return {{"grid_counts", counts},      {"cells", count(cells)},
-          {"invalid_cells", count(invalid_cells)}, {"surface_cells", count(surface_cells)},
-          {"build_seconds", build_seconds}, {"grid_seconds", grid_seconds},
-          {"index_seconds", index_seconds}, {"grid_bytes", count(grid_bytes)},
-          {"index_parts", index_parts},     {"peak_rss_bytes", peak_rss_bytes},
-          {"grid_first_value_rad", lower_rad}, {"grid_last_value_rad", last_value_rad}};
+  return {{"grid_counts", counts},
+          {"cells", count(cells)},
+          {"invalid_cells", count(invalid_cells)},
+          {"surface_cells", count(surface_cells)},
+          {"build_seconds", build_seconds},
+          {"grid_seconds", grid_seconds},
+          {"index_seconds", index_seconds},
+          {"grid_bytes", count(grid_bytes)},
+          {"index_parts", index_parts},
+          {"peak_rss_bytes", peak_rss_bytes},
+          {"grid_first_value_rad", lower_rad},
+          {"grid_last_value_rad", last_value_rad}};
 }
 
 GridSpec makeGridSpec(const RobotModel& m, const CollisionMapParams& p) {
-  if (m.dof() < kMapDims) throwUsageError("robot", fmt::format("the collision map needs at least 6 joints, {} has {}", m.name, m.dof()));
+  if (m.dof() < kMapDims)
+    throwUsageError("robot", fmt::format("the collision map needs at least 6 joints, {} has {}", m.name, m.dof()));
   if (!(p.step_rad > 0)) throwUsageError("CollisionMapParams::step_rad", "must be > 0");
   const bool region = !p.region_lower_rad.empty() || !p.region_upper_rad.empty();
   if (region && (p.region_lower_rad.size() != kMapDims || p.region_upper_rad.size() != kMapDims))
@@ -58,10 +65,13 @@ GridSpec makeGridSpec(const RobotModel& m, const CollisionMapParams& p) {
   for (int j = 0; j < kMapDims; ++j) {
     const double lo = region ? std::max(p.region_lower_rad[j], m.joints[j].lower_rad) : m.joints[j].lower_rad;
     const double hi = region ? std::min(p.region_upper_rad[j], m.joints[j].upper_rad) : m.joints[j].upper_rad;
-    if (!(hi >= lo)) throwUsageError("CollisionMapParams::region_lower_rad/region_upper_rad", fmt::format("empty range for joint {}", j + 1));
+    if (!(hi >= lo))
+      throwUsageError("CollisionMapParams::region_lower_rad/region_upper_rad",
+                      fmt::format("empty range for joint {}", j + 1));
     g.lower[j] = lo;
     g.counts[j] = static_cast<int>(std::floor((hi - lo) / p.step_rad + 1e-9)) + 1;
-    if (g.counts[j] > 127) throwUsageError("CollisionMapParams::step_rad", "more than 127 grid values on one joint (int8 indices)");
+    if (g.counts[j] > 127)
+      throwUsageError("CollisionMapParams::step_rad", "more than 127 grid values on one joint (int8 indices)");
   }
   return g;
 }
@@ -135,7 +145,9 @@ CollisionMap buildCollisionMap(const RobotModel& m, const CollisionMapParams& p_
   };
   std::vector<BaseCaps> rotated(n1);
   for (size_t i1 = 0; i1 < n1; ++i1) {
-    const Eigen::Matrix3d R = Eigen::AngleAxisd(-(g.lower[0] + static_cast<double>(i1) * g.step), Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    const Eigen::Matrix3d R =
+        Eigen::AngleAxisd(-(g.lower[0] + static_cast<double>(i1) * g.step), Eigen::Vector3d::UnitZ())
+            .toRotationMatrix();
     for (int k : base_pairs) {
       const auto [a, b] = m.collision_pairs[static_cast<size_t>(k)];
       const Capsule& c0 = m.capsules[static_cast<size_t>(m.capsules[a].frame == 0 ? a : b)];
@@ -193,7 +205,8 @@ CollisionMap buildCollisionMap(const RobotModel& m, const CollisionMapParams& p_
         const double reach = std::max((cb.p0 - centre).norm(), (cb.p1 - centre).norm());
         if (pointSegmentDistance(centre, d0, d1) - reach - rsum > 0) continue;
         for (size_t i1 = 0; i1 < n1; ++i1)
-          if (!cells[i1] && segmentSegmentDistance(rotated[i1].p0[kk], rotated[i1].p1[kk], d0, d1) - rsum < 0) cells[i1] = 1;
+          if (!cells[i1] && segmentSegmentDistance(rotated[i1].p0[kk], rotated[i1].p1[kk], d0, d1) - rsum < 0)
+            cells[i1] = 1;
       }
       for (size_t i1 = 0; i1 < n1; ++i1) local_invalid += cells[i1];
     }
@@ -205,15 +218,16 @@ CollisionMap buildCollisionMap(const RobotModel& m, const CollisionMapParams& p_
   const double grid_bytes = static_cast<double>(invalid.size());
   invalid.clear();
   invalid.shrink_to_fit();
-  nlohmann::json meta = {{"robot", m.name},
-                         {"step_rad", p.step_rad},
-                         {"limit_margin_rad", p.limit_margin_rad},
-                         {"min_manipulability", p.min_manipulability},
-                         {"frame", p.frame},
-                         {"fixed_last_joint_rad", p.fixed_last_joint_rad},
-                         {"table_height_m", std::isfinite(p.table_height_m) ? nlohmann::json(p.table_height_m) : nlohmann::json()},
-                         {"leaf_size", p.leaf_size},
-                         {"index_parts", p.index_parts}};
+  nlohmann::json meta = {
+      {"robot", m.name},
+      {"step_rad", p.step_rad},
+      {"limit_margin_rad", p.limit_margin_rad},
+      {"min_manipulability", p.min_manipulability},
+      {"frame", p.frame},
+      {"fixed_last_joint_rad", p.fixed_last_joint_rad},
+      {"table_height_m", std::isfinite(p.table_height_m) ? nlohmann::json(p.table_height_m) : nlohmann::json()},
+      {"leaf_size", p.leaf_size},
+      {"index_parts", p.index_parts}};
   CollisionMap map = collisionMapFromCells(g, std::move(surface), meta);
   const auto t_index = std::chrono::steady_clock::now();
   const double grid_s = std::chrono::duration<double>(t_index - t0).count();
@@ -222,7 +236,8 @@ CollisionMap buildCollisionMap(const RobotModel& m, const CollisionMapParams& p_
     stats->index_parts = map.indexParts();
     for (int j = 0; j < kMapDims; ++j) {
       stats->lower_rad[static_cast<size_t>(j)] = g.lower[static_cast<size_t>(j)];
-      stats->last_value_rad[static_cast<size_t>(j)] = g.lower[static_cast<size_t>(j)] + (g.counts[static_cast<size_t>(j)] - 1) * g.step;
+      stats->last_value_rad[static_cast<size_t>(j)] =
+          g.lower[static_cast<size_t>(j)] + (g.counts[static_cast<size_t>(j)] - 1) * g.step;
     }
     stats->counts = g.counts;
     stats->cells = static_cast<double>(total);

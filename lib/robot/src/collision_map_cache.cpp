@@ -9,8 +9,8 @@
 #include <functional>
 
 #include <fmt/format.h>
-#include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
+#include <nlohmann/json.hpp>
 
 #include "probgrasp/core/error.hpp"
 
@@ -33,8 +33,8 @@ nlohmann::json vecJson(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()};
 nlohmann::json modelKey(const RobotModel& m) {
   nlohmann::json j = {{"name", m.name}, {"T_last_flange", isometryJson(m.T_last_flange)}};
   for (const Joint& jt : m.joints)
-    j["joints"].push_back({isometryJson(jt.pre), isometryJson(jt.post), vecJson(jt.axis), jt.theta_sign, jt.theta_offset_rad,
-                           jt.lower_rad, jt.upper_rad});
+    j["joints"].push_back({isometryJson(jt.pre), isometryJson(jt.post), vecJson(jt.axis), jt.theta_sign,
+                           jt.theta_offset_rad, jt.lower_rad, jt.upper_rad});
   for (const NamedFrame& f : m.frames) j["frames"].push_back({f.name, isometryJson(f.T_flange_frame)});
   j["ready"] = std::vector<double>(m.ready.data(), m.ready.data() + m.ready.size());
   for (const Capsule& c : m.capsules) j["capsules"].push_back({c.frame, vecJson(c.p0), vecJson(c.p1), c.radius_m});
@@ -43,11 +43,18 @@ nlohmann::json modelKey(const RobotModel& m) {
 }
 
 nlohmann::json paramsKey(const RobotModel& m, const CollisionMapParams& p) {
-  const double q7 = std::isfinite(p.fixed_last_joint_rad) ? p.fixed_last_joint_rad : (m.dof() > kMapDims ? m.ready[kMapDims] : NAN);
+  const double q7 =
+      std::isfinite(p.fixed_last_joint_rad) ? p.fixed_last_joint_rad : (m.dof() > kMapDims ? m.ready[kMapDims] : NAN);
   auto finiteOrNull = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); };
-  return {{"step_rad", p.step_rad},         {"limit_margin_rad", p.limit_margin_rad}, {"min_manipulability", p.min_manipulability},
-          {"frame", p.frame},               {"fixed_last_joint_rad", finiteOrNull(q7)}, {"table_height_m", finiteOrNull(p.table_height_m)},
-          {"region_lower_rad", p.region_lower_rad}, {"region_upper_rad", p.region_upper_rad}, {"leaf_size", p.leaf_size},
+  return {{"step_rad", p.step_rad},
+          {"limit_margin_rad", p.limit_margin_rad},
+          {"min_manipulability", p.min_manipulability},
+          {"frame", p.frame},
+          {"fixed_last_joint_rad", finiteOrNull(q7)},
+          {"table_height_m", finiteOrNull(p.table_height_m)},
+          {"region_lower_rad", p.region_lower_rad},
+          {"region_upper_rad", p.region_upper_rad},
+          {"leaf_size", p.leaf_size},
           {"index_parts", p.index_parts}};
 }
 
@@ -70,12 +77,14 @@ class LockFile {
 
 fs::path collisionMapCacheDir() {
   if (const char* env = std::getenv("PROBGRASP_CACHE_DIR"); env && *env) return fs::path(env) / "collision_map";
-  if (const char* home = std::getenv("HOME"); home && *home) return fs::path(home) / ".cache" / "probgrasp" / "collision_map";
+  if (const char* home = std::getenv("HOME"); home && *home)
+    return fs::path(home) / ".cache" / "probgrasp" / "collision_map";
   return fs::temp_directory_path() / "probgrasp-cache" / "collision_map";
 }
 
 std::string collisionMapCacheName(const RobotModel& m, const CollisionMapParams& p) {
-  const std::string key = nlohmann::json({{"format", kCacheFormat}, {"model", modelKey(m)}, {"params", paramsKey(m, p)}}).dump();
+  const std::string key =
+      nlohmann::json({{"format", kCacheFormat}, {"model", modelKey(m)}, {"params", paramsKey(m, p)}}).dump();
   // libstdc++'s std::hash<std::string> is unseeded (the same value in every run); another
   // standard library only means one rebuild.
   const auto h = static_cast<unsigned long long>(std::hash<std::string>{}(key));
@@ -85,7 +94,8 @@ std::string collisionMapCacheName(const RobotModel& m, const CollisionMapParams&
   return fmt::format("{}_{}deg_{:016x}.pgcmap", m.name, step, h);
 }
 
-CollisionMap loadOrBuildCollisionMap(const RobotModel& m, const CollisionMapParams& p, CachedMapInfo* info, const fs::path& cache_dir) {
+CollisionMap loadOrBuildCollisionMap(const RobotModel& m, const CollisionMapParams& p, CachedMapInfo* info,
+                                     const fs::path& cache_dir) {
   const fs::path dir = cache_dir.empty() ? collisionMapCacheDir() : cache_dir;
   const fs::path file = dir / collisionMapCacheName(m, p);
   CachedMapInfo local;
@@ -103,8 +113,9 @@ CollisionMap loadOrBuildCollisionMap(const RobotModel& m, const CollisionMapPara
   }
   const LockFile lock(file.string() + ".lock");
   if (fs::exists(file, ec)) return loadCollisionMap(file.string(), p.leaf_size);  // another process built it meanwhile
-  spdlog::warn("building the {} collision map at {:g} deg into {} (once; the thesis's 7.5 deg Panda map takes minutes and GBs)",
-               m.name, p.step_rad * 180.0 / M_PI, file.string());
+  spdlog::warn(
+      "building the {} collision map at {:g} deg into {} (once; the thesis's 7.5 deg Panda map takes minutes and GBs)",
+      m.name, p.step_rad * 180.0 / M_PI, file.string());
   CollisionMap map = buildCollisionMap(m, p, &out.stats);
   out.built = true;
   try {

@@ -9,7 +9,8 @@
 
 namespace probgrasp::robot {
 
-CollisionMapExplanation explainCollisionMap(const RobotModel& m, const CollisionMap& map, int samples, std::uint64_t seed) {
+CollisionMapExplanation explainCollisionMap(const RobotModel& m, const CollisionMap& map, int samples,
+                                            std::uint64_t seed) {
   if (samples < 1) throwUsageError("samples", "must be >= 1");
   if (map.size() == 0) throwDataError("collision map", "cells", "the map has no surface cells to explain");
   const CollisionMapParams p = collisionMapParamsOf(map);
@@ -22,7 +23,8 @@ CollisionMapExplanation explainCollisionMap(const RobotModel& m, const Collision
   for (size_t j = 0; j < kMapDims; ++j) {
     at_limit[j].resize(static_cast<size_t>(grid.counts[j]));
     for (int i = 0; i < grid.counts[j]; ++i) {
-      at_limit[j][static_cast<size_t>(i)] = nearJointLimit(m.joints[j], grid.lower[j] + i * grid.step, p.limit_margin_rad);
+      at_limit[j][static_cast<size_t>(i)] =
+          nearJointLimit(m.joints[j], grid.lower[j] + i * grid.step, p.limit_margin_rad);
       if (at_limit[j][static_cast<size_t>(i)]) e.limit_layers[j].push_back(i);
     }
   }

@@ -1,7 +1,7 @@
 // The collision map file: a JSON header line, then int8 grid indices (6 per cell), and
 // the KD-subtrees beside it in `path`.kdtree (nanoflann saveIndex per subtree).
-#include <sys/mman.h>
 #include <fcntl.h>
+#include <sys/mman.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -61,7 +61,8 @@ void saveCollisionMap(const CollisionMap& map, const std::string& path) {
 namespace {
 // Reads the `.kdtree` sidecar when it belongs to this map and has the wanted leaf size;
 // nullptr otherwise (the caller rebuilds).
-std::unique_ptr<CollisionMap::Index> loadIndexSidecar(const std::string& path, const std::int8_t* pts, size_t count, int want_leaf) {
+std::unique_ptr<CollisionMap::Index> loadIndexSidecar(const std::string& path, const std::int8_t* pts, size_t count,
+                                                      int want_leaf) {
   std::ifstream side(path, std::ios::binary);
   char magic[sizeof kTreeMagic] = {};
   std::int32_t leaf = 0, parts = 0;
@@ -82,7 +83,8 @@ std::unique_ptr<CollisionMap::Index> loadIndexSidecar(const std::string& path, c
     side.read(reinterpret_cast<char*>(&cnt), sizeof cnt);
     side.read(reinterpret_cast<char*>(part.lo.data()), sizeof(float) * kMapDims);
     side.read(reinterpret_cast<char*>(part.hi.data()), sizeof(float) * kMapDims);
-    if (!side || off != expect_offset || cnt > n - off) throwDataError(path, "parts", "subtree ranges do not tile the cells");
+    if (!side || off != expect_offset || cnt > n - off)
+      throwDataError(path, "parts", "subtree ranges do not tile the cells");
     expect_offset += cnt;
     part.offset = off;
     part.data = Dataset{pts + off * kMapDims, cnt};
@@ -120,10 +122,12 @@ CollisionMap loadCollisionMap(const std::string& path, int leaf_size) {
   } catch (const nlohmann::json::exception& e) {
     throwDataError(path, "header", e.what());
   }
-  if (hlen + map.count_ * kMapDims != static_cast<size_t>(bytes)) throwDataError(path, "cells", "file size does not match the header");
+  if (hlen + map.count_ * kMapDims != static_cast<size_t>(bytes))
+    throwDataError(path, "cells", "file size does not match the header");
   map.points_ = reinterpret_cast<const std::int8_t*>(c + hlen);
   for (size_t i = 0; i < map.count_ * kMapDims; ++i)
-    if (map.points_[i] < 0 || map.points_[i] >= map.grid_.counts[i % kMapDims]) throwDataError(path, "cells", fmt::format("cell {} out of grid", i / kMapDims));
+    if (map.points_[i] < 0 || map.points_[i] >= map.grid_.counts[i % kMapDims])
+      throwDataError(path, "cells", fmt::format("cell {} out of grid", i / kMapDims));
   map.meta_ = h;
   const int want = leaf_size > 0 ? leaf_size : h.value("leaf_size", 100);
   map.index_ = loadIndexSidecar(path + ".kdtree", map.points_, map.count_, want);

@@ -83,7 +83,8 @@ std::unique_ptr<Tree> emptyTree(const Dataset& data, int leaf) {
   // SkipInitialBuildIndex: the constructor would otherwise build (and we build or load next).
   return std::make_unique<Tree>(
       kMapDims, data,
-      nanoflann::KDTreeSingleIndexAdaptorParams(static_cast<size_t>(leaf), nanoflann::KDTreeSingleIndexAdaptorFlags::SkipInitialBuildIndex));
+      nanoflann::KDTreeSingleIndexAdaptorParams(static_cast<size_t>(leaf),
+                                                nanoflann::KDTreeSingleIndexAdaptorFlags::SkipInitialBuildIndex));
 }
 
 CollisionMap::CollisionMap() = default;
@@ -193,7 +194,8 @@ double CollisionMap::indexBytes() const {
   return bytes;
 }
 
-void CollisionMap::knn(const Eigen::VectorXd& q, size_t k, std::vector<std::uint32_t>& idx, std::vector<float>& dist) const {
+void CollisionMap::knn(const Eigen::VectorXd& q, size_t k, std::vector<std::uint32_t>& idx,
+                       std::vector<float>& dist) const {
   idx.clear();
   dist.clear();
   if (!index_ || index_->parts.empty() || count_ == 0 || k == 0) return;

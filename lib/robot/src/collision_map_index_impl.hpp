@@ -18,10 +18,12 @@ struct Dataset {
   size_t kdtree_get_point_count() const { return n; }
   float kdtree_get_pt(size_t i, size_t d) const { return static_cast<float>(pts[i * kMapDims + d]); }
   template <class BBox>
-  bool kdtree_get_bbox(BBox&) const { return false; }
+  bool kdtree_get_bbox(BBox&) const {
+    return false;
+  }
 };
-using Tree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<float, Dataset, float, std::uint32_t>, Dataset,
-                                                 kMapDims, std::uint32_t>;
+using Tree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<float, Dataset, float, std::uint32_t>,
+                                                 Dataset, kMapDims, std::uint32_t>;
 
 struct CollisionMap::Index {
   struct Part {

@@ -22,7 +22,9 @@ using VecN = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 16, 1>;
 class BudgetClock {
  public:
   explicit BudgetClock(bool cpu) : cpu_(cpu), wall0_(Clock::now()), cpu0_(cpuNow()) {}
-  double elapsed() const { return cpu_ ? cpuNow() - cpu0_ : std::chrono::duration<double>(Clock::now() - wall0_).count(); }
+  double elapsed() const {
+    return cpu_ ? cpuNow() - cpu0_ : std::chrono::duration<double>(Clock::now() - wall0_).count();
+  }
   double wallElapsed() const { return std::chrono::duration<double>(Clock::now() - wall0_).count(); }
 
  private:
@@ -176,7 +178,8 @@ Vec6 poseError(const Eigen::Isometry3d& target, const Eigen::Isometry3d& current
   return e;
 }
 
-IkResult solveIk(const RobotModel& m, const Eigen::Isometry3d& target, const Eigen::VectorXd& q_seed, const IkParams& p) {
+IkResult solveIk(const RobotModel& m, const Eigen::Isometry3d& target, const Eigen::VectorXd& q_seed,
+                 const IkParams& p) {
   m.checkConfiguration(q_seed, "seed");
   if (!(p.time_budget_s > 0)) throwUsageError("IkParams::time_budget_s", "must be > 0");
   const BudgetClock clock(p.cpu_time_budget);
@@ -203,9 +206,15 @@ IkResult solveIk(const RobotModel& m, const Eigen::Isometry3d& target, const Eig
     if (!ok) continue;
     double score = 0;
     switch (p.mode) {
-      case IkMode::kSpeed: score = 0; break;
-      case IkMode::kDistance: score = -(q - q_seed).norm(); break;
-      case IkMode::kManipulability: score = manipulability(jacobian(m, q, pr.frame)); break;
+      case IkMode::kSpeed:
+        score = 0;
+        break;
+      case IkMode::kDistance:
+        score = -(q - q_seed).norm();
+        break;
+      case IkMode::kManipulability:
+        score = manipulability(jacobian(m, q, pr.frame));
+        break;
     }
     if (!best.ok || score > best_score) {
       best.ok = true;

@@ -27,7 +27,8 @@ Eigen::Isometry3d kdlFramePose(const RobotModel& m, const Eigen::VectorXd& q, in
       case DhConvention::kModified:
         // Craig: Rx(alpha) Tx(a) Rz(theta) Tz(d); KDL's DH_Craig1989 with theta = offset, then
         // a pure rotation joint about z.
-        chain.addSegment(KDL::Segment(KDL::Joint(KDL::Joint::Fixed), KDL::Frame::DH_Craig1989(j.a_m, j.alpha_rad, j.d_m, 0.0)));
+        chain.addSegment(
+            KDL::Segment(KDL::Joint(KDL::Joint::Fixed), KDL::Frame::DH_Craig1989(j.a_m, j.alpha_rad, j.d_m, 0.0)));
         chain.addSegment(KDL::Segment(KDL::Joint(KDL::Vector::Zero(), axis, KDL::Joint::RotAxis),
                                       KDL::Frame(KDL::Rotation::RotZ(j.theta_offset_rad))));
         break;
@@ -37,9 +38,10 @@ Eigen::Isometry3d kdlFramePose(const RobotModel& m, const Eigen::VectorXd& q, in
         break;
       case DhConvention::kUrdf:
         chain.addSegment(KDL::Segment(KDL::Joint(KDL::Joint::Fixed), toKdl(j.pre)));
-        chain.addSegment(KDL::Segment(
-            KDL::Joint(KDL::Vector::Zero(), KDL::Vector(j.axis.x(), j.axis.y(), j.axis.z()) * j.theta_sign, KDL::Joint::RotAxis),
-            toKdl(j.post)));
+        chain.addSegment(
+            KDL::Segment(KDL::Joint(KDL::Vector::Zero(), KDL::Vector(j.axis.x(), j.axis.y(), j.axis.z()) * j.theta_sign,
+                                    KDL::Joint::RotAxis),
+                         toKdl(j.post)));
         break;
     }
   }
@@ -49,7 +51,8 @@ Eigen::Isometry3d kdlFramePose(const RobotModel& m, const Eigen::VectorXd& q, in
     chain.addSegment(KDL::Segment(KDL::Joint(KDL::Joint::Fixed),
                                   KDL::Frame::DH_Craig1989(m.flange_a_m, m.flange_alpha_rad, m.flange_d_m, 0.0)));
   if (frame_id > m.flangeId())
-    chain.addSegment(KDL::Segment(KDL::Joint(KDL::Joint::Fixed), toKdl(m.frames.at(static_cast<size_t>(frame_id - m.flangeId() - 1)).T_flange_frame)));
+    chain.addSegment(KDL::Segment(KDL::Joint(KDL::Joint::Fixed),
+                                  toKdl(m.frames.at(static_cast<size_t>(frame_id - m.flangeId() - 1)).T_flange_frame)));
   KDL::JntArray jq(chain.getNrOfJoints());
   for (int i = 0; i < m.dof(); ++i) jq(static_cast<unsigned>(i)) = q[i];
   KDL::ChainFkSolverPos_recursive fk(chain);

@@ -23,7 +23,8 @@ void forwardKinematics(const RobotModel& m, const Eigen::VectorXd& q, ChainPoses
   }
   const Eigen::Isometry3d F = T * m.T_last_flange;
   out.T_B_frame[static_cast<size_t>(n + 1)] = F;
-  for (size_t k = 0; k < m.frames.size(); ++k) out.T_B_frame[static_cast<size_t>(n + 2) + k] = F * m.frames[k].T_flange_frame;
+  for (size_t k = 0; k < m.frames.size(); ++k)
+    out.T_B_frame[static_cast<size_t>(n + 2) + k] = F * m.frames[k].T_flange_frame;
 }
 
 ChainPoses forwardKinematics(const RobotModel& m, const Eigen::VectorXd& q) {
@@ -63,7 +64,8 @@ double manipulability(const Eigen::MatrixXd& J) {
 double jointLimitDistance(const RobotModel& m, const Eigen::VectorXd& q) {
   double d = INFINITY;
   for (int i = 0; i < m.dof(); ++i)
-    d = std::min({d, q[i] - m.joints[static_cast<size_t>(i)].lower_rad, m.joints[static_cast<size_t>(i)].upper_rad - q[i]});
+    d = std::min(
+        {d, q[i] - m.joints[static_cast<size_t>(i)].lower_rad, m.joints[static_cast<size_t>(i)].upper_rad - q[i]});
   return d;
 }
 

@@ -13,7 +13,8 @@ namespace {
 constexpr double kSlackRad = 1e-5;
 }  // namespace
 
-KnnCache::KnnCache(const CollisionMap& map, size_t k, size_t k_cache) : map_(&map), k_(k), k_cache_(std::max(k, k_cache)) {
+KnnCache::KnnCache(const CollisionMap& map, size_t k, size_t k_cache)
+    : map_(&map), k_(k), k_cache_(std::max(k, k_cache)) {
   if (k == 0) throwUsageError("KnnCache::k", "must be >= 1");
   cached_idx_.reserve(k_cache_);
   cached_dist_.reserve(k_cache_);

@@ -36,9 +36,7 @@ Eigen::Vector3d vec3(const YAML::Node& n, const std::string& key, const std::str
   return v;
 }
 
-Eigen::Isometry3d rotX(double a) {
-  return Eigen::Isometry3d(Eigen::AngleAxisd(a, Eigen::Vector3d::UnitX()));
-}
+Eigen::Isometry3d rotX(double a) { return Eigen::Isometry3d(Eigen::AngleAxisd(a, Eigen::Vector3d::UnitX())); }
 Eigen::Isometry3d trans(double x, double y, double z) {
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
   T.translation() = Eigen::Vector3d(x, y, z);
@@ -74,9 +72,10 @@ void autoCapsules(RobotModel& m, double radius, int min_gap) {
 
 Eigen::Isometry3d rpyTransform(const Eigen::Vector3d& xyz, const Eigen::Vector3d& rpy) {
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.linear() = (Eigen::AngleAxisd(rpy[2], Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(rpy[1], Eigen::Vector3d::UnitY()) *
-                Eigen::AngleAxisd(rpy[0], Eigen::Vector3d::UnitX()))
-                   .toRotationMatrix();
+  T.linear() =
+      (Eigen::AngleAxisd(rpy[2], Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(rpy[1], Eigen::Vector3d::UnitY()) *
+       Eigen::AngleAxisd(rpy[0], Eigen::Vector3d::UnitX()))
+          .toRotationMatrix();
   T.translation() = xyz;
   return T;
 }
@@ -125,15 +124,17 @@ std::string RobotModel::frameName(int id) const {
 
 const std::string& mountedGripper(const RobotModel& m) {
   if (m.gripper.empty())
-    throwUsageError("robot", fmt::format("robot {} ({}) has no gripper config (no `gripper` key): grasp planning with it is "
-                                         "refused, since another robot's hand would be mounted; add configs/grippers/NAME.yaml "
-                                         "with the published dimensions of its hand and `gripper: NAME` to the robot file",
-                                         m.name, m.source.empty() ? "in memory" : m.source));
+    throwUsageError("robot",
+                    fmt::format("robot {} ({}) has no gripper config (no `gripper` key): grasp planning with it is "
+                                "refused, since another robot's hand would be mounted; add configs/grippers/NAME.yaml "
+                                "with the published dimensions of its hand and `gripper: NAME` to the robot file",
+                                m.name, m.source.empty() ? "in memory" : m.source));
   return m.gripper;
 }
 
 void RobotModel::checkConfiguration(const Eigen::VectorXd& q, const std::string& option) const {
-  if (q.size() != dof()) throwUsageError(option, fmt::format("need {} joint values for {}, got {}", dof(), name, q.size()));
+  if (q.size() != dof())
+    throwUsageError(option, fmt::format("need {} joint values for {}, got {}", dof(), name, q.size()));
   for (int i = 0; i < q.size(); ++i)
     if (!std::isfinite(q[i])) throwUsageError(option, fmt::format("joint {} is not finite", i + 1));
 }
@@ -149,9 +150,12 @@ RobotModel loadRobotModel(const std::string& path) {
   m.source = path;
   m.name = root["name"] ? root["name"].as<std::string>() : std::filesystem::path(path).stem().string();
   const std::string conv = root["dh_convention"] ? root["dh_convention"].as<std::string>() : "";
-  if (conv == "modified") m.convention = DhConvention::kModified;
-  else if (conv == "classic") m.convention = DhConvention::kClassic;
-  else throwDataError(path, "dh_convention", "must be 'modified' or 'classic'");
+  if (conv == "modified")
+    m.convention = DhConvention::kModified;
+  else if (conv == "classic")
+    m.convention = DhConvention::kClassic;
+  else
+    throwDataError(path, "dh_convention", "must be 'modified' or 'classic'");
   const YAML::Node js = root["joints"];
   if (!js || !js.IsSequence() || js.size() == 0) throwDataError(path, "joints", "need a non-empty list");
   for (size_t i = 0; i < js.size(); ++i) {
@@ -198,7 +202,8 @@ RobotModel loadRobotModel(const std::string& path) {
   }
   m.ready = Eigen::VectorXd::Zero(m.dof());
   if (const YAML::Node r = root["ready_rad"]) {
-    if (!r.IsSequence() || static_cast<int>(r.size()) != m.dof()) throwDataError(path, "ready_rad", "need one value per joint");
+    if (!r.IsSequence() || static_cast<int>(r.size()) != m.dof())
+      throwDataError(path, "ready_rad", "need one value per joint");
     for (int i = 0; i < m.dof(); ++i) m.ready[i] = r[i].as<double>();
   }
   const double pad = root["capsule_padding_m"] ? root["capsule_padding_m"].as<double>() : 0.0;
@@ -221,7 +226,8 @@ RobotModel loadRobotModel(const std::string& path) {
     }
     if (const YAML::Node ps = root["collision_pairs"]) {
       for (size_t i = 0; i < ps.size(); ++i) {
-        if (!ps[i].IsSequence() || ps[i].size() != 2) throwDataError(path, fmt::format("collision_pairs[{}]", i), "need two names");
+        if (!ps[i].IsSequence() || ps[i].size() != 2)
+          throwDataError(path, fmt::format("collision_pairs[{}]", i), "need two names");
         const std::string a = ps[i][0].as<std::string>(), b = ps[i][1].as<std::string>();
         bool any = false;
         for (size_t x = 0; x < m.capsules.size(); ++x)

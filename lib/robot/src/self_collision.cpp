@@ -52,7 +52,8 @@ SelfCollisionChecker::SelfCollisionChecker(const RobotModel& model, std::vector<
   if (model_.capsules.size() > 64) throwDataError(model_.source, "capsules", "at most 64 capsules are supported");
 }
 
-void SelfCollisionChecker::capsuleInBase(const ChainPoses& poses, int capsule, Eigen::Vector3d& p0, Eigen::Vector3d& p1) const {
+void SelfCollisionChecker::capsuleInBase(const ChainPoses& poses, int capsule, Eigen::Vector3d& p0,
+                                         Eigen::Vector3d& p1) const {
   const Capsule& c = model_.capsules[static_cast<size_t>(capsule)];
   const Eigen::Isometry3d& T = poses.T_B_frame[static_cast<size_t>(c.frame)];
   p0 = T * c.p0;
@@ -108,6 +109,8 @@ CollisionReport SelfCollisionChecker::check(const ChainPoses& poses) const {
   return rep;
 }
 
-CollisionReport SelfCollisionChecker::check(const Eigen::VectorXd& q) const { return check(forwardKinematics(model_, q)); }
+CollisionReport SelfCollisionChecker::check(const Eigen::VectorXd& q) const {
+  return check(forwardKinematics(model_, q));
+}
 
 }  // namespace probgrasp::robot

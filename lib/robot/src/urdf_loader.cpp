@@ -25,7 +25,8 @@ RobotModel loadUrdfModel(const std::string& path, const std::string& base_link, 
   urdf::LinkConstSharedPtr link = model->getLink(tip_link);
   if (!link) throwDataError(path, "tip_link", "no link " + tip_link);
   while (link && link->name != base_link) {
-    if (!link->parent_joint) throwDataError(path, "base_link", fmt::format("{} is not an ancestor of {}", base_link, tip_link));
+    if (!link->parent_joint)
+      throwDataError(path, "base_link", fmt::format("{} is not an ancestor of {}", base_link, tip_link));
     chain.push_back(link->parent_joint);
     link = link->getParent();
   }

@@ -14,7 +14,8 @@ unsigned reasonsAt(const RobotModel& m, const CollisionMapParams& p, const Eigen
   unsigned r = 0;
   if (nearJointLimit(m, q, p.limit_margin_rad, limit_joints)) r |= kNearJointLimit;
   const ChainPoses P = forwardKinematics(m, q);
-  if (manipulability(jacobian(m, P, m.frameId(p.frame, "CollisionMapParams::frame"))) < p.min_manipulability) r |= kLowManipulability;
+  if (manipulability(jacobian(m, P, m.frameId(p.frame, "CollisionMapParams::frame"))) < p.min_manipulability)
+    r |= kLowManipulability;
   const SelfCollisionChecker checker(m, tableObstacles(p));
   if (checker.checkPairs(P).colliding()) r |= kSelfCollision;
   if (checker.obstacleDistance(P) < 0) r |= kTableContact;
@@ -25,7 +26,8 @@ unsigned reasonsAt(const RobotModel& m, const CollisionMapParams& p, const Eigen
 bool nearJointLimit(const RobotModel& m, const Eigen::VectorXd& q, double margin_rad, int joints) {
   const int n = joints < 0 ? m.dof() : joints;
   if (n > m.dof() || q.size() < n)
-    throwUsageError("q", fmt::format("{} joint values for a limit check of {} joints ({} has {})", q.size(), n, m.name, m.dof()));
+    throwUsageError(
+        "q", fmt::format("{} joint values for a limit check of {} joints ({} has {})", q.size(), n, m.name, m.dof()));
   for (int j = 0; j < n; ++j)
     if (nearJointLimit(m.joints[static_cast<size_t>(j)], q[j], margin_rad)) return true;
   return false;

@@ -115,7 +115,8 @@ void DepthNoiseParams::validate(const std::string& source) const {
   if (!(max_depth_m > min_depth_m)) throwDataError(source, "max_depth_m", "must exceed min_depth_m");
   requireNonNegative(source, "edge_smearing.jump_m", edges.jump_m);
   requireNonNegative(source, "edge_smearing.slope_factor", edges.slope_factor);
-  if (edges.width_px < 1 || edges.width_px > 16) throwDataError(source, "edge_smearing.width_px", "must lie in [1, 16]");
+  if (edges.width_px < 1 || edges.width_px > 16)
+    throwDataError(source, "edge_smearing.width_px", "must lie in [1, 16]");
   requireProbability(source, "edge_smearing.max_weight", edges.max_weight);
   requireProbability(source, "edge_smearing.probability", edges.probability);
   for (size_t i = 0; i < materials.size(); ++i) {
@@ -144,13 +145,13 @@ DepthImage applyDepthNoise(const RenderedView& view, const Intrinsics& k, const 
     for (int v = static_cast<int>(v0); v < static_cast<int>(v1); ++v) {
       for (int u = 0; u < w; ++u) {
         const double z_exact = view.depth(u, v);
-        if (!(z_exact > 0.0)) continue;                                    // 1. no hit
+        if (!(z_exact > 0.0)) continue;  // 1. no hit
         const double theta = view.incidence_rad(u, v);
-        if (!(theta <= p.max_incidence_rad)) continue;                     // 2. grazing
+        if (!(theta <= p.max_incidence_rad)) continue;  // 2. grazing
         const std::uint64_t pixel = static_cast<std::uint64_t>(v) * static_cast<std::uint64_t>(w) + u;
         const PixelRandom rnd(deriveSeed(frame_key, pixel));
 
-        double z = z_exact;                                                // 3. mixed pixels
+        double z = z_exact;  // 3. mixed pixels
         if (p.edges.enabled && p.edges.max_weight > 0.0) {
           const EdgeHit edge = findEdge(view, k, p, u, v);
           if (edge.distance > 0 && rnd.uniform(kEdgeChance) < p.edges.probability) {
@@ -169,11 +170,11 @@ DepthImage applyDepthNoise(const RenderedView& view, const Intrinsics& k, const 
                                std::to_string(m) + " but the table has " + std::to_string(p.materials.size()) +
                                " entries");
           const MaterialNoise& mat = p.materials[static_cast<size_t>(m)];
-          if (rnd.uniform(kDropout) < mat.dropout(theta)) continue;        // 4. dropout
+          if (rnd.uniform(kDropout) < mat.dropout(theta)) continue;  // 4. dropout
           tau = mat.tau(model, z);
         }
 
-        const double sigma = p.gaussian ? model.sigma(z, theta) : 0.0;     // 5. Gaussian
+        const double sigma = p.gaussian ? model.sigma(z, theta) : 0.0;  // 5. Gaussian
         const double s = std::sqrt(sigma * sigma + tau * tau);
         if (p.max_sigma_m > 0.0 && s > p.max_sigma_m) continue;
         if (s > 0.0) z += s * rnd.normal(kNoise);

@@ -2,8 +2,8 @@
 #include <cmath>
 #include <sstream>
 
-#include <nlohmann/json.hpp>
 #include <yaml-cpp/yaml.h>
+#include <nlohmann/json.hpp>
 
 #include "probgrasp/core/error.hpp"
 #include "probgrasp/sensor/depth_noise.hpp"
@@ -91,8 +91,8 @@ DepthNoiseParams loadDepthNoiseParams(const std::string& path, const std::string
   if (!node.IsMap()) throwDataError(path, prefix, "must be a map");
   const Reader r(path, prefix);
   checkKeys(node, r,
-            {"gaussian", "material_noise", "max_incidence_deg", "max_sigma_m", "min_depth_m", "max_depth_m",
-             "quantize", "edge_smearing", "materials"});
+            {"gaussian", "material_noise", "max_incidence_deg", "max_sigma_m", "min_depth_m", "max_depth_m", "quantize",
+             "edge_smearing", "materials"});
 
   DepthNoiseParams p = defaults;
   p.gaussian = r.boolean(node, "gaussian", p.gaussian);

@@ -7,8 +7,8 @@
 #include <emmintrin.h>
 #endif
 
-#include <nlohmann/json.hpp>
 #include <yaml-cpp/yaml.h>
+#include <nlohmann/json.hpp>
 
 #include "probgrasp/core/error.hpp"
 
@@ -72,8 +72,8 @@ void AhnD435Model::sigmaBatch(const double* z_m, const double* theta_rad, size_t
 }
 
 nlohmann::json AhnD435Model::parameters() const {
-  return {{"model", "d435"},      {"source", "Ahn et al. 2019 (thesis eq 41, THESIS-NOTES note 4)"},
-          {"c0_m", p_.c0_m},      {"c1", p_.c1},
+  return {{"model", "d435"},         {"source", "Ahn et al. 2019 (thesis eq 41, THESIS-NOTES note 4)"},
+          {"c0_m", p_.c0_m},         {"c1", p_.c1},
           {"c2_per_m", p_.c2_per_m}, {"angular_coeff_per_m_sqrt", p_.angular_coeff}};
 }
 
@@ -87,7 +87,9 @@ void EnsensoModel::sigmaBatch(const double* z_m, const double* theta_rad, size_t
 
 nlohmann::json EnsensoModel::parameters() const {
   return {{"model", "ensenso"},
-          {"source", "eq 37 with ROBI Ensenso N35 f=1083.097 px, b=0.1011839 m, sigma_d=0.1 px; Ahn angular form in proportion to the head-on sigma at 0.5 m"},
+          {"source",
+           "eq 37 with ROBI Ensenso N35 f=1083.097 px, b=0.1011839 m, sigma_d=0.1 px; Ahn angular form in proportion "
+           "to the head-on sigma at 0.5 m"},
           {"c0_m", p_.c0_m},
           {"c2_per_m", p_.c2_per_m},
           {"angular_coeff_per_m_sqrt", p_.angular_coeff}};
@@ -100,8 +102,8 @@ double NguyenKinectModel::sigma(double z, double theta) const {
 }
 
 nlohmann::json NguyenKinectModel::parameters() const {
-  return {{"model", "kinect"},     {"source", "Nguyen, Izadi, Lovell 2012"}, {"c0_m", p_.c0_m},
-          {"c2_per_m", p_.c2_per_m}, {"z0_m", p_.z0_m},                        {"angular_coeff_m_sqrt", p_.angular_coeff}};
+  return {{"model", "kinect"}, {"source", "Nguyen, Izadi, Lovell 2012"},  {"c0_m", p_.c0_m}, {"c2_per_m", p_.c2_per_m},
+          {"z0_m", p_.z0_m},   {"angular_coeff_m_sqrt", p_.angular_coeff}};
 }
 
 nlohmann::json ConstantModel::parameters() const { return {{"model", "constant"}, {"sigma_m", sigma_m_}}; }

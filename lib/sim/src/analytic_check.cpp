@@ -22,8 +22,8 @@ struct Hit {
 
 // Moller-Trumbore; both faces count (the ray may start inside a thin part).
 std::optional<std::pair<double, Eigen::Vector3d>> intersect(const Eigen::Vector3d& o, const Eigen::Vector3d& d,
-                                                             const Eigen::Vector3d& a, const Eigen::Vector3d& b,
-                                                             const Eigen::Vector3d& c) {
+                                                            const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                                                            const Eigen::Vector3d& c) {
   const Eigen::Vector3d e1 = b - a, e2 = c - a, pv = d.cross(e2);
   const double det = e1.dot(pv);
   if (std::abs(det) < 1e-18) return std::nullopt;

@@ -35,7 +35,7 @@ BulletWorld::BulletWorld(double gravity_m_s2)
       broadphase_(std::make_unique<btDbvtBroadphase>()),
       solver_(std::make_unique<btSequentialImpulseConstraintSolver>()),
       world_(std::make_unique<btDiscreteDynamicsWorld>(dispatcher_.get(), broadphase_.get(), solver_.get(),
-                                                        config_.get())) {
+                                                       config_.get())) {
   world_->setGravity(btVector3(0, 0, static_cast<btScalar>(-gravity_m_s2 * kScale)));
   world_->getSolverInfo().m_numIterations = 50;
 }

@@ -60,50 +60,78 @@ SimConfig loadSimConfig(const std::string& path, const SimConfig& defaults) {
   LoopParams& l = c.loop;
   std::string resolution;
   readSection(root, "loop",
-              {{"resolution", set(resolution)}, {"focal_vga_px", set(l.focal_vga_px)},
-               {"depth_unit_m", set(l.depth_unit_m)}, {"max_render_depth_m", set(l.max_render_depth_m)},
-               {"sensor_rate_hz", set(l.sensor_rate_hz)}, {"policy_rate_hz", set(l.policy_rate_hz)},
-               {"control_rate_hz", set(l.control_rate_hz)}, {"linear_speed_m_s", set(l.linear_speed_m_s)},
-               {"view_candidates", set(l.view_candidates)}, {"max_views", set(l.max_views)},
-               {"p_threshold", set(l.p_threshold)}, {"workspace_size_m", set(l.workspace_size_m)},
-               {"workspace_below_table_m", set(l.workspace_below_table_m)}, {"bbox_margin_m", set(l.bbox_margin_m)},
+              {{"resolution", set(resolution)},
+               {"focal_vga_px", set(l.focal_vga_px)},
+               {"depth_unit_m", set(l.depth_unit_m)},
+               {"max_render_depth_m", set(l.max_render_depth_m)},
+               {"sensor_rate_hz", set(l.sensor_rate_hz)},
+               {"policy_rate_hz", set(l.policy_rate_hz)},
+               {"control_rate_hz", set(l.control_rate_hz)},
+               {"linear_speed_m_s", set(l.linear_speed_m_s)},
+               {"view_candidates", set(l.view_candidates)},
+               {"max_views", set(l.max_views)},
+               {"p_threshold", set(l.p_threshold)},
+               {"workspace_size_m", set(l.workspace_size_m)},
+               {"workspace_below_table_m", set(l.workspace_below_table_m)},
+               {"bbox_margin_m", set(l.bbox_margin_m)},
                {"sensor_noise", set(l.sensor_noise)}},
               path);
   if (!resolution.empty()) {
-    if (resolution == "640x480") l.width_px = 640, l.height_px = 480;
-    else if (resolution == "320x240") l.width_px = 320, l.height_px = 240;
-    else throwDataError(path, "loop.resolution", "expected 640x480 or 320x240, got '" + resolution + "'");
+    if (resolution == "640x480")
+      l.width_px = 640, l.height_px = 480;
+    else if (resolution == "320x240")
+      l.width_px = 320, l.height_px = 240;
+    else
+      throwDataError(path, "loop.resolution", "expected 640x480 or 320x240, got '" + resolution + "'");
   }
   PhysicsParams& p = c.physics;
   readSection(root, "physics",
-              {{"object_friction", set(p.object_friction)}, {"finger_friction", set(p.finger_friction)},
-               {"table_friction", set(p.table_friction)}, {"grip_force_n", set(p.grip_force_n)},
-               {"finger_mass_kg", set(p.finger_mass_kg)}, {"closing_speed_m_s", set(p.closing_speed_m_s)},
-               {"close_time_s", set(p.close_time_s)}, {"pre_grasp_distance_m", set(p.pre_grasp_distance_m)},
-               {"approach_speed_m_s", set(p.approach_speed_m_s)}, {"lift_m", set(p.lift_m)},
-               {"lift_speed_m_s", set(p.lift_speed_m_s)}, {"hold_s", set(p.hold_s)},
-               {"time_step_s", set(p.time_step_s)}, {"gravity_m_s2", set(p.gravity_m_s2)},
+              {{"object_friction", set(p.object_friction)},
+               {"finger_friction", set(p.finger_friction)},
+               {"table_friction", set(p.table_friction)},
+               {"grip_force_n", set(p.grip_force_n)},
+               {"finger_mass_kg", set(p.finger_mass_kg)},
+               {"closing_speed_m_s", set(p.closing_speed_m_s)},
+               {"close_time_s", set(p.close_time_s)},
+               {"pre_grasp_distance_m", set(p.pre_grasp_distance_m)},
+               {"approach_speed_m_s", set(p.approach_speed_m_s)},
+               {"lift_m", set(p.lift_m)},
+               {"lift_speed_m_s", set(p.lift_speed_m_s)},
+               {"hold_s", set(p.hold_s)},
+               {"time_step_s", set(p.time_step_s)},
+               {"gravity_m_s2", set(p.gravity_m_s2)},
                {"settle_time_s", set(p.settle_time_s)}},
               path);
   SceneParams& s = c.scene;
   readSection(root, "scene",
-              {{"table_top_z_m", set(s.table_top_z_m)}, {"table_centre_xy_m", setVec2(s.table_centre_xy_m)},
-               {"table_size_m", setVec2(s.table_size_m)}, {"table_thickness_m", set(s.table_thickness_m)},
+              {{"table_top_z_m", set(s.table_top_z_m)},
+               {"table_centre_xy_m", setVec2(s.table_centre_xy_m)},
+               {"table_size_m", setVec2(s.table_size_m)},
+               {"table_thickness_m", set(s.table_thickness_m)},
                {"region_centre_xy_m", setVec2(s.region_centre_xy_m)},
                {"single_half_extent_m", setVec2(s.single_half_extent_m)},
                {"clutter_half_extent_m", setVec2(s.clutter_half_extent_m)},
-               {"ycb_objects", set(s.ycb_objects)}, {"ycb_root", set(s.ycb_root)},
-               {"clutter_objects", set(s.clutter_objects)}, {"box_side_min_m", set(s.box_side_min_m)},
-               {"box_side_max_m", set(s.box_side_max_m)}, {"radius_min_m", set(s.radius_min_m)},
-               {"radius_max_m", set(s.radius_max_m)}, {"height_min_m", set(s.height_min_m)},
-               {"height_max_m", set(s.height_max_m)}, {"density_kg_m3", set(s.density_kg_m3)},
-               {"clutter_gap_m", set(s.clutter_gap_m)}, {"clutter_max_attempts", set(s.clutter_max_attempts)},
+               {"ycb_objects", set(s.ycb_objects)},
+               {"ycb_root", set(s.ycb_root)},
+               {"clutter_objects", set(s.clutter_objects)},
+               {"box_side_min_m", set(s.box_side_min_m)},
+               {"box_side_max_m", set(s.box_side_max_m)},
+               {"radius_min_m", set(s.radius_min_m)},
+               {"radius_max_m", set(s.radius_max_m)},
+               {"height_min_m", set(s.height_min_m)},
+               {"height_max_m", set(s.height_max_m)},
+               {"density_kg_m3", set(s.density_kg_m3)},
+               {"clutter_gap_m", set(s.clutter_gap_m)},
+               {"clutter_max_attempts", set(s.clutter_max_attempts)},
                {"settle_time_s", set(s.settle_time_s)}},
               path);
   StartView& v = c.start;
   readSection(root, "start_view",
-              {{"theta_deg", set(v.theta_deg)}, {"phi_deg", set(v.phi_deg)}, {"distance_m", set(v.distance_m)},
-               {"theta_jitter_deg", set(v.theta_jitter_deg)}, {"phi_jitter_deg", set(v.phi_jitter_deg)},
+              {{"theta_deg", set(v.theta_deg)},
+               {"phi_deg", set(v.phi_deg)},
+               {"distance_m", set(v.distance_m)},
+               {"theta_jitter_deg", set(v.theta_jitter_deg)},
+               {"phi_jitter_deg", set(v.phi_jitter_deg)},
                {"distance_jitter_m", set(v.distance_jitter_m)}},
               path);
   try {

@@ -48,21 +48,33 @@ Transform offsetY(double y) {
 }  // namespace
 
 void PhysicsParams::validate(const std::string& source) const {
-  for (const auto& [v, name] : std::vector<std::pair<double, std::string>>{
-           {grip_force_n, "grip_force_n"}, {finger_mass_kg, "finger_mass_kg"}, {closing_speed_m_s, "closing_speed_m_s"},
-           {close_time_s, "close_time_s"}, {approach_speed_m_s, "approach_speed_m_s"}, {lift_m, "lift_m"},
-           {lift_speed_m_s, "lift_speed_m_s"}, {time_step_s, "time_step_s"}, {gravity_m_s2, "gravity_m_s2"}})
+  for (const auto& [v, name] : std::vector<std::pair<double, std::string>>{{grip_force_n, "grip_force_n"},
+                                                                           {finger_mass_kg, "finger_mass_kg"},
+                                                                           {closing_speed_m_s, "closing_speed_m_s"},
+                                                                           {close_time_s, "close_time_s"},
+                                                                           {approach_speed_m_s, "approach_speed_m_s"},
+                                                                           {lift_m, "lift_m"},
+                                                                           {lift_speed_m_s, "lift_speed_m_s"},
+                                                                           {time_step_s, "time_step_s"},
+                                                                           {gravity_m_s2, "gravity_m_s2"}})
     requirePositive(v, source, name);
-  for (const auto& [v, name] : std::vector<std::pair<double, std::string>>{
-           {object_friction, "object_friction"}, {finger_friction, "finger_friction"}, {table_friction, "table_friction"},
-           {hold_s, "hold_s"}, {pre_grasp_distance_m, "pre_grasp_distance_m"}, {settle_time_s, "settle_time_s"}})
+  for (const auto& [v, name] :
+       std::vector<std::pair<double, std::string>>{{object_friction, "object_friction"},
+                                                   {finger_friction, "finger_friction"},
+                                                   {table_friction, "table_friction"},
+                                                   {hold_s, "hold_s"},
+                                                   {pre_grasp_distance_m, "pre_grasp_distance_m"},
+                                                   {settle_time_s, "settle_time_s"}})
     if (!(v >= 0) || !std::isfinite(v)) throwUsageError(name, source + ": must be a non-negative number");
 }
 
 nlohmann::json toJson(const ExecutionResult& r) {
-  return {{"success", r.success},       {"reason", r.reason},
-          {"contact_left", r.contact_left}, {"contact_right", r.contact_right},
-          {"target_rise_m", r.target_rise_m}, {"final_opening_m", r.final_opening_m},
+  return {{"success", r.success},
+          {"reason", r.reason},
+          {"contact_left", r.contact_left},
+          {"contact_right", r.contact_right},
+          {"target_rise_m", r.target_rise_m},
+          {"final_opening_m", r.final_opening_m},
           {"simulated_s", r.simulated_s}};
 }
 
@@ -80,8 +92,8 @@ ExecutionResult executeGrasp(const SimScene& scene, const grasp::GripperModel& g
                              double opening_m, const PhysicsParams& p) {
   p.validate("physics");
   if (!(opening_m > 0) || opening_m > gripper.max_opening_m + 1e-12)
-    throwUsageError("opening", "must be in (0, " + std::to_string(gripper.max_opening_m) + "] m, got " +
-                                   std::to_string(opening_m));
+    throwUsageError(
+        "opening", "must be in (0, " + std::to_string(gripper.max_opening_m) + "] m, got " + std::to_string(opening_m));
   if (scene.objects.empty()) throwUsageError("scene", "has no objects");
   ExecutionResult r;
   const double dt = p.time_step_s;
@@ -109,8 +121,8 @@ ExecutionResult executeGrasp(const SimScene& scene, const grasp::GripperModel& g
     frame.linear() = Eigen::AngleAxisd(side * M_PI / 2, Eigen::Vector3d::UnitZ()).toRotationMatrix();
     // The same frame in the finger's body frame, which starts at +-opening/2: the slider's
     // linear position is the finger's half opening.
-    sliders[s] = std::make_unique<btSliderConstraint>(*palm, *fingers[s], detail::toBt(frame), detail::toBt(frame),
-                                                      true);
+    sliders[s] =
+        std::make_unique<btSliderConstraint>(*palm, *fingers[s], detail::toBt(frame), detail::toBt(frame), true);
     btSliderConstraint& c = *sliders[s];
     c.setLowerLinLimit(static_cast<btScalar>(-0.001 * kScale));
     c.setUpperLinLimit(static_cast<btScalar>(gripper.max_opening_m / 2 * kScale));

@@ -94,8 +94,8 @@ nlohmann::json toJson(const TrialResult& r, bool wall_times) {
   j["opening_m"] = r.opening_m;
   j["execution"] = r.execution ? toJson(*r.execution) : nlohmann::json(nullptr);
   j["analytic"] = r.analytic ? toJson(*r.analytic) : nlohmann::json(nullptr);
-  j["analytic_agrees"] = (r.execution && r.analytic) ? nlohmann::json(r.execution->success == r.analytic->ok())
-                                                     : nlohmann::json(nullptr);
+  j["analytic_agrees"] =
+      (r.execution && r.analytic) ? nlohmann::json(r.execution->success == r.analytic->ok()) : nlohmann::json(nullptr);
   if (wall_times) {
     nlohmann::json w;
     w["st_wall_s"] = r.st_wall_s;
@@ -113,7 +113,8 @@ TrialResult runTrial(const SimScene& scene, const Policy& policy, const TrialInp
   const LoopParams& lp = in.loop;
   lp.validate("loop");
   in.physics.validate("physics");
-  if (!in.noise_model || !in.grasp.gripper || !in.grasp.lut) throwUsageError("inputs", "noise model, gripper and LUT are required");
+  if (!in.noise_model || !in.grasp.gripper || !in.grasp.lut)
+    throwUsageError("inputs", "noise model, gripper and LUT are required");
   const auto wall0 = Clock::now();
   TrialResult r;
 
@@ -141,8 +142,8 @@ TrialResult runTrial(const SimScene& scene, const Policy& policy, const TrialInp
   auto candidate = [&](int i) {
     const double phi = phi0 + 2 * M_PI * i / lp.view_candidates;
     return Eigen::Vector3d(cam.centre + cam.radius * Eigen::Vector3d(std::sin(theta0) * std::cos(phi),
-                                                                      std::sin(theta0) * std::sin(phi),
-                                                                      std::cos(theta0)));
+                                                                     std::sin(theta0) * std::sin(phi),
+                                                                     std::cos(theta0)));
   };
   int goal_index = 1;
   Eigen::Vector3d goal = policy.motion == Motion::NextBestView ? cam.T.translation() : candidate(goal_index);
@@ -238,8 +239,8 @@ TrialResult runTrial(const SimScene& scene, const Policy& policy, const TrialInp
   const auto e0 = Clock::now();
   r.opening_m = in.grasp.openingFor(r.grasp->width_m);
   r.execution = executeGrasp(scene, *in.grasp.gripper, r.grasp->T_W_tcp, r.opening_m, in.physics);
-  r.analytic = analyticGraspCheck(scene, *in.grasp.gripper, r.grasp->T_W_tcp, r.opening_m,
-                                  in.physics.fingerContactFriction());
+  r.analytic =
+      analyticGraspCheck(scene, *in.grasp.gripper, r.grasp->T_W_tcp, r.opening_m, in.physics.fingerContactFriction());
   r.execution_wall_s = std::chrono::duration<double>(Clock::now() - e0).count();
   r.outcome = r.execution->success ? "success" : "failure";
   return r;

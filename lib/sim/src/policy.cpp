@@ -15,8 +15,8 @@ Policy parsePolicy(const std::string& name, const std::string& field) {
     p.motion = Motion::Circular;
   } else if (name.rfind("forced-", 0) == 0) {
     const std::string n = name.substr(7);
-    if (n.empty() || n.size() > 4 || !std::all_of(n.begin(), n.end(), [](unsigned char c) { return std::isdigit(c); }) ||
-        std::stoi(n) < 1)
+    if (n.empty() || n.size() > 4 ||
+        !std::all_of(n.begin(), n.end(), [](unsigned char c) { return std::isdigit(c); }) || std::stoi(n) < 1)
       throwUsageError(field, "forced-N needs a whole number of views N >= 1, got '" + name + "'");
     p.motion = Motion::Circular;
     p.forced_views = std::stoi(n);

@@ -5,8 +5,8 @@
 #include <algorithm>
 #include <cmath>
 
-#include <nlohmann/json.hpp>
 #include <urdf_parser/urdf_parser.h>
+#include <nlohmann/json.hpp>
 
 #include "probgrasp/core/error.hpp"
 #include "probgrasp/core/random.hpp"
@@ -242,7 +242,8 @@ SimScene makeSimScene(Setup setup, std::uint64_t seed, const SceneParams& p, con
   const double th = (start.theta_deg + uniform(srng, -1, 1) * start.theta_jitter_deg) * kDeg;
   const double ph = (start.phi_deg + uniform(srng, -1, 1) * start.phi_jitter_deg) * kDeg;
   const double r = start.distance_m + uniform(srng, -1, 1) * start.distance_jitter_m;
-  const Eigen::Vector3d pos = c + r * Eigen::Vector3d(std::sin(th) * std::cos(ph), std::sin(th) * std::sin(ph), std::cos(th));
+  const Eigen::Vector3d pos =
+      c + r * Eigen::Vector3d(std::sin(th) * std::cos(ph), std::sin(th) * std::sin(ph), std::cos(th));
   s.T_W_camera_start = lookAt(pos, c);
   s.start_visible_px = visiblePixels(s);
   if (setup == Setup::Clutter) {

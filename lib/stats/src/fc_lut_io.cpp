@@ -63,8 +63,9 @@ nlohmann::json FcLut::header() const {
   const auto& p = params_;
   return {{"format", "probgrasp-fc-lut"},
           {"version", kVersion},
-          {"what", "P(angle(g, d) <= friction angle) for g ~ N(mu, sigma^2 I), angle(mu, d) = angle axis, "
-                   "|mu|/sigma = ratio axis (thesis eq 102-106)"},
+          {"what",
+           "P(angle(g, d) <= friction angle) for g ~ N(mu, sigma^2 I), angle(mu, d) = angle axis, "
+           "|mu|/sigma = ratio axis (thesis eq 102-106)"},
           {"angle_axis", {{"n", p.n_angle}, {"min_rad", 0.0}, {"max_rad", p.angle_max_rad}}},
           {"ratio_axis", {{"n", p.n_ratio}, {"min", p.ratio_max / p.n_ratio}, {"max", p.ratio_max}}},
           {"trials", p.trials},
@@ -99,8 +100,9 @@ FcLut FcLut::load(const std::filesystem::path& path) {
     throwDataError(src, "magic", "not a probgrasp force-closure table (expected PGFCLUT)");
   const std::uint32_t version = getU32(bytes, 8);
   if (version != kVersion)
-    throwDataError(src, "version", "unsupported version " + std::to_string(version) + " (this build reads " +
-                                       std::to_string(kVersion) + ")");
+    throwDataError(
+        src, "version",
+        "unsupported version " + std::to_string(version) + " (this build reads " + std::to_string(kVersion) + ")");
   const std::uint32_t head_len = getU32(bytes, 12);
   if (head_len > bytes.size() - 16) throwDataError(src, "header", "truncated (file shorter than its header)");
   nlohmann::json h;
@@ -132,8 +134,9 @@ FcLut FcLut::load(const std::filesystem::path& path) {
   const size_t n = static_cast<size_t>(p.n_angle) * p.n_ratio;
   const size_t have = bytes.size() - 16 - head_len;
   if (have != n * 4)
-    throwDataError(src, "data", (have < n * 4 ? "truncated: " : "trailing bytes: ") + std::string("expected ") +
-                                    std::to_string(n * 4) + " value bytes, found " + std::to_string(have));
+    throwDataError(src, "data",
+                   (have < n * 4 ? "truncated: " : "trailing bytes: ") + std::string("expected ") +
+                       std::to_string(n * 4) + " value bytes, found " + std::to_string(have));
   const std::string data = bytes.substr(16 + head_len);
   if (hex64(fnv1a64(data)) != checksum) throwDataError(src, "data", "checksum mismatch (corrupt file)");
   std::vector<float> values(n);

@@ -15,8 +15,8 @@ double contactProbability(const FcLut& lut, const Eigen::Vector3d& mu_g, const E
   // eq 103: sigma_m^2 = the largest variance. Eq 92 gives a diagonal covariance: its
   // largest diagonal entry; a full covariance: its largest eigenvalue.
   double var_m;
-  const bool diagonal = Sigma_g(0, 1) == 0.0 && Sigma_g(0, 2) == 0.0 && Sigma_g(1, 2) == 0.0 &&
-                        Sigma_g(1, 0) == 0.0 && Sigma_g(2, 0) == 0.0 && Sigma_g(2, 1) == 0.0;
+  const bool diagonal = Sigma_g(0, 1) == 0.0 && Sigma_g(0, 2) == 0.0 && Sigma_g(1, 2) == 0.0 && Sigma_g(1, 0) == 0.0 &&
+                        Sigma_g(2, 0) == 0.0 && Sigma_g(2, 1) == 0.0;
   if (diagonal) {
     var_m = Sigma_g.diagonal().maxCoeff();
   } else {

@@ -20,7 +20,7 @@ namespace probgrasp::stats {
 namespace {
 constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
 constexpr size_t kChunkTrials = 1000;  // fixed split: results do not depend on the thread count
-constexpr size_t kLanes = 8;          // cell arrays padded to a multiple of one AVX register of floats
+constexpr size_t kLanes = 8;           // cell arrays padded to a multiple of one AVX register of floats
 
 // Per chunk, over its trials, the cross products of the per-trial totals over k of every
 // cell and the optimal estimator (index nc): a = sum_k |mu|, b = sum_k |mu| sqrt(W),
@@ -36,7 +36,8 @@ void simulate(const MonteCarloParams& p, const sensor::NoiseModel& model, const 
   const int K = p.n_tau, M = p.measurements;
   const size_t nc = static_cast<size_t>(p.n_tau0) * static_cast<size_t>(p.n_v0);
   const size_t npad = (nc + kLanes - 1) / kLanes * kLanes;
-  const size_t per_k = (nc + 1) * 3;  // per cell and for the optimal estimator (last): sums of |mu|, |mu| sqrt(W), sqrt(W)
+  const size_t per_k =
+      (nc + 1) * 3;  // per cell and for the optimal estimator (last): sums of |mu|, |mu| sqrt(W), sqrt(W)
   std::vector<Real> tau0(npad), v0(npad);
   for (size_t c = 0; c < npad; ++c) {
     const size_t cc = c < nc ? c : 0;  // padding lanes repeat cell 0 and are ignored
@@ -68,8 +69,8 @@ void simulate(const MonteCarloParams& p, const sensor::NoiseModel& model, const 
           s2[i] = static_cast<Real>(d.sigma_sq[i]);
           t[i] = static_cast<Real>(d.normal[i] * std::sqrt(d.sigma_sq[i] + tk));
         }
-        detail::fuseSweep(mu.data(), tau.data(), v.data(), W.data(), tau0.data(), v0.data(), npad, t.data(),
-                          s2.data(), M, trace_idx.data(), n_trace, traced ? trace_local.data() : nullptr);
+        detail::fuseSweep(mu.data(), tau.data(), v.data(), W.data(), tau0.data(), v0.data(), npad, t.data(), s2.data(),
+                          M, trace_idx.data(), n_trace, traced ? trace_local.data() : nullptr);
         double* a = acc + k * per_k;
         for (size_t c = 0; c < nc; ++c) {
           const double am = std::abs(static_cast<double>(mu[c])), w = std::sqrt(static_cast<double>(W[c]));
@@ -236,9 +237,9 @@ TrialDraws drawTrial(const MonteCarloParams& p, const sensor::NoiseModel& model,
   TrialDraws d;
   d.sigma_sq.resize(p.measurements);
   d.normal.resize(p.measurements);
-  if (p.draw == DrawMode::PerTrial) {  // a static camera: one depth and angle per trial
+  if (p.draw == DrawMode::PerTrial) {                     // a static camera: one depth and angle per trial
     const double z = uniform(rng, p.z_min_m, p.z_max_m);  // eq 57
-    const double theta = uniform(rng, 0.0, theta_max);      // eq 58
+    const double theta = uniform(rng, 0.0, theta_max);    // eq 58
     const double s = model.sigma(z, theta);
     std::fill(d.sigma_sq.begin(), d.sigma_sq.end(), s * s);
     for (auto& x : d.normal) x = standardNormal(rng);
@@ -298,7 +299,8 @@ MonteCarloResult runMonteCarlo(const MonteCarloParams& p, const sensor::NoiseMod
   std::vector<CellSums> sums_cells;
   for (int l = 0; l < p.n_tau0; ++l)
     for (int m = 0; m < p.n_v0; ++m)
-      sums_cells.push_back(makeCell(l, m, p.tau0Sq(l), p.v0(m), total, static_cast<size_t>(l * p.n_v0 + m), K, per_k, N));
+      sums_cells.push_back(
+          makeCell(l, m, p.tau0Sq(l), p.v0(m), total, static_cast<size_t>(l * p.n_v0 + m), K, per_k, N));
   sums_cells.push_back(makeCell(-1, -1, 0.0, 0.0, total, nc, K, per_k, N));
   for (size_t c = 1; c < nc; ++c) {
     if (sums_cells[c].me < sums_cells[r.argmin_me].me) r.argmin_me = c;
@@ -341,8 +343,8 @@ MonteCarloResult runMonteCarlo(const MonteCarloParams& p, const sensor::NoiseMod
           r.traces[j].second.mu[k] = quartilesPerStep(base, M, 2 * trace_n, trace_n);
           r.traces[j].second.tau_sq[k] = quartilesPerStep(base + trace_n, M, 2 * trace_n, trace_n);
         } else {
-          r.optimal_trace.mu[k] = quartilesPerStep(opt_trace.data() + static_cast<size_t>(k) * M * trace_n, M,
-                                                   trace_n, trace_n);
+          r.optimal_trace.mu[k] =
+              quartilesPerStep(opt_trace.data() + static_cast<size_t>(k) * M * trace_n, M, trace_n, trace_n);
         }
       }
     });

@@ -2,8 +2,8 @@
 #include <cmath>
 #include <set>
 
-#include <nlohmann/json.hpp>
 #include <yaml-cpp/yaml.h>
+#include <nlohmann/json.hpp>
 
 #include "probgrasp/core/error.hpp"
 #include "probgrasp/stats/montecarlo.hpp"
@@ -25,11 +25,9 @@ Precision parsePrecision(const std::string& text, const std::string& field) {
 void applyMonteCarloConfig(const YAML::Node& section, const std::string& source, MonteCarloParams& p) {
   if (!section || section.IsNull()) return;
   if (!section.IsMap()) throwDataError(source, "montecarlo", "must be a map of keys");
-  static const std::set<std::string> known{"z_min_m",   "z_max_m",        "theta_max_deg", "measurements",
-                                           "tau_max_m", "n_tau",          "tau0_sq_max_m2", "n_tau0",
-                                           "v0_max_m4", "n_v0",           "trials",         "draw",
-                                           "precision", "trace_cells",    "trace_trials",
-                                           "sensor"};
+  static const std::set<std::string> known{
+      "z_min_m",   "z_max_m", "theta_max_deg", "measurements", "tau_max_m", "n_tau",       "tau0_sq_max_m2", "n_tau0",
+      "v0_max_m4", "n_v0",    "trials",        "draw",         "precision", "trace_cells", "trace_trials",   "sensor"};
   for (const auto& kv : section) {
     const std::string key = kv.first.as<std::string>();
     if (!known.count(key)) throwDataError(source, "montecarlo." + key, "unknown key");
@@ -96,16 +94,26 @@ nlohmann::json toJson(const MonteCarloParams& p) {
           {"trace_trials", p.trace_trials},
           {"seed", p.seed},
           {"sensor", p.sensor},
-          {"random_numbers", "common: each trial's draws depend on (seed, trial) only and are shared by all cells "
-                             "and all tau scenarios"}};
+          {"random_numbers",
+           "common: each trial's draws depend on (seed, trial) only and are shared by all cells "
+           "and all tau scenarios"}};
 }
 
 namespace {
 nlohmann::json cellJson(const MonteCarloCell& c) {
-  return {{"l", c.l},         {"m", c.m},         {"tau0_sq", c.tau0_sq},      {"v0", c.v0},
-          {"me", c.me},       {"we", c.we},       {"we_over_me", c.we / c.me}, {"me_se", c.me_se},
-          {"we_se", c.we_se}, {"me_diff_se", c.me_diff_se}, {"we_diff_se", c.we_diff_se},
-          {"me_k", c.me_k},   {"we_k", c.we_k}};
+  return {{"l", c.l},
+          {"m", c.m},
+          {"tau0_sq", c.tau0_sq},
+          {"v0", c.v0},
+          {"me", c.me},
+          {"we", c.we},
+          {"we_over_me", c.we / c.me},
+          {"me_se", c.me_se},
+          {"we_se", c.we_se},
+          {"me_diff_se", c.me_diff_se},
+          {"we_diff_se", c.we_diff_se},
+          {"me_k", c.me_k},
+          {"we_k", c.we_k}};
 }
 
 nlohmann::json column(const std::vector<std::array<double, 3>>& q, int which) {
@@ -149,10 +157,22 @@ nlohmann::json toJson(const MonteCarloResult& r) {
     }
     return list;
   };
-  j["argmin"] = {{"me", {{"l", a.l}, {"m", a.m}, {"tau0_sq", a.tau0_sq}, {"v0", a.v0}, {"me", a.me}, {"me_se", a.me_se},
-                         {"within_2se", near(true)}}},
-                 {"we", {{"l", b.l}, {"m", b.m}, {"tau0_sq", b.tau0_sq}, {"v0", b.v0}, {"we", b.we}, {"we_se", b.we_se},
-                         {"within_2se", near(false)}}}};
+  j["argmin"] = {{"me",
+                  {{"l", a.l},
+                   {"m", a.m},
+                   {"tau0_sq", a.tau0_sq},
+                   {"v0", a.v0},
+                   {"me", a.me},
+                   {"me_se", a.me_se},
+                   {"within_2se", near(true)}}},
+                 {"we",
+                  {{"l", b.l},
+                   {"m", b.m},
+                   {"tau0_sq", b.tau0_sq},
+                   {"v0", b.v0},
+                   {"we", b.we},
+                   {"we_se", b.we_se},
+                   {"within_2se", near(false)}}}};
   nlohmann::json row = nlohmann::json::array();
   for (int l = 0; l < p.n_tau0; ++l) {
     const auto& c = r.cell(l, 0);

@@ -47,8 +47,8 @@ inline void sweep(Real* __restrict mu, Real* __restrict tau, Real* __restrict v,
 #endif
 
 PROBGRASP_CLONES
-void fuseSweep(float* mu, float* tau, float* v, float* W, const float* tau0, const float* v0, size_t n,
-               const float* t, const float* s2, int M, const int* trace_idx, int n_trace, float* trace_out) {
+void fuseSweep(float* mu, float* tau, float* v, float* W, const float* tau0, const float* v0, size_t n, const float* t,
+               const float* s2, int M, const int* trace_idx, int n_trace, float* trace_out) {
   sweep(mu, tau, v, W, tau0, v0, n, t, s2, M, trace_idx, n_trace, trace_out);
 }
 

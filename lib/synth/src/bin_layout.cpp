@@ -37,7 +37,8 @@ std::vector<Transform> dropPoses(const std::vector<detail::Part>& parts, Rng& rn
   for (size_t i = 0; i < parts.size(); ++i) {
     const int layer = static_cast<int>(i) / (nx * ny), c = static_cast<int>(i) % (nx * ny);
     const int cx = c % nx, cy = c / nx;
-    const double slack_x = std::max(0.0, 0.5 * gx - parts[i].radius_m), slack_y = std::max(0.0, 0.5 * gy - parts[i].radius_m);
+    const double slack_x = std::max(0.0, 0.5 * gx - parts[i].radius_m),
+                 slack_y = std::max(0.0, 0.5 * gy - parts[i].radius_m);
     Transform T = Transform::Identity();
     T.linear() = randomRotation(rng).toRotationMatrix();
     T.translation() = Eigen::Vector3d(-ix + (cx + 0.5) * gx + uniform(rng, -slack_x, slack_x),
@@ -64,13 +65,15 @@ BinLayout makeBinLayout(const BinSceneParams& p) {
   p.validate("synth:bin parameters");
   BinLayout layout;
   const double ix = 0.5 * p.bin_outer_m.x() - p.bin_wall_m, iy = 0.5 * p.bin_outer_m.y() - p.bin_wall_m;
-  layout.bin_inner = Eigen::AlignedBox3d(Eigen::Vector3d(-ix, -iy, p.bin_wall_m), Eigen::Vector3d(ix, iy, p.bin_outer_m.z()));
+  layout.bin_inner =
+      Eigen::AlignedBox3d(Eigen::Vector3d(-ix, -iy, p.bin_wall_m), Eigen::Vector3d(ix, iy, p.bin_outer_m.z()));
   layout.look_at = Eigen::Vector3d(0, 0, p.bin_wall_m + p.look_at_height_m);
 
   const std::string fill = toString(p.fill);
   Rng rng = makeRng(p.seed, kLayoutStream + (p.fill == Fill::Full ? 0 : 1));
   std::vector<detail::Part> parts;
-  for (int i = 0; i < p.partCount(); ++i) parts.push_back(detail::makeRandomPart(rng, p.part_min_size_m, p.part_max_size_m));
+  for (int i = 0; i < p.partCount(); ++i)
+    parts.push_back(detail::makeRandomPart(rng, p.part_min_size_m, p.part_max_size_m));
   std::vector<const TriangleMesh*> meshes;
   for (const auto& part : parts) meshes.push_back(&part.mesh);
   layout.dropped = static_cast<int>(parts.size());

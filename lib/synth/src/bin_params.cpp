@@ -6,13 +6,13 @@
 #include <sstream>
 
 #include <fmt/format.h>
-#include <nlohmann/json.hpp>
 #include <yaml-cpp/yaml.h>
+#include <nlohmann/json.hpp>
 
 #include "probgrasp/core/error.hpp"
 #include "probgrasp/sensor/noise_model.hpp"
-#include "yaml_reader.hpp"
 #include "probgrasp/synth/bin_scene.hpp"
+#include "yaml_reader.hpp"
 
 namespace probgrasp::synth {
 namespace {
@@ -34,9 +34,12 @@ sensor::MaterialNoise makeMaterial(const char* name, double tau_rel, double drop
 std::string toString(Fill f) { return f == Fill::Full ? "full" : "low"; }
 std::string toString(MaterialClass m) {
   switch (m) {
-    case MaterialClass::Matte: return "matte";
-    case MaterialClass::Glossy: return "glossy";
-    case MaterialClass::Chrome: return "chrome";
+    case MaterialClass::Matte:
+      return "matte";
+    case MaterialClass::Glossy:
+      return "glossy";
+    case MaterialClass::Chrome:
+      return "chrome";
   }
   return "?";
 }
@@ -104,7 +107,8 @@ void BinSceneParams::validate(const std::string& source) const {
   if (!(elevation_min_deg >= 0 && elevation_min_deg <= elevation_max_deg && elevation_max_deg <= 90))
     throwDataError(source, "cameras.elevation_min_deg", "need 0 <= min <= max <= 90");
   positive("cameras.distance_min_m", distance_min_m);
-  if (!(distance_max_m >= distance_min_m)) throwDataError(source, "cameras.distance_max_m", "must be >= distance_min_m");
+  if (!(distance_max_m >= distance_min_m))
+    throwDataError(source, "cameras.distance_max_m", "must be >= distance_min_m");
   if (!std::isfinite(look_at_height_m)) throwDataError(source, "cameras.look_at_height_m", "must be finite");
   positive("camera.focal_full_px", focal_full_px);
   positive("camera.depth_unit_m", depth_unit_m);
@@ -117,29 +121,29 @@ void BinSceneParams::validate(const std::string& source) const {
 }
 
 nlohmann::json toJson(const BinSceneParams& p) {
-  nlohmann::json j = {{"fill", toString(p.fill)},
-          {"material", toString(p.material)},
-          {"seed", p.seed},
-          {"views", p.viewCount()},
-          {"sensor", p.sensor},
-          {"resolution", p.full_resolution ? "full" : "half"},
-          {"settle", toString(p.settle)},
-          {"bin", {{"outer_m", {p.bin_outer_m.x(), p.bin_outer_m.y(), p.bin_outer_m.z()}}, {"wall_m", p.bin_wall_m}}},
-          {"parts",
-           {{"count", p.partCount()}, {"min_size_m", p.part_min_size_m}, {"max_size_m", p.part_max_size_m}}},
-          {"settling",
-           {{"time_s", p.settle_time_s},
-            {"time_step_s", p.time_step_s},
-            {"friction", p.friction},
-            {"restitution", p.restitution}}},
-          {"cameras",
-           {{"elevation_min_deg", p.elevation_min_deg},
-            {"elevation_max_deg", p.elevation_max_deg},
-            {"distance_min_m", p.distance_min_m},
-            {"distance_max_m", p.distance_max_m},
-            {"look_at_height_m", p.look_at_height_m}}},
-          {"camera", toJson(p.intrinsics())},
-          {"noise", sensor::toJson(p.noise)}};
+  nlohmann::json j = {
+      {"fill", toString(p.fill)},
+      {"material", toString(p.material)},
+      {"seed", p.seed},
+      {"views", p.viewCount()},
+      {"sensor", p.sensor},
+      {"resolution", p.full_resolution ? "full" : "half"},
+      {"settle", toString(p.settle)},
+      {"bin", {{"outer_m", {p.bin_outer_m.x(), p.bin_outer_m.y(), p.bin_outer_m.z()}}, {"wall_m", p.bin_wall_m}}},
+      {"parts", {{"count", p.partCount()}, {"min_size_m", p.part_min_size_m}, {"max_size_m", p.part_max_size_m}}},
+      {"settling",
+       {{"time_s", p.settle_time_s},
+        {"time_step_s", p.time_step_s},
+        {"friction", p.friction},
+        {"restitution", p.restitution}}},
+      {"cameras",
+       {{"elevation_min_deg", p.elevation_min_deg},
+        {"elevation_max_deg", p.elevation_max_deg},
+        {"distance_min_m", p.distance_min_m},
+        {"distance_max_m", p.distance_max_m},
+        {"look_at_height_m", p.look_at_height_m}}},
+      {"camera", toJson(p.intrinsics())},
+      {"noise", sensor::toJson(p.noise)}};
   // Only when set, so that the parameters of existing scenes keep their bytes.
   if (p.pose_error_mm > 0 || p.pose_error_deg > 0)
     j["pose_error"] = {{"translation_mm", p.pose_error_mm},
@@ -189,8 +193,9 @@ BinSceneParams loadBinSceneParams(const std::string& path, const BinSceneParams&
     p.restitution = r.number(s, "settling", "restitution", p.restitution);
   }
   if (const YAML::Node s = root["cameras"]) {
-    r.allow(s, "cameras", {"views_full", "views_low", "elevation_min_deg", "elevation_max_deg", "distance_min_m",
-                           "distance_max_m", "look_at_height_m"});
+    r.allow(s, "cameras",
+            {"views_full", "views_low", "elevation_min_deg", "elevation_max_deg", "distance_min_m", "distance_max_m",
+             "look_at_height_m"});
     p.views_full = r.integer(s, "cameras", "views_full", p.views_full);
     p.views_low = r.integer(s, "cameras", "views_low", p.views_low);
     p.elevation_min_deg = r.number(s, "cameras", "elevation_min_deg", p.elevation_min_deg);
@@ -218,15 +223,22 @@ BinSceneParams binParamsFromSpec(const io::DatasetSpec& spec) {
   if (spec.has("config")) p = loadBinSceneParams(spec.get("config"));
 
   const std::string fill = spec.get("fill", "full");
-  if (fill == "full") p.fill = Fill::Full;
-  else if (fill == "low") p.fill = Fill::Low;
-  else throw UsageError(where + ": fill: '" + fill + "' (expected full|low)");
+  if (fill == "full")
+    p.fill = Fill::Full;
+  else if (fill == "low")
+    p.fill = Fill::Low;
+  else
+    throw UsageError(where + ": fill: '" + fill + "' (expected full|low)");
 
   const std::string material = spec.get("material", "matte");
-  if (material == "matte") p.material = MaterialClass::Matte;
-  else if (material == "glossy") p.material = MaterialClass::Glossy;
-  else if (material == "chrome") p.material = MaterialClass::Chrome;
-  else throw UsageError(where + ": material: '" + material + "' (expected matte|glossy|chrome)");
+  if (material == "matte")
+    p.material = MaterialClass::Matte;
+  else if (material == "glossy")
+    p.material = MaterialClass::Glossy;
+  else if (material == "chrome")
+    p.material = MaterialClass::Chrome;
+  else
+    throw UsageError(where + ": material: '" + material + "' (expected matte|glossy|chrome)");
 
   const int seed = spec.getInt("seed", 1);
   if (seed < 0) throw UsageError(where + ": seed: must be >= 0");
@@ -240,19 +252,27 @@ BinSceneParams binParamsFromSpec(const io::DatasetSpec& spec) {
   (void)sensor::makeNoiseModel(p.sensor);  // UsageError for an unknown name
 
   const std::string res = spec.get("resolution", "half");
-  if (res == "half") p.full_resolution = false;
-  else if (res == "full") p.full_resolution = true;
-  else throw UsageError(where + ": resolution: '" + res + "' (expected half|full)");
+  if (res == "half")
+    p.full_resolution = false;
+  else if (res == "full")
+    p.full_resolution = true;
+  else
+    throw UsageError(where + ": resolution: '" + res + "' (expected half|full)");
 
   const std::string settle = spec.get("settle", "bullet");
-  if (settle == "bullet") p.settle = SettleMethod::Bullet;
-  else if (settle == "reject") p.settle = SettleMethod::Reject;
-  else throw UsageError(where + ": settle: '" + settle + "' (expected bullet|reject)");
+  if (settle == "bullet")
+    p.settle = SettleMethod::Bullet;
+  else if (settle == "reject")
+    p.settle = SettleMethod::Reject;
+  else
+    throw UsageError(where + ": settle: '" + settle + "' (expected bullet|reject)");
 
   const double err_mm = spec.getDouble("pose_error_mm", 0.0);
-  if (!(err_mm >= 0) || !(err_mm <= 1000)) throw UsageError(where + ": pose_error_mm: must lie in [0, 1000] (millimetres)");
+  if (!(err_mm >= 0) || !(err_mm <= 1000))
+    throw UsageError(where + ": pose_error_mm: must lie in [0, 1000] (millimetres)");
   const double err_deg = spec.getDouble("pose_error_deg", 0.0);
-  if (!(err_deg >= 0) || !(err_deg <= 180)) throw UsageError(where + ": pose_error_deg: must lie in [0, 180] (degrees)");
+  if (!(err_deg >= 0) || !(err_deg <= 180))
+    throw UsageError(where + ": pose_error_deg: must lie in [0, 180] (degrees)");
   p.pose_error_mm = err_mm;
   p.pose_error_deg = err_deg;
 

@@ -11,7 +11,7 @@
 
 namespace probgrasp::synth {
 namespace {
-constexpr std::uint64_t kNoiseStream = 0x6E6F697365ULL;  // "noise"
+constexpr std::uint64_t kNoiseStream = 0x6E6F697365ULL;    // "noise"
 constexpr std::uint64_t kPoseDriftStream = 0x706F7365ULL;  // "pose"
 }  // namespace
 

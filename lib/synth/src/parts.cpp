@@ -44,8 +44,8 @@ Part makeRandomPart(Rng& rng, double min_size, double max_size) {
     // Rods (height s) or discs (diameter s).
     const bool rod = uniform01(rng) < 0.5;
     const double f = uniform(rng, 0.3, 1.0);
-    part.mesh = rod ? geometry::makeCylinder(0.25 * s * f + 0.25 * s * 0.3, s, 32)
-                    : geometry::makeCylinder(0.5 * s, s * f, 32);
+    part.mesh =
+        rod ? geometry::makeCylinder(0.25 * s * f + 0.25 * s * 0.3, s, 32) : geometry::makeCylinder(0.5 * s, s * f, 32);
   } else {
     part.mesh = geometry::makeBox(Eigen::Vector3d(s, s * uniform(rng, 0.35, 1.0), s * uniform(rng, 0.2, 0.7)));
   }

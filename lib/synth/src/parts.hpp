@@ -8,9 +8,9 @@
 namespace probgrasp::synth::detail {
 
 struct Part {
-  std::string type;       ///< gear | hex_screw | superquadric | cylinder | box
-  TriangleMesh mesh;      ///< object frame, metres
-  double radius_m = 0;    ///< bounding-sphere radius about the frame origin
+  std::string type;     ///< gear | hex_screw | superquadric | cylinder | box
+  TriangleMesh mesh;    ///< object frame, metres
+  double radius_m = 0;  ///< bounding-sphere radius about the frame origin
 };
 
 /// One part; the type is drawn uniformly from the five kinds.

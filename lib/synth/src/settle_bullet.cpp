@@ -22,10 +22,13 @@ bool bulletAvailable() { return true; }
 
 namespace {
 
-constexpr double kScale = 20.0;        // Bullet units per metre
-constexpr double kMarginM = 0.0002;    // collision margin [m]
+constexpr double kScale = 20.0;      // Bullet units per metre
+constexpr double kMarginM = 0.0002;  // collision margin [m]
 
-btVector3 toBt(const Eigen::Vector3d& v) { return btVector3(static_cast<btScalar>(v.x() * kScale), static_cast<btScalar>(v.y() * kScale), static_cast<btScalar>(v.z() * kScale)); }
+btVector3 toBt(const Eigen::Vector3d& v) {
+  return btVector3(static_cast<btScalar>(v.x() * kScale), static_cast<btScalar>(v.y() * kScale),
+                   static_cast<btScalar>(v.z() * kScale));
+}
 
 struct World {
   btDefaultCollisionConfiguration config;
@@ -41,11 +44,13 @@ struct World {
     for (auto& b : bodies) world.removeRigidBody(b.get());
   }
 
-  btRigidBody* add(std::unique_ptr<btCollisionShape> shape, double mass, const btTransform& pose, const BinSceneParams& p) {
+  btRigidBody* add(std::unique_ptr<btCollisionShape> shape, double mass, const btTransform& pose,
+                   const BinSceneParams& p) {
     btVector3 inertia(0, 0, 0);
     if (mass > 0) shape->calculateLocalInertia(static_cast<btScalar>(mass), inertia);
     states.push_back(std::make_unique<btDefaultMotionState>(pose));
-    btRigidBody::btRigidBodyConstructionInfo info(static_cast<btScalar>(mass), states.back().get(), shape.get(), inertia);
+    btRigidBody::btRigidBodyConstructionInfo info(static_cast<btScalar>(mass), states.back().get(), shape.get(),
+                                                  inertia);
     info.m_friction = static_cast<btScalar>(p.friction);
     info.m_restitution = static_cast<btScalar>(p.restitution);
     info.m_linearDamping = 0.05f;
@@ -107,7 +112,8 @@ std::vector<Transform> settleWithBullet(const std::vector<const TriangleMesh*>& 
     const Eigen::Quaterniond q(start[i].linear());
     btTransform t;
     t.setOrigin(toBt(start[i].translation()));
-    t.setRotation(btQuaternion(static_cast<btScalar>(q.x()), static_cast<btScalar>(q.y()), static_cast<btScalar>(q.z()), static_cast<btScalar>(q.w())));
+    t.setRotation(btQuaternion(static_cast<btScalar>(q.x()), static_cast<btScalar>(q.y()), static_cast<btScalar>(q.z()),
+                               static_cast<btScalar>(q.w())));
     const double radius = meshes[i]->bounds().sizes().minCoeff() * 0.5 * kScale;
     btRigidBody* body = w.add(std::move(shape), mass, t, p);
     body->setCcdMotionThreshold(static_cast<btScalar>(radius));
@@ -127,8 +133,8 @@ std::vector<Transform> settleWithBullet(const std::vector<const TriangleMesh*>& 
     w.world.stepSimulation(dt, 1, dt);
     bool resting = true;
     for (const btRigidBody* b : parts)
-      resting = resting && (!b->isActive() || (b->getLinearVelocity().length() < v_rest &&
-                                               b->getAngularVelocity().length() < w_rest));
+      resting = resting && (!b->isActive() ||
+                            (b->getLinearVelocity().length() < v_rest && b->getAngularVelocity().length() < w_rest));
     at_rest = resting ? at_rest + 1 : 0;
   }
   spdlog::debug("synth: Bullet settled {} parts in {} steps of {} s", parts.size(), s, p.time_step_s);

@@ -12,8 +12,8 @@
 #include <unistd.h>
 
 #include <fmt/format.h>
-#include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
+#include <nlohmann/json.hpp>
 
 #include "probgrasp/core/atomic_file.hpp"
 #include "probgrasp/core/error.hpp"
@@ -30,7 +30,7 @@ namespace probgrasp::synth {
 namespace {
 
 // Bump when the generator's output changes, so stale cache entries are not reused.
-constexpr int kGeneratorVersion = 2;  // 2: Ensenso angular coefficient 0.002079
+constexpr int kGeneratorVersion = 2;          // 2: Ensenso angular coefficient 0.002079
 constexpr int kTabletopGeneratorVersion = 1;  // synth:tabletop, its own cache names (tabletop_...)
 
 std::uint64_t hashText(const std::string& s) {
@@ -82,7 +82,8 @@ class FileLock {
 // Delegates to the ROBI reader but reports itself as the synth spec it was opened from.
 class SynthSequence : public Sequence {
  public:
-  SynthSequence(std::unique_ptr<Sequence> inner, SequenceMetadata meta) : inner_(std::move(inner)), meta_(std::move(meta)) {}
+  SynthSequence(std::unique_ptr<Sequence> inner, SequenceMetadata meta)
+      : inner_(std::move(inner)), meta_(std::move(meta)) {}
   const SequenceMetadata& metadata() const override { return meta_; }
   const Intrinsics& intrinsics() const override { return inner_->intrinsics(); }
   size_t size() const override { return inner_->size(); }
@@ -174,8 +175,8 @@ std::string cacheEntryName(const io::DatasetSpec& spec) {
   requireBin(spec);
   const BinSceneParams p = binParamsFromSpec(spec);
   const std::string config = spec.has("config") ? readFile(spec.get("config")) : "";
-  const std::string key = canonicalBinSpec(p, spec.has("config") ? "file" : "") + "#v" +
-                          std::to_string(kGeneratorVersion) + "#" + config;
+  const std::string key =
+      canonicalBinSpec(p, spec.has("config") ? "file" : "") + "#v" + std::to_string(kGeneratorVersion) + "#" + config;
   return fmt::format("bin_{}_{}_s{}_{}_{}_{}_n{}_{:016x}", toString(p.fill), toString(p.material), p.seed, p.sensor,
                      p.full_resolution ? "full" : "half", toString(p.settle), p.viewCount(), hashText(key));
 }
@@ -185,9 +186,10 @@ CachedScene ensureCachedBinScene(const io::DatasetSpec& spec) {
   const BinSceneParams p = binParamsFromSpec(spec);
   CachedScene c;
   c.root = cacheRoot() / cacheEntryName(spec);
-  c.scene_path = c.root / (std::string(1, static_cast<char>(std::toupper(toString(p.material)[0]))) +
-                           toString(p.material).substr(1)) /
-                 ("Scene_" + std::to_string(p.fill == Fill::Full ? 1 : 2));
+  c.scene_path =
+      c.root /
+      (std::string(1, static_cast<char>(std::toupper(toString(p.material)[0]))) + toString(p.material).substr(1)) /
+      ("Scene_" + std::to_string(p.fill == Fill::Full ? 1 : 2));
   c.sensor_folder = sensorFolder(p.sensor);
   fillCacheEntry(c, canonicalBinSpec(p), [&](const fs::path& staging) {
     const io::RobiSceneData data = generateBinScene(p);
@@ -355,10 +357,11 @@ nlohmann::json writeSynthDataset(const io::DatasetSpec& spec_in, const fs::path&
   }
   requireBin(spec);
   (void)binParamsFromSpec(spec);  // validates all keys before anything is written
-  const std::vector<std::string> fills = spec.has("fill") ? std::vector<std::string>{spec.get("fill")}
-                                                          : std::vector<std::string>{"full", "low"};
-  const std::vector<std::string> materials = spec.has("material") ? std::vector<std::string>{spec.get("material")}
-                                                                  : std::vector<std::string>{"matte", "glossy", "chrome"};
+  const std::vector<std::string> fills =
+      spec.has("fill") ? std::vector<std::string>{spec.get("fill")} : std::vector<std::string>{"full", "low"};
+  const std::vector<std::string> materials = spec.has("material")
+                                                 ? std::vector<std::string>{spec.get("material")}
+                                                 : std::vector<std::string>{"matte", "glossy", "chrome"};
   AtomicDirectory dir(out, overwrite);
   nlohmann::json scenes = nlohmann::json::array();
   nlohmann::json scenes_file = nlohmann::json::array();  // without absolute paths: same bytes anywhere
@@ -385,15 +388,18 @@ nlohmann::json writeSynthDataset(const io::DatasetSpec& spec_in, const fs::path&
   parameters.erase("fill");
   parameters.erase("material");
   parameters["spec"] = spec.canonical();
-  writeFileAtomically(dir.staging() / "synth.json",
-                      nlohmann::json({{"generator", "probgrasp synth:bin"},
-                                      {"generator_version", kGeneratorVersion},
-                                      {"scenes", scenes_file},
-                                      {"parameters", parameters}})
-                              .dump(2) +
-                          "\n");
+  writeFileAtomically(dir.staging() / "synth.json", nlohmann::json({{"generator", "probgrasp synth:bin"},
+                                                                    {"generator_version", kGeneratorVersion},
+                                                                    {"scenes", scenes_file},
+                                                                    {"parameters", parameters}})
+                                                            .dump(2) +
+                                                        "\n");
   dir.commit();
-  return {{"dataset", "synth:bin"}, {"scenes", scenes}, {"frames", frames}, {"objects", objects}, {"parameters", parameters}};
+  return {{"dataset", "synth:bin"},
+          {"scenes", scenes},
+          {"frames", frames},
+          {"objects", objects},
+          {"parameters", parameters}};
 }
 
 std::vector<std::string> standardBinScenes() {

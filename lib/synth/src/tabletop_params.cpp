@@ -5,8 +5,8 @@
 #include <sstream>
 
 #include <fmt/format.h>
-#include <nlohmann/json.hpp>
 #include <yaml-cpp/yaml.h>
+#include <nlohmann/json.hpp>
 
 #include "probgrasp/core/error.hpp"
 #include "probgrasp/sensor/noise_model.hpp"
@@ -73,7 +73,8 @@ void TabletopParams::validate(const std::string& source) const {
   positive("table.size_y_m", table_size_m.y());
   positive("table.thickness_m", table_thickness_m);
   if (!std::isfinite(table_top_z_m)) throwDataError(source, "table.top_z_m", "must be finite");
-  if (!target_xy_m.allFinite() || !table_centre_xy_m.allFinite()) throwDataError(source, "target.x_m", "must be finite");
+  if (!target_xy_m.allFinite() || !table_centre_xy_m.allFinite())
+    throwDataError(source, "target.x_m", "must be finite");
   if ((((target_xy_m - table_centre_xy_m).cwiseAbs() - 0.5 * table_size_m).array() > 0).any())
     throwDataError(source, "target.x_m", "the target must stand on the table");
   positive("shapes.box_size_x_m", box_size_m.x());
@@ -88,15 +89,18 @@ void TabletopParams::validate(const std::string& source) const {
   positive("shapes.superquadric_e1", superquadric_e1);
   positive("shapes.superquadric_e2", superquadric_e2);
   positive("distractors.scale_min", distractor_scale_min);
-  if (!(distractor_scale_max >= distractor_scale_min)) throwDataError(source, "distractors.scale_max", "must be >= scale_min");
+  if (!(distractor_scale_max >= distractor_scale_min))
+    throwDataError(source, "distractors.scale_max", "must be >= scale_min");
   if (!(distractor_gap_m >= 0)) throwDataError(source, "distractors.gap_m", "must be >= 0");
   positive("distractors.ring_m", distractor_ring_m);
   if (views < 1 || views > 1000) throwDataError(source, "cameras.views", "must lie in [1, 1000]");
   if (objects < 1 || objects > 20) throwDataError(source, "objects", "must lie in [1, 20]");
   if (!(theta_min_deg >= 0 && theta_min_deg <= theta_max_deg && theta_max_deg < 90))
-    throwDataError(source, "cameras.theta_min_deg", "need 0 <= theta_min <= theta_max < 90 (polar angle from the vertical)");
+    throwDataError(source, "cameras.theta_min_deg",
+                   "need 0 <= theta_min <= theta_max < 90 (polar angle from the vertical)");
   positive("cameras.distance_min_m", distance_min_m);
-  if (!(distance_max_m >= distance_min_m)) throwDataError(source, "cameras.distance_max_m", "must be >= distance_min_m");
+  if (!(distance_max_m >= distance_min_m))
+    throwDataError(source, "cameras.distance_max_m", "must be >= distance_min_m");
   positive("cameras.frame_period_s", frame_period_s);
   if (frames_per_view < 1 || frames_per_view > 300)
     throwDataError(source, "cameras.frames_per_view", "must lie in [1, 300]");
@@ -182,9 +186,10 @@ TabletopParams loadTabletopParams(const std::string& path, const TabletopParams&
     p.target_xy_m.y() = r.number(s, "target", "y_m", p.target_xy_m.y());
   }
   if (const YAML::Node s = root["shapes"]) {
-    r.allow(s, "shapes", {"box_size_x_m", "box_size_y_m", "box_size_z_m", "cylinder_radius_m", "cylinder_height_m",
-                          "sphere_radius_m", "superquadric_half_x_m", "superquadric_half_y_m", "superquadric_half_z_m",
-                          "superquadric_e1", "superquadric_e2"});
+    r.allow(s, "shapes",
+            {"box_size_x_m", "box_size_y_m", "box_size_z_m", "cylinder_radius_m", "cylinder_height_m",
+             "sphere_radius_m", "superquadric_half_x_m", "superquadric_half_y_m", "superquadric_half_z_m",
+             "superquadric_e1", "superquadric_e2"});
     p.box_size_m.x() = r.number(s, "shapes", "box_size_x_m", p.box_size_m.x());
     p.box_size_m.y() = r.number(s, "shapes", "box_size_y_m", p.box_size_m.y());
     p.box_size_m.z() = r.number(s, "shapes", "box_size_z_m", p.box_size_m.z());
@@ -205,8 +210,9 @@ TabletopParams loadTabletopParams(const std::string& path, const TabletopParams&
     p.distractor_ring_m = r.number(s, "distractors", "ring_m", p.distractor_ring_m);
   }
   if (const YAML::Node s = root["cameras"]) {
-    r.allow(s, "cameras", {"views", "theta_min_deg", "theta_max_deg", "distance_min_m", "distance_max_m", "frame_period_s",
-                           "frames_per_view", "sensor_rate_hz"});
+    r.allow(s, "cameras",
+            {"views", "theta_min_deg", "theta_max_deg", "distance_min_m", "distance_max_m", "frame_period_s",
+             "frames_per_view", "sensor_rate_hz"});
     p.views = r.integer(s, "cameras", "views", p.views);
     p.theta_min_deg = r.number(s, "cameras", "theta_min_deg", p.theta_min_deg);
     p.theta_max_deg = r.number(s, "cameras", "theta_max_deg", p.theta_max_deg);
@@ -257,7 +263,8 @@ TabletopParams tabletopParamsFromSpec(const io::DatasetSpec& spec) {
   if (static_cast<long>(p.views) * p.frames_per_view > 3000)
     throw UsageError(where + ": frames_per_view: views x frames_per_view must not exceed 3000 frames");
   p.objects = spec.getInt("objects", p.objects);
-  if (p.objects < 1 || p.objects > 20) throw UsageError(where + ": objects: must lie in [1, 20] (target + distractors)");
+  if (p.objects < 1 || p.objects > 20)
+    throw UsageError(where + ": objects: must lie in [1, 20] (target + distractors)");
   p.sensor = spec.get("sensor", p.sensor);
   if (p.sensor == "realsense") p.sensor = "d435";
   (void)sensor::makeNoiseModel(p.sensor);  // UsageError for an unknown name

@@ -16,7 +16,7 @@
 namespace probgrasp::synth {
 namespace {
 constexpr double kPi = 3.14159265358979323846;
-constexpr std::uint64_t kCameraStream = 0x63616D746162ULL;  // "camtab"
+constexpr std::uint64_t kCameraStream = 0x63616D746162ULL;   // "camtab"
 constexpr std::uint64_t kNoiseStream = 0x6E6F6973746162ULL;  // "noistab"
 }  // namespace
 

@@ -155,7 +155,8 @@ std::vector<YcbObjectInfo> listYcbObjects(const fs::path& root) {
     o.visual_mesh = fs::is_regular_file(e.path() / kVisualMesh, ec);
     o.mesh_path = e.path() / (o.visual_mesh ? kVisualMesh : kCollisionMesh);
     const auto& inertial = model->getRoot()->inertial;
-    if (!inertial || !(inertial->mass > 0)) throwDataError(urdf_path.string(), "inertial.mass", "missing or not positive [kg]");
+    if (!inertial || !(inertial->mass > 0))
+      throwDataError(urdf_path.string(), "inertial.mass", "missing or not positive [kg]");
     o.mass_kg = inertial->mass;
     out.push_back(o);
   }

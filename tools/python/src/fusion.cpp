@@ -86,7 +86,8 @@ Transform poseArg(const py::handle& T, const std::string& field) {
 
 /// Frames given as a list of Frame objects or (depth [m] HxW, T_W_C 4x4) pairs.
 std::unique_ptr<Sequence> framesSequence(const py::sequence& frames, const py::object& intrinsics) {
-  if (intrinsics.is_none()) throwUsageError("intrinsics", "fusing a list of frames needs intrinsics= (dict or Dataset.intrinsics)");
+  if (intrinsics.is_none())
+    throwUsageError("intrinsics", "fusing a list of frames needs intrinsics= (dict or Dataset.intrinsics)");
   const Intrinsics k = intrinsicsFromJson(toJsonValue(intrinsics), "intrinsics");
   std::vector<DepthFrame> list;
   for (size_t i = 0; i < frames.size(); ++i) {
@@ -147,7 +148,8 @@ std::shared_ptr<PyVolume> fuse(const py::object& source, const std::string& vari
   o.memory_limit_gb = memory_limit_gb;
   o.sensor = sensor;
   o.refine_poses = refine_poses;
-  if (py::isinstance<py::str>(bounds)) o.bounds = bounds.cast<std::string>();
+  if (py::isinstance<py::str>(bounds))
+    o.bounds = bounds.cast<std::string>();
   else if (!bounds.is_none()) {
     const Eigen::VectorXd b = numpyToVector(bounds, "--bounds", 6);
     o.bounds = joinNumbers(std::vector<double>(b.data(), b.data() + 6));
@@ -172,8 +174,8 @@ std::shared_ptr<PyVolume> fuse(const py::object& source, const std::string& vari
   v->info["dataset"] = dataset ? spec.canonical() : "python:frames";
   v->info["bounds_source"] = bounds_source.empty() ? "auto" : bounds_source;
   v->info["noise_model"] = {{"name", noise->name()}, {"parameters", noise->parameters()}};
-  v->info["frames"] = {{"first", first}, {"last", std::min(last, seq.size())}, {"fused", r.frames_fused},
-                       {"sequence_size", seq.size()}};
+  v->info["frames"] = {
+      {"first", first}, {"last", std::min(last, seq.size())}, {"fused", r.frames_fused}, {"sequence_size", seq.size()}};
   nlohmann::json pc = nlohmann::json::array();
   for (const auto& c : r.pose_corrections) pc.push_back(c.toJson());
   if (v->params.refine_poses != fusion::PoseRefinement::None) v->info["pose_corrections"] = pc;
@@ -199,61 +201,73 @@ void bindFusion(py::module_& m) {
       m, "Volume",
       "A fused TSDF volume. Dense channels are (nx, ny, nz) float32 arrays indexed [i, j, k] (x slowest); voxel "
       "(i, j, k) has its centre at origin + (ijk + 0.5) * voxel_size [m].")
-      .def_property_readonly("mu", [](const PyVolume& v) { return denseArray(v, 0); },
-                             "Normalized signed distance (units of the truncation xi); NaN = known free")
-      .def_property_readonly("W", [](const PyVolume& v) { return denseArray(v, 1); }, "Accumulated weight (0 = unknown)")
-      .def_property_readonly("tau_sq",
-                             [](const PyVolume& v) -> py::object {
-                               if (v.vol().channels() < 3) return py::none();
-                               return denseArray(v, 2);
-                             },
-                             "tau^2 (proposed only, normalized units), else None")
-      .def_property_readonly("v",
-                             [](const PyVolume& v) -> py::object {
-                               if (v.vol().channels() < 4) return py::none();
-                               return denseArray(v, 3);
-                             },
-                             "v (proposed only), else None")
-      .def_property_readonly("sigma",
+      .def_property_readonly(
+          "mu", [](const PyVolume& v) { return denseArray(v, 0); },
+          "Normalized signed distance (units of the truncation xi); NaN = known free")
+      .def_property_readonly(
+          "W", [](const PyVolume& v) { return denseArray(v, 1); }, "Accumulated weight (0 = unknown)")
+      .def_property_readonly(
+          "tau_sq",
+          [](const PyVolume& v) -> py::object {
+            if (v.vol().channels() < 3) return py::none();
+            return denseArray(v, 2);
+          },
+          "tau^2 (proposed only, normalized units), else None")
+      .def_property_readonly(
+          "v",
+          [](const PyVolume& v) -> py::object {
+            if (v.vol().channels() < 4) return py::none();
+            return denseArray(v, 3);
+          },
+          "v (proposed only), else None")
+      .def_property_readonly(
+          "sigma",
+          [](const PyVolume& v) {
+            std::vector<float> s;
+            {
+              py::gil_scoped_release release;
+              s = fusion::sigmaFromWeights(fusion::denseChannel(v.vol(), 1));
+            }
+            const Eigen::Vector3i n = v.vol().voxelDims();
+            return ownedFloatArray(std::move(s), {n.x(), n.y(), n.z()});
+          },
+          "sqrt(1/W) per voxel (note 5; xi units for the TSDF variants), inf where W = 0")
+      .def_property_readonly("shape",
                              [](const PyVolume& v) {
-                               std::vector<float> s;
-                               {
-                                 py::gil_scoped_release release;
-                                 s = fusion::sigmaFromWeights(fusion::denseChannel(v.vol(), 1));
-                               }
                                const Eigen::Vector3i n = v.vol().voxelDims();
-                               return ownedFloatArray(std::move(s), {n.x(), n.y(), n.z()});
-                             },
-                             "sqrt(1/W) per voxel (note 5; xi units for the TSDF variants), inf where W = 0")
-      .def_property_readonly("shape", [](const PyVolume& v) {
-        const Eigen::Vector3i n = v.vol().voxelDims();
-        return py::make_tuple(n.x(), n.y(), n.z());
-      })
-      .def_property_readonly("voxel_size", [](const PyVolume& v) { return v.vol().voxelSize(); }, "Voxel edge [m]")
-      .def_property_readonly("truncation", [](const PyVolume& v) { return v.vol().truncation(); }, "xi [m]")
-      .def_property_readonly("origin", [](const PyVolume& v) { return vectorToNumpy(v.vol().origin()); },
-                             "Min corner of the grid [m]")
-      .def_property_readonly("box",
-                             [](const PyVolume& v) {
-                               const Eigen::AlignedBox3d b = v.vol().box();
-                               Eigen::MatrixXd M(2, 3);
-                               M.row(0) = b.min().transpose();
-                               M.row(1) = b.max().transpose();
-                               return matrixToNumpy(M);
-                             },
-                             "(2, 3): min and max corner [m] (the requested box extended to whole blocks)")
+                               return py::make_tuple(n.x(), n.y(), n.z());
+                             })
+      .def_property_readonly(
+          "voxel_size", [](const PyVolume& v) { return v.vol().voxelSize(); }, "Voxel edge [m]")
+      .def_property_readonly(
+          "truncation", [](const PyVolume& v) { return v.vol().truncation(); }, "xi [m]")
+      .def_property_readonly(
+          "origin", [](const PyVolume& v) { return vectorToNumpy(v.vol().origin()); }, "Min corner of the grid [m]")
+      .def_property_readonly(
+          "box",
+          [](const PyVolume& v) {
+            const Eigen::AlignedBox3d b = v.vol().box();
+            Eigen::MatrixXd M(2, 3);
+            M.row(0) = b.min().transpose();
+            M.row(1) = b.max().transpose();
+            return matrixToNumpy(M);
+          },
+          "(2, 3): min and max corner [m] (the requested box extended to whole blocks)")
       .def_property_readonly("variant", [](const PyVolume& v) { return fusion::variantName(v.params.variant); })
-      .def_property_readonly("parameters", [](const PyVolume& v) { return toPython(v.params.toJson()); },
-                             "The resolved fusion parameters (the CLI's `parameters`)")
+      .def_property_readonly(
+          "parameters", [](const PyVolume& v) { return toPython(v.params.toJson()); },
+          "The resolved fusion parameters (the CLI's `parameters`)")
       .def_property_readonly("metadata", [](const PyVolume& v) { return toPython(v.vol().metadata); })
-      .def_property_readonly("info", [](const PyVolume& v) { return toPython(v.info); },
-                             "From fuse: dataset, bounds_source, noise_model, frames (as the CLI's JSON)")
-      .def_property_readonly("memory_bytes",
-                             [](const PyVolume& v) { return v.integrator ? v.integrator->memoryBytes() : v.vol().memoryBytes(); },
-                             "Bytes held (the CLI's memory.bytes)")
-      .def_property_readonly("allocated_voxels", [](const PyVolume& v) {
-        return v.integrator ? v.integrator->allocatedVoxels() : v.vol().allocatedVoxels();
-      })
+      .def_property_readonly(
+          "info", [](const PyVolume& v) { return toPython(v.info); },
+          "From fuse: dataset, bounds_source, noise_model, frames (as the CLI's JSON)")
+      .def_property_readonly(
+          "memory_bytes",
+          [](const PyVolume& v) { return v.integrator ? v.integrator->memoryBytes() : v.vol().memoryBytes(); },
+          "Bytes held (the CLI's memory.bytes)")
+      .def_property_readonly(
+          "allocated_voxels",
+          [](const PyVolume& v) { return v.integrator ? v.integrator->allocatedVoxels() : v.vol().allocatedVoxels(); })
       .def(
           "extract",
           [](const PyVolume& v, bool apply_threshold, const py::object& crop) {
@@ -263,7 +277,8 @@ void bindFusion(py::module_& m) {
             std::vector<fusion::SurfacePoint> pts;
             {
               py::gil_scoped_release release;
-              pts = v.integrator ? v.integrator->extractSurface(ep) : fusion::extractSurface(v.vol(), v.params.variant, v.params, ep);
+              pts = v.integrator ? v.integrator->extractSurface(ep)
+                                 : fusion::extractSurface(v.vol(), v.params.variant, v.params, ep);
             }
             return surfaceDict(std::move(pts));
           },
@@ -278,7 +293,8 @@ void bindFusion(py::module_& m) {
               py::gil_scoped_release release;
               r = fusion::extractMesh(v.vol(), v.params, {});
             }
-            const auto nv = static_cast<py::ssize_t>(r.mesh.vertices.size()), nt = static_cast<py::ssize_t>(r.mesh.triangles.size());
+            const auto nv = static_cast<py::ssize_t>(r.mesh.vertices.size()),
+                       nt = static_cast<py::ssize_t>(r.mesh.triangles.size());
             py::array_t<float> verts({nv, py::ssize_t(3)}), normals({nv, py::ssize_t(3)});
             py::array_t<int> tris({nt, py::ssize_t(3)});
             for (py::ssize_t i = 0; i < nv; ++i)
@@ -316,7 +332,8 @@ void bindFusion(py::module_& m) {
             static_assert(sizeof(Eigen::Vector3f) == 3 * sizeof(float), "Vector3f is not 3 packed floats");
             std::vector<Eigen::Vector3f>* heap = nullptr;
             py::capsule base = ownerCapsule(std::move(r.normals.pixels()), &heap);
-            py::array normals = py::array_t<float>({h, w, py::ssize_t(3)}, reinterpret_cast<float*>(heap->data()), base);
+            py::array normals =
+                py::array_t<float>({h, w, py::ssize_t(3)}, reinterpret_cast<float*>(heap->data()), base);
             return py::make_tuple(depth, normals);
           },
           py::arg("K"), py::arg("T_W_C"), py::arg("width") = py::none(), py::arg("height") = py::none(),
@@ -342,7 +359,8 @@ void bindFusion(py::module_& m) {
           "save_cloud",
           [](const PyVolume& v, const std::string& path, bool ascii) {
             py::gil_scoped_release release;
-            const auto pts = v.integrator ? v.integrator->extractSurface({}) : fusion::extractSurface(v.vol(), v.params.variant, v.params, {});
+            const auto pts = v.integrator ? v.integrator->extractSurface({})
+                                          : fusion::extractSurface(v.vol(), v.params.variant, v.params, {});
             return cli::writeSurfaceCloud(path, pts, ascii);
           },
           py::arg("path"), py::arg("ascii") = false, "Surface points as PLY or (.pcd) PCD, as `fuse --out-cloud`")
@@ -356,7 +374,8 @@ void bindFusion(py::module_& m) {
       .def("__repr__", [](const PyVolume& v) {
         const Eigen::Vector3i n = v.vol().voxelDims();
         return "<probgrasp.Volume " + fusion::variantName(v.params.variant) + " " + std::to_string(n.x()) + "x" +
-               std::to_string(n.y()) + "x" + std::to_string(n.z()) + " voxels of " + std::to_string(v.vol().voxelSize()) + " m>";
+               std::to_string(n.y()) + "x" + std::to_string(n.z()) + " voxels of " +
+               std::to_string(v.vol().voxelSize()) + " m>";
       });
 
   m.def("fuse", &fuse, py::arg("source"), py::kw_only(), py::arg("variant") = "proposed",

@@ -65,8 +65,8 @@ py::object planGrasps(const PyVolume& v, const py::object& bbox, const std::stri
     py::gil_scoped_release release;
     cli::GraspSetup setup;
     cli::resolveGraspSetup(o, g, setup);
-    const grasp::GraspResult r =
-        grasp::planGrasps(v.vol(), v.params, box, setup.gripper, *setup.lut, setup.params, setup.reachability(), nullptr);
+    const grasp::GraspResult r = grasp::planGrasps(v.vol(), v.params, box, setup.gripper, *setup.lut, setup.params,
+                                                   setup.reachability(), nullptr);
     j = grasp::toJson(r);
     if (full_result) {
       j["bbox_m"] = {box.min().x(), box.min().y(), box.min().z(), box.max().x(), box.max().y(), box.max().z()};
@@ -95,36 +95,37 @@ void bindGrasps(py::module_& m) {
         "(the CLI JSON's `grasps`), or with full_result=True the whole result (grasps, stats, parameters).");
 
   py::class_<PyFcLut>(m, "FcLut", "The force-closure probability table (thesis 5.2, eq 98-106)")
-      .def("probability",
-           [](const PyFcLut& t, const py::object& angle_rad, const py::object& ratio) -> py::object {
-             // Broadcast as NumPy does; a float for two scalars.
-             const auto pair = py::module_::import("numpy").attr("broadcast_arrays")(angle_rad, ratio).cast<py::list>();
-             const auto A = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(pair[0]);
-             const auto R = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(pair[1]);
-             if (!A || !R) throwUsageError("angle_rad, ratio", "expected numbers or arrays of numbers");
-             if (A.ndim() == 0) return py::float_(t.lut->probability(*A.data(), *R.data()));
-             py::array_t<float> out(std::vector<py::ssize_t>(A.shape(), A.shape() + A.ndim()));
-             const double* pa = A.data();
-             const double* pr = R.data();
-             float* po = out.mutable_data();
-             const py::ssize_t n = A.size();
-             {
-               py::gil_scoped_release release;
-               for (py::ssize_t i = 0; i < n; ++i) po[i] = t.lut->probability(pa[i], pr[i]);
-             }
-             return std::move(out);
-           },
-           py::arg("angle_rad"), py::arg("ratio"),
-           "P(force closure) for the expected angle [rad] and ||mu_g||/sigma_m (bilinear; 0 outside the grid), as "
-           "`fc-lut --query`; broadcasts over arrays")
-      .def_property_readonly("values",
-                             [](py::object self) {
-                               const auto& t = self.cast<const PyFcLut&>();
-                               const auto& p = t.lut->params();
-                               return py::array_t<float>({py::ssize_t(p.n_angle), py::ssize_t(p.n_ratio)},
-                                                         t.lut->values().data(), self);
-                             },
-                             "The node values (n_angle, n_ratio), a view")
+      .def(
+          "probability",
+          [](const PyFcLut& t, const py::object& angle_rad, const py::object& ratio) -> py::object {
+            // Broadcast as NumPy does; a float for two scalars.
+            const auto pair = py::module_::import("numpy").attr("broadcast_arrays")(angle_rad, ratio).cast<py::list>();
+            const auto A = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(pair[0]);
+            const auto R = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(pair[1]);
+            if (!A || !R) throwUsageError("angle_rad, ratio", "expected numbers or arrays of numbers");
+            if (A.ndim() == 0) return py::float_(t.lut->probability(*A.data(), *R.data()));
+            py::array_t<float> out(std::vector<py::ssize_t>(A.shape(), A.shape() + A.ndim()));
+            const double* pa = A.data();
+            const double* pr = R.data();
+            float* po = out.mutable_data();
+            const py::ssize_t n = A.size();
+            {
+              py::gil_scoped_release release;
+              for (py::ssize_t i = 0; i < n; ++i) po[i] = t.lut->probability(pa[i], pr[i]);
+            }
+            return std::move(out);
+          },
+          py::arg("angle_rad"), py::arg("ratio"),
+          "P(force closure) for the expected angle [rad] and ||mu_g||/sigma_m (bilinear; 0 outside the grid), as "
+          "`fc-lut --query`; broadcasts over arrays")
+      .def_property_readonly(
+          "values",
+          [](py::object self) {
+            const auto& t = self.cast<const PyFcLut&>();
+            const auto& p = t.lut->params();
+            return py::array_t<float>({py::ssize_t(p.n_angle), py::ssize_t(p.n_ratio)}, t.lut->values().data(), self);
+          },
+          "The node values (n_angle, n_ratio), a view")
       .def_property_readonly("angles_rad",
                              [](const PyFcLut& t) {
                                Eigen::VectorXd a(t.lut->params().n_angle);
@@ -139,32 +140,37 @@ void bindGrasps(py::module_& m) {
                              })
       .def_property_readonly("friction_angle_deg", [](const PyFcLut& t) { return t.lut->params().friction_angle_deg; })
       .def_property_readonly("header", [](const PyFcLut& t) { return toPython(t.lut->header()); })
-      .def("save", [](const PyFcLut& t, const std::string& path) {
-        py::gil_scoped_release release;
-        t.lut->save(path);
-      }, py::arg("path"));
+      .def(
+          "save",
+          [](const PyFcLut& t, const std::string& path) {
+            py::gil_scoped_release release;
+            t.lut->save(path);
+          },
+          py::arg("path"));
 
-  m.def("load_fc_lut",
-        [](const std::string& path) {
-          py::gil_scoped_release release;
-          return PyFcLut{std::make_shared<const stats::FcLut>(stats::FcLut::load(path))};
-        },
-        py::arg("path"), "Reads a table written by `probgrasp fc-lut --out` / FcLut.save");
-  m.def("build_fc_lut",
-        [](std::uint64_t trials, double friction_deg, int angles, int ratios, std::uint64_t seed) {
-          stats::FcLutParams p;
-          p.trials = trials;
-          p.friction_angle_deg = friction_deg;
-          p.n_angle = angles;
-          p.n_ratio = ratios;
-          p.seed = seed;
-          p.validate();
-          py::gil_scoped_release release;
-          return PyFcLut{std::make_shared<const stats::FcLut>(stats::FcLut::build(p))};
-        },
-        py::kw_only(), py::arg("trials") = 100000, py::arg("friction_deg") = 25.0, py::arg("angles") = 90,
-        py::arg("ratios") = 200, py::arg("seed") = 1,
-        "Builds the table as `probgrasp fc-lut` (--trials, --friction-deg, --angles, --ratios, --seed)");
+  m.def(
+      "load_fc_lut",
+      [](const std::string& path) {
+        py::gil_scoped_release release;
+        return PyFcLut{std::make_shared<const stats::FcLut>(stats::FcLut::load(path))};
+      },
+      py::arg("path"), "Reads a table written by `probgrasp fc-lut --out` / FcLut.save");
+  m.def(
+      "build_fc_lut",
+      [](std::uint64_t trials, double friction_deg, int angles, int ratios, std::uint64_t seed) {
+        stats::FcLutParams p;
+        p.trials = trials;
+        p.friction_angle_deg = friction_deg;
+        p.n_angle = angles;
+        p.n_ratio = ratios;
+        p.seed = seed;
+        p.validate();
+        py::gil_scoped_release release;
+        return PyFcLut{std::make_shared<const stats::FcLut>(stats::FcLut::build(p))};
+      },
+      py::kw_only(), py::arg("trials") = 100000, py::arg("friction_deg") = 25.0, py::arg("angles") = 90,
+      py::arg("ratios") = 200, py::arg("seed") = 1,
+      "Builds the table as `probgrasp fc-lut` (--trials, --friction-deg, --angles, --ratios, --seed)");
 }
 
 }  // namespace probgrasp::python

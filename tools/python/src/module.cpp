@@ -35,7 +35,8 @@ Eigen::VectorXd numpyToVector(const py::handle& o, const std::string& field, Eig
   } catch (const py::error_already_set&) {
   }
   if (!a || a.ndim() != 1 || (expected >= 0 && a.shape(0) != expected))
-    throwUsageError(field, expected >= 0 ? "expected " + std::to_string(expected) + " numbers" : "expected a 1-D array of numbers");
+    throwUsageError(
+        field, expected >= 0 ? "expected " + std::to_string(expected) + " numbers" : "expected a 1-D array of numbers");
   Eigen::VectorXd v(a.shape(0));
   std::copy(a.data(), a.data() + a.shape(0), v.data());
   return v;
@@ -84,8 +85,10 @@ PYBIND11_MODULE(probgrasp, m) {
   spdlog::set_level(spdlog::level::warn);
   Progress::setEnabled(false);
   cli::registerDatasetKinds();
-  m.def("set_threads", &setThreadCount, py::arg("threads"), "Worker threads of the parallel loops (0 = all cores), as --threads");
-  m.def("config_dir", &cli::configDir, "The configs/ folder used for defaults (as the CLI: $PROBGRASP_CONFIG_DIR first)");
+  m.def("set_threads", &setThreadCount, py::arg("threads"),
+        "Worker threads of the parallel loops (0 = all cores), as --threads");
+  m.def("config_dir", &cli::configDir,
+        "The configs/ folder used for defaults (as the CLI: $PROBGRASP_CONFIG_DIR first)");
   python::bindErrors(m);
   python::bindDatasets(m);
   python::bindFusion(m);

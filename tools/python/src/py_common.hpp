@@ -7,23 +7,22 @@
 #include <utility>
 #include <vector>
 
-#include <Eigen/Core>
-#include <nlohmann/json.hpp>
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
+#include <Eigen/Core>
+#include <nlohmann/json.hpp>
 
 #include "cli_common.hpp"
 
 namespace probgrasp::python {
 namespace py = pybind11;
 
-inline py::object toPython(const nlohmann::json& j) {
-  return py::module_::import("json").attr("loads")(j.dump());
-}
+inline py::object toPython(const nlohmann::json& j) { return py::module_::import("json").attr("loads")(j.dump()); }
 
 /// A Python dict / list / number as JSON (json.dumps; NaN refused since JSON has none).
 inline nlohmann::json toJsonValue(const py::handle& o) {
-  const std::string text = py::module_::import("json").attr("dumps")(o, py::arg("allow_nan") = false).cast<std::string>();
+  const std::string text =
+      py::module_::import("json").attr("dumps")(o, py::arg("allow_nan") = false).cast<std::string>();
   return nlohmann::json::parse(text);
 }
 

@@ -15,7 +15,7 @@ struct PyVolume {
   std::unique_ptr<fusion::Integrator> integrator;  ///< set by fuse
   std::unique_ptr<fusion::TsdfVolume> owned;       ///< set by load_volume
   fusion::FusionParams params;
-  std::string source;  ///< the spec or file it came from (messages)
+  std::string source;                              ///< the spec or file it came from (messages)
   nlohmann::json info = nlohmann::json::object();  ///< fuse: frames, bounds_source, noise_model
   const fusion::TsdfVolume& vol() const { return integrator ? integrator->volume() : *owned; }
 };

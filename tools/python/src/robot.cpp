@@ -40,16 +40,20 @@ void bindRobot(py::module_& m) {
            py::arg("name") = "panda")
       .def_property_readonly("name", [](const PyRobot& r) { return r.model->name; })
       .def_property_readonly("dof", [](const PyRobot& r) { return r.model->dof(); })
-      .def_property_readonly("ready", [](const PyRobot& r) { return vectorToNumpy(r.model->ready); }, "[rad]")
-      .def_property_readonly("lower", [](const PyRobot& r) { return vectorToNumpy(r.model->lower()); }, "Joint limits [rad]")
-      .def_property_readonly("upper", [](const PyRobot& r) { return vectorToNumpy(r.model->upper()); }, "Joint limits [rad]")
-      .def_property_readonly("frames",
-                             [](const PyRobot& r) {
-                               std::vector<std::string> names;
-                               for (const auto& f : r.model->frames) names.push_back(f.name);
-                               return names;
-                             },
-                             "Named frames besides flange and link<i>")
+      .def_property_readonly(
+          "ready", [](const PyRobot& r) { return vectorToNumpy(r.model->ready); }, "[rad]")
+      .def_property_readonly(
+          "lower", [](const PyRobot& r) { return vectorToNumpy(r.model->lower()); }, "Joint limits [rad]")
+      .def_property_readonly(
+          "upper", [](const PyRobot& r) { return vectorToNumpy(r.model->upper()); }, "Joint limits [rad]")
+      .def_property_readonly(
+          "frames",
+          [](const PyRobot& r) {
+            std::vector<std::string> names;
+            for (const auto& f : r.model->frames) names.push_back(f.name);
+            return names;
+          },
+          "Named frames besides flange and link<i>")
       .def(
           "fk",
           [](const PyRobot& r, const py::object& q, const std::string& frame) {
@@ -77,7 +81,9 @@ void bindRobot(py::module_& m) {
       .def(
           "self_collision_distance",
           [](const PyRobot& r, const py::object& q) {
-            return robot::SelfCollisionChecker(*r.model).check(robot::forwardKinematics(*r.model, r.q(q, "q"))).min_distance_m;
+            return robot::SelfCollisionChecker(*r.model)
+                .check(robot::forwardKinematics(*r.model, r.q(q, "q")))
+                .min_distance_m;
           },
           py::arg("q") = py::none(), "Smallest capsule-pair distance [m] (negative: penetration)")
       .def(
@@ -118,14 +124,16 @@ void bindRobot(py::module_& m) {
           "position_error_m, rotation_error_rad, attempts, solver, elapsed_s");
 
   py::class_<PyCollisionMap>(m, "CollisionMap", "The joint-space collision map (robot collision-map build)")
-      .def_property_readonly("size", [](const PyCollisionMap& c) { return c.map->size(); }, "Surface cells")
+      .def_property_readonly(
+          "size", [](const PyCollisionMap& c) { return c.map->size(); }, "Surface cells")
       .def("__len__", [](const PyCollisionMap& c) { return c.map->size(); })
-      .def("configuration",
-           [](const PyCollisionMap& c, size_t i) {
-             if (i >= c.map->size()) throw py::index_error("cell " + std::to_string(i) + " outside the map");
-             return vectorToNumpy(c.map->configuration(i));
-           },
-           py::arg("i"), "Surface cell i as 6 joint values [rad]")
+      .def(
+          "configuration",
+          [](const PyCollisionMap& c, size_t i) {
+            if (i >= c.map->size()) throw py::index_error("cell " + std::to_string(i) + " outside the map");
+            return vectorToNumpy(c.map->configuration(i));
+          },
+          py::arg("i"), "Surface cell i as 6 joint values [rad]")
       .def(
           "knn",
           [](const PyCollisionMap& c, const py::object& q, size_t k) {
@@ -148,12 +156,13 @@ void bindRobot(py::module_& m) {
           "k nearest invalid cells of q (first 6 joints): (indices uint32, L2 distances [rad] float32), ascending, "
           "as `robot collision-map query`");
 
-  m.def("load_collision_map",
-        [](const std::string& path) {
-          py::gil_scoped_release release;
-          return PyCollisionMap{std::make_shared<const robot::CollisionMap>(robot::loadCollisionMap(path))};
-        },
-        py::arg("path"), "Reads (memory-maps) a map file written by `robot collision-map build`");
+  m.def(
+      "load_collision_map",
+      [](const std::string& path) {
+        py::gil_scoped_release release;
+        return PyCollisionMap{std::make_shared<const robot::CollisionMap>(robot::loadCollisionMap(path))};
+      },
+      py::arg("path"), "Reads (memory-maps) a map file written by `robot collision-map build`");
 }
 
 }  // namespace probgrasp::python

@@ -54,10 +54,10 @@ class Open3DIntegrator : public Integrator {
       legacy_ = std::make_unique<o3i::ScalableTSDFVolume>(vs_, params_.truncation_m, o3i::TSDFVolumeColorType::NoColor,
                                                           params_.open3d_volume_unit_resolution, 4);
     } else {
-      vbg_ = std::make_unique<o3t::VoxelBlockGrid>(
-          std::vector<std::string>{"tsdf", "weight"}, std::vector<o3c::Dtype>{o3c::Float32, o3c::Float32},
-          std::vector<o3c::SizeVector>{{1}, {1}}, static_cast<float>(vs_), kBlockSide, params_.open3d_block_count,
-          o3c::Device("CPU:0"));
+      vbg_ = std::make_unique<o3t::VoxelBlockGrid>(std::vector<std::string>{"tsdf", "weight"},
+                                                   std::vector<o3c::Dtype>{o3c::Float32, o3c::Float32},
+                                                   std::vector<o3c::SizeVector>{{1}, {1}}, static_cast<float>(vs_),
+                                                   kBlockSide, params_.open3d_block_count, o3c::Device("CPU:0"));
     }
   }
 
@@ -84,8 +84,7 @@ class Open3DIntegrator : public Integrator {
     } else {
       const o3c::Tensor dt(depth, {k.height, k.width, 1}, o3c::Float32);
       const o3t::Image img(dt);
-      const o3c::Tensor K(std::vector<double>{k.fx, 0, k.cx + 0.5, 0, k.fy, k.cy + 0.5, 0, 0, 1}, {3, 3},
-                          o3c::Float64);
+      const o3c::Tensor K(std::vector<double>{k.fx, 0, k.cx + 0.5, 0, k.fy, k.cy + 0.5, 0, 0, 1}, {3, 3}, o3c::Float64);
       std::vector<double> e(16);
       for (int r = 0; r < 4; ++r)
         for (int cc = 0; cc < 4; ++cc) e[r * 4 + cc] = E(r, cc);
@@ -169,9 +168,9 @@ class Open3DIntegrator : public Integrator {
 
   const TsdfVolume& volume() const override {
     if (cache_ && !dirty_) return *cache_;
-    auto vol = std::make_unique<TsdfVolume>(Eigen::AlignedBox3d(origin_, params_.bounds->max()), vs_,
-                                            params_.truncation_m, std::vector<float>{0.f, 0.f},
-                                            params_.memory_limit_bytes, false);
+    auto vol =
+        std::make_unique<TsdfVolume>(Eigen::AlignedBox3d(origin_, params_.bounds->max()), vs_, params_.truncation_m,
+                                     std::vector<float>{0.f, 0.f}, params_.memory_limit_bytes, false);
     const Eigen::Vector3i dims = vol->voxelDims();
     auto put = [&](const Eigen::Vector3i& g, float tsdf, float w) {
       const Eigen::Vector3i ijk = g - g0_;
@@ -209,7 +208,8 @@ class Open3DIntegrator : public Integrator {
         put(g, t[f[i]], w[f[i]]);
       }
     }
-    vol->metadata = {{"variant", variantName(params_.variant)}, {"parameters", params_.toJson()},
+    vol->metadata = {{"variant", variantName(params_.variant)},
+                     {"parameters", params_.toJson()},
                      {"converted_from", scalable_ ? "open3d ScalableTSDFVolume" : "open3d VoxelBlockGrid"}};
     cache_ = std::move(vol);
     dirty_ = false;

@@ -27,8 +27,8 @@ std::vector<CalibrationPair> listCalibrationPairs(const std::string& dir);
 Transform readPoseFile(const std::string& path);
 
 struct CameraCalibration {
-  Intrinsics k;                     ///< width/height 0 when the file omits them
-  std::vector<double> distortion;   ///< OpenCV order k1 k2 p1 p2 [k3 ...]; empty = none
+  Intrinsics k;                    ///< width/height 0 when the file omits them
+  std::vector<double> distortion;  ///< OpenCV order k1 k2 p1 p2 [k3 ...]; empty = none
 };
 
 /// YAML with fx fy cx cy [width height] [distortion: [...]] at the top level or under

@@ -49,8 +49,8 @@ double rotationAxisSpread(const std::vector<Transform>& T_B_E, HandEyeMode mode)
 
 /// One view: the robot pose and the target points seen in the (undistorted) image.
 struct HandEyeObservation {
-  std::string source;   ///< image file, for messages and residuals
-  Transform T_B_E;      ///< flange in base (robot forward kinematics)
+  std::string source;                          ///< image file, for messages and residuals
+  Transform T_B_E;                             ///< flange in base (robot forward kinematics)
   std::vector<Eigen::Vector2d> image_points;   ///< [px], distortion already removed
   std::vector<Eigen::Vector3d> object_points;  ///< [m] in the target frame
 };
@@ -74,7 +74,7 @@ struct HandEyeResult {
   /// sqrt(Ceres cost / number of scalar residuals) = sqrt(0.5 sum r^2 / 2N) = rms_px / 2: the
   /// number ROS-Industrial's industrial_calibration tests against ("< 1.5 px").
   double sqrt_cost_per_residual_px = 0;
-  double initial_rms_px = 0;                    ///< closed form + averaged Y
+  double initial_rms_px = 0;  ///< closed form + averaged Y
   double mean_position_diff_m = 0;
   double mean_orientation_diff_deg = 0;
   std::vector<HandEyeImageResidual> images;

@@ -21,20 +21,20 @@ std::string lawName(Law l);
 
 struct ControllerParams {
   Law law = Law::kProposed;
-  double linear_speed_m_s = 0.05;      ///< l_vd of eq 81
-  double alpha = 0.1;                  ///< repulsive weight (eq 89/90)
-  double beta = 10.0;                  ///< null-space weight (eq 89)
-  double d_thr_rad = 0.3;              ///< activation threshold of eq 88 [rad] (not printed in the thesis)
-  size_t k = 500;                      ///< neighbours per query (note 19)
+  double linear_speed_m_s = 0.05;  ///< l_vd of eq 81
+  double alpha = 0.1;              ///< repulsive weight (eq 89/90)
+  double beta = 10.0;              ///< null-space weight (eq 89)
+  double d_thr_rad = 0.3;          ///< activation threshold of eq 88 [rad] (not printed in the thesis)
+  size_t k = 500;                  ///< neighbours per query (note 19)
   /// Neighbours kept between steps by robot::KnnCache (exact; 0: query the tree every step).
   size_t knn_cache = 2000;
-  double dt_s = 0.001;                 ///< control period (1 kHz)
-  double slow_radius_m = 0.02;         ///< linear speed ramps down within this distance of the goal
-  double damping = 1e-4;               ///< damped pseudo-inverse lambda^2 (numerical guard)
-  int camera_frame = -1;               ///< frame id of the camera (-1: "camera")
-  Eigen::Vector3d scan_target = Eigen::Vector3d::Zero();   ///< point kept at the image centre
-  Eigen::Vector3d goal_position = Eigen::Vector3d::Zero(); ///< camera position goal (base frame)
-  double view_radius_m = 0.0;          ///< view-sphere radius around the scan target (0: no projection)
+  double dt_s = 0.001;                                    ///< control period (1 kHz)
+  double slow_radius_m = 0.02;                            ///< linear speed ramps down within this distance of the goal
+  double damping = 1e-4;                                  ///< damped pseudo-inverse lambda^2 (numerical guard)
+  int camera_frame = -1;                                  ///< frame id of the camera (-1: "camera")
+  Eigen::Vector3d scan_target = Eigen::Vector3d::Zero();  ///< point kept at the image centre
+  Eigen::Vector3d goal_position = Eigen::Vector3d::Zero();  ///< camera position goal (base frame)
+  double view_radius_m = 0.0;  ///< view-sphere radius around the scan target (0: no projection)
 };
 
 /// Eq 88 with x = (d_thr - d)/d_thr (note 14): 1 far away, 0 at the collision, guarded.
@@ -63,8 +63,8 @@ Eigen::MatrixXd mappedNullSpace(const Eigen::MatrixXd& J, int mapped, double lam
 Eigen::MatrixXd pseudoInverse(const Eigen::MatrixXd& J, double lambda);
 
 struct StepInfo {
-  Eigen::VectorXd qdot;          ///< commanded (before limits)
-  double nearest_rad = 0;        ///< distance to the nearest invalid configuration
+  Eigen::VectorXd qdot;    ///< commanded (before limits)
+  double nearest_rad = 0;  ///< distance to the nearest invalid configuration
   double activation = 1;
 };
 
@@ -94,8 +94,8 @@ class Controller {
 /// |v_i| <= vmax_i (direction kept), then approached from prev by the largest uniform step
 /// with |v_i - prev_i| <= amax_i dt. Both limits hold on every joint when prev does
 /// (|prev_i| <= vmax_i, true for every output of this function).
-Eigen::VectorXd limitVelocity(const Eigen::VectorXd& qdot, const Eigen::VectorXd& qdot_prev, const Eigen::VectorXd& vmax,
-                              const Eigen::VectorXd& amax, double dt);
+Eigen::VectorXd limitVelocity(const Eigen::VectorXd& qdot, const Eigen::VectorXd& qdot_prev,
+                              const Eigen::VectorXd& vmax, const Eigen::VectorXd& amax, double dt);
 
 enum class Outcome { kReached, kSelfCollision, kLowManipulability, kJointLimit, kStalled };
 std::string outcomeName(Outcome o);
@@ -104,24 +104,24 @@ struct SimulationParams {
   double max_time_s = 30.0;
   double goal_tolerance_m = 0.005;
   double look_tolerance_rad = 0.05;
-  double min_manipulability = 0.02;    ///< abort threshold (same as the map's)
-  double stall_speed_m_s = 1e-4;       ///< camera slower than this for stall_time_s = stalled
+  double min_manipulability = 0.02;  ///< abort threshold (same as the map's)
+  double stall_speed_m_s = 1e-4;     ///< camera slower than this for stall_time_s = stalled
   double stall_time_s = 2.0;
-  int record_every = 10;               ///< trajectory samples every N steps
+  int record_every = 10;  ///< trajectory samples every N steps
 };
 
 struct Simulation {
   Outcome outcome = Outcome::kStalled;
   int steps = 0;
-  double min_distance_rad = 1e9;       ///< minimum distance to the invalid set on the way
+  double min_distance_rad = 1e9;  ///< minimum distance to the invalid set on the way
   std::vector<double> t;
   std::vector<Eigen::VectorXd> q, qdot;
   std::vector<Eigen::Vector3d> camera;
   double max_step_seconds = 0, mean_step_seconds = 0;  ///< wall-clock per control step (incl. the k-NN query)
-  double mean_step_cpu_seconds = 0;                     ///< thread CPU time per step (robust to a loaded machine)
+  double mean_step_cpu_seconds = 0;                    ///< thread CPU time per step (robust to a loaded machine)
   double median_step_cpu_seconds = 0;
   double p99_step_cpu_seconds = 0, max_step_cpu_seconds = 0;
-  size_t knn_queries = 0, knn_cache_hits = 0;           ///< k-NN queries and those the cache answered
+  size_t knn_queries = 0, knn_cache_hits = 0;  ///< k-NN queries and those the cache answered
 };
 
 /// Kinematic simulator: q += qdot dt at the control rate with the limits enforced.

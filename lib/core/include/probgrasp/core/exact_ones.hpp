@@ -18,8 +18,8 @@ inline double addOnesSequentially(double x, size_t m) {
       continue;
     }
     const double next = std::ldexp(1.0, std::ilogb(x) + 1);  // the next power of two, > x
-    const double room = next - x;                             // exact (Sterbenz)
-    const double exact_steps = std::ceil(room) - 1.0;         // k >= 1 with x + k < next
+    const double room = next - x;                            // exact (Sterbenz)
+    const double exact_steps = std::ceil(room) - 1.0;        // k >= 1 with x + k < next
     if (exact_steps >= 1.0) {
       const double k = std::min(exact_steps, static_cast<double>(m));
       x += k;  // x + k is representable: exact

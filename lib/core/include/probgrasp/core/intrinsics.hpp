@@ -8,10 +8,10 @@
 namespace probgrasp {
 
 struct Intrinsics {
-  int width = 0;   ///< pixels
-  int height = 0;  ///< pixels
-  double fx = 0, fy = 0;  ///< focal lengths [px]
-  double cx = 0, cy = 0;  ///< principal point [px]; pixel (u, v) has its centre at (u, v)
+  int width = 0;                ///< pixels
+  int height = 0;               ///< pixels
+  double fx = 0, fy = 0;        ///< focal lengths [px]
+  double cx = 0, cy = 0;        ///< principal point [px]; pixel (u, v) has its centre at (u, v)
   double depth_unit_m = 0.001;  ///< metres per stored depth count (ROBI Ensenso: 3.125e-5)
 
   /// Throws DataError naming `source` and the field when a value is zero, negative,

@@ -2,8 +2,8 @@
 // Seeded randomness. Every random process takes a seed; sub-streams are derived by
 // hashing (seed, stream id) with SplitMix64 so that parallel chunks get independent,
 // thread-count-independent generators.
-#include <cstdint>
 #include <cmath>
+#include <cstdint>
 #include <random>
 
 namespace probgrasp {

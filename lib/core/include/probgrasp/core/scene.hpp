@@ -13,12 +13,12 @@
 namespace probgrasp {
 
 struct ObjectInstance {
-  std::string name;        ///< e.g. "Zigzag", "gear_03"
-  std::string category;    ///< e.g. ROBI "large_size" | "complex_shape" | "high_gloss", or a material class
-  int id = 0;              ///< object id as rendered into id images (0 = background)
-  Transform T_W_O = Transform::Identity();  ///< object in world
+  std::string name;      ///< e.g. "Zigzag", "gear_03"
+  std::string category;  ///< e.g. ROBI "large_size" | "complex_shape" | "high_gloss", or a material class
+  int id = 0;            ///< object id as rendered into id images (0 = background)
+  Transform T_W_O = Transform::Identity();   ///< object in world
   std::shared_ptr<const TriangleMesh> mesh;  ///< in the object frame [m]; may be null
-  std::string mesh_path;   ///< where the mesh came from, if a file
+  std::string mesh_path;                     ///< where the mesh came from, if a file
 
   /// World-frame bounding box of the placed mesh, when a mesh is known.
   std::optional<Eigen::AlignedBox3d> worldBounds() const;

@@ -23,11 +23,11 @@ namespace probgrasp::eval {
 
 /// Raw counts kept so that several scenes can be pooled exactly (Total rows).
 struct ReconstructionCounts {
-  size_t n_points = 0;          ///< |S^|
-  size_t n_gt_points = 0;       ///< |S|
-  size_t n_inliers = 0;         ///< S^ -> S correspondences < threshold
-  size_t n_outliers = 0;        ///< |S^| - n_inliers
-  size_t n_gt_inliers = 0;      ///< S -> S^ correspondences < threshold
+  size_t n_points = 0;               ///< |S^|
+  size_t n_gt_points = 0;            ///< |S|
+  size_t n_inliers = 0;              ///< S^ -> S correspondences < threshold
+  size_t n_outliers = 0;             ///< |S^| - n_inliers
+  size_t n_gt_inliers = 0;           ///< S -> S^ correspondences < threshold
   double inlier_distance_sum_m = 0;  ///< sum of the inlier distances
 
   ReconstructionCounts& operator+=(const ReconstructionCounts& o);
@@ -53,10 +53,10 @@ ReconstructionMetrics reconstructionMetrics(const std::vector<Eigen::Vector3f>& 
 
 /// Sums kept for pooling ME / WE over scenes.
 struct UncertaintyCounts {
-  size_t n = 0;                  ///< points with an error
-  double error_sum_m = 0;        ///< sum_i e_i
+  size_t n = 0;                     ///< points with an error
+  double error_sum_m = 0;           ///< sum_i e_i
   double weighted_error_sum_m = 0;  ///< sum_i e_i / sigma_i
-  double weight_sum = 0;         ///< sum_i 1 / sigma_i
+  double weight_sum = 0;            ///< sum_i 1 / sigma_i
   UncertaintyCounts& operator+=(const UncertaintyCounts& o);
 };
 
@@ -112,8 +112,8 @@ std::vector<Eigen::Vector3f> voxelDownsample(const std::vector<Eigen::Vector3f>&
 /// Downsamples both clouds to `voxel_m` (skipped when voxel_m <= 0), then precision /
 /// recall / F at each threshold (strictly less than the threshold counts as a match).
 std::vector<PrecisionRecall> tanksAndTemples(const std::vector<Eigen::Vector3f>& rec,
-                                            const std::vector<Eigen::Vector3f>& gt,
-                                            const std::vector<double>& thresholds_m, double voxel_m);
+                                             const std::vector<Eigen::Vector3f>& gt,
+                                             const std::vector<double>& thresholds_m, double voxel_m);
 
 /// JSON forms in the units of the results file (mm, %), NaN written as null.
 nlohmann::json toJson(const ErrorSigmaBin& b);

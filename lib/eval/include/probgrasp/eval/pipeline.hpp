@@ -31,28 +31,28 @@ namespace probgrasp::eval {
 
 /// One scene to evaluate.
 struct EvalScene {
-  std::string name;      ///< unique label; empty = derived from the dataset (metadata name)
-  std::string spec;      ///< dataset spec of the noisy recording
-  std::string gt_spec;   ///< ground-truth recording; empty = `spec` with gt=1 added
-  std::string category;  ///< empty = the dataset's metadata category ("unknown" if none)
-  std::string bin;       ///< "full" | "low"; empty = metadata extra "fill" or spec key fill
+  std::string name;                                  ///< unique label; empty = derived from the dataset (metadata name)
+  std::string spec;                                  ///< dataset spec of the noisy recording
+  std::string gt_spec;                               ///< ground-truth recording; empty = `spec` with gt=1 added
+  std::string category;                              ///< empty = the dataset's metadata category ("unknown" if none)
+  std::string bin;                                   ///< "full" | "low"; empty = metadata extra "fill" or spec key fill
   nlohmann::json fusion = nlohmann::json::object();  ///< FusionParams keys for this scene (fusion::applyFusionConfig)
 };
 
 struct EvalParams {
-  std::vector<fusion::Variant> variants;   ///< empty = fusion::allVariants()
+  std::vector<fusion::Variant> variants;  ///< empty = fusion::allVariants()
   /// FusionParams keys applied to every scene after the scene's own (command line, --config).
   nlohmann::json fusion = nlohmann::json::object();
-  double inlier_threshold_m = 0.002;       ///< Table 3: 2 mm
-  double object_distance_m = 0.01;         ///< Table 3: 1 cm
+  double inlier_threshold_m = 0.002;  ///< Table 3: 2 mm
+  double object_distance_m = 0.01;    ///< Table 3: 1 cm
   std::vector<double> tt_thresholds_m = {0.0005, 0.001, 0.002};
-  double tt_voxel_m = 0;                   ///< common spacing for T&T; 0 = 2 x voxel size
-  ErrorSigmaParams error_sigma;            ///< Fig 28: 16 bins, 5 % trimmed each side
-  int jobs = 1;                            ///< scenes evaluated in parallel
-  int shard_index = 1, shard_count = 1;    ///< evaluate scenes k with k % count == index - 1
-  std::string export_ply_dir;              ///< write coloured PLY clouds here when not empty
-  std::string config_dir;                  ///< configs/ (noise models by name)
-  bool timing = false;                     ///< per-result "timing" objects
+  double tt_voxel_m = 0;                 ///< common spacing for T&T; 0 = 2 x voxel size
+  ErrorSigmaParams error_sigma;          ///< Fig 28: 16 bins, 5 % trimmed each side
+  int jobs = 1;                          ///< scenes evaluated in parallel
+  int shard_index = 1, shard_count = 1;  ///< evaluate scenes k with k % count == index - 1
+  std::string export_ply_dir;            ///< write coloured PLY clouds here when not empty
+  std::string config_dir;                ///< configs/ (noise models by name)
+  bool timing = false;                   ///< per-result "timing" objects
   nlohmann::json toJson() const;
 };
 
@@ -74,8 +74,8 @@ SceneList standardScenes(const std::string& config_dir);
 struct SceneList {
   std::vector<EvalScene> scenes;
   nlohmann::json fusion = nlohmann::json::object();  ///< `fusion`: FusionParams keys for every scene
-  std::optional<double> inlier_threshold_m;           ///< `metrics.inlier_threshold_m`
-  std::optional<double> object_distance_m;            ///< `metrics.object_distance_m`
+  std::optional<double> inlier_threshold_m;          ///< `metrics.inlier_threshold_m`
+  std::optional<double> object_distance_m;           ///< `metrics.object_distance_m`
 };
 
 /// Reads a scene list: `root` (dataset root, relative to the file or absolute;

@@ -26,13 +26,13 @@ struct SceneVariantResult {
   std::string category;  ///< ROBI category or synthetic material class
   std::string bin;       ///< "full" | "low" | "" (unknown)
   std::string variant;
-  ReconstructionMetrics reconstruction;  ///< thresholded clouds (Table 4)
-  UncertaintyMetrics uncertainty;        ///< unthresholded noisy cloud (Table 5)
+  ReconstructionMetrics reconstruction;       ///< thresholded clouds (Table 4)
+  UncertaintyMetrics uncertainty;             ///< unthresholded noisy cloud (Table 5)
   std::vector<ErrorSigmaBin> error_vs_sigma;  ///< Fig 28
   std::vector<PrecisionRecall> tanks_and_temples;
   double tt_voxel_m = 0;
   size_t n_points_unthresholded = 0;
-  nlohmann::json timing;  ///< per stage, only with --timing (null otherwise)
+  nlohmann::json timing;             ///< per stage, only with --timing (null otherwise)
   nlohmann::json fusion_parameters;  ///< the variant's resolved FusionParams (null when unknown)
 };
 

@@ -16,20 +16,20 @@ namespace probgrasp::explore {
 /// The candidate set C = Theta x Phi x r (eq 61). Defaults: Table 9's 16 candidates.
 struct CandidateParams {
   std::vector<double> theta_deg{15.0, 30.0};  ///< polar angles from the vertical [deg], each in [0, 90]
-  int phi_count = 8;                          ///< azimuths phi_k = phi_offset + k * 360 / phi_count, k = 1..phi_count [1]
-  double phi_offset_deg = 0.0;                ///< [deg]
+  int phi_count = 8;            ///< azimuths phi_k = phi_offset + k * 360 / phi_count, k = 1..phi_count [1]
+  double phi_offset_deg = 0.0;  ///< [deg]
   /// Radius rule (eq 61): r = half the bbox diagonal + min_range_m + range_margin_m, so that
   /// the gap between the box and the sphere exceeds the camera's minimum range.
-  double min_range_m = 0.25;                  ///< D435 minimum depth [m]
-  double range_margin_m = 0.01;               ///< keeps the gap strictly greater [m]
-  double radius_m = 0.0;                      ///< > 0: a fixed radius instead of the rule [m]
+  double min_range_m = 0.25;     ///< D435 minimum depth [m]
+  double range_margin_m = 0.01;  ///< keeps the gap strictly greater [m]
+  double radius_m = 0.0;         ///< > 0: a fixed radius instead of the rule [m]
   nlohmann::json toJson() const;
 };
 
 struct ViewCandidate {
-  int index = 0;          ///< position in the candidate list (theta-major, then k = 1..phi_count)
-  double theta_rad = 0;   ///< polar angle from the vertical
-  double phi_rad = 0;     ///< azimuth
+  int index = 0;         ///< position in the candidate list (theta-major, then k = 1..phi_count)
+  double theta_rad = 0;  ///< polar angle from the vertical
+  double phi_rad = 0;    ///< azimuth
   double radius_m = 0;
   Transform T_W_C = Transform::Identity();  ///< camera pose in world (eq 62-63)
 };

@@ -31,15 +31,15 @@
 namespace probgrasp::explore {
 
 struct PlannerParams {
-  CandidateParams candidates;        ///< eq 61-63
+  CandidateParams candidates;  ///< eq 61-63
   /// The box voxels are counted in is the target bbox grown by this on every side [m];
   /// < 0: the volume's truncation distance xi, so that the positive band around the object
   /// (Fig 35, r1: "only mark the voxels within the positive truncation band") is inside.
   double bbox_padding_m = -1;
-  double resolution_factor = 0.1;    ///< ray image = sensor image scaled by this (thesis, Breyer et al.: 1/10) [1]
-  double gamma = 0.05;               ///< eq 69 cost weight [1], in [0, 1]
-  double prior_variance = 1.0;       ///< sigma0^2 of the entropies' prior (gain.hpp) [normalized t^2]: sigma0 = xi
-  double step_voxels = 1.0;          ///< Alg 4 march step [voxels]
+  double resolution_factor = 0.1;  ///< ray image = sensor image scaled by this (thesis, Breyer et al.: 1/10) [1]
+  double gamma = 0.05;             ///< eq 69 cost weight [1], in [0, 1]
+  double prior_variance = 1.0;     ///< sigma0^2 of the entropies' prior (gain.hpp) [normalized t^2]: sigma0 = xi
+  double step_voxels = 1.0;        ///< Alg 4 march step [voxels]
   /// true: IK for every candidate (the JSON reports all); false: IK in descending utility
   /// order until the first reachable one (the rest stay reach_checked = false).
   bool check_all_reachability = true;
@@ -59,8 +59,8 @@ void applyExploreConfig(PlannerParams& p, Intrinsics& sensor, const nlohmann::js
 /// The arm carrying an eye-in-hand camera. Without a model every candidate is reachable.
 struct RobotState {
   const robot::RobotModel* model = nullptr;
-  Eigen::VectorXd q;                          ///< current joints: the IK seed [rad] (empty: model->ready)
-  Transform T_W_B = Transform::Identity();    ///< robot base in world
+  Eigen::VectorXd q;                        ///< current joints: the IK seed [rad] (empty: model->ready)
+  Transform T_W_B = Transform::Identity();  ///< robot base in world
   /// Flange -> camera (the hand-eye result, `probgrasp handeye --out`); nullopt: the
   /// model's named frame "camera" (configs/robots).
   std::optional<Transform> T_E_C;
@@ -88,11 +88,13 @@ struct CandidateResult {
 struct NbvResult {
   GainKind gain = GainKind::AverageEntropy;
   fusion::Variant variant = fusion::Variant::Proposed;  ///< of the volume (what H means: gainMeaning)
-  std::vector<CandidateResult> candidates;  ///< in candidate order
-  std::vector<int> ranking;                 ///< candidate indices by utility, descending (ties: lower index)
-  int chosen = -1;                          ///< c* (eq 70): best-ranked reachable candidate, -1 when none
+  std::vector<CandidateResult> candidates;              ///< in candidate order
+  std::vector<int> ranking;  ///< candidate indices by utility, descending (ties: lower index)
+  int chosen = -1;           ///< c* (eq 70): best-ranked reachable candidate, -1 when none
   double visibility_seconds = 0, reachability_seconds = 0;
-  const CandidateResult* chosenCandidate() const { return chosen >= 0 ? &candidates[static_cast<size_t>(chosen)] : nullptr; }
+  const CandidateResult* chosenCandidate() const {
+    return chosen >= 0 ? &candidates[static_cast<size_t>(chosen)] : nullptr;
+  }
 };
 
 class ViewPlanner {
@@ -106,8 +108,8 @@ class ViewPlanner {
 
   /// One policy step. `vol` must have the construction grid (UsageError "volume" otherwise);
   /// `T_W_C` is the current camera pose (UsageError "camera_pose" when not rigid).
-  NbvResult plan(const fusion::TsdfVolume& vol, const fusion::FusionParams& fp, const Transform& T_W_C,
-                 GainKind gain, const RobotState* robot = nullptr) const;
+  NbvResult plan(const fusion::TsdfVolume& vol, const fusion::FusionParams& fp, const Transform& T_W_C, GainKind gain,
+                 const RobotState* robot = nullptr) const;
 
   const std::vector<ViewCandidate>& candidates() const { return candidates_; }
   const Eigen::AlignedBox3d& bbox() const { return bbox_; }

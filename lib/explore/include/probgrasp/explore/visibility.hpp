@@ -22,8 +22,8 @@ namespace probgrasp::explore {
 struct GridGeometry {
   Eigen::Vector3d origin = Eigen::Vector3d::Zero();  ///< corner of voxel (0, 0, 0) [m]
   double voxel_size_m = 0;
-  Eigen::Vector3i dims = Eigen::Vector3i::Zero();    ///< voxels per axis
-  double truncation_m = 0;                           ///< xi (the default bbox padding)
+  Eigen::Vector3i dims = Eigen::Vector3i::Zero();  ///< voxels per axis
+  double truncation_m = 0;                         ///< xi (the default bbox padding)
   static GridGeometry of(const fusion::TsdfVolume& vol);
   Eigen::AlignedBox3d box() const;
   bool operator==(const GridGeometry& o) const;
@@ -56,9 +56,8 @@ Eigen::AlignedBox3d regionCells(const GridGeometry& grid, const BoxRegion& box);
 /// and inside the region's cells. Samples run from the volume entry to the region exit
 /// (beyond it nothing can be marked). nullopt when the ray misses the region: it marks
 /// nothing. `direction` must be a unit vector (eq 64).
-std::optional<PreparedRay> prepareRay(const GridGeometry& grid, const BoxRegion& box,
-                                      const Eigen::Vector3d& origin_W, const Eigen::Vector3d& direction_W,
-                                      double step_voxels = 1.0);
+std::optional<PreparedRay> prepareRay(const GridGeometry& grid, const BoxRegion& box, const Eigen::Vector3d& origin_W,
+                                      const Eigen::Vector3d& direction_W, double step_voxels = 1.0);
 
 /// The t class of one voxel (see the header comment): -1 negative, 0 unknown or t = 0,
 /// 1 positive inside the band, 2 t >= 1 or known-free. A sign change is class_a * class_b < 0;

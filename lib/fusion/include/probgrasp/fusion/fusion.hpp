@@ -29,8 +29,8 @@ enum class Variant {
   BylowExp,     ///< eq 55 weights (note 6)
   BylowLin,
   BylowConst,
-  Traditional,  ///< Newcombe / Open3D-style running average, psi >= -xi fused, t clamped to 1
-  Open3D,       ///< the real Open3D 0.16 library (VoxelBlockGrid, CPU), when built
+  Traditional,     ///< Newcombe / Open3D-style running average, psi >= -xi fused, t clamped to 1
+  Open3D,          ///< the real Open3D 0.16 library (VoxelBlockGrid, CPU), when built
   Open3DScalable,  ///< Open3D's legacy ScalableTSDFVolume, when built
 };
 
@@ -46,17 +46,17 @@ bool usesSigmaThreshold(Variant v);
 
 struct FusionParams {
   Variant variant = Variant::Proposed;
-  double voxel_size_m = 0.0005;   ///< Table 3 (ROBI): 0.5 mm
-  double truncation_m = 0.0015;   ///< xi; Table 3: 1.5 mm
+  double voxel_size_m = 0.0005;               ///< Table 3 (ROBI): 0.5 mm
+  double truncation_m = 0.0015;               ///< xi; Table 3: 1.5 mm
   std::optional<Eigen::AlignedBox3d> bounds;  ///< world box; empty = auto from frustums and depth range
-  double tau0_sq = 0.8;           ///< normalized units (note 2); Table 3
-  double v0 = 0.8;                ///< normalized units; Table 3
+  double tau0_sq = 0.8;                       ///< normalized units (note 2); Table 3
+  double v0 = 0.8;                            ///< normalized units; Table 3
   double max_incidence_rad = 85.0 * 3.14159265358979323846 / 180.0;
-  double sigma_threshold = -1;    ///< extraction: sigma_i = sqrt(1/W_i) < this; < 0 = default (about three measurements)
-  double weight_threshold = 3.0;  ///< extraction W >= W_thr for bylow-*, traditional, open3d (note 6)
+  double sigma_threshold = -1;  ///< extraction: sigma_i = sqrt(1/W_i) < this; < 0 = default (about three measurements)
+  double weight_threshold = 3.0;                   ///< extraction W >= W_thr for bylow-*, traditional, open3d (note 6)
   double memory_limit_bytes = 8.0 * (1ull << 30);  ///< refuse volumes larger than this
   double min_depth_m = 0.05, max_depth_m = 3.0;    ///< depth range used
-  std::string sensor = "ensenso"; ///< noise model name (proposed, sensor-model)
+  std::string sensor = "ensenso";                  ///< noise model name (proposed, sensor-model)
   /// Block allocation: "sparse" (blocks allocated where a frame's band touches them),
   /// "dense" (every block up front; free-space marking then covers the whole frustum),
   /// "auto" (dense when the grid has at most dense_auto_max_voxels voxels).
@@ -99,9 +99,9 @@ double resolveSigmaThreshold(const FusionParams& p, const sensor::NoiseModel& no
 struct SurfacePoint {
   Eigen::Vector3f position;  ///< world [m]
   Eigen::Vector3f normal;    ///< unit TSDF gradient, pointing out of the surface
-  float sigma;               ///< sigma_p = sqrt(1 / min(W1, W2)) in the variant's distance unit (normalized by xi for TSDF variants)
-  float weight;              ///< min(W1, W2)
-  float w1, w2;              ///< the two voxels' weights
+  float sigma;  ///< sigma_p = sqrt(1 / min(W1, W2)) in the variant's distance unit (normalized by xi for TSDF variants)
+  float weight;  ///< min(W1, W2)
+  float w1, w2;  ///< the two voxels' weights
 };
 
 struct ExtractionParams {

@@ -11,8 +11,8 @@
 namespace probgrasp::fusion {
 
 struct MeshResult {
-  TriangleMesh mesh;                    ///< world [m], counter-clockwise seen from outside (mu > 0)
-  std::vector<Eigen::Vector3f> normals; ///< unit TSDF gradient per vertex
+  TriangleMesh mesh;                     ///< world [m], counter-clockwise seen from outside (mu > 0)
+  std::vector<Eigen::Vector3f> normals;  ///< unit TSDF gradient per vertex
 };
 
 /// Uses the thresholds of params.variant (ExtractionParams::apply_threshold as in

@@ -28,12 +28,12 @@ PoseRefinement parsePoseRefinement(const std::string& name, const std::string& f
 std::string poseRefinementName(PoseRefinement r);
 
 struct IcpParams {
-  int iterations = 2;                    ///< linearised steps per frame, 1-3 (thesis: one usually suffices) [1]
-  double max_distance_m = 0.01;          ///< pairs with ||p_s - p_g|| above this are rejected [m]
+  int iterations = 2;            ///< linearised steps per frame, 1-3 (thesis: one usually suffices) [1]
+  double max_distance_m = 0.01;  ///< pairs with ||p_s - p_g|| above this are rejected [m]
   double max_normal_angle_rad = 30.0 * 3.14159265358979323846 / 180.0;  ///< pairs with angle(n_s, n_g) above [rad]
-  int min_inliers = 300;                 ///< fewer accepted pairs: the pose is left unchanged [1]
-  int pixel_stride = 2;                  ///< every n-th pixel per image axis of the incoming frame [px]
-  int normal_radius_px = 2;              ///< incoming-frame normals from neighbours +-this many pixels [px]
+  int min_inliers = 300;     ///< fewer accepted pairs: the pose is left unchanged [1]
+  int pixel_stride = 2;      ///< every n-th pixel per image axis of the incoming frame [px]
+  int normal_radius_px = 2;  ///< incoming-frame normals from neighbours +-this many pixels [px]
   /// A single step larger than this is not trusted (outlier-dominated solve) [m] / [rad].
   double max_step_m = 0.02;
   double max_step_rad = 5.0 * 3.14159265358979323846 / 180.0;
@@ -44,12 +44,12 @@ struct IcpParams {
 struct IcpResult {
   Transform T_W_C = Transform::Identity();  ///< refined pose (== the initial pose when !applied)
   bool applied = false;
-  std::string status;            ///< "ok" or why the pose was left unchanged
-  size_t model_pixels = 0;       ///< ray-cast pixels with a surface
-  size_t inliers = 0;            ///< accepted pairs in the last iteration
-  double rms_initial_m = 0;      ///< point-to-plane RMS of the accepted pairs before the first step [m]
-  double rms_m = 0;              ///< ... after the last step, re-associated [m]
-  int iterations = 0;            ///< steps taken
+  std::string status;        ///< "ok" or why the pose was left unchanged
+  size_t model_pixels = 0;   ///< ray-cast pixels with a surface
+  size_t inliers = 0;        ///< accepted pairs in the last iteration
+  double rms_initial_m = 0;  ///< point-to-plane RMS of the accepted pairs before the first step [m]
+  double rms_m = 0;          ///< ... after the last step, re-associated [m]
+  int iterations = 0;        ///< steps taken
 };
 
 /// Aligns `depth` (metres, camera frame) with a ray cast of `model` from T_W_C_init.
@@ -66,7 +66,7 @@ Transform pointToPlaneStep(const std::vector<Eigen::Vector3f>& src, const std::v
 /// translation_m is the camera-centre displacement, rotation_rad the angle of R_used R_rep^T.
 struct FrameCorrection {
   int frame = 0;
-  bool refined = false;          ///< ICP succeeded on this frame (else the running correction alone)
+  bool refined = false;  ///< ICP succeeded on this frame (else the running correction alone)
   std::string status;
   double translation_m = 0;
   double rotation_rad = 0;

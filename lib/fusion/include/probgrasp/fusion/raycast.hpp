@@ -11,13 +11,13 @@ namespace probgrasp::fusion {
 struct RaycastParams {
   double min_depth_m = 0.05;
   double max_depth_m = 3.0;
-  double min_weight = 0.0;    ///< voxels with W <= this count as not measured
-  double step_voxels = 0.5;   ///< march step inside allocated blocks [voxels]
+  double min_weight = 0.0;   ///< voxels with W <= this count as not measured
+  double step_voxels = 0.5;  ///< march step inside allocated blocks [voxels]
 };
 
 struct RaycastResult {
-  DepthImage depth;      ///< z along the optical axis [m]; 0 = no surface hit
-  NormalImage normals;   ///< unit TSDF gradient in the camera frame (zero where no hit)
+  DepthImage depth;     ///< z along the optical axis [m]; 0 = no surface hit
+  NormalImage normals;  ///< unit TSDF gradient in the camera frame (zero where no hit)
   size_t hits = 0;
 };
 

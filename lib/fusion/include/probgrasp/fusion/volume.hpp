@@ -25,7 +25,7 @@ inline constexpr int kBlockVoxels = kBlockSide * kBlockSide * kBlockSide;
 enum class VoxelState { Unknown, Free, Measured };
 
 struct VoxelValue {
-  float mu = 0;      ///< normalized signed distance (NaN when free)
+  float mu = 0;  ///< normalized signed distance (NaN when free)
   float W = 0;
   float tau_sq = 0;  ///< 0 when the volume has no such channel
   float v = 0;

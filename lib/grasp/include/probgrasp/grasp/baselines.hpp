@@ -18,7 +18,7 @@
 namespace probgrasp::grasp {
 
 struct EnergyParams {
-  double kappa_n_per_m = 1.0;   ///< spring constant of eq 14 (only scales the score)
+  double kappa_n_per_m = 1.0;  ///< spring constant of eq 14 (only scales the score)
 };
 /// 1 / E_g (eq 13-14, w = 0).
 double energyScore(const Contact& l, const Contact& r, const EnergyParams& p);
@@ -27,9 +27,9 @@ double energyScore(const Contact& l, const Contact& r, const EnergyParams& p);
 double pairScore(const Contact& l, const Contact& r);
 
 struct ClusterParams {
-  double sigma = 0.5;                 ///< eq 20 constant [1/pair]
-  double contact_length_m = 0.0185;   ///< finger pad length along the approach (window of 2.2.6)
-  double pad_width_m = 0.0175;        ///< finger pad width (across the approach and the axis)
+  double sigma = 0.5;                ///< eq 20 constant [1/pair]
+  double contact_length_m = 0.0185;  ///< finger pad length along the approach (window of 2.2.6)
+  double pad_width_m = 0.0175;       ///< finger pad width (across the approach and the axis)
 };
 /// Eq 20 quality of the cluster covered by a grasp with TCP frame T_W_tcp (z = approach,
 /// y = closing axis, contacts at +-width/2 along y) among the antipodal `pairs`.

@@ -43,17 +43,17 @@ struct Contact {
   Eigen::Vector3d gradient_var = Eigen::Vector3d::Zero();  ///< diagonal of Sigma_g (eq 92-93), normalized units^2
   Eigen::Vector3d normal = Eigen::Vector3d::Zero();        ///< gradient / ||gradient|| (unit)
   Eigen::Vector3i voxel = Eigen::Vector3i::Zero();         ///< lower voxel of the crossing edge
-  int axis = 0;                   ///< edge direction 0 = x, 1 = y, 2 = z
-  double sigma_p = 0;             ///< sqrt(1 / min(W1, W2)) (note 5)
+  int axis = 0;                                            ///< edge direction 0 = x, 1 = y, 2 = z
+  double sigma_p = 0;                                      ///< sqrt(1 / min(W1, W2)) (note 5)
 };
 
 struct ContactParams {
-  double theta_up_rad = 0.52359877559829887;   ///< eq 95, pi/6
-  double theta_n_rad = 0.52359877559829887;    ///< eq 96, pi/6
+  double theta_up_rad = 0.52359877559829887;      ///< eq 95, pi/6
+  double theta_n_rad = 0.52359877559829887;       ///< eq 96, pi/6
   Eigen::Vector3d up = Eigen::Vector3d::UnitZ();  ///< world up (unit)
-  bool semi_horizontal = true;                 ///< apply eq 95
-  bool neighbour_consistency = true;           ///< apply eq 96
-  bool apply_threshold = true;                 ///< the variant's extraction threshold (note 5/6)
+  bool semi_horizontal = true;                    ///< apply eq 95
+  bool neighbour_consistency = true;              ///< apply eq 96
+  bool apply_threshold = true;                    ///< the variant's extraction threshold (note 5/6)
   /// Eq 96 neighbours from a mesh built by fusion::extractMesh and matched back to the
   /// crossings (the reference, for tests) instead of from the marching-cubes case table
   /// directly (default; the same pairs, several times faster).
@@ -70,7 +70,7 @@ struct ContactStats {
 };
 
 struct ContactSet {
-  std::vector<Contact> contacts;   ///< canonical order (as fusion::extractSurface), deterministic
+  std::vector<Contact> contacts;  ///< canonical order (as fusion::extractSurface), deterministic
   ContactStats stats;
 };
 

@@ -23,16 +23,16 @@ struct GripperBox {
   std::string name;
   Eigen::Isometry3d T_tcp_box = Eigen::Isometry3d::Identity();  ///< box centre and axes
   Eigen::Vector3d size_m = Eigen::Vector3d::Zero();             ///< full edge lengths
-  int finger = 0;   ///< 0 palm, +1 the +y finger, -1 the -y finger (mirrored)
+  int finger = 0;  ///< 0 palm, +1 the +y finger, -1 the -y finger (mirrored)
 };
 
 struct GripperModel {
   std::string name;
-  std::string source;                ///< file it came from
+  std::string source;  ///< file it came from
   double max_opening_m = 0.08;
-  double finger_contact_length_m = 0.0185;   ///< pad length along the approach
-  double finger_pad_width_m = 0.0175;        ///< pad width along x
-  double finger_thickness_m = 0.0152;        ///< pad thickness along y (outside the contact surface)
+  double finger_contact_length_m = 0.0185;  ///< pad length along the approach
+  double finger_pad_width_m = 0.0175;       ///< pad width along x
+  double finger_thickness_m = 0.0152;       ///< pad thickness along y (outside the contact surface)
   Eigen::Isometry3d T_flange_tcp = Eigen::Isometry3d::Identity();  ///< mount on the robot flange
   std::vector<GripperBox> boxes;
 

@@ -25,16 +25,16 @@
 namespace probgrasp::grasp {
 
 struct ContactPair {
-  std::uint32_t a = 0, b = 0;   ///< indices into the contact list, a < b
-  float p_fc = 0;               ///< eq 98 (1 for deterministic antipodal pairs)
-  float p_a = 0, p_b = 0;       ///< the two sides' probabilities (eq 102)
-  float width_m = 0;            ///< ||p_a - p_b||
+  std::uint32_t a = 0, b = 0;  ///< indices into the contact list, a < b
+  float p_fc = 0;              ///< eq 98 (1 for deterministic antipodal pairs)
+  float p_a = 0, p_b = 0;      ///< the two sides' probabilities (eq 102)
+  float width_m = 0;           ///< ||p_a - p_b||
 };
 
 struct PairParams {
-  double max_width_m = 0.08;    ///< the gripper's maximum opening
+  double max_width_m = 0.08;  ///< the gripper's maximum opening
   double min_width_m = 0.0;
-  double p_threshold = 0.85;    ///< eq 107 P_thr
+  double p_threshold = 0.85;                        ///< eq 107 P_thr
   double friction_angle_rad = 0.43633231299858238;  ///< 25 deg, deterministic pairs only
 };
 

@@ -82,8 +82,8 @@ struct GraspParams {
   PoseParams poses;
   EnergyParams energy;
   ClusterParams cluster;
-  int max_grasps = 10;              ///< `--top K`
-  int max_pairs_resolved = 2000;    ///< cap on pose resolutions per call
+  int max_grasps = 10;            ///< `--top K`
+  int max_pairs_resolved = 2000;  ///< cap on pose resolutions per call
   ExecutionParams execution;
   nlohmann::json toJson() const;
 };
@@ -96,7 +96,7 @@ struct Reachability {
   const robot::RobotModel* robot = nullptr;
   Eigen::Isometry3d T_W_base = Eigen::Isometry3d::Identity();
   robot::IkParams ik;
-  robot::CollisionMapParams validity;           ///< margins for configurationInvalid
+  robot::CollisionMapParams validity;  ///< margins for configurationInvalid
   /// Optional pre-filter (thesis 4.5.1: the map answers "near the invalid set", the exact
   /// check decides). With map_min_distance_rad > 0 a solution whose nearest surface cell is
   /// closer than that is rejected before the exact check (an extra margin: it can only
@@ -104,18 +104,18 @@ struct Reachability {
   /// tell inside from outside by distance, so it never accepts on its own.
   const robot::CollisionMap* map = nullptr;
   double map_min_distance_rad = 0.0;
-  Eigen::VectorXd seed;                         ///< IK seed (empty: the robot's ready pose)
+  Eigen::VectorXd seed;  ///< IK seed (empty: the robot's ready pose)
 };
 
 /// Which checks a grasp passed (JSON `checks`); std::nullopt = not run (switched off, or
 /// nothing to check it against, e.g. no robot or no support plane).
 struct GraspChecks {
-  bool hand_free = false;                ///< eq 108 at the grasp pose
-  std::optional<bool> support_plane;     ///< ExecutionParams::check_support_plane
-  std::optional<bool> approach;          ///< ExecutionParams::check_approach
-  std::optional<bool> ik;                ///< an IK solution of the flange pose
-  std::optional<bool> joint_valid;       ///< solutionAccepted (limits, self-collision, ...)
-  std::optional<bool> arm_environment;   ///< ExecutionParams::check_arm
+  bool hand_free = false;               ///< eq 108 at the grasp pose
+  std::optional<bool> support_plane;    ///< ExecutionParams::check_support_plane
+  std::optional<bool> approach;         ///< ExecutionParams::check_approach
+  std::optional<bool> ik;               ///< an IK solution of the flange pose
+  std::optional<bool> joint_valid;      ///< solutionAccepted (limits, self-collision, ...)
+  std::optional<bool> arm_environment;  ///< ExecutionParams::check_arm
   bool all() const {
     for (const std::optional<bool>& c : {support_plane, approach, ik, joint_valid, arm_environment})
       if (c && !*c) return false;
@@ -128,36 +128,36 @@ struct GraspChecks {
 /// distance, the opening before closing and the expected width, the joint solution.
 struct Grasp {
   Eigen::Isometry3d T_W_tcp = Eigen::Isometry3d::Identity();
-  Eigen::Isometry3d T_W_flange = Eigen::Isometry3d::Identity();   ///< T_W_tcp T_flange_tcp^-1
-  Eigen::Isometry3d T_W_pregrasp = Eigen::Isometry3d::Identity(); ///< TCP approach_distance_m back along z
+  Eigen::Isometry3d T_W_flange = Eigen::Isometry3d::Identity();    ///< T_W_tcp T_flange_tcp^-1
+  Eigen::Isometry3d T_W_pregrasp = Eigen::Isometry3d::Identity();  ///< TCP approach_distance_m back along z
   double approach_distance_m = 0;
-  double opening_m = 0;          ///< finger opening before closing (pre-grasp)
-  double width_m = 0;            ///< expected width after closing (the contacts' distance)
-  double standoff_m = 0;         ///< the ExecutionParams::standoffs_m entry chosen
+  double opening_m = 0;   ///< finger opening before closing (pre-grasp)
+  double width_m = 0;     ///< expected width after closing (the contacts' distance)
+  double standoff_m = 0;  ///< the ExecutionParams::standoffs_m entry chosen
   Eigen::Vector3d contact[2], normal[2];
-  std::optional<double> p_fc;    ///< eq 98; none for the deterministic evaluators
+  std::optional<double> p_fc;  ///< eq 98; none for the deterministic evaluators
   Evaluator evaluator = Evaluator::Probabilistic;
-  double score = 0;              ///< the evaluator's ranking score (P_fc, 1/E_g, eq 20)
-  double clearance_m = 0;        ///< eq 108 minimum times the truncation
-  double tsdf_sum = 0;           ///< eq 109
-  bool collision_free = false;   ///< eq 108 and every execution check that ran
-  bool ik_ok = false;            ///< false when no robot was given
+  double score = 0;             ///< the evaluator's ranking score (P_fc, 1/E_g, eq 20)
+  double clearance_m = 0;       ///< eq 108 minimum times the truncation
+  double tsdf_sum = 0;          ///< eq 109
+  bool collision_free = false;  ///< eq 108 and every execution check that ran
+  bool ik_ok = false;           ///< false when no robot was given
   bool configuration_valid = false;
-  bool feasible = false;         ///< checks.all()
+  bool feasible = false;  ///< checks.all()
   GraspChecks checks;
-  Eigen::VectorXd q;             ///< IK solution when ik_ok
+  Eigen::VectorXd q;  ///< IK solution when ik_ok
   std::uint32_t contact_index[2] = {0, 0};
 };
 
 struct GraspResult {
-  std::vector<Grasp> grasps;     ///< ranked, feasible first, at most max_grasps
+  std::vector<Grasp> grasps;  ///< ranked, feasible first, at most max_grasps
   ContactStats contacts;
-  size_t pairs = 0;              ///< pairs passing the evaluator's test (P_fc > P_thr, eq 11)
+  size_t pairs = 0;  ///< pairs passing the evaluator's test (P_fc > P_thr, eq 11)
   size_t pairs_resolved = 0;
-  size_t collision_free = 0;     ///< pairs with a free pose by eq 108
-  size_t reachable = 0;          ///< meaningful only when reachability_checked
+  size_t collision_free = 0;  ///< pairs with a free pose by eq 108
+  size_t reachable = 0;       ///< meaningful only when reachability_checked
   bool reachability_checked = false;
-  size_t suppressed = 0;         ///< feasible grasps dropped by the non-maximum suppression
+  size_t suppressed = 0;  ///< feasible grasps dropped by the non-maximum suppression
   /// Candidates removed per reason ("eq108", "support_plane", "approach", "ik",
   /// "joint_valid", "arm_environment"), and the first reason that removed the best-ranked candidate (empty
   /// when it passed or when no pair was resolved).

@@ -25,13 +25,13 @@
 namespace probgrasp::grasp {
 
 struct PoseParams {
-  double angle_step_rad = 0.17453292519943295;   ///< pi/18
+  double angle_step_rad = 0.17453292519943295;  ///< pi/18
   Eigen::Vector3d up = Eigen::Vector3d::UnitZ();
   /// Pre-grasp opening: the gripper's maximum opening (default), or the grasp width plus
   /// 2 * opening_margin_m when `open_to_max` is false (capped at the maximum opening).
   bool open_to_max = true;
   double opening_margin_m = 0.01;
-  bool outside_is_occupied = true;   ///< points outside the volume's box count as unknown
+  bool outside_is_occupied = true;  ///< points outside the volume's box count as unknown
   /// Measured voxels with 0 < W < min_weight ("low-weight", below the extraction's
   /// reliability threshold) are read by `low_weight` (LowWeightRule). Never observed voxels
   /// (W = 0) stay occupied. 0 = the literal eq 108; a negative value means "the fusion's
@@ -70,18 +70,18 @@ struct PoseParams {
 };
 
 struct ResolvedPose {
-  bool found = false;               ///< some pose of the half circle is collision-free
+  bool found = false;  ///< some pose of the half circle is collision-free
   Eigen::Isometry3d T_W_tcp = Eigen::Isometry3d::Identity();
-  double min_value = 0;             ///< eq 108 minimum over the volume points (normalized)
-  double sum_value = 0;             ///< eq 109 sum
-  double clearance_m = 0;           ///< min_value * truncation
+  double min_value = 0;    ///< eq 108 minimum over the volume points (normalized)
+  double sum_value = 0;    ///< eq 109 sum
+  double clearance_m = 0;  ///< min_value * truncation
   /// Poses begun, and poses evaluated in full and free. Without `exhaustive`, poses that
   /// could not win were cut short and are not counted as free.
   int poses_tested = 0, poses_free = 0;
   /// Without `exhaustive`: a sample point whose voxel is the same under every pose of the
   /// half circle (on or near the closing axis) reads <= 0, so no pose was scanned.
   bool rejected_on_axis = false;
-  double approach_angle_rad = 0;    ///< phi of the winner
+  double approach_angle_rad = 0;  ///< phi of the winner
 };
 
 /// Precomputed gripper points for one volume (spacing = its voxel size) and opening.
@@ -139,7 +139,7 @@ class PoseValueGrid {
     const int x1 = h.x() / kTile + 1, y1 = h.y() / kTile + 1, z1 = h.z() / kTile + 1;
     auto at = [&](int x, int y, int z) {
       return sat_[static_cast<size_t>(x) + static_cast<size_t>(tiles_.x() + 1) *
-                                              (static_cast<size_t>(y) + static_cast<size_t>(tiles_.y() + 1) * z)];
+                                               (static_cast<size_t>(y) + static_cast<size_t>(tiles_.y() + 1) * z)];
     };
     const std::int64_t n = std::int64_t(at(x1, y1, z1)) - at(x0, y1, z1) - at(x1, y0, z1) - at(x1, y1, z0) +
                            at(x0, y0, z1) + at(x0, y1, z0) + at(x1, y0, z0) - at(x0, y0, z0);

@@ -9,8 +9,7 @@ namespace probgrasp::io {
 /// Reads a 16-bit single-channel PNG, multiplies counts by `depth_unit_m`; 0 stays invalid.
 /// Throws DataError for a missing, corrupt, 8-bit or multi-channel file, or when
 /// `expected_width/height` (if > 0) do not match.
-DepthImage readDepthPng(const std::string& path, double depth_unit_m, int expected_width = 0,
-                        int expected_height = 0);
+DepthImage readDepthPng(const std::string& path, double depth_unit_m, int expected_width = 0, int expected_height = 0);
 
 /// Writes metres as 16-bit counts of `depth_unit_m` (rounded; values beyond 65535 counts
 /// become 0 = invalid, and are counted in the return value).

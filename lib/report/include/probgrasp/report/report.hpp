@@ -24,25 +24,25 @@ struct ReportDocument {
 struct ReportCloud {
   std::string name;
   std::vector<Eigen::Vector3f> points;
-  std::vector<float> sigma;     ///< empty or one per point
-  double sigma_threshold = 0;   ///< the slider's start (the extraction threshold); 0 = none
+  std::vector<float> sigma;    ///< empty or one per point
+  double sigma_threshold = 0;  ///< the slider's start (the extraction threshold); 0 = none
 };
 
 struct ReportParams {
-  std::vector<std::string> inputs;       ///< files (JSON, JSONL, PLY, .pgv) or dataset specs
-  std::vector<ReportDocument> documents; ///< results in memory, shown before the inputs
-  std::vector<ReportCloud> clouds;       ///< clouds in memory
-  std::filesystem::path out_dir;         ///< the report folder (replaced atomically)
-  size_t max_points = 1000000;           ///< clouds above this are decimated (every k-th point)
-  std::string config_dir;                ///< configs/ (gripper models for grasp wireframes)
+  std::vector<std::string> inputs;                        ///< files (JSON, JSONL, PLY, .pgv) or dataset specs
+  std::vector<ReportDocument> documents;                  ///< results in memory, shown before the inputs
+  std::vector<ReportCloud> clouds;                        ///< clouds in memory
+  std::filesystem::path out_dir;                          ///< the report folder (replaced atomically)
+  size_t max_points = 1000000;                            ///< clouds above this are decimated (every k-th point)
+  std::string config_dir;                                 ///< configs/ (gripper models for grasp wireframes)
   std::string three_dir = "/usr/share/javascript/three";  ///< libjs-three's folder
   std::string title = "probgrasp report";
-  size_t max_frusta = 60;                ///< camera frusta drawn per dataset (the path uses every frame)
+  size_t max_frusta = 60;  ///< camera frusta drawn per dataset (the path uses every frame)
 };
 
-/// Builds the report (at least one input, document or cloud). Throws DataError naming the input and field for unreadable or
-/// unknown inputs (nothing is written then), UsageError for bad parameters.
-/// Returns a summary: index path, sections (kind, source, notes), buffer bytes.
+/// Builds the report (at least one input, document or cloud). Throws DataError naming the input and field for
+/// unreadable or unknown inputs (nothing is written then), UsageError for bad parameters. Returns a summary: index
+/// path, sections (kind, source, notes), buffer bytes.
 nlohmann::json writeReport(const ReportParams& params);
 
 }  // namespace probgrasp::report

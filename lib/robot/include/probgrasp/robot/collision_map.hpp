@@ -27,15 +27,15 @@ constexpr int kMapDims = 6;
 
 struct CollisionMapParams {
   double step_rad = 7.5 * 3.14159265358979323846 / 180.0;
-  double limit_margin_rad = 0.05;        ///< closer than this to a limit = invalid
-  double min_manipulability = 0.02;      ///< eq 84 threshold m_thr
-  std::string frame = "flange";          ///< frame whose manipulability is thresholded
-  double fixed_last_joint_rad = NAN;     ///< joint 7 value during the build (NaN: ready pose)
-  double table_height_m = NAN;           ///< optional table plane z [m] (NaN: none)
+  double limit_margin_rad = 0.05;     ///< closer than this to a limit = invalid
+  double min_manipulability = 0.02;   ///< eq 84 threshold m_thr
+  std::string frame = "flange";       ///< frame whose manipulability is thresholded
+  double fixed_last_joint_rad = NAN;  ///< joint 7 value during the build (NaN: ready pose)
+  double table_height_m = NAN;        ///< optional table plane z [m] (NaN: none)
   /// Optional restricted region [rad] per grid joint (empty: the joint limits).
   std::vector<double> region_lower_rad, region_upper_rad;
-  int leaf_size = 100;                   ///< KD-tree leaf size (note 19); <= 0: no index built
-  int index_parts = 0;                   ///< KD-subtrees built in parallel (0: one per 25e6 cells, max 16)
+  int leaf_size = 100;  ///< KD-tree leaf size (note 19); <= 0: no index built
+  int index_parts = 0;  ///< KD-subtrees built in parallel (0: one per 25e6 cells, max 16)
 };
 
 struct CollisionMapStats {
@@ -43,9 +43,9 @@ struct CollisionMapStats {
   double cells = 0;
   double invalid_cells = 0;
   double surface_cells = 0;
-  double build_seconds = 0;   ///< total = grid_seconds + index_seconds
-  double grid_seconds = 0;    ///< validity grid + pruning
-  double index_seconds = 0;   ///< KD-tree build
+  double build_seconds = 0;  ///< total = grid_seconds + index_seconds
+  double grid_seconds = 0;   ///< validity grid + pruning
+  double index_seconds = 0;  ///< KD-tree build
   double grid_bytes = 0;
   int index_parts = 0;        ///< KD-subtrees of the index
   double peak_rss_bytes = 0;  ///< process peak resident memory after the build (getrusage)
@@ -120,8 +120,8 @@ class CollisionMap {
   /// already), so each leaf's points are contiguous; renumbers the cells.
   void orderCellsAsIndex();
   GridSpec grid_;
-  std::vector<std::int8_t> owned_;   ///< points when built in memory
-  void* mapping_ = nullptr;          ///< mmap of a loaded file
+  std::vector<std::int8_t> owned_;  ///< points when built in memory
+  void* mapping_ = nullptr;         ///< mmap of a loaded file
   size_t mapping_bytes_ = 0;
   const std::int8_t* points_ = nullptr;
   size_t count_ = 0;

@@ -20,9 +20,9 @@ std::filesystem::path collisionMapCacheDir();
 std::string collisionMapCacheName(const RobotModel& m, const CollisionMapParams& p);
 
 struct CachedMapInfo {
-  std::string path;        ///< the cache file
-  bool built = false;      ///< false: loaded from the cache
-  CollisionMapStats stats; ///< the build's statistics (when built)
+  std::string path;         ///< the cache file
+  bool built = false;       ///< false: loaded from the cache
+  CollisionMapStats stats;  ///< the build's statistics (when built)
 };
 
 /// Loads the cached map of (m, p) or builds and stores it (atomically, under a lock file

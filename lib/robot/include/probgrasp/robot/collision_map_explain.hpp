@@ -31,6 +31,7 @@ struct CollisionMapExplanation {
 };
 
 /// samples >= 1 cells drawn uniformly (seeded) from a non-empty map.
-CollisionMapExplanation explainCollisionMap(const RobotModel& m, const CollisionMap& map, int samples, std::uint64_t seed);
+CollisionMapExplanation explainCollisionMap(const RobotModel& m, const CollisionMap& map, int samples,
+                                            std::uint64_t seed);
 
 }  // namespace probgrasp::robot

@@ -25,7 +25,8 @@ class KnnCache {
   size_t misses() const { return misses_; }  ///< needed a tree query
 
  private:
-  bool answerFromCache(const Eigen::Matrix<double, kMapDims, 1>& q, std::vector<std::uint32_t>& idx, std::vector<float>& dist);
+  bool answerFromCache(const Eigen::Matrix<double, kMapDims, 1>& q, std::vector<std::uint32_t>& idx,
+                       std::vector<float>& dist);
   void refill(const Eigen::VectorXd& q);
 
   const CollisionMap* map_;

@@ -20,7 +20,7 @@ struct Joint {
   // DH parameters as read (kept for the KDL cross-check); a [m], d [m], alpha [rad].
   double a_m = 0, d_m = 0, alpha_rad = 0;
   double theta_offset_rad = 0;
-  double theta_sign = 1;            ///< theta = sign * q + offset
+  double theta_sign = 1;  ///< theta = sign * q + offset
   double lower_rad = 0, upper_rad = 0;
   double max_velocity_rad_s = 1;
   double max_acceleration_rad_s2 = 1;
@@ -32,9 +32,9 @@ struct Joint {
 /// A capsule (segment p0-p1 swept by a sphere), fixed to one frame of the arm.
 struct Capsule {
   std::string name;
-  int frame = 0;          ///< 0 = base (link0), i = link i (after joint i), n+1+k = named frame k
+  int frame = 0;  ///< 0 = base (link0), i = link i (after joint i), n+1+k = named frame k
   Eigen::Vector3d p0 = Eigen::Vector3d::Zero(), p1 = Eigen::Vector3d::Zero();
-  double radius_m = 0;    ///< published radius plus padding
+  double radius_m = 0;  ///< published radius plus padding
 };
 
 struct NamedFrame {
@@ -44,16 +44,16 @@ struct NamedFrame {
 
 struct RobotModel {
   std::string name;
-  std::string source;                ///< file it came from
+  std::string source;  ///< file it came from
   DhConvention convention = DhConvention::kModified;
   std::vector<Joint> joints;
   Eigen::Isometry3d T_last_flange = Eigen::Isometry3d::Identity();
   double flange_a_m = 0, flange_d_m = 0, flange_alpha_rad = 0;
-  std::vector<NamedFrame> frames;    ///< hand, tool, camera, ... relative to the flange
+  std::vector<NamedFrame> frames;  ///< hand, tool, camera, ... relative to the flange
   /// The gripper config mounted on the flange (configs/grippers/<gripper>.yaml; YAML key
   /// `gripper`); empty when the model has none (the Jaco: no KG-3 / KG-2 config yet).
   std::string gripper;
-  Eigen::VectorXd ready;             ///< a named comfortable configuration [rad]
+  Eigen::VectorXd ready;  ///< a named comfortable configuration [rad]
   std::vector<Capsule> capsules;
   std::vector<std::pair<int, int>> collision_pairs;  ///< indices into capsules
 

@@ -29,7 +29,7 @@ struct PlaneObstacle {
 
 struct CollisionReport {
   double min_distance_m = std::numeric_limits<double>::infinity();
-  int pair = -1;       ///< index into collision_pairs of the closest pair (-1: obstacle or none)
+  int pair = -1;  ///< index into collision_pairs of the closest pair (-1: obstacle or none)
   bool colliding() const { return min_distance_m < 0; }
 };
 

@@ -37,9 +37,9 @@ namespace probgrasp::sensor {
 /// of these).
 struct MaterialNoise {
   std::string name;
-  double tau_abs_m = 0.0;            ///< extra standard deviation [m], independent of depth
-  double tau_rel = 0.0;              ///< extra standard deviation as a multiple of sigma(z, 0) [1]
-  double dropout_prob = 0.0;         ///< probability that a pixel is invalid [0, 1]
+  double tau_abs_m = 0.0;              ///< extra standard deviation [m], independent of depth
+  double tau_rel = 0.0;                ///< extra standard deviation as a multiple of sigma(z, 0) [1]
+  double dropout_prob = 0.0;           ///< probability that a pixel is invalid [0, 1]
   double specular_dropout_prob = 0.0;  ///< additional dropout probability at normal incidence [0, 1]
   double specular_lobe_rad = 0.1745;   ///< Gaussian width (in theta) of that specular lobe [rad]
 
@@ -57,9 +57,9 @@ struct EdgeSmearParams {
   /// predicts over d pixels (z/f is the pixel footprint).
   double jump_m = 0.002;
   double slope_factor = 2.0;
-  int width_px = 1;             ///< pixels from the discontinuity that are affected (Chebyshev)
-  double max_weight = 0.5;      ///< w ~ U(0, max_weight * (width_px - d + 1) / width_px)
-  double probability = 1.0;     ///< probability that an affected pixel is mixed at all
+  int width_px = 1;          ///< pixels from the discontinuity that are affected (Chebyshev)
+  double max_weight = 0.5;   ///< w ~ U(0, max_weight * (width_px - d + 1) / width_px)
+  double probability = 1.0;  ///< probability that an affected pixel is mixed at all
 };
 
 struct DepthNoiseParams {
@@ -70,9 +70,9 @@ struct DepthNoiseParams {
   /// Stereo confidence threshold: pixels whose total sigma exceeds this are invalid
   /// (0 = off, the documented models as they are).
   double max_sigma_m = 0.0;
-  double min_depth_m = 0.0;    ///< sensor range [m]; noisy depths outside are invalid
+  double min_depth_m = 0.0;  ///< sensor range [m]; noisy depths outside are invalid
   double max_depth_m = std::numeric_limits<double>::infinity();
-  bool quantize = true;        ///< round to Intrinsics::depth_unit_m (counts beyond 65535 invalid)
+  bool quantize = true;                  ///< round to Intrinsics::depth_unit_m (counts beyond 65535 invalid)
   std::vector<MaterialNoise> materials;  ///< index = RenderedView::material
 
   /// Throws UsageError / DataError (naming `source` and the field) for negative

@@ -28,23 +28,23 @@
 namespace probgrasp::sim {
 
 struct PhysicsParams {
-  double object_friction = 0.2;     ///< lateral friction of objects (thesis 5.4) [1]
-  double finger_friction = 0.5;     ///< lateral friction of the fingers [1]
-  double table_friction = 0.5;      ///< [1]
-  double grip_force_n = 10.0;       ///< Table 9 [N]
+  double object_friction = 0.2;  ///< lateral friction of objects (thesis 5.4) [1]
+  double finger_friction = 0.5;  ///< lateral friction of the fingers [1]
+  double table_friction = 0.5;   ///< [1]
+  double grip_force_n = 10.0;    ///< Table 9 [N]
   double finger_mass_kg = 0.05;
-  double closing_speed_m_s = 0.05;  ///< finger motor target speed [m/s]
-  double close_time_s = 1.0;        ///< time allowed for closing [s]
+  double closing_speed_m_s = 0.05;     ///< finger motor target speed [m/s]
+  double close_time_s = 1.0;           ///< time allowed for closing [s]
   double pre_grasp_distance_m = 0.10;  ///< pre-grasp on the approach axis before the grasp [m]
   double approach_speed_m_s = 0.10;
-  double lift_m = 0.10;             ///< thesis: lifted by 10 cm
+  double lift_m = 0.10;  ///< thesis: lifted by 10 cm
   double lift_speed_m_s = 0.10;
   double hold_s = 1.0;
   /// Bullet step [s]. PyBullet's 1/240 s lets a held 0.1 kg box creep out of the fingers at
   /// friction 0.1 (and a stronger grip makes it worse); 0.5 ms holds it (README).
   double time_step_s = 0.0005;
   double gravity_m_s2 = 9.81;
-  double settle_time_s = 0.3;       ///< before the hand arrives [s]
+  double settle_time_s = 0.3;  ///< before the hand arrives [s]
   /// Combined (Bullet product) friction at a finger contact.
   double fingerContactFriction() const { return object_friction * finger_friction; }
   void validate(const std::string& source) const;
@@ -53,10 +53,10 @@ struct PhysicsParams {
 struct ExecutionResult {
   bool success = false;
   bool contact_left = false, contact_right = false;  ///< target touches the finger after the hold
-  double target_rise_m = 0;        ///< centre-of-mass height gain after lift and hold
-  double final_opening_m = 0;      ///< finger separation after the hold
+  double target_rise_m = 0;                          ///< centre-of-mass height gain after lift and hold
+  double final_opening_m = 0;                        ///< finger separation after the hold
   double simulated_s = 0;
-  std::string reason;              ///< "held" | "dropped" | "slipped" | "collision-at-pre-grasp"
+  std::string reason;  ///< "held" | "dropped" | "slipped" | "collision-at-pre-grasp"
 };
 nlohmann::json toJson(const ExecutionResult& r);
 
@@ -75,7 +75,7 @@ struct AnalyticCheck {
   bool normals_in_cone = false;
   bool collision_free = false;
   bool ok() const { return contacts_on_target && normals_in_cone && collision_free; }
-  double angle_deg[2] = {0, 0};    ///< normal vs closing axis at the +y and -y contact
+  double angle_deg[2] = {0, 0};  ///< normal vs closing axis at the +y and -y contact
   Eigen::Vector3d contact[2];
 };
 nlohmann::json toJson(const AnalyticCheck& c);

@@ -35,15 +35,15 @@ namespace probgrasp::sim {
 
 /// How the camera moves between policy steps.
 enum class Motion {
-  InitialView,  ///< stays at the start view; one evaluation, then grasp or abort
-  Circular,     ///< the fixed scan: view candidates on a circle around the target (thesis 2.2)
-  NextBestView, ///< lib/explore's ViewPlanner each policy step (thesis 4.3, eq 66-71)
+  InitialView,   ///< stays at the start view; one evaluation, then grasp or abort
+  Circular,      ///< the fixed scan: view candidates on a circle around the target (thesis 2.2)
+  NextBestView,  ///< lib/explore's ViewPlanner each policy step (thesis 4.3, eq 66-71)
 };
 
 struct Policy {
-  std::string name;          ///< as given: initial-view | circular | forced-N | antipodal-energy | cluster
+  std::string name;  ///< as given: initial-view | circular | forced-N | antipodal-energy | cluster
   Motion motion = Motion::Circular;
-  int forced_views = 0;      ///< no stop before this many views (forced-N)
+  int forced_views = 0;  ///< no stop before this many views (forced-N)
   grasp::Evaluator evaluator = grasp::Evaluator::Probabilistic;
   explore::GainKind gain = explore::GainKind::AverageEntropy;  ///< NextBestView only
 };
@@ -54,20 +54,20 @@ Policy parsePolicy(const std::string& name, const std::string& field = "policy")
 
 /// Loop parameters (configs/sim/*.yaml section `loop`); units in the names.
 struct LoopParams {
-  int width_px = 320, height_px = 240;   ///< sensor resolution (640x480 or 320x240)
-  double focal_vga_px = 615.0;           ///< fx = fy at 640x480, scaled with the width
+  int width_px = 320, height_px = 240;  ///< sensor resolution (640x480 or 320x240)
+  double focal_vga_px = 615.0;          ///< fx = fy at 640x480, scaled with the width
   double depth_unit_m = 1e-4;
   double max_render_depth_m = 3.0;
-  double sensor_rate_hz = 30.0;          ///< frames fused as they arrive
-  double policy_rate_hz = 5.0;           ///< Table 9
-  double control_rate_hz = 1000.0;       ///< camera motion integration
-  double linear_speed_m_s = 0.05;        ///< Table 9: 5 cm/s
-  int view_candidates = 16;              ///< Table 9 |T_c|: the circular scan's stops
-  int max_views = 100;                   ///< Table 9: then abort
-  double p_threshold = 0.85;             ///< Table 9 P_thr
-  double workspace_size_m = 0.3;         ///< Table 9: TSDF cube edge
-  double workspace_below_table_m = 0.03; ///< cube starts this far below the table top
-  double bbox_margin_m = 0.01;           ///< the simulator's target bbox, grown by this
+  double sensor_rate_hz = 30.0;           ///< frames fused as they arrive
+  double policy_rate_hz = 5.0;            ///< Table 9
+  double control_rate_hz = 1000.0;        ///< camera motion integration
+  double linear_speed_m_s = 0.05;         ///< Table 9: 5 cm/s
+  int view_candidates = 16;               ///< Table 9 |T_c|: the circular scan's stops
+  int max_views = 100;                    ///< Table 9: then abort
+  double p_threshold = 0.85;              ///< Table 9 P_thr
+  double workspace_size_m = 0.3;          ///< Table 9: TSDF cube edge
+  double workspace_below_table_m = 0.03;  ///< cube starts this far below the table top
+  double bbox_margin_m = 0.01;            ///< the simulator's target bbox, grown by this
   /// false = exact depth (no Gaussian, material or edge noise; still quantised): the
   /// noise-free control run beside the D435 one.
   bool sensor_noise = true;
@@ -87,23 +87,23 @@ struct GraspContext {
 
 struct TrialInputs {
   LoopParams loop;
-  fusion::FusionParams fusion;       ///< bounds are set per trial (the workspace cube)
+  fusion::FusionParams fusion;  ///< bounds are set per trial (the workspace cube)
   const sensor::NoiseModel* noise_model = nullptr;
-  sensor::DepthNoiseParams noise;    ///< applied to every frame
+  sensor::DepthNoiseParams noise;  ///< applied to every frame
   GraspContext grasp;
   PhysicsParams physics;
-  explore::PlannerParams nbv;        ///< the next-best-view policies' planner
+  explore::PlannerParams nbv;  ///< the next-best-view policies' planner
 };
 
 /// One trial's result; `toJson(r, false)` has only deterministic fields.
 struct TrialResult {
-  std::string outcome;            ///< success | failure | abort | no-path
-  double st_sim_s = 0;            ///< search time, simulated: bbox received -> grasp chosen
+  std::string outcome;  ///< success | failure | abort | no-path
+  double st_sim_s = 0;  ///< search time, simulated: bbox received -> grasp chosen
   double st_wall_s = 0;
-  double distance_m = 0;          ///< camera (end-effector) path length before the stop
-  int views = 0;                  ///< policy steps taken
+  double distance_m = 0;  ///< camera (end-effector) path length before the stop
+  int views = 0;          ///< policy steps taken
   int frames_fused = 0;
-  double final_p_fc = 0;          ///< best P_fc at the last evaluation
+  double final_p_fc = 0;  ///< best P_fc at the last evaluation
   std::optional<grasp::Grasp> grasp;
   double opening_m = 0;
   std::optional<ExecutionResult> execution;
@@ -113,7 +113,7 @@ struct TrialResult {
   std::map<std::string, double> stage_total_ms;
   std::vector<double> policy_step_ms;
   double execution_wall_s = 0;
-  std::vector<DepthFrame> frames; ///< every fused frame when recording
+  std::vector<DepthFrame> frames;  ///< every fused frame when recording
 };
 
 nlohmann::json toJson(const TrialResult& r, bool wall_times);

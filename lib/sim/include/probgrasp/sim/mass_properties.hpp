@@ -12,9 +12,9 @@ namespace probgrasp::sim {
 struct MassProperties {
   double volume_m3 = 0;
   double mass_kg = 0;
-  Eigen::Vector3d centroid_m = Eigen::Vector3d::Zero();   ///< of the uniform solid, mesh frame
-  Eigen::Matrix3d inertia_kg_m2 = Eigen::Matrix3d::Zero(); ///< about `reference_m`, mesh axes
-  Eigen::Vector3d reference_m = Eigen::Vector3d::Zero();   ///< the point the inertia is about
+  Eigen::Vector3d centroid_m = Eigen::Vector3d::Zero();     ///< of the uniform solid, mesh frame
+  Eigen::Matrix3d inertia_kg_m2 = Eigen::Matrix3d::Zero();  ///< about `reference_m`, mesh axes
+  Eigen::Vector3d reference_m = Eigen::Vector3d::Zero();    ///< the point the inertia is about
 };
 
 /// Uniform solid of total `mass_kg` bounded by `mesh` (outward faces). The inertia is

@@ -33,9 +33,9 @@ struct SimObject {
   std::shared_ptr<const TriangleMesh> mesh;  ///< object frame [m]
   Transform T_W_O = Transform::Identity();
   double mass_kg = 0.1;
-  Eigen::Vector3d com_O_m = Eigen::Vector3d::Zero();           ///< centre of mass, object frame
+  Eigen::Vector3d com_O_m = Eigen::Vector3d::Zero();            ///< centre of mass, object frame
   Eigen::Matrix3d inertia_kg_m2 = Eigen::Matrix3d::Identity();  ///< about com_O_m, object axes
-  Eigen::Vector3d size_m = Eigen::Vector3d::Zero();            ///< procedural size (box edges; cylinder d, d, h)
+  Eigen::Vector3d size_m = Eigen::Vector3d::Zero();             ///< procedural size (box edges; cylinder d, d, h)
   Eigen::AlignedBox3d worldBounds() const;
 };
 
@@ -45,15 +45,15 @@ struct SceneParams {
   Eigen::Vector2d table_centre_xy_m{0.5, 0.0};
   Eigen::Vector2d table_size_m{0.8, 0.8};
   double table_thickness_m = 0.05;
-  Eigen::Vector2d region_centre_xy_m{0.5, 0.0};   ///< objects are placed around this point
+  Eigen::Vector2d region_centre_xy_m{0.5, 0.0};  ///< objects are placed around this point
   Eigen::Vector2d single_half_extent_m{0.05, 0.10};
   Eigen::Vector2d clutter_half_extent_m{0.12, 0.12};
   /// YCB objects of `single`, chosen uniformly (the pybullet-object-models subset that a
   /// Panda hand of 8 cm opening can hold somewhere).
-  std::vector<std::string> ycb_objects = {"YcbBanana", "YcbChipsCan", "YcbCrackerBox", "YcbFoamBrick",
-                                          "YcbGelatinBox", "YcbHammer", "YcbMasterChefCan", "YcbMediumClamp",
-                                          "YcbMustardBottle", "YcbPear", "YcbPottedMeatCan", "YcbPowerDrill",
-                                          "YcbScissors", "YcbStrawberry", "YcbTennisBall", "YcbTomatoSoupCan"};
+  std::vector<std::string> ycb_objects = {"YcbBanana",        "YcbChipsCan",   "YcbCrackerBox",    "YcbFoamBrick",
+                                          "YcbGelatinBox",    "YcbHammer",     "YcbMasterChefCan", "YcbMediumClamp",
+                                          "YcbMustardBottle", "YcbPear",       "YcbPottedMeatCan", "YcbPowerDrill",
+                                          "YcbScissors",      "YcbStrawberry", "YcbTennisBall",    "YcbTomatoSoupCan"};
   std::string ycb_root;  ///< empty: lib/synth's look-up order
   // Clutter shapes: box edges x, y in [box_side_min, box_side_max], height in
   // [height_min, height_max]; cylinder radius in [radius_min, radius_max]. Every shape has
@@ -62,10 +62,10 @@ struct SceneParams {
   double box_side_min_m = 0.04, box_side_max_m = 0.07;
   double radius_min_m = 0.02, radius_max_m = 0.035;
   double height_min_m = 0.08, height_max_m = 0.15;
-  double density_kg_m3 = 250.0;  // light enough for 10 N at friction 0.1 (2 N carry)
-  double clutter_gap_m = 0.01;      ///< minimum clearance between footprint circles
-  int clutter_max_attempts = 200;   ///< placement attempts for all objects together
-  double settle_time_s = 1.0;       ///< Bullet settling after placement
+  double density_kg_m3 = 250.0;    // light enough for 10 N at friction 0.1 (2 N carry)
+  double clutter_gap_m = 0.01;     ///< minimum clearance between footprint circles
+  int clutter_max_attempts = 200;  ///< placement attempts for all objects together
+  double settle_time_s = 1.0;      ///< Bullet settling after placement
   void validate(const std::string& source) const;
 };
 
@@ -81,11 +81,11 @@ struct SimScene {
   std::uint64_t seed = 0;
   SceneParams params;
   std::vector<SimObject> objects;
-  int target = 0;                          ///< index into objects
+  int target = 0;  ///< index into objects
   Transform T_W_camera_start = Transform::Identity();
-  std::vector<int> start_visible_px;       ///< per object, pixels seen from the start view
-  TriangleMesh tableMesh() const;          ///< world frame
-  Transform tablePose() const;             ///< the box centre
+  std::vector<int> start_visible_px;  ///< per object, pixels seen from the start view
+  TriangleMesh tableMesh() const;     ///< world frame
+  Transform tablePose() const;        ///< the box centre
   Eigen::Vector3d tableSize() const;
   const SimObject& targetObject() const { return objects.at(static_cast<size_t>(target)); }
 };

@@ -35,12 +35,12 @@
 namespace probgrasp::stats {
 
 struct FcLutParams {
-  int n_angle = 90;                                  ///< nodes over [0, angle_max_rad]
-  double angle_max_rad = 0.78539816339744830962;     ///< pi/4 (eq 104)
-  int n_ratio = 200;                                 ///< nodes over (0, ratio_max]
-  double ratio_max = 10.0;                           ///< eq 105 (dimensionless)
-  std::uint64_t trials = 100000;                     ///< samples per node
-  double friction_angle_deg = 25.0;                  ///< theta_f (Table 9)
+  int n_angle = 90;                               ///< nodes over [0, angle_max_rad]
+  double angle_max_rad = 0.78539816339744830962;  ///< pi/4 (eq 104)
+  int n_ratio = 200;                              ///< nodes over (0, ratio_max]
+  double ratio_max = 10.0;                        ///< eq 105 (dimensionless)
+  std::uint64_t trials = 100000;                  ///< samples per node
+  double friction_angle_deg = 25.0;               ///< theta_f (Table 9)
   std::uint64_t seed = 1;
 
   /// Throws UsageError naming the field.

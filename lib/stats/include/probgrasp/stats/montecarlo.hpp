@@ -45,23 +45,23 @@ enum class DrawMode { PerTrial, PerMeasurement };
 enum class Precision { Float, Double };
 
 struct MonteCarloParams {
-  double z_min_m = 0.2;             ///< eq 57
-  double z_max_m = 1.2;             ///< eq 57
-  double theta_max_deg = 85.0;      ///< eq 58 (theta ~ U(0, theta_max))
-  int measurements = 60;            ///< t_max of Table 6
-  double tau_max_m = 0.015;         ///< Table 6: tau_k^2 = k/(n_tau-1) tau_max^2
-  int n_tau = 5;                    ///< |K|
-  double tau0_sq_max_m2 = 3e-4;     ///< Table 6: 3 cm^2; tau0_l^2 = l/(n_tau0-1) tau0_sq_max
+  double z_min_m = 0.2;          ///< eq 57
+  double z_max_m = 1.2;          ///< eq 57
+  double theta_max_deg = 85.0;   ///< eq 58 (theta ~ U(0, theta_max))
+  int measurements = 60;         ///< t_max of Table 6
+  double tau_max_m = 0.015;      ///< Table 6: tau_k^2 = k/(n_tau-1) tau_max^2
+  int n_tau = 5;                 ///< |K|
+  double tau0_sq_max_m2 = 3e-4;  ///< Table 6: 3 cm^2; tau0_l^2 = l/(n_tau0-1) tau0_sq_max
   int n_tau0 = 9;
-  double v0_max_m4 = 5e-8;          ///< Table 6 (note 8); v0_m = m/(n_v0-1) v0_max
+  double v0_max_m4 = 5e-8;  ///< Table 6 (note 8); v0_m = m/(n_v0-1) v0_max
   int n_v0 = 9;
-  std::uint64_t trials = 100000;    ///< N per cell (note 8: text 100000, Table 6 10000)
+  std::uint64_t trials = 100000;  ///< N per cell (note 8: text 100000, Table 6 10000)
   DrawMode draw = DrawMode::PerTrial;
-  Precision precision = Precision::Float;  ///< arithmetic of the cell updates
+  Precision precision = Precision::Float;                ///< arithmetic of the cell updates
   std::vector<std::pair<int, int>> trace_cells{{3, 3}};  ///< (l, m) cells for Fig 31
-  std::uint64_t trace_trials = 20000;  ///< trials (the first ones) kept for the Fig 31 quantiles
+  std::uint64_t trace_trials = 20000;                    ///< trials (the first ones) kept for the Fig 31 quantiles
   std::uint64_t seed = 1;
-  std::string sensor = "d435";      ///< noise model name or YAML path (resolved by the caller)
+  std::string sensor = "d435";  ///< noise model name or YAML path (resolved by the caller)
 
   /// Throws UsageError naming the field for impossible values.
   void validate() const;
@@ -80,12 +80,12 @@ Precision parsePrecision(const std::string& text, const std::string& field);
 struct MonteCarloCell {
   int l = 0, m = 0;
   double tau0_sq = 0, v0 = 0;
-  double me = 0, we = 0;             ///< means over the scenarios k (eq 59, 60) [m]
-  double me_se = 0, we_se = 0;       ///< their standard errors over the N trials [m]
+  double me = 0, we = 0;        ///< means over the scenarios k (eq 59, 60) [m]
+  double me_se = 0, we_se = 0;  ///< their standard errors over the N trials [m]
   /// Standard errors of me - me(argmin ME cell) and we - we(argmin WE cell): paired over
   /// the common random numbers, so much smaller than the level errors [m].
   double me_diff_se = 0, we_diff_se = 0;
-  std::vector<double> me_k, we_k;    ///< per scenario k [m]
+  std::vector<double> me_k, we_k;  ///< per scenario k [m]
 };
 
 /// Per-step quantiles over the traced trials (Fig 31), indexed [k][step].
@@ -97,14 +97,14 @@ struct QuantileTrace {
 struct MonteCarloResult {
   MonteCarloParams params;
   std::string sensor;
-  std::vector<MonteCarloCell> cells;  ///< l-major: index l * n_v0 + m
-  MonteCarloCell optimal;             ///< inverse-variance weighting with the true variances (l = m = -1)
+  std::vector<MonteCarloCell> cells;    ///< l-major: index l * n_v0 + m
+  MonteCarloCell optimal;               ///< inverse-variance weighting with the true variances (l = m = -1)
   size_t argmin_me = 0, argmin_we = 0;  ///< indices into cells
   std::vector<std::pair<std::pair<int, int>, QuantileTrace>> traces;
-  QuantileTrace optimal_trace;        ///< mu only (tau_sq empty)
+  QuantileTrace optimal_trace;  ///< mu only (tau_sq empty)
   std::uint64_t traced_trials = 0;
-  double updates = 0;                 ///< voxel updates performed by Alg 2
-  double wall_s = 0;                  ///< wall time of the simulation
+  double updates = 0;  ///< voxel updates performed by Alg 2
+  double wall_s = 0;   ///< wall time of the simulation
 
   const MonteCarloCell& cell(int l, int m) const { return cells[static_cast<size_t>(l * params.n_v0 + m)]; }
 };
@@ -121,8 +121,7 @@ std::vector<double> measurements(const TrialDraws& d, double tau_sq);
 /// Runs the grid. Parallel over fixed chunks of trials: identical results for any
 /// thread count. `timer` (optional) receives the stages "montecarlo.simulate" and
 /// "montecarlo.quantiles".
-MonteCarloResult runMonteCarlo(const MonteCarloParams& p, const sensor::NoiseModel& model,
-                               StageTimer* timer = nullptr);
+MonteCarloResult runMonteCarlo(const MonteCarloParams& p, const sensor::NoiseModel& model, StageTimer* timer = nullptr);
 
 nlohmann::json toJson(const MonteCarloResult& r);
 

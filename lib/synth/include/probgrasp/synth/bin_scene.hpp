@@ -40,9 +40,9 @@ struct BinSceneParams {
   Fill fill = Fill::Full;
   MaterialClass material = MaterialClass::Matte;
   std::uint64_t seed = 1;
-  int views = 0;                     ///< camera views; 0 = views_full / views_low
-  std::string sensor = "ensenso";    ///< noise model name (sensor::makeNoiseModel)
-  bool full_resolution = false;      ///< 1280x1024 instead of the 640x512 default
+  int views = 0;                   ///< camera views; 0 = views_full / views_low
+  std::string sensor = "ensenso";  ///< noise model name (sensor::makeNoiseModel)
+  bool full_resolution = false;    ///< 1280x1024 instead of the 640x512 default
   SettleMethod settle = SettleMethod::Bullet;
   /// Systematic pose error of the noisy recording (pose_drift.hpp): camera-centre shift [mm]
   /// and rotation [deg] reached at the last view; 0 = exact poses. Kept in the spec's units
@@ -55,8 +55,8 @@ struct BinSceneParams {
   double bin_wall_m = 0.005;
   int parts_full = 60;
   int parts_low = 12;
-  double part_min_size_m = 0.01;     ///< smallest characteristic part size (extent)
-  double part_max_size_m = 0.04;     ///< largest
+  double part_min_size_m = 0.01;  ///< smallest characteristic part size (extent)
+  double part_max_size_m = 0.04;  ///< largest
 
   // --- settling (Bullet, fixed time step) ---
   double settle_time_s = 2.5;
@@ -71,7 +71,7 @@ struct BinSceneParams {
   double elevation_max_deg = 90.0;
   double distance_min_m = 0.40;
   double distance_max_m = 0.60;
-  double look_at_height_m = 0.015;   ///< look-at point above the bin floor
+  double look_at_height_m = 0.015;  ///< look-at point above the bin floor
 
   // --- the camera (Ensenso N35 of ROBI: 1280x1024, f = 1083.097 px, 0.03125 mm units) ---
   double focal_full_px = 1083.097046;
@@ -112,12 +112,12 @@ std::string canonicalBinSpec(const BinSceneParams& p, const std::string& config_
 
 /// The placed parts and the bin, before any camera.
 struct BinLayout {
-  Scene scene;                     ///< objects = parts (ids 1..n), fixtures = {bin (id -1)}
+  Scene scene;                          ///< objects = parts (ids 1..n), fixtures = {bin (id -1)}
   std::vector<std::string> part_types;  ///< per object: gear | hex_screw | superquadric | cylinder | box
-  Eigen::AlignedBox3d bin_inner;   ///< inside of the bin: floor top to rim, inside the walls [m]
-  Eigen::Vector3d look_at;         ///< view-sphere centre [m]
-  int dropped = 0;                 ///< parts generated
-  int escaped = 0;                 ///< parts that ended outside the bin and were removed
+  Eigen::AlignedBox3d bin_inner;        ///< inside of the bin: floor top to rim, inside the walls [m]
+  Eigen::Vector3d look_at;              ///< view-sphere centre [m]
+  int dropped = 0;                      ///< parts generated
+  int escaped = 0;                      ///< parts that ended outside the bin and were removed
 };
 
 /// Random parts (deterministic by fill and seed), settled into the bin.

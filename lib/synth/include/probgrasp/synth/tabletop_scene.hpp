@@ -32,10 +32,10 @@ struct TabletopParams {
   std::string object = "cylinder";  ///< procedural name (box|cylinder|sphere|superquadric) or Ycb*
   int views = 16;                   ///< camera views (Table 9: 16 view candidates)
   std::uint64_t seed = 1;
-  int objects = 1;                  ///< target + objects-1 procedural distractors
-  std::string sensor = "d435";      ///< noise model name (sensor::makeNoiseModel)
+  int objects = 1;                     ///< target + objects-1 procedural distractors
+  std::string sensor = "d435";         ///< noise model name (sensor::makeNoiseModel)
   std::string resolution = "640x480";  ///< 640x480 | 1280x720 (D435 depth/colour modes)
-  std::string ycb_root;             ///< spec key ycb_root (empty: env, then the repository / installed datasets/ycb)
+  std::string ycb_root;                ///< spec key ycb_root (empty: env, then the repository / installed datasets/ycb)
 
   // --- table (a thin box, top at table_top_z_m) ---
   Eigen::Vector2d table_size_m{1.0, 1.0};
@@ -53,17 +53,17 @@ struct TabletopParams {
   double superquadric_e1 = 0.4, superquadric_e2 = 0.4;  ///< exponents (1 = ellipsoid, -> 0 = box)
 
   // --- distractors (procedural, random kind and size, resting upright) ---
-  double distractor_scale_min = 0.6;   ///< times the default size of the kind [1]
+  double distractor_scale_min = 0.6;  ///< times the default size of the kind [1]
   double distractor_scale_max = 1.0;
-  double distractor_gap_m = 0.02;      ///< minimum clearance between footprint circles
-  double distractor_ring_m = 0.12;     ///< distractors within this distance beyond the clearance
+  double distractor_gap_m = 0.02;   ///< minimum clearance between footprint circles
+  double distractor_ring_m = 0.12;  ///< distractors within this distance beyond the clearance
 
   // --- cameras (hemisphere around the target's bbox centre, note 9) ---
-  double theta_min_deg = 15.0;   ///< polar angle from the vertical
+  double theta_min_deg = 15.0;  ///< polar angle from the vertical
   double theta_max_deg = 60.0;
   double distance_min_m = 0.40;
   double distance_max_m = 0.60;
-  double frame_period_s = 0.2;   ///< timestamps 0.2 s apart (5 Hz) with one frame per view
+  double frame_period_s = 0.2;  ///< timestamps 0.2 s apart (5 Hz) with one frame per view
   /// Sensor frames recorded while the camera dwells at each view (the thesis fuses at the
   /// sensor rate, 30 Hz: several hundred frames before a grasp, thesis 4.3 and 5.4.1). Each
   /// frame gets its own noise draw; 1 = one frame per view (the policy-rate recording).
@@ -73,8 +73,8 @@ struct TabletopParams {
   double dwellTime() const;
 
   // --- the camera (D435-like) ---
-  double focal_vga_px = 615.0;   ///< fx = fy at 640x480; scaled by 1.5 at 1280x720
-  double depth_unit_m = 1e-4;    ///< 0.1 mm per count (D435 depth-units option)
+  double focal_vga_px = 615.0;  ///< fx = fy at 640x480; scaled by 1.5 at 1280x720
+  double depth_unit_m = 1e-4;   ///< 0.1 mm per count (D435 depth-units option)
   double max_render_depth_m = 3.0;
 
   // --- workspace suggestion (Table 9: a 0.3 m TSDF cube around the target) ---
@@ -112,12 +112,12 @@ std::vector<std::string> tabletopProceduralObjects();
 
 /// The placed objects and the table, before any camera.
 struct TabletopLayout {
-  Scene scene;                       ///< objects: target (id 1), distractors (2..K); fixtures: table (id -1)
-  std::vector<std::string> kinds;    ///< per object: procedural kind or YCB name
-  std::string mesh_source;           ///< target mesh file (YCB) or "procedural"
-  Eigen::AlignedBox3d target_bounds; ///< world bbox of the placed target [m]
-  Eigen::Vector3d look_at;           ///< view-hemisphere centre = target bbox centre [m]
-  Eigen::AlignedBox3d workspace;     ///< suggested fusion bounds (Table 9 cube) [m]
+  Scene scene;                        ///< objects: target (id 1), distractors (2..K); fixtures: table (id -1)
+  std::vector<std::string> kinds;     ///< per object: procedural kind or YCB name
+  std::string mesh_source;            ///< target mesh file (YCB) or "procedural"
+  Eigen::AlignedBox3d target_bounds;  ///< world bbox of the placed target [m]
+  Eigen::Vector3d look_at;            ///< view-hemisphere centre = target bbox centre [m]
+  Eigen::AlignedBox3d workspace;      ///< suggested fusion bounds (Table 9 cube) [m]
 };
 
 /// Target and distractors (deterministic by seed), each resting on the table.

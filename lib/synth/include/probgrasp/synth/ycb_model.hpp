@@ -26,9 +26,9 @@ std::filesystem::path findYcbObject(const std::string& name, const std::string& 
 
 struct YcbModel {
   std::string name;
-  std::filesystem::path mesh_path;   ///< the OBJ file used
-  Eigen::Vector3d scale{1, 1, 1};    ///< from the URDF <mesh scale>
-  TriangleMesh mesh;                 ///< link frame [m], scale and origin applied
+  std::filesystem::path mesh_path;  ///< the OBJ file used
+  Eigen::Vector3d scale{1, 1, 1};   ///< from the URDF <mesh scale>
+  TriangleMesh mesh;                ///< link frame [m], scale and origin applied
 };
 
 /// Loads NAME from `object_dir` (= findYcbObject(...)). Throws DataError naming the file
@@ -36,7 +36,7 @@ struct YcbModel {
 YcbModel loadYcbModel(const std::filesystem::path& object_dir);
 
 struct YcbObjectInfo {
-  std::string name;                 ///< folder name, e.g. YcbMustardBottle (the synth:tabletop object=)
+  std::string name;  ///< folder name, e.g. YcbMustardBottle (the synth:tabletop object=)
   std::filesystem::path dir;
   bool visual_mesh = false;         ///< textured_simple_reoriented.obj present (else the collision mesh is used)
   std::filesystem::path mesh_path;  ///< the mesh loadYcbModel uses (metres after the URDF scale)
