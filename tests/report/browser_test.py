@@ -11,13 +11,16 @@ Chromium (Debian's `chromium`, SwiftShader WebGL) and checks:
     PLY files' sigma gives, fewer than without the slider;
   * the 3D canvas is not blank (screenshot pixel statistics), and hiding points with the
     slider changes what is drawn;
-  * bad input (an unknown JSON kind) exits 1 with the field named and writes no folder.
+  * bad input (an unknown JSON kind) exits 1 with the field named and writes no folder;
+  * the real nbv JSON and sim JSONL shapes (tests/data/report): no errors, the candidate
+    table's cost_rad cells, one Fig 50 box per (policy, stage).
 A missing chromium or a failed step FAILS the test (it never skips).
 Usage: /usr/bin/python3 browser_test.py --cli build/bin/probgrasp --work DIR
 """
 import argparse
 import csv
 import glob
+import re
 import io
 import json
 import os
@@ -224,6 +227,34 @@ def main():
     r = run([a.cli, "report", bad, "--out", os.path.join(work, "bad_rep")])
     check(r.returncode == 1 and "command" in r.stderr and not os.path.exists(os.path.join(work, "bad_rep")),
           f"unknown JSON kind: exit {r.returncode}, {r.stderr.strip()[:200]}")
+
+    # 6. The real shapes of `probgrasp nbv` and `probgrasp sim` (tests/data/report, trimmed
+    # real outputs): no errors, every candidate in the table, one Fig 50 box per
+    # (policy, stage) of the trials' wall.stage_total_ms.
+    data = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "data", "report")
+    nbv, sim = os.path.join(data, "nbv_real.json"), os.path.join(data, "sim_trials_real.jsonl")
+    rep2 = os.path.join(work, "rep_real")
+    r = run([a.cli, "report", nbv, sim, "--out", rep2])
+    check(r.returncode == 0, "report of the real nbv + sim outputs exits 0: " + r.stderr[-300:])
+    if r.returncode:
+        return
+    d2 = dom_of("file://" + os.path.join(rep2, "index.html"), work, "dom_real")
+    if d2 is None:
+        return
+    st = d2.attrs.get("status", {})
+    check(st.get("data-errors") == "0" and st.get("class") == "ok", f"real outputs: #status ok: {d2.text.get('status')!r}")
+    cands = json.load(open(nbv))["candidates"]
+    t = d2.tables.get("s0-candidates", [])
+    check(len(t) == len(cands) + 1, f"nbv table: {len(t) - 1} rows for {len(cands)} candidates")
+    if t:
+        head = [c["text"].strip() for c in t[0]]
+        check("cost_rad" in head and all(float(row[head.index("cost_rad")]["value"]) == c["cost_rad"] for row, c in zip(t[1:], cands)),
+              "nbv table: cost_rad cells equal the JSON")
+    trials = [json.loads(l) for l in open(sim) if l.strip()]
+    want = {(t["policy"], k) for t in trials for k in t["wall"]["stage_total_ms"]}
+    dump = open(os.path.join(work, "dom_real.html")).read()
+    got = {tuple(x.split(" ", 1)[::-1]) for x in re.findall(r'class="box" data-label="([^"]+)"', dump)}
+    check("s1-fig50" in dump and got == want, f"Fig 50: boxes {sorted(got)} == (policy, stage) of the trials {sorted(want)}")
 
 
 if __name__ == "__main__":

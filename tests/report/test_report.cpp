@@ -420,3 +420,108 @@ TEST(ReportWrite, VolumeSurfaceStartsAtItsSigmaThreshold) {
   EXPECT_NEAR(lo, 1.0f / std::sqrt(11.f), 1e-6);
   EXPECT_NE(layerNamed(page, "volume bounds"), nullptr);
 }
+
+// The real shapes: tests/data/report holds trimmed outputs of `probgrasp nbv` and
+// `probgrasp sim` (see its README). A missing fixture fails the test.
+namespace {
+fs::path realFixture(const std::string& name) {
+  const fs::path p = fs::path(PROBGRASP_SOURCE_DIR) / "tests" / "data" / "report" / name;
+  EXPECT_TRUE(fs::exists(p)) << p;
+  return p;
+}
+const nlohmann::json& sectionOfType(const nlohmann::json& page, const std::string& type) {
+  for (const auto& s : page["sections"])
+    if (s["type"] == type) return s;
+  ADD_FAILURE() << "no section of type " << type;
+  static const nlohmann::json none = nlohmann::json::object();
+  return none;
+}
+}  // namespace
+
+TEST(ReportRealOutputs, NbvJsonShowsCostRankAndTheCurrentView) {
+  const fs::path src = realFixture("nbv_real.json");
+  EXPECT_EQ(detectInput(src.string()).kind, InputKind::Nbv);
+  const nlohmann::json n = nlohmann::json::parse(readFile(src));
+  const fs::path d = tmpDir("real_nbv");
+  writeReport(params(d / "rep", {src.string()}));
+  const nlohmann::json page = pageJson(d / "rep");
+  const auto& s = sectionOfType(page, "nbv");
+  const auto& cols = s["candidates"]["columns"];
+  const auto col = [&cols](const std::string& c) {
+    return static_cast<size_t>(std::find(cols.begin(), cols.end(), c) - cols.begin());
+  };
+  ASSERT_LT(col("cost_rad"), cols.size());
+  ASSERT_EQ(s["candidates"]["rows"].size(), n["candidates"].size());
+  for (size_t i = 0; i < n["candidates"].size(); ++i) {
+    const auto& row = s["candidates"]["rows"][i];
+    const auto& c = n["candidates"][i];
+    EXPECT_EQ(row[col("cost_rad")], c["cost_rad"]);
+    EXPECT_EQ(row[col("utility")], c["utility"]);
+    EXPECT_EQ(row[col("theta_deg")], c["theta_deg"]);
+    // rank = 1 + the position of the candidate's index in `ranking`
+    const auto& rk = n["ranking"];
+    const size_t pos = static_cast<size_t>(std::find(rk.begin(), rk.end(), c["index"]) - rk.begin());
+    EXPECT_EQ(row[col("rank")], pos + 1);
+  }
+  const auto* cands = layerNamed(page, "view candidates");
+  ASSERT_NE(cands, nullptr);
+  EXPECT_EQ((*cands)["count"], 16 * n["candidates"].size());
+  // The real poses are 4x4 row arrays: each frustum's apex is the candidate's position_m.
+  const auto xyz = floatsOf(d / "rep", (*cands)["position"]);
+  for (size_t i = 0; i < n["candidates"].size(); ++i)
+    for (size_t a = 0; a < 3; ++a)
+      EXPECT_FLOAT_EQ(xyz[16 * 3 * i + a], n["candidates"][i]["position_m"][a].get<float>()) << i;
+  EXPECT_NE(layerNamed(page, "current view"), nullptr);
+  EXPECT_NE(layerNamed(page, "chosen view"), nullptr);
+  EXPECT_NE(layerNamed(page, "target box"), nullptr);
+  EXPECT_NE(s["notes"].dump().find("candidate " + n["chosen"].dump()), std::string::npos) << s["notes"];
+}
+
+TEST(ReportRealOutputs, SimTrialsGiveTable10AndFig50Boxes) {
+  const fs::path src = realFixture("sim_trials_real.jsonl");
+  EXPECT_EQ(detectInput(src.string()).kind, InputKind::SimTrials);
+  std::vector<nlohmann::json> trials;
+  std::istringstream lines(readFile(src));
+  for (std::string l; std::getline(lines, l);)
+    if (!l.empty()) trials.push_back(nlohmann::json::parse(l));
+  ASSERT_EQ(trials.size(), 4u);
+  const fs::path d = tmpDir("real_sim");
+  writeReport(params(d / "rep", {src.string()}));
+  const nlohmann::json page = pageJson(d / "rep");
+  const auto& s = sectionOfType(page, "sim");
+  EXPECT_EQ(s["table10"]["rows"].size(), 2u);  // (single, circular), (single, initial-view)
+  EXPECT_EQ(s["table10"]["columns"].dump().find("seed"), std::string::npos) << s["table10"]["columns"];
+  // Fig 50: every (policy, stage) of the trials, with two trials each: min, max, median =
+  // the mean, q25 = min + (max - min) / 4, q75 = min + 3 (max - min) / 4.
+  size_t boxes = 0;
+  for (const auto& b : s["fig50"]) {
+    std::vector<double> v;
+    for (const auto& t : trials)
+      if (t["policy"] == b["policy"]) v.push_back(t["wall"]["stage_total_ms"][b["stage"].get<std::string>()].get<double>());
+    ASSERT_EQ(v.size(), 2u);
+    const double lo = std::min(v[0], v[1]), hi = std::max(v[0], v[1]);
+    EXPECT_DOUBLE_EQ(b["min_ms"].get<double>(), lo);
+    EXPECT_DOUBLE_EQ(b["max_ms"].get<double>(), hi);
+    EXPECT_NEAR(b["median_ms"].get<double>(), 0.5 * (lo + hi), 1e-9);
+    EXPECT_NEAR(b["q25_ms"].get<double>(), lo + 0.25 * (hi - lo), 1e-9);
+    EXPECT_NEAR(b["q75_ms"].get<double>(), lo + 0.75 * (hi - lo), 1e-9);
+    ++boxes;
+  }
+  size_t expected = 0;
+  for (const char* p : {"circular", "initial-view"})
+    for (const auto& t : trials)
+      if (t["policy"] == p) {
+        expected += t["wall"]["stage_total_ms"].size();
+        break;
+      }
+  EXPECT_EQ(boxes, expected);
+  // Without wall times (--no-wall-times) the section says why Fig 50 is missing.
+  nlohmann::json no_wall = trials[0];
+  no_wall.erase("wall");
+  writeFile(d / "nw.jsonl", no_wall.dump() + "\n");
+  writeReport(params(d / "rep2", {(d / "nw.jsonl").string()}));
+  const nlohmann::json page2 = pageJson(d / "rep2");
+  const auto& s2 = sectionOfType(page2, "sim");
+  EXPECT_TRUE(s2["fig50"].empty());
+  EXPECT_NE(s2["notes"].dump().find("--no-wall-times"), std::string::npos);
+}

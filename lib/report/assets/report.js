@@ -186,6 +186,53 @@
     });
     return g;
   }
+  // Boxplots (Fig 50): o.groups = [{label, boxes: [{min, q1, median, q3, max, color}]}], one
+  // slot per box, groups side by side; whiskers at min / max.
+  function boxplot(o) {
+    var W = o.width || 560, H = o.height || 300, L = 62, Rm = 14, T = 26, B = 44;
+    var all = [];
+    o.groups.forEach(function (gr) { gr.boxes.forEach(function (b) { all.push(b.min, b.max); }); });
+    var yr = extent([all]);
+    if (yr[0] > 0) yr[0] = 0;
+    var n = 0;
+    o.groups.forEach(function (gr) { n += gr.boxes.length + 1; });
+    var slot = (W - L - Rm) / Math.max(1, n);
+    var sy = function (v) { return H - B - (v - yr[0]) / (yr[1] - yr[0]) * (H - T - B); };
+    var g = svg('svg', {width: W, height: H, viewBox: '0 0 ' + W + ' ' + H, 'class': 'plot'});
+    g.appendChild(svg('rect', {x: L, y: T, width: W - L - Rm, height: H - T - B, fill: '#fff', stroke: '#888'}));
+    niceTicks(yr[0], yr[1], 5).forEach(function (v) {
+      var y = sy(v);
+      if (!(y >= T - 0.5 && y <= H - B + 0.5)) return;
+      g.appendChild(svg('line', {x1: L, x2: W - Rm, y1: y, y2: y, stroke: '#eee'}));
+      g.appendChild(svg('text', {x: L - 4, y: y + 4, 'text-anchor': 'end', 'class': 'tick'}, fmt(v)));
+    });
+    var k = 0.5;
+    o.groups.forEach(function (gr) {
+      var x0 = L + k * slot;
+      gr.boxes.forEach(function (b) {
+        var x = L + (k + 0.5) * slot, w = 0.35 * slot;
+        var bg = svg('g', {'class': 'box', 'data-label': gr.label + ' ' + b.label});
+        bg.appendChild(svg('line', {x1: x, x2: x, y1: sy(b.min), y2: sy(b.max), stroke: '#333'}));
+        bg.appendChild(svg('rect', {x: x - w, y: sy(b.q3), width: 2 * w, height: Math.max(0.5, sy(b.q1) - sy(b.q3)), fill: b.color, stroke: '#333'}));
+        bg.appendChild(svg('line', {x1: x - w, x2: x + w, y1: sy(b.median), y2: sy(b.median), stroke: '#000', 'stroke-width': 2}));
+        bg.appendChild(svg('title', {}, gr.label + ' ' + b.label + ': median ' + fmt(b.median) + ', n ' + b.n));
+        g.appendChild(bg);
+        ++k;
+      });
+      g.appendChild(svg('text', {x: (x0 + L + (k + 0.5) * slot) / 2, y: H - B + 14, 'text-anchor': 'middle', 'class': 'tick'}, gr.label));
+      ++k;
+    });
+    g.appendChild(svg('text', {x: (L + W - Rm) / 2, y: H - 8, 'text-anchor': 'middle', 'class': 'label'}, o.xlabel || ''));
+    g.appendChild(svg('text', {x: 14, y: (T + H - B) / 2, 'text-anchor': 'middle', 'class': 'label',
+                               transform: 'rotate(-90 14 ' + (T + H - B) / 2 + ')'}, o.ylabel || ''));
+    g.appendChild(svg('text', {x: L, y: 16, 'class': 'title'}, o.title || ''));
+    (o.legend || []).forEach(function (s, i) {
+      var y = T + 12 + 13 * i;
+      g.appendChild(svg('rect', {x: W - Rm - 110, y: y - 8, width: 10, height: 10, fill: s.color}));
+      g.appendChild(svg('text', {x: W - Rm - 96, y: y + 1, 'class': 'tick'}, s.label));
+    });
+    return g;
+  }
   // A heat map of grid[m][l] (rows m bottom to top), jet, values printed, one cell marked.
   function heatmap(o) {
     var rows = o.grid.length, cols = o.grid[0].length, cw = Math.max(26, Math.min(56, 420 / cols)), ch = Math.max(18, Math.min(40, 300 / rows));
@@ -349,8 +396,24 @@
       body.appendChild(figure(wrap, 'One point per policy tick.'));
       body.appendChild(factsTable(Object.assign({}, s.facts, sm)));
     },
-    nbv: function (s, body) { append(body, table(s.candidates.columns, s.candidates.rows)); },
-    sim: function (s, body) { append(body, table(s.table10.columns, s.table10.rows)).id = s.id + '-table10'; },
+    nbv: function (s, body) { append(body, table(s.candidates.columns, s.candidates.rows)).id = s.id + '-candidates'; },
+    sim: function (s, body) {
+      append(body, table(s.table10.columns, s.table10.rows)).id = s.id + '-table10';
+      if (!s.fig50 || !s.fig50.length) return;
+      // Fig 50: one group per stage, one box per policy, coloured by policy.
+      var policies = [], stages = [];
+      s.fig50.forEach(function (b) { if (policies.indexOf(b.policy) < 0) policies.push(b.policy); if (stages.indexOf(b.stage) < 0) stages.push(b.stage); });
+      var colour = function (p) { return css(cmap('viridis', policies.length > 1 ? policies.indexOf(p) / (policies.length - 1) : 0.3)); };
+      var groups = stages.map(function (st) {
+        return {label: st, boxes: s.fig50.filter(function (b) { return b.stage === st; }).map(function (b) {
+          return {label: b.policy, n: b.n, min: b.min_ms, q1: b.q25_ms, median: b.median_ms, q3: b.q75_ms, max: b.max_ms, color: colour(b.policy)}; })};
+      });
+      var g = boxplot({title: 'per-stage wall time per trial (Fig 50)', xlabel: 'stage', ylabel: 'total per trial [ms]', groups: groups,
+                       width: Math.max(560, 90 + 40 * s.fig50.length + 30 * stages.length),
+                       legend: policies.map(function (p) { return {label: p, color: colour(p)}; })});
+      g.id = s.id + '-fig50';
+      body.appendChild(figure(g, 'Boxes: quartiles and median of the trials\' wall.stage_total_ms; whiskers: min and max.'));
+    },
     facts: function (s, body) { body.appendChild(factsTable(s.facts)); if (s.timing) body.appendChild(factsTable(s.timing)); },
     cloud: function (s, body) { body.appendChild(factsTable({points: s.points, properties: (s.properties || []).join(' '), 'shown in': '3D viewer, layer ' + s.layer})); },
     mesh: function (s, body) { body.appendChild(factsTable({vertices: s.vertices, triangles: s.triangles})); },

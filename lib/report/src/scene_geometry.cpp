@@ -17,6 +17,15 @@ std::optional<Eigen::Vector3d> vec3(const nlohmann::json& j) {
 }
 
 std::optional<Eigen::Isometry3d> from16(const nlohmann::json& j) {
+  // probgrasp's toJson(Transform) writes four rows of four (nbv, sim); others write 16 flat.
+  if (j.is_array() && j.size() == 4 && j[0].is_array()) {
+    nlohmann::json flat = nlohmann::json::array();
+    for (const auto& row : j) {
+      if (!row.is_array() || row.size() != 4) return std::nullopt;
+      for (const auto& v : row) flat.push_back(v);
+    }
+    return from16(flat);
+  }
   if (!j.is_array() || j.size() != 16) return std::nullopt;
   Eigen::Matrix4d m;
   for (int i = 0; i < 16; ++i) {

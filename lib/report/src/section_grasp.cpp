@@ -2,6 +2,7 @@
 // `probgrasp replay` (P_fc over time) and `probgrasp nbv` (view candidates by utility).
 #include <algorithm>
 #include <cmath>
+#include <map>
 
 #include "builder.hpp"
 #include "probgrasp/core/error.hpp"
@@ -102,15 +103,27 @@ void addNbvSection(const DetectedInput& in, ReportBuilder& b) {
     }
   }
   if (!(hi >= lo)) lo = 0, hi = 1;
-  Wireframe w, chosen;
+  // `probgrasp nbv` writes each candidate's own index, its angles, gain, cost_rad and
+  // utility, and `ranking` (indices by utility, best first); `chosen` is a candidate index.
+  std::map<size_t, size_t> rank_of;
+  if (j.contains("ranking") && j["ranking"].is_array())
+    for (size_t r = 0; r < j["ranking"].size(); ++r)
+      if (j["ranking"][r].is_number_integer()) rank_of[j["ranking"][r].get<size_t>()] = r + 1;
+  const auto field = [](const nlohmann::json& c, const char* key, const char* fallback = nullptr) {
+    if (c.contains(key)) return c[key];
+    return fallback && c.contains(fallback) ? c[fallback] : nlohmann::json(nullptr);
+  };
+  Wireframe w, chosen, current;
   size_t unposed = 0;
   nlohmann::json rows = nlohmann::json::array();
-  size_t index = 0;
-  for (const auto& c : j["candidates"]) {
+  for (size_t i = 0; i < j["candidates"].size(); ++i) {
+    const auto& c = j["candidates"][i];
     const auto T = poseFromJson(c);
     const auto u = c.value("utility", nlohmann::json(nullptr));
-    rows.push_back({index++, u, c.value("gain", nlohmann::json(nullptr)), c.value("cost", nlohmann::json(nullptr)),
-                    c.value("reachable", nlohmann::json(nullptr))});
+    const size_t index = c.value("index", i);
+    rows.push_back({index, rank_of.count(index) ? nlohmann::json(rank_of[index]) : nlohmann::json(nullptr),
+                    field(c, "theta_deg"), field(c, "phi_deg"), u, c.value("gain", nlohmann::json(nullptr)),
+                    field(c, "cost_rad", "cost"), field(c, "visible_voxels"), field(c, "reachable")});
     if (!T) {
       ++unposed;
       continue;
@@ -118,14 +131,22 @@ void addNbvSection(const DetectedInput& in, ReportBuilder& b) {
     // A small square frustum (53 deg) marks the view direction.
     addFrustum(w, *T, 1, 1, 0, 0, 1, 1, 0.03, u.is_number() ? u.get<double>() : lo);
   }
-  if (j.contains("chosen")) {
+  if (j.contains("chosen") && !j["chosen"].is_null()) {
     const auto& ch = j["chosen"];
     const nlohmann::json* cj = &ch;
     if (ch.is_number_integer() && ch.get<size_t>() < j["candidates"].size()) cj = &j["candidates"][ch.get<size_t>()];
     if (const auto T = poseFromJson(*cj)) addFrustum(chosen, *T, 1, 1, 0, 0, 1, 1, 0.06, hi);
+    s["notes"].push_back("chosen view: candidate " + ch.dump() + " (gain " + j.value("gain", std::string("?")) + ")");
+  } else if (j.contains("chosen")) {
+    s["notes"].push_back("no view was chosen (chosen is null)");
   }
-  s["candidates"] = {{"columns", {"index", "utility", "gain", "cost", "reachable"}}, {"rows", rows}};
+  if (j.contains("camera_pose"))
+    if (const auto T = poseFromJson(j["camera_pose"])) addFrustum(current, *T, 1, 1, 0, 0, 1, 1, 0.06, lo);
+  s["candidates"] = {{"columns", {"index", "rank", "theta_deg", "phi_deg", "utility", "gain", "cost_rad", "visible_voxels", "reachable"}},
+                     {"rows", rows}};
   if (unposed) s["notes"].push_back(std::to_string(unposed) + " candidates without a readable pose are not drawn");
+  addBoxLayer(b, "target box " + in.source, j.value("bbox_m", nlohmann::json()), "nbv " + in.source);
+  addLinesLayer(b, "current view " + in.source, current, "utility", lo, hi, "nbv " + in.source);
   addLinesLayer(b, "view candidates " + in.source, w, "utility", lo, hi, "nbv " + in.source);
   addLinesLayer(b, "chosen view " + in.source, chosen, "utility", lo, hi, "nbv " + in.source);
 }

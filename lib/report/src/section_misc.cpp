@@ -1,12 +1,43 @@
 // `probgrasp sim` trials (a Table 10 analogue: outcomes and means per setup and policy)
 // and the `probgrasp fuse` summary.
+#include <algorithm>
 #include <map>
 #include <set>
+#include <vector>
 
 #include "builder.hpp"
 #include "probgrasp/core/error.hpp"
 
 namespace probgrasp::report {
+
+// Fig 50: per policy and stage, the five-number summary of the trials' total stage times
+// (wall.stage_total_ms; whiskers at min / max). Quantiles interpolate linearly between
+// order statistics (numpy's default), q = (n - 1) p.
+namespace {
+nlohmann::json stageTimeBoxes(const nlohmann::json& trials) {
+  std::map<std::string, std::map<std::string, std::vector<double>>> times;  // policy -> stage -> ms
+  for (const auto& t : trials) {
+    if (!t.contains("wall") || !t["wall"].is_object() || !t["wall"].contains("stage_total_ms")) continue;
+    const auto& st = t["wall"]["stage_total_ms"];
+    if (!st.is_object()) continue;
+    for (auto it = st.begin(); it != st.end(); ++it)
+      if (it.value().is_number()) times[t.value("policy", "")][it.key()].push_back(it.value().get<double>());
+  }
+  nlohmann::json out = nlohmann::json::array();
+  for (auto& [policy, stages] : times)
+    for (auto& [stage, v] : stages) {
+      std::sort(v.begin(), v.end());
+      const auto q = [&v](double p) {
+        const double x = p * static_cast<double>(v.size() - 1);
+        const size_t i = static_cast<size_t>(x);
+        return i + 1 < v.size() ? v[i] + (x - static_cast<double>(i)) * (v[i + 1] - v[i]) : v[i];
+      };
+      out.push_back({{"policy", policy}, {"stage", stage}, {"n", v.size()}, {"min_ms", v.front()}, {"q25_ms", q(0.25)},
+                     {"median_ms", q(0.5)}, {"q75_ms", q(0.75)}, {"max_ms", v.back()}});
+    }
+  return out;
+}
+}  // namespace
 
 void addSimSection(const DetectedInput& in, ReportBuilder& b) {
   auto& s = b.addSection("sim", in.source, "Closed-loop grasping simulation (thesis 5.4, Table 10 analogue)");
@@ -26,7 +57,7 @@ void addSimSection(const DetectedInput& in, ReportBuilder& b) {
     ++g.outcomes[o];
     outcomes.insert(o);
     for (auto it = t.begin(); it != t.end(); ++it) {
-      if (!it.value().is_number() || it.key() == "seed" || it.key() == "trial") continue;
+      if (!it.value().is_number() || it.key() == "seed" || it.key() == "scene_seed" || it.key() == "trial") continue;
       numeric.insert(it.key());
       auto& [sum, n] = g.sums[it.key()];
       sum += it.value().get<double>();
@@ -47,8 +78,10 @@ void addSimSection(const DetectedInput& in, ReportBuilder& b) {
     rows.push_back(row);
   }
   s["table10"] = {{"columns", columns}, {"rows", rows}};
-  s["notes"].push_back("Fig 50 is not drawn yet: the report shows the outcome table only");
+  s["fig50"] = stageTimeBoxes(in.json);
+  if (s["fig50"].empty()) s["notes"].push_back("Fig 50 needs the trials' wall.stage_total_ms: these were run with --no-wall-times");
   s["commands"].push_back("probgrasp table '" + in.source + "' --kind sim");
+  s["commands"].push_back("probgrasp report '" + in.source + "' --out report/   # Fig 50 is drawn in the page");
 }
 
 void addFuseSection(const DetectedInput& in, ReportBuilder& b) {
