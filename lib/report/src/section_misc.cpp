@@ -81,7 +81,6 @@ void addSimSection(const DetectedInput& in, ReportBuilder& b) {
   s["fig50"] = stageTimeBoxes(in.json);
   if (s["fig50"].empty()) s["notes"].push_back("Fig 50 needs the trials' wall.stage_total_ms: these were run with --no-wall-times");
   s["commands"].push_back("probgrasp table '" + in.source + "' --kind sim");
-  s["commands"].push_back("probgrasp report '" + in.source + "' --out report/   # Fig 50 is drawn in the page");
 }
 
 void addFuseSection(const DetectedInput& in, ReportBuilder& b) {
