@@ -116,6 +116,22 @@
   }
   // o: {title, xlabel, ylabel, series: [{x, y, color, label, step, band: {lo, hi}, marker}], logx,
   //     xlim, ylim, hlines: [{y, color, label}], vlines: [{x, color, label}], width, height}
+  // The horizontal grid with its tick labels, and the x / y labels and title, of a plot
+  // area [x0, x1] x [y0, y1] (shared by plot and boxplot).
+  function yGrid(g, yr, sy, x0, x1, y0, y1) {
+    niceTicks(yr[0], yr[1], 5).forEach(function (v) {
+      var y = sy(v);
+      if (!(y >= y0 - 0.5 && y <= y1 + 0.5)) return;
+      g.appendChild(svg('line', {x1: x0, x2: x1, y1: y, y2: y, stroke: '#eee'}));
+      g.appendChild(svg('text', {x: x0 - 4, y: y + 4, 'text-anchor': 'end', 'class': 'tick'}, fmt(v)));
+    });
+  }
+  function axisLabels(g, o, x0, x1, y0, y1, H) {
+    g.appendChild(svg('text', {x: (x0 + x1) / 2, y: H - 8, 'text-anchor': 'middle', 'class': 'label'}, o.xlabel || ''));
+    g.appendChild(svg('text', {x: 14, y: (y0 + y1) / 2, 'text-anchor': 'middle', 'class': 'label',
+                               transform: 'rotate(-90 14 ' + (y0 + y1) / 2 + ')'}, o.ylabel || ''));
+    g.appendChild(svg('text', {x: x0, y: 16, 'class': 'title'}, o.title || ''));
+  }
   function plot(o) {
     var W = o.width || 560, H = o.height || 300, L = 62, Rm = 14, T = 26, B = 44;
     var xs = [], ys = [];
@@ -136,12 +152,7 @@
       g.appendChild(svg('line', {x1: x, x2: x, y1: T, y2: H - B, stroke: '#eee'}));
       g.appendChild(svg('text', {x: x, y: H - B + 14, 'text-anchor': 'middle', 'class': 'tick'}, fmt(v)));
     });
-    niceTicks(yr[0], yr[1], 5).forEach(function (v) {
-      var y = sy(v);
-      if (!(y >= T - 0.5 && y <= H - B + 0.5)) return;
-      g.appendChild(svg('line', {x1: L, x2: W - Rm, y1: y, y2: y, stroke: '#eee'}));
-      g.appendChild(svg('text', {x: L - 4, y: y + 4, 'text-anchor': 'end', 'class': 'tick'}, fmt(v)));
-    });
+    yGrid(g, yr, sy, L, W - Rm, T, H - B);
     function path(x, y, step) {
       var d = '', pen = false;
       for (var i = 0; i < x.length; ++i) {
@@ -174,10 +185,7 @@
     (o.vlines || []).forEach(function (v) {
       g.appendChild(svg('line', {x1: sx(v.x), x2: sx(v.x), y1: T, y2: H - B, stroke: v.color, 'stroke-dasharray': '5 3'}));
     });
-    g.appendChild(svg('text', {x: (L + W - Rm) / 2, y: H - 8, 'text-anchor': 'middle', 'class': 'label'}, o.xlabel || ''));
-    g.appendChild(svg('text', {x: 14, y: (T + H - B) / 2, 'text-anchor': 'middle', 'class': 'label',
-                               transform: 'rotate(-90 14 ' + (T + H - B) / 2 + ')'}, o.ylabel || ''));
-    g.appendChild(svg('text', {x: L, y: 16, 'class': 'title'}, o.title || ''));
+    axisLabels(g, o, L, W - Rm, T, H - B, H);
     var legend = o.series.filter(function (s) { return s.label; }).concat((o.hlines || []).concat(o.vlines || []).filter(function (s) { return s.label; }));
     legend.forEach(function (s, i) {
       var y = T + 12 + 13 * i;
@@ -200,12 +208,7 @@
     var sy = function (v) { return H - B - (v - yr[0]) / (yr[1] - yr[0]) * (H - T - B); };
     var g = svg('svg', {width: W, height: H, viewBox: '0 0 ' + W + ' ' + H, 'class': 'plot'});
     g.appendChild(svg('rect', {x: L, y: T, width: W - L - Rm, height: H - T - B, fill: '#fff', stroke: '#888'}));
-    niceTicks(yr[0], yr[1], 5).forEach(function (v) {
-      var y = sy(v);
-      if (!(y >= T - 0.5 && y <= H - B + 0.5)) return;
-      g.appendChild(svg('line', {x1: L, x2: W - Rm, y1: y, y2: y, stroke: '#eee'}));
-      g.appendChild(svg('text', {x: L - 4, y: y + 4, 'text-anchor': 'end', 'class': 'tick'}, fmt(v)));
-    });
+    yGrid(g, yr, sy, L, W - Rm, T, H - B);
     var k = 0.5;
     o.groups.forEach(function (gr) {
       var x0 = L + k * slot;
@@ -222,10 +225,7 @@
       g.appendChild(svg('text', {x: (x0 + L + (k + 0.5) * slot) / 2, y: H - B + 14, 'text-anchor': 'middle', 'class': 'tick'}, gr.label));
       ++k;
     });
-    g.appendChild(svg('text', {x: (L + W - Rm) / 2, y: H - 8, 'text-anchor': 'middle', 'class': 'label'}, o.xlabel || ''));
-    g.appendChild(svg('text', {x: 14, y: (T + H - B) / 2, 'text-anchor': 'middle', 'class': 'label',
-                               transform: 'rotate(-90 14 ' + (T + H - B) / 2 + ')'}, o.ylabel || ''));
-    g.appendChild(svg('text', {x: L, y: 16, 'class': 'title'}, o.title || ''));
+    axisLabels(g, o, L, W - Rm, T, H - B, H);
     (o.legend || []).forEach(function (s, i) {
       var y = T + 12 + 13 * i;
       g.appendChild(svg('rect', {x: W - Rm - 110, y: y - 8, width: 10, height: 10, fill: s.color}));
