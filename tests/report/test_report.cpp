@@ -528,7 +528,8 @@ TEST(ReportRealOutputs, SimTrialsGiveTable10AndFig50Boxes) {
   for (const auto& b : s["fig50"]) {
     std::vector<double> v;
     for (const auto& t : trials)
-      if (t["policy"] == b["policy"]) v.push_back(t["wall"]["stage_total_ms"][b["stage"].get<std::string>()].get<double>());
+      if (t["policy"] == b["policy"])
+        v.push_back(t["wall"]["stage_total_ms"][b["stage"].get<std::string>()].get<double>());
     ASSERT_EQ(v.size(), 2u);
     const double lo = std::min(v[0], v[1]), hi = std::max(v[0], v[1]);
     EXPECT_DOUBLE_EQ(b["min_ms"].get<double>(), lo);

@@ -151,8 +151,10 @@ void addNbvSection(const DetectedInput& in, ReportBuilder& b) {
   }
   if (j.contains("camera_pose"))
     if (const auto T = poseFromJson(j["camera_pose"])) addFrustum(current, *T, 1, 1, 0, 0, 1, 1, 0.06, lo);
-  s["candidates"] = {{"columns", {"index", "rank", "theta_deg", "phi_deg", "utility", "gain", "cost_rad", "visible_voxels", "reachable"}},
-                     {"rows", rows}};
+  s["candidates"] = {
+      {"columns",
+       {"index", "rank", "theta_deg", "phi_deg", "utility", "gain", "cost_rad", "visible_voxels", "reachable"}},
+      {"rows", rows}};
   if (unposed) s["notes"].push_back(std::to_string(unposed) + " candidates without a readable pose are not drawn");
   addBoxLayer(b, "target box " + in.source, j.value("bbox_m", nlohmann::json()), "nbv " + in.source);
   addLinesLayer(b, "current view " + in.source, current, "utility", lo, hi, "nbv " + in.source);

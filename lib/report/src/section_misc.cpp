@@ -32,8 +32,14 @@ nlohmann::json stageTimeBoxes(const nlohmann::json& trials) {
         const size_t i = static_cast<size_t>(x);
         return i + 1 < v.size() ? v[i] + (x - static_cast<double>(i)) * (v[i + 1] - v[i]) : v[i];
       };
-      out.push_back({{"policy", policy}, {"stage", stage}, {"n", v.size()}, {"min_ms", v.front()}, {"q25_ms", q(0.25)},
-                     {"median_ms", q(0.5)}, {"q75_ms", q(0.75)}, {"max_ms", v.back()}});
+      out.push_back({{"policy", policy},
+                     {"stage", stage},
+                     {"n", v.size()},
+                     {"min_ms", v.front()},
+                     {"q25_ms", q(0.25)},
+                     {"median_ms", q(0.5)},
+                     {"q75_ms", q(0.75)},
+                     {"max_ms", v.back()}});
     }
   return out;
 }
@@ -81,7 +87,8 @@ void addSimSection(const DetectedInput& in, ReportBuilder& b) {
   }
   s["table10"] = {{"columns", columns}, {"rows", rows}};
   s["fig50"] = stageTimeBoxes(in.json);
-  if (s["fig50"].empty()) s["notes"].push_back("Fig 50 needs the trials' wall.stage_total_ms: these were run with --no-wall-times");
+  if (s["fig50"].empty())
+    s["notes"].push_back("Fig 50 needs the trials' wall.stage_total_ms: these were run with --no-wall-times");
   s["commands"].push_back("probgrasp table '" + in.source + "' --kind sim");
 }
 
