@@ -25,20 +25,10 @@ CliRun run(const std::string& args, bool with_stderr = false) {
   return probgrasp::test_support::runCli(args, with_stderr);
 }
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using probgrasp::test_support::slurp;
 
 fs::path scratch() {
-  static const fs::path p = [] {
-    fs::path d = fs::path(PROBGRASP_TEST_TMP) / ("explore_cli-" + std::to_string(::getpid()));
-    fs::remove_all(d);
-    fs::create_directories(d);
-    return d;
-  }();
+  static const fs::path p = probgrasp::test_support::makeScratchDir("explore_cli");
   return p;
 }
 

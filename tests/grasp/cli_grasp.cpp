@@ -28,21 +28,10 @@ CliRun run(const std::string& args, bool with_stderr = false) {
   return probgrasp::test_support::runCli(args, with_stderr);
 }
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using probgrasp::test_support::slurp;
 
 fs::path scratch() {
-  static const fs::path p = [] {
-    fs::path d = fs::path(PROBGRASP_TEST_TMP) /
-                 ("grasp_cli-" + std::to_string(::getpid()));  // ctest runs cases as parallel processes
-    fs::remove_all(d);
-    fs::create_directories(d);
-    return d;
-  }();
+  static const fs::path p = probgrasp::test_support::makeScratchDir("grasp_cli");
   return p;
 }
 

@@ -30,10 +30,7 @@ nlohmann::json readJson(const fs::path& p) {
 
 fs::path scratch() {
   static const fs::path p = [] {
-    fs::path d = fs::path(PROBGRASP_TEST_TMP) /
-                 ("replay_cli-" + std::to_string(::getpid()));  // ctest runs cases as parallel processes
-    fs::remove_all(d);
-    fs::create_directories(d);
+    const fs::path d = probgrasp::test_support::makeScratchDir("replay_cli");
     // The scene cache and the default force-closure table stay inside the test folder.
     ::setenv("PROBGRASP_CACHE_DIR", (d / "cache").c_str(), 1);
     return d;

@@ -17,12 +17,7 @@ std::string tmp(const std::string& name) {
   fs::create_directories(PROBGRASP_TEST_TMP);
   return (fs::path(PROBGRASP_TEST_TMP) / name).string();
 }
-std::string slurp(const std::string& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using probgrasp::test_support::slurp;
 
 TEST(SimCli, UsageErrors) {
   EXPECT_EQ(runCli("sim --setup tabletop --policy circular --trials 1").code, 2);
