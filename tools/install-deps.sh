@@ -26,6 +26,12 @@ PACKAGES=(
   libjs-three chromium
   # the Python module (tools/python) and its tests; .npz archives (zip)
   pybind11-dev python3-dev python3-pytest libzip-dev
+  # joint-space path planning for the closed-loop simulation (RRT-Connect)
+  libompl-dev
+  # a local one-node Slurm cluster for the job-array tests (tools/slurm)
+  slurm-wlm munge
+  # libFuzzer harnesses (-DPROBGRASP_FUZZ=ON, tools/fuzz.sh)
+  clang-15 libfuzzer-15-dev
 )
 
 missing=()
