@@ -215,3 +215,25 @@ TEST(EvalPipeline, ShardSyntax) {
   EXPECT_EQ(b[0].name, "1");
   EXPECT_EQ(b[1].name, "3");
 }
+
+TEST(EvalPipeline, MeanErrorDoesNotDependOnTheExtractionThreshold) {
+  // ME / WE score the unthresholded noisy cloud against the unthresholded GT cloud, so
+  // the extraction threshold (which thins the thresholded GT cloud S of Table 4) must
+  // not move them. With S as the reference, a stricter threshold left gaps in S and
+  // raised ME (the variant with the strictest rule looked like the worst fusion).
+  const fs::path dir = writeFixture("threshold", 0.001, true);
+  EvalParams p = params();
+  p.variants = {fusion::Variant::Proposed};
+  const auto loose = evaluateScene(sceneAt(dir, "threshold"), p);
+  p.fusion["sigma_threshold_normalized"] = 0.25;  // the default is about 0.53 here
+  const auto strict = evaluateScene(sceneAt(dir, "threshold"), p);
+  ASSERT_EQ(loose.size(), 1u);
+  ASSERT_EQ(strict.size(), 1u);
+  // The stricter rule did thin S (else the test would prove nothing) ...
+  EXPECT_LT(strict[0].reconstruction.counts.n_gt_points, loose[0].reconstruction.counts.n_gt_points / 2 + 1);
+  EXPECT_GT(strict[0].reconstruction.counts.n_gt_points, 0u);
+  // ... and ME / WE are the same numbers.
+  EXPECT_GT(loose[0].uncertainty.me_m, 0.0);
+  EXPECT_DOUBLE_EQ(strict[0].uncertainty.me_m, loose[0].uncertainty.me_m);
+  EXPECT_DOUBLE_EQ(strict[0].uncertainty.we_m, loose[0].uncertainty.we_m);
+}

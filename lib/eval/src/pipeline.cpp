@@ -102,8 +102,9 @@ nlohmann::json EvalParams::toJson() const {
           {"tt_voxel_m", tt_voxel_m},
           {"error_vs_sigma", {{"bins", error_sigma.bins}, {"trim_fraction", error_sigma.trim_fraction}}},
           {"me_we",
-           "apply_threshold=false (sigma_thr = inf, W_thr = 0); error = distance to the nearest point of the "
-           "thresholded GT reconstruction; sigma_p^2 = 1/min(W1, W2)"}};
+           "apply_threshold=false (sigma_thr = inf, W_thr = 0) for the reconstruction and the GT "
+           "reconstruction; error = distance to the nearest point of the unthresholded GT reconstruction; "
+           "sigma_p^2 = 1/min(W1, W2)"}};
 }
 
 void parseShard(const std::string& text, int& index, int& count) {
@@ -227,7 +228,7 @@ std::vector<SceneVariantResult> evaluateScene(const EvalScene& scene, const Eval
       local.record("extract", msSince(t0));
     }
     t0 = clock::now();
-    std::vector<fusion::SurfacePoint> gt_thr;
+    std::vector<fusion::SurfacePoint> gt_thr, gt_all;
     {
       // The ground-truth recording has exact poses: never refined.
       fusion::FusionParams fp_gt = fp;
@@ -236,12 +237,14 @@ std::vector<SceneVariantResult> evaluateScene(const EvalScene& scene, const Eval
       local.record("fuse_gt", msSince(t0));
       t0 = clock::now();
       gt_thr = integ->extractSurface({true, std::nullopt});
+      gt_all = integ->extractSurface({false, std::nullopt});
       local.record("extract", msSince(t0));
     }
     t0 = clock::now();
     const Cloud s_hat = maskedCloud(rec_thr, mask, params.object_distance_m);
     const Cloud s_all = maskedCloud(rec_all, mask, params.object_distance_m);
     const Cloud s_gt = maskedCloud(gt_thr, mask, params.object_distance_m);
+    const Cloud s_gt_all = maskedCloud(gt_all, mask, params.object_distance_m);
     local.record("mask", msSince(t0));
     if (s_gt.points.empty())
       throwDataError(gt_spec, vname,
@@ -258,7 +261,14 @@ std::vector<SceneVariantResult> evaluateScene(const EvalScene& scene, const Eval
     r.variant = vname;
     r.reconstruction = reconstructionMetrics(s_hat.points, s_gt.points, params.inlier_threshold_m);
     const PointIndex gt_index(s_gt.points);
-    const std::vector<double> err = nearestDistances(s_all.points, gt_index);
+    // ME / WE: the unthresholded reconstruction against the unthresholded ground truth.
+    // Against the thresholded S, the reference would differ per variant (each variant's
+    // own threshold thins its S: proposed's sigma rule keeps far fewer noise-free points
+    // seen rarely or at grazing incidence than W >= 3 does), and a noisy point in a gap
+    // of S measures its distance to the next surface: the variant with the strictest
+    // threshold then has the largest ME, whatever its fusion does (datasets/../eval README).
+    const PointIndex gt_all_index(s_gt_all.points);
+    const std::vector<double> err = nearestDistances(s_all.points, gt_all_index);
     r.uncertainty = uncertaintyMetrics(err, s_all.sigma);
     r.error_vs_sigma = errorVersusSigma(err, s_all.sigma, params.error_sigma);
     r.n_points_unthresholded = s_all.points.size();
@@ -278,6 +288,10 @@ std::vector<SceneVariantResult> evaluateScene(const EvalScene& scene, const Eval
       writeColouredPly(dir / (stem + "_gt.ply"),
                        {s_gt.points, s_gt.normals, s_gt.sigma, std::vector<double>(s_gt.points.size(), 0.0)},
                        ColourBy::Sigma);
+      writeColouredPly(
+          dir / (stem + "_gt_unthresholded.ply"),
+          {s_gt_all.points, s_gt_all.normals, s_gt_all.sigma, std::vector<double>(s_gt_all.points.size(), 0.0)},
+          ColourBy::Sigma);
     }
     if (params.timing) r.timing = local.toJson();
     r.fusion_parameters = fusion_json;

@@ -8,7 +8,11 @@
 //  * Table 4 metrics (metrics.hpp) on the thresholded clouds S^ (noisy) and S (GT);
 //  * ME / WE and the Fig 28 curve on the noisy cloud extracted WITHOUT thresholds
 //    (apply_threshold = false: sigma_thr = inf, W_thr = 0; note 7), each point's error
-//    being its distance to the nearest point of S (the thresholded GT reconstruction);
+//    being its distance to the nearest point of the GT reconstruction extracted without
+//    thresholds too. (Against the thresholded S the reference would differ per variant:
+//    each variant's threshold thins its own S differently, and a noisy point over a gap
+//    in S measures the distance to the next surface, which made the strictest threshold
+//    look like the worst fusion; eval/README.md has the numbers.);
 //  * Tanks-and-Temples precision / recall / F of S^ against S after voxel-grid
 //    downsampling both to a common spacing.
 // The fused volume is restricted to the objects' bounding box grown by the object
