@@ -21,7 +21,7 @@ fusion:                  # Table 3 (units in the key names; normalized = units o
   tau0_sq: 0.8           # initial tau^2 estimate (normalized)
   v0: 0.8                # initial v (normalized)
   weight_threshold: 3    # W_thr for bylow-*, traditional, open3d (J. Yang et al. 2021)
-  sensor: ensenso        # Halmetschlager-Funek N35 model + Ahn angular term (3.3.1)
+  sensor: ensenso        # NOT Halmetschlager-Funek's fitted N35 model: the theoretical stereo error of eq 37 (sigma_d = 0.1 px, ROBI camera file) plus a rescaled Ahn angular term (configs/sensors/ensenso.yaml)
   allocation: sparse
 
 metrics:                 # Table 3

@@ -1,4 +1,5 @@
-# Ensenso N35 (ROBI). Stereo error of thesis eq 37, sigma_z = z^2 sigma_d / (f b), with the
+# Ensenso N35 (ROBI). A theoretical model, not a fit to Ensenso measurements (no published
+# per-pixel fit is used here): the stereo error of thesis eq 37, sigma_z = z^2 sigma_d / (f b), with the
 # ROBI camera file (f = 1083.097 px, b = 0.1011839 m) and sigma_d = 0.1 px, plus Ahn's
 # angular form with the same proportion to the head-on sigma at 0.5 m as in Ahn's D435 model:
 # 0.022 * sigma_ensenso(0.5 m, 0) / sigma_d435(0.5 m, 0) = 0.022 * 2.2813e-4 / 2.4142e-3.

@@ -88,8 +88,8 @@ void EnsensoModel::sigmaBatch(const double* z_m, const double* theta_rad, size_t
 nlohmann::json EnsensoModel::parameters() const {
   return {{"model", "ensenso"},
           {"source",
-           "eq 37 with ROBI Ensenso N35 f=1083.097 px, b=0.1011839 m, sigma_d=0.1 px; Ahn angular form in proportion "
-           "to the head-on sigma at 0.5 m"},
+           "theoretical, not a fitted Ensenso model: eq 37 with ROBI Ensenso N35 f=1083.097 px, b=0.1011839 m, "
+           "sigma_d=0.1 px (assumed); Ahn's D435 angular form rescaled in proportion to the head-on sigma at 0.5 m"},
           {"c0_m", p_.c0_m},
           {"c2_per_m", p_.c2_per_m},
           {"angular_coeff_per_m_sqrt", p_.angular_coeff}};
