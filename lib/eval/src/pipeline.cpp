@@ -1,6 +1,7 @@
 // The 3.3.1 protocol over datasets: fuse noisy and GT recordings per variant, mask to
 // 1 cm around the GT objects, score (see pipeline.hpp).
 #include "probgrasp/eval/pipeline.hpp"
+#include "probgrasp/fusion/threshold_equivalent.hpp"
 
 #include <algorithm>
 #include <atomic>
@@ -225,6 +226,7 @@ std::vector<SceneVariantResult> evaluateScene(const EvalScene& scene, const Eval
       rec_thr = integ->extractSurface({true, std::nullopt});
       rec_all = integ->extractSurface({false, std::nullopt});
       fusion_json = integ->params().toJson();
+      fusion_json["extraction_threshold"] = fusion::thresholdEquivalent(integ->params(), *noise).toJson();
       local.record("extract", msSince(t0));
     }
     t0 = clock::now();
