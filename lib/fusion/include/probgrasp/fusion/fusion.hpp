@@ -137,7 +137,11 @@ std::vector<SurfacePoint> extractSurface(const TsdfVolume& vol, Variant variant,
 /// would exceed params.memory_limit_bytes.
 std::unique_ptr<Integrator> makeIntegrator(const FusionParams& params, const sensor::NoiseModel& noise);
 
-/// Bounds that enclose every frame's valid depth points (expanded by the truncation).
+/// Bounds that follow the observed surface: per axis the 0.5 % and 99.5 % quantiles of the
+/// frames' valid back-projected depth points (every pixel, or every k-th so that at most
+/// 4e6 are kept), grown by 5 % of that extent plus the truncation and one voxel per side.
+/// Flying pixels and grazing-incidence outliers no longer set the box; geometry seen in
+/// fewer than 0.5 % of the samples at an extreme can fall outside (give bounds then).
 Eigen::AlignedBox3d autoBounds(const Sequence& seq, const FusionParams& params, size_t first = 0,
                                size_t last = static_cast<size_t>(-1));
 
