@@ -17,7 +17,10 @@ loop:
   sensor_noise: true           # false: exact depth (the noise-free control)
 physics:
   object_friction: 0.2         # thesis 5.4
-  finger_friction: 0.5         # thesis 5.4 (Bullet multiplies: 0.1 at a finger)
+  finger_friction: 0.5         # thesis 5.4; used by friction_combine: product (0.2 x 0.5 = 0.1)
+  friction_combine: pair       # pair: a finger contact's coefficient is finger_pair_friction;
+                               # product: Bullet's/PyBullet's default (lib/sim README "Friction")
+  finger_pair_friction: 0.4663 # tan(25 deg): Table 9's critical ramp angle, the planner's cone
   table_friction: 0.5
   grip_force_n: 10.0           # Table 9
   pre_grasp_distance_m: 0.10

@@ -30,35 +30,63 @@ TEST(Execution, AlignedTopGraspOnABoxHolds) {
   EXPECT_NEAR(c.angle_deg[0], 0.0, 1e-6);
 }
 
+// A wedge: a 4 cm high prism whose two faces across the closing axis (world x) lean
+// `inclination_deg` from the vertical (2 cm wide at the top, wider below), 6 cm deep,
+// 0.1 kg. Squeezed at mid-height by vertical pads, both contact normals are the
+// inclination off the closing axis, and the wedge cannot turn into the grip (it stands on
+// its base). Lifted, each contact needs f cos a - N sin a > 0: it slips when tan a > mu.
+SimScene wedgeScene(double inclination_deg) {
+  const double h = 0.04, top = 0.02;
+  const double bottom = top + 2 * h * std::tan(inclination_deg * M_PI / 180.0);
+  SimScene s = test::boxScene(Eigen::Vector3d(bottom, 0.06, h), 0.1);
+  SimObject& o = s.objects[0];
+  o.kind = "wedge";
+  auto mesh = std::make_shared<TriangleMesh>(*o.mesh);
+  for (auto& v : mesh->vertices)
+    if (v.z() > 0) v.x() *= static_cast<float>(top / bottom);
+  o.mesh = mesh;
+  const MassProperties mp = meshMassProperties(*o.mesh, 0.1, "wedge");
+  o.com_O_m = mp.centroid_m;
+  o.inertia_kg_m2 = mp.inertia_kg_m2;
+  return s;
+}
+const Transform kMidHeightGrasp = test::topGrasp(Eigen::Vector3d(0.5, 0, 0.02), 0.0);
+
 TEST(Execution, GraspMisalignedBy30DegreesSlipsAtFriction02) {
-  // A cylinder squeezed off-centre: the closing line passes r sin(30 deg) from the axis,
-  // so both contact normals are 30 deg off the closing axis, outside the friction cone
-  // (atan(0.2 x 0.5) = 5.7 deg), and the object is squeezed out of the fingers.
-  SimScene s = test::boxScene(kBox, 0.1);
-  const double radius = 0.03, h = 0.12;
-  s.objects[0].kind = "cylinder";
-  s.objects[0].mesh = std::make_shared<TriangleMesh>(geometry::makeCylinder(radius, h, 96));
-  const MassProperties mp = meshMassProperties(*s.objects[0].mesh, 0.1, "cylinder");
-  s.objects[0].inertia_kg_m2 = mp.inertia_kg_m2;
+  // Coefficient 0.2 at the fingers (an 11.3 deg cone): normals 30 deg off the closing
+  // axis slip; the aligned grasp (a 0-deg wedge, a box) holds.
   const auto g = test::pandaHand();
   PhysicsParams p;
-  const double offset = radius * std::sin(30.0 * M_PI / 180.0);
-  const Transform aligned = test::topGrasp(Eigen::Vector3d(0.5, 0, 0.10), 0.0);
-  const Transform skewed = test::topGrasp(Eigen::Vector3d(0.5, offset, 0.10), 0.0);
-  const ExecutionResult ra = executeGrasp(s, g, aligned, 0.08, p);
-  const ExecutionResult rs = executeGrasp(s, g, skewed, 0.08, p);
+  p.friction_combine = FrictionCombine::Pair;
+  p.finger_pair_friction = 0.2;
+  const SimScene aligned = wedgeScene(0.0), skewed = wedgeScene(30.0);
+  const ExecutionResult ra = executeGrasp(aligned, g, kMidHeightGrasp, 0.08, p);
+  const ExecutionResult rs = executeGrasp(skewed, g, kMidHeightGrasp, 0.08, p);
   EXPECT_TRUE(ra.success) << toJson(ra).dump();
   EXPECT_FALSE(rs.success) << toJson(rs).dump();
-  const AnalyticCheck ca = analyticGraspCheck(s, g, aligned, 0.08, p.fingerContactFriction());
-  const AnalyticCheck cs = analyticGraspCheck(s, g, skewed, 0.08, p.fingerContactFriction());
-  EXPECT_TRUE(ca.ok());
+  const AnalyticCheck ca = analyticGraspCheck(aligned, g, kMidHeightGrasp, 0.08, p.fingerContactFriction());
+  const AnalyticCheck cs = analyticGraspCheck(skewed, g, kMidHeightGrasp, 0.08, p.fingerContactFriction());
+  EXPECT_TRUE(ca.ok()) << toJson(ca).dump();
+  EXPECT_TRUE(cs.contacts_on_target);
   EXPECT_FALSE(cs.normals_in_cone);
-  EXPECT_NEAR(cs.angle_deg[0], 30.0, 2.0);
-  // Misaligned by 3 deg, inside the 5.7 deg cone: holds.
-  const Transform slight = test::topGrasp(Eigen::Vector3d(0.5, radius * std::sin(3.0 * M_PI / 180.0), 0.10), 0.0);
-  const ExecutionResult rl = executeGrasp(s, g, slight, 0.08, p);
-  EXPECT_TRUE(rl.success) << toJson(rl).dump();
-  EXPECT_TRUE(analyticGraspCheck(s, g, slight, 0.08, p.fingerContactFriction()).ok());
+  EXPECT_NEAR(cs.angle_deg[0], 30.0, 0.1);
+}
+
+TEST(Execution, LiftLimitIsTwiceGripForceTimesCoefficient) {
+  // Two fingers at 10 N and coefficient mu carry 2 x 10 N x mu: m_max = 20 mu / g.
+  // mu = 0.1 (the product): 0.204 kg; 0.2: 0.408 kg; 0.466 (the planner's 25 deg, the
+  // default): 0.951 kg. 15 % below holds, 15 % above slips.
+  const auto g = test::pandaHand();
+  const Transform T = test::topGrasp(Eigen::Vector3d(0.5, 0, 0.10), 0.0);
+  for (const double mu : {0.1, 0.2, std::tan(25.0 * M_PI / 180.0)}) {
+    PhysicsParams p;
+    p.finger_pair_friction = mu;
+    const double m_max = 2 * p.grip_force_n * mu / p.gravity_m_s2;
+    const ExecutionResult below = executeGrasp(test::boxScene(kBox, 0.85 * m_max), g, T, 0.08, p);
+    const ExecutionResult above = executeGrasp(test::boxScene(kBox, 1.15 * m_max), g, T, 0.08, p);
+    EXPECT_TRUE(below.success) << "mu " << mu << " " << toJson(below).dump();
+    EXPECT_FALSE(above.success) << "mu " << mu << " " << toJson(above).dump();
+  }
 }
 
 TEST(Execution, BoxTurned30DegreesAboutTheApproachTurnsIntoTheGrip) {
@@ -88,11 +116,16 @@ TEST(Execution, SameInputSameBytes) {
 }
 
 TEST(Execution, HeavyObjectSlipsBeyondTheFrictionLimit) {
-  // 10 N per finger at coefficient 0.1 carries 2 N: a 0.3 kg box (2.9 N) cannot be lifted.
+  // 10 N per finger at the product 0.1 carries 2 N: a 0.3 kg box (2.9 N) cannot be lifted;
+  // at the planner's 0.466 (9.3 N) it can.
   const SimScene s = test::boxScene(kBox, 0.3);
-  const ExecutionResult r =
-      executeGrasp(s, test::pandaHand(), test::topGrasp(Eigen::Vector3d(0.5, 0, 0.10), 0.0), 0.08, PhysicsParams{});
+  const Transform T = test::topGrasp(Eigen::Vector3d(0.5, 0, 0.10), 0.0);
+  PhysicsParams product;
+  product.friction_combine = FrictionCombine::Product;
+  const ExecutionResult r = executeGrasp(s, test::pandaHand(), T, 0.08, product);
   EXPECT_FALSE(r.success) << toJson(r).dump();
+  const ExecutionResult rp = executeGrasp(s, test::pandaHand(), T, 0.08, PhysicsParams{});
+  EXPECT_TRUE(rp.success) << toJson(rp).dump();
 }
 
 TEST(Execution, HandInsideTheObjectIsACollision) {

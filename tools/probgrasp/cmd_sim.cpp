@@ -5,6 +5,7 @@
 // shards concatenated in order give the same bytes as one run (with --no-wall-times;
 // wall-clock fields differ between any two runs).
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -82,6 +83,11 @@ void runSim(const SimOptions& o, GlobalOptions& g) {
   in.grasp.params = gs.params;
   in.grasp.reach = gs.reachability();
   in.physics = cfg.physics;
+  // The physics' finger coefficient and the planner's cone should be the same friction.
+  const double physics_deg = std::atan(in.physics.fingerContactFriction()) * 180.0 / M_PI;
+  if (std::abs(physics_deg - gs.lut->params().friction_angle_deg) > 0.1)
+    spdlog::warn("sim: finger contact friction {:.3f} ({:.1f} deg) differs from the planner's {:.1f} deg cone",
+                 in.physics.fingerContactFriction(), physics_deg, gs.lut->params().friction_angle_deg);
 
   const int begin = static_cast<int>(static_cast<long long>(o.trials) * shard / shards);
   const int end = static_cast<int>(static_cast<long long>(o.trials) * (shard + 1) / shards);

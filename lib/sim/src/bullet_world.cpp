@@ -2,9 +2,36 @@
 
 #include <LinearMath/btConvexHullComputer.h>
 
+#include <BulletCollision/CollisionDispatch/btManifoldResult.h>
+
+#include <algorithm>
+#include <mutex>
+
 #include <Eigen/Eigenvalues>
 
 namespace probgrasp::sim::detail {
+namespace {
+
+// Bodies whose own friction is the coefficient of their contacts carry this user index.
+constexpr int kPairFrictionMarker = 0x5041;  // "PA"
+
+// Bullet's combine rule (btManifoldResult::calculateCombinedFriction: the product, clamped
+// to +-10), except for a contact of exactly one marked body, which takes the marked body's
+// coefficient. Stateless, so one process-wide callback serves every world and thread;
+// worlds without marked bodies (synth's settling) see Bullet's default rule unchanged.
+btScalar combinedFriction(const btCollisionObject* a, const btCollisionObject* b) {
+  const bool ma = a->getUserIndex2() == kPairFrictionMarker, mb = b->getUserIndex2() == kPairFrictionMarker;
+  if (ma != mb) return (ma ? a : b)->getFriction();
+  constexpr btScalar kMaxFriction = 10;
+  return std::clamp(a->getFriction() * b->getFriction(), -kMaxFriction, kMaxFriction);
+}
+
+void installFrictionRule() {
+  static std::once_flag once;
+  std::call_once(once, [] { gCalculateCombinedFrictionCallback = &combinedFriction; });
+}
+
+}  // namespace
 
 btVector3 toBt(const Eigen::Vector3d& v) {
   return btVector3(static_cast<btScalar>(v.x() * kScale), static_cast<btScalar>(v.y() * kScale),
@@ -36,6 +63,7 @@ BulletWorld::BulletWorld(double gravity_m_s2)
       solver_(std::make_unique<btSequentialImpulseConstraintSolver>()),
       world_(std::make_unique<btDiscreteDynamicsWorld>(dispatcher_.get(), broadphase_.get(), solver_.get(),
                                                        config_.get())) {
+  installFrictionRule();
   world_->setGravity(btVector3(0, 0, static_cast<btScalar>(-gravity_m_s2 * kScale)));
   world_->getSolverInfo().m_numIterations = 50;
 }
@@ -115,6 +143,11 @@ btRigidBody* BulletWorld::addBoxes(const std::vector<std::pair<Transform, Eigen:
   btRigidBody* b = addBody(std::move(compound), kinematic ? 0.0 : mass_kg, inertia, toBt(T_W_body), friction);
   if (kinematic) b->setCollisionFlags(b->getCollisionFlags() | btCollisionObject::CF_KINEMATIC_OBJECT);
   return b;
+}
+
+void BulletWorld::setPairFriction(btRigidBody* body, double coefficient) {
+  body->setFriction(static_cast<btScalar>(coefficient));
+  body->setUserIndex2(kPairFrictionMarker);
 }
 
 Transform BulletWorld::objectPose(size_t i) const {

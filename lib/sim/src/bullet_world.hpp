@@ -35,6 +35,9 @@ class BulletWorld {
   /// Dynamic object: convex hull of its mesh, body frame at the centre of mass on the
   /// inertia's principal axes. objectPose() maps back to T_W_O.
   btRigidBody* addObject(const SimObject& o, double friction);
+  /// Marks `body` so that its friction is the coefficient of each of its contacts (with any
+  /// unmarked body) instead of Bullet's product of the two (PhysicsParams::Pair).
+  static void setPairFriction(btRigidBody* body, double coefficient);
   /// Compound of boxes (TCP-frame boxes relative to the body frame); mass 0 = kinematic.
   btRigidBody* addBoxes(const std::vector<std::pair<Transform, Eigen::Vector3d>>& boxes, const Transform& T_W_body,
                         double mass_kg, double friction, bool kinematic);

@@ -85,9 +85,12 @@ SimConfig loadSimConfig(const std::string& path, const SimConfig& defaults) {
       throwDataError(path, "loop.resolution", "expected 640x480 or 320x240, got '" + resolution + "'");
   }
   PhysicsParams& p = c.physics;
+  std::string combine;
   readSection(root, "physics",
               {{"object_friction", set(p.object_friction)},
                {"finger_friction", set(p.finger_friction)},
+               {"friction_combine", set(combine)},
+               {"finger_pair_friction", set(p.finger_pair_friction)},
                {"table_friction", set(p.table_friction)},
                {"grip_force_n", set(p.grip_force_n)},
                {"finger_mass_kg", set(p.finger_mass_kg)},
@@ -102,6 +105,13 @@ SimConfig loadSimConfig(const std::string& path, const SimConfig& defaults) {
                {"gravity_m_s2", set(p.gravity_m_s2)},
                {"settle_time_s", set(p.settle_time_s)}},
               path);
+  if (!combine.empty()) {
+    try {
+      p.friction_combine = parseFrictionCombine(combine, "physics.friction_combine");
+    } catch (const UsageError& e) {
+      throwDataError(path, "physics.friction_combine", e.what());
+    }
+  }
   SceneParams& s = c.scene;
   readSection(root, "scene",
               {{"table_top_z_m", set(s.table_top_z_m)},

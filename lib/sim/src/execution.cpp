@@ -47,6 +47,12 @@ Transform offsetY(double y) {
 
 }  // namespace
 
+FrictionCombine parseFrictionCombine(const std::string& name, const std::string& field) {
+  if (name == "pair") return FrictionCombine::Pair;
+  if (name == "product") return FrictionCombine::Product;
+  throwUsageError(field, "expected pair or product, got '" + name + "'");
+}
+
 void PhysicsParams::validate(const std::string& source) const {
   for (const auto& [v, name] : std::vector<std::pair<double, std::string>>{{grip_force_n, "grip_force_n"},
                                                                            {finger_mass_kg, "finger_mass_kg"},
@@ -61,6 +67,7 @@ void PhysicsParams::validate(const std::string& source) const {
   for (const auto& [v, name] :
        std::vector<std::pair<double, std::string>>{{object_friction, "object_friction"},
                                                    {finger_friction, "finger_friction"},
+                                                   {finger_pair_friction, "finger_pair_friction"},
                                                    {table_friction, "table_friction"},
                                                    {hold_s, "hold_s"},
                                                    {pre_grasp_distance_m, "pre_grasp_distance_m"},
@@ -116,6 +123,7 @@ ExecutionResult executeGrasp(const SimScene& scene, const grasp::GripperModel& g
     const int side = s == 0 ? 1 : -1;
     fingers[s] = w.addBoxes(boxesOf(gripper, side), T_pre * offsetY(side * opening_m / 2), p.finger_mass_kg,
                             p.finger_friction, false);
+    if (p.friction_combine == FrictionCombine::Pair) BulletWorld::setPairFriction(fingers[s], p.finger_pair_friction);
     // Slider axis = the frames' x: turned onto the finger's outward y (+y or -y).
     Transform frame = Transform::Identity();
     frame.linear() = Eigen::AngleAxisd(side * M_PI / 2, Eigen::Vector3d::UnitZ()).toRotationMatrix();

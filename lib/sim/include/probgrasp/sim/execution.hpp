@@ -6,8 +6,13 @@
 // finger is a dynamic body on a prismatic (slider) constraint to the hand, driven by a
 // velocity motor whose force is capped at the grip force, so the closed fingers press
 // with exactly that force. Objects are convex hulls of their meshes with their mass,
-// centre of mass and inertia; the table is a static box. Friction coefficients combine
-// as Bullet's (and PyBullet's) product: object 0.2 x finger 0.5 = 0.1 at a finger.
+// centre of mass and inertia; the table is a static box.
+//
+// Friction at a finger contact (README "Friction"): by default (`FrictionCombine::Pair`)
+// its coefficient is `finger_pair_friction`, tan(25 deg) = 0.466, the friction the
+// planner's cone assumes (Table 9's critical ramp angle); every other contact combines
+// as Bullet's (and PyBullet's) product. `FrictionCombine::Product` is the literal PyBullet
+// set-up of thesis 5.4: object 0.2 x finger 0.5 = 0.1 at a finger (a 5.7 deg cone).
 //
 // Success (thesis: "lifted by 10 cm"): after the lift and the hold the target rose by at
 // least half the lift and touches both fingers.
@@ -27,9 +32,21 @@
 
 namespace probgrasp::sim {
 
+/// How the coefficient of a finger contact is formed.
+enum class FrictionCombine {
+  Pair,     ///< finger_pair_friction: the coefficient of the finger/object pair itself
+  Product,  ///< Bullet's default: object_friction x finger_friction
+};
+/// "pair" | "product"; UsageError naming `field` otherwise.
+FrictionCombine parseFrictionCombine(const std::string& name, const std::string& field);
+
 struct PhysicsParams {
   double object_friction = 0.2;  ///< lateral friction of objects (thesis 5.4) [1]
-  double finger_friction = 0.5;  ///< lateral friction of the fingers [1]
+  double finger_friction = 0.5;  ///< lateral friction of the fingers (Product) [1]
+  FrictionCombine friction_combine = FrictionCombine::Pair;
+  /// Coefficient at a finger contact (Pair): tan(25 deg), Table 9's critical ramp angle,
+  /// the planner's friction cone [1].
+  double finger_pair_friction = 0.46630765815499858;
   double table_friction = 0.5;   ///< [1]
   double grip_force_n = 10.0;    ///< Table 9 [N]
   double finger_mass_kg = 0.05;
@@ -45,8 +62,10 @@ struct PhysicsParams {
   double time_step_s = 0.0005;
   double gravity_m_s2 = 9.81;
   double settle_time_s = 0.3;  ///< before the hand arrives [s]
-  /// Combined (Bullet product) friction at a finger contact.
-  double fingerContactFriction() const { return object_friction * finger_friction; }
+  /// The coefficient at a finger/object contact (pair, or Bullet's product).
+  double fingerContactFriction() const {
+    return friction_combine == FrictionCombine::Pair ? finger_pair_friction : object_friction * finger_friction;
+  }
   void validate(const std::string& source) const;
 };
 
