@@ -26,6 +26,12 @@ TEST(SimCli, UsageErrors) {
   EXPECT_EQ(runCli("sim --setup single --policy circular --trials 0").code, 2);
   EXPECT_EQ(runCli("sim --setup single --policy circular --trials 2 --shard 2/2").code, 2);
   EXPECT_EQ(runCli("sim --setup single --policy circular --trials 1 --sim-config /nonexistent.yaml").code, 1);
+  // Missing YCB files: a data error (exit 1) naming the object and the file looked for.
+  const std::string cfg = tmp("sim_no_ycb.yaml");
+  std::ofstream(cfg) << "scene:\n  ycb_root: /nonexistent/ycb\n";
+  const auto ycb = runCli("sim --setup single --policy initial-view --trials 1 --sim-config " + cfg, true);
+  EXPECT_EQ(ycb.code, 1);
+  EXPECT_NE(ycb.out.find("model.urdf"), std::string::npos) << ycb.out;
   const auto r = runCli("sim --setup single --policy nope --trials 1", true);
   EXPECT_NE(r.out.find("--policy"), std::string::npos) << r.out;
 }

@@ -74,7 +74,9 @@ SimConfig loadSimConfig(const std::string& path, const SimConfig& defaults) {
                {"workspace_size_m", set(l.workspace_size_m)},
                {"workspace_below_table_m", set(l.workspace_below_table_m)},
                {"bbox_margin_m", set(l.bbox_margin_m)},
-               {"sensor_noise", set(l.sensor_noise)}},
+               {"sensor_noise", set(l.sensor_noise)},
+               {"nbv_theta_deg", set(l.nbv_theta_deg)},
+               {"open_to_max", set(l.open_to_max)}},
               path);
   if (!resolution.empty()) {
     if (resolution == "640x480")

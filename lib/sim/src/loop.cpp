@@ -67,6 +67,8 @@ void LoopParams::validate(const std::string& source) const {
   if (view_candidates < 3) throwUsageError("view_candidates", source + ": must be >= 3");
   if (max_views < 1) throwUsageError("max_views", source + ": must be >= 1");
   if (!(p_threshold >= 0 && p_threshold <= 1)) throwUsageError("p_threshold", source + ": must be in [0, 1]");
+  for (const double t : nbv_theta_deg)
+    if (!(t >= 0 && t <= 90)) throwUsageError("nbv_theta_deg", source + ": every angle must be in [0, 90] deg");
 }
 
 double GraspContext::openingFor(double width_m) const {
@@ -90,6 +92,7 @@ nlohmann::json toJson(const TrialResult& r, bool wall_times) {
   j["views"] = r.views;
   j["frames_fused"] = r.frames_fused;
   j["final_p_fc"] = r.final_p_fc;
+  j["last_plan"] = r.last_plan;
   j["grasp"] = r.grasp ? grasp::toJson(*r.grasp) : nlohmann::json(nullptr);
   j["opening_m"] = r.opening_m;
   j["execution"] = r.execution ? toJson(*r.execution) : nlohmann::json(nullptr);
@@ -148,12 +151,16 @@ TrialResult runTrial(const SimScene& scene, const Policy& policy, const TrialInp
   int goal_index = 1;
   Eigen::Vector3d goal = policy.motion == Motion::NextBestView ? cam.T.translation() : candidate(goal_index);
   std::optional<explore::ViewPlanner> nbv;
-  if (policy.motion == Motion::NextBestView)
-    nbv.emplace(explore::GridGeometry::of(integrator->volume()), scene.targetObject().worldBounds(), k, in.nbv);
+  if (policy.motion == Motion::NextBestView) {
+    explore::PlannerParams np = in.nbv;
+    if (!lp.nbv_theta_deg.empty()) np.candidates.theta_deg = lp.nbv_theta_deg;
+    nbv.emplace(explore::GridGeometry::of(integrator->volume()), scene.targetObject().worldBounds(), k, np);
+  }
 
   grasp::GraspParams gp = in.grasp.params;
   gp.evaluator = policy.evaluator;
   gp.pairs.p_threshold = lp.p_threshold;
+  gp.poses.open_to_max = lp.open_to_max;
 
   sensor::DepthNoiseParams noise = in.noise;
   if (!lp.sensor_noise) {
@@ -205,6 +212,11 @@ TrialResult runTrial(const SimScene& scene, const Policy& policy, const TrialInp
     addMs(r.stage_total_ms, "plan", msSince(a));
     ++r.views;
     r.final_p_fc = g.best_p_fc;
+    r.last_plan = {{"pairs", g.pairs},
+                   {"pairs_resolved", g.pairs_resolved},
+                   {"collision_free", g.collision_free},
+                   {"removed", g.removed},
+                   {"first_removal", g.first_removal}};
     const bool available = !g.grasps.empty() && g.grasps.front().feasible;
     r.policy_step_ms.push_back(msSince(step0));
     const bool may_stop = r.views >= policy.forced_views;
@@ -237,7 +249,9 @@ TrialResult runTrial(const SimScene& scene, const Policy& policy, const TrialInp
     return r;
   }
   const auto e0 = Clock::now();
-  r.opening_m = in.grasp.openingFor(r.grasp->width_m);
+  GraspContext ctx = in.grasp;
+  ctx.params.poses.open_to_max = lp.open_to_max;
+  r.opening_m = ctx.openingFor(r.grasp->width_m);
   r.execution = executeGrasp(scene, *in.grasp.gripper, r.grasp->T_W_tcp, r.opening_m, in.physics);
   r.analytic =
       analyticGraspCheck(scene, *in.grasp.gripper, r.grasp->T_W_tcp, r.opening_m, in.physics.fingerContactFriction());

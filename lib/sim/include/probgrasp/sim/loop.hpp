@@ -71,6 +71,12 @@ struct LoopParams {
   /// false = exact depth (no Gaussian, material or edge noise; still quantised): the
   /// noise-free control run beside the D435 one.
   bool sensor_noise = true;
+  /// Polar angles of the next-best-view candidates [deg] (non-empty: replaces
+  /// explore::CandidateParams::theta_deg, whose default {15, 30} are the thesis's).
+  std::vector<double> nbv_theta_deg;
+  /// The pre-grasp opening: the gripper's maximum (true, grasp::PoseParams' default) or
+  /// the grasp width + 2 x opening margin (false): less of the hand sweeps unknown space.
+  bool open_to_max = true;
   Intrinsics intrinsics() const;
   void validate(const std::string& source) const;
 };
@@ -104,6 +110,9 @@ struct TrialResult {
   int views = 0;          ///< policy steps taken
   int frames_fused = 0;
   double final_p_fc = 0;  ///< best P_fc at the last evaluation
+  /// The last evaluation's counts: pairs passing, resolved, collision-free, removed per
+  /// reason and the best candidate's first removal (why no grasp was feasible).
+  nlohmann::json last_plan;
   std::optional<grasp::Grasp> grasp;
   double opening_m = 0;
   std::optional<ExecutionResult> execution;
