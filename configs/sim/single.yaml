@@ -15,6 +15,9 @@ loop:
   workspace_below_table_m: 0.03
   bbox_margin_m: 0.01          # the simulator's target bbox grown by this
   sensor_noise: true           # false: exact depth (the noise-free control)
+  # nbv_theta_deg: [45, 70]    # NBV candidates' polar angles [deg]; unset: explore's [15, 30]
+                               # (lower views see the side walls: bench/sim/RESULTS.md)
+  open_to_max: true            # pre-grasp opening: max (true) or width + 2 cm (false)
 physics:
   object_friction: 0.2         # thesis 5.4
   finger_friction: 0.5         # thesis 5.4; used by friction_combine: product (0.2 x 0.5 = 0.1)
