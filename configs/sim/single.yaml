@@ -15,9 +15,15 @@ loop:
   workspace_below_table_m: 0.03
   bbox_margin_m: 0.01          # the simulator's target bbox grown by this
   sensor_noise: true           # false: exact depth (the noise-free control)
+  # nbv_theta_deg: [45, 70]    # NBV candidates' polar angles [deg]; unset: explore's [15, 30]
+                               # (lower views see the side walls: bench/sim/RESULTS.md)
+  open_to_max: true            # pre-grasp opening: max (true) or width + 2 cm (false)
 physics:
   object_friction: 0.2         # thesis 5.4
-  finger_friction: 0.5         # thesis 5.4 (Bullet multiplies: 0.1 at a finger)
+  finger_friction: 0.5         # thesis 5.4; used by friction_combine: product (0.2 x 0.5 = 0.1)
+  friction_combine: pair       # pair: a finger contact's coefficient is finger_pair_friction;
+                               # product: Bullet's/PyBullet's default (lib/sim README "Friction")
+  finger_pair_friction: 0.4663 # tan(25 deg): Table 9's critical ramp angle, the planner's cone
   table_friction: 0.5
   grip_force_n: 10.0           # Table 9
   pre_grasp_distance_m: 0.10

@@ -26,6 +26,12 @@ TEST(SimCli, UsageErrors) {
   EXPECT_EQ(runCli("sim --setup single --policy circular --trials 0").code, 2);
   EXPECT_EQ(runCli("sim --setup single --policy circular --trials 2 --shard 2/2").code, 2);
   EXPECT_EQ(runCli("sim --setup single --policy circular --trials 1 --sim-config /nonexistent.yaml").code, 1);
+  // Missing YCB files: a data error (exit 1) naming the object and the file looked for.
+  const std::string cfg = tmp("sim_no_ycb.yaml");
+  std::ofstream(cfg) << "scene:\n  ycb_root: /nonexistent/ycb\n";
+  const auto ycb = runCli("sim --setup single --policy initial-view --trials 1 --sim-config " + cfg, true);
+  EXPECT_EQ(ycb.code, 1);
+  EXPECT_NE(ycb.out.find("model.urdf"), std::string::npos) << ycb.out;
   const auto r = runCli("sim --setup single --policy nope --trials 1", true);
   EXPECT_NE(r.out.find("--policy"), std::string::npos) << r.out;
 }
@@ -45,6 +51,16 @@ TEST(SimCli, ShardsConcatenateToOneRunAndTheTableReadsThem) {
   EXPECT_EQ(t.code, 0);
   EXPECT_NE(t.out.find("\"initial-view\""), std::string::npos) << t.out;
   EXPECT_NE(t.out.find("\"SR\""), std::string::npos);
+}
+
+TEST(SimCli, ClutterTrialRuns) {
+  // CI's trial of the second setup: four boxes / cylinders, the least visible one the target.
+  const std::string out = tmp("sim_clutter.jsonl");
+  ASSERT_EQ(runCli("sim --setup clutter --policy initial-view --trials 1 --seed 3 --no-wall-times --out " + out).code, 0);
+  const std::string a = slurp(out);
+  EXPECT_NE(a.find("\"setup\":\"clutter\""), std::string::npos) << a;
+  EXPECT_NE(a.find("\"last_plan\""), std::string::npos);
+  EXPECT_NE(a.find("\"final_p_fc\""), std::string::npos);
 }
 
 }  // namespace
