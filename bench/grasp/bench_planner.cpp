@@ -33,10 +33,12 @@
 
 #include "../../tests/grasp/planner_test_scenes.hpp"
 #include "bench_sensor_rate_scene.hpp"
+#include "pose_resolution_tuning.hpp"
 #include "probgrasp/core/error.hpp"
 #include "probgrasp/core/stage_timer.hpp"
 #include "probgrasp/geometry/mesh_io.hpp"
 #include "probgrasp/grasp/planner.hpp"
+#include "probgrasp/grasp/pose_resolution.hpp"
 
 namespace fs = std::filesystem;
 using namespace probgrasp;
@@ -120,10 +122,12 @@ void BM_Plan(benchmark::State& state, BenchScene* s) {
   // 2 hints, 3 brick skipping); 15 = the default, 0 = the plain bounded search (ablation,
   // same results).
   const long mask = state.range(1);
-  p.poses.axis_rejection = mask & 1;
-  p.poses.probe_order = mask & 2;
-  p.poses.hints = mask & 4;
-  p.poses.brick_skipping = mask & 8;
+  grasp::tuning::PoseTuning t;
+  t.axis_rejection = mask & 1;
+  t.probe_order = mask & 2;
+  t.hints = mask & 4;
+  t.brick_skipping = mask & 8;
+  const grasp::tuning::ScopedPoseTuning scoped(t);
   s->fused();  // fuse outside the timed loop
   StageTimer timer;
   grasp::GraspResult r;
@@ -246,7 +250,8 @@ void BM_ResolvePoseEarlyExit(benchmark::State& state, BenchScene* s) {
   const Eigen::Vector3d top(0, 0, s->mesh.bounds().max().z() - 0.01);
   const Eigen::Vector3d half(s->mesh.bounds().sizes().x() / 2, 0, 0);
   for (auto _ : state) {
-    const auto r = grasp::resolvePose(s->fused().volume(), gripper(), samples, top + half, top - half, pp);
+    grasp::PoseResolver resolver(s->fused().volume(), samples, pp);  // no hints from the last iteration
+    const auto r = resolver.resolve(top + half, top - half);
     benchmark::DoNotOptimize(r.sum_value);
   }
   state.counters["points"] = static_cast<double>(samples.points_tcp.size());
@@ -258,11 +263,12 @@ void BM_EvaluateEveryPoseInFull(benchmark::State& state, BenchScene* s) {
   const Eigen::Vector3d top(0, 0, s->mesh.bounds().max().z() - 0.01);
   const Eigen::Vector3d half(s->mesh.bounds().sizes().x() / 2, 0, 0);
   const auto poses = grasp::approachPoses(top + half, top - half, pp);
+  const grasp::PoseResolver resolver(s->fused().volume(), samples, pp);
   for (auto _ : state) {
-    double best = -1, mn = 0, sum = 0;
+    double best = -1;
     for (const auto& T : poses) {
-      grasp::evaluatePose(s->fused().volume(), samples, T, pp, &mn, &sum);
-      if (mn > 0 && sum > best) best = sum;
+      const grasp::PoseValue v = resolver.evaluate(T);
+      if (v.free() && v.sum_value > best) best = v.sum_value;
     }
     benchmark::DoNotOptimize(best);
   }

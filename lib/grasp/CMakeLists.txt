@@ -6,3 +6,9 @@ probgrasp_add_module(NAME grasp
   PUBLIC_DEPS probgrasp::core probgrasp::fusion probgrasp::stats probgrasp::robot Eigen3::Eigen nlohmann_json::nlohmann_json
   PRIVATE_DEPS yaml-cpp::yaml-cpp TBB::tbb VTK::CommonDataModel)
 target_include_directories(probgrasp_grasp PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+# The grasp module's private headers for its own tests and benches (the pose resolution's
+# tuning switches, IncrementalSort): a target instead of relative includes into src/; not
+# installed or exported.
+add_library(probgrasp_grasp_internal INTERFACE)
+target_include_directories(probgrasp_grasp_internal INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(probgrasp_grasp_internal INTERFACE probgrasp::grasp)

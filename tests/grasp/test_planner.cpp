@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "planner_test_scenes.hpp"
+#include "pose_test_support.hpp"
 #include "probgrasp/core/error.hpp"
 #include "probgrasp/grasp/planner.hpp"
 #include "probgrasp/robot/kinematics.hpp"
@@ -344,8 +345,11 @@ TEST(Planner, ShortcutsGiveTheExhaustiveGraspsBitForBit) {
     fast.pairs.p_threshold = full.pairs.p_threshold = s == &fusedNarrowBox() ? 0.0 : 0.85;
     fast.max_grasps = full.max_grasps = 8;
     fast.max_pairs_resolved = full.max_pairs_resolved = 300;
-    full.poses.exhaustive = true;
-    const GraspResult a = plan(*s, fast), b = plan(*s, full);
+    const GraspResult a = plan(*s, fast);
+    const GraspResult b = [&] {
+      const tuning::ScopedPoseTuning all(pose_test::exhaustive());
+      return plan(*s, full);
+    }();
     ASSERT_EQ(a.grasps.size(), b.grasps.size());
     EXPECT_EQ(a.pairs_resolved, b.pairs_resolved);
     EXPECT_EQ(a.collision_free, b.collision_free);

@@ -1,4 +1,4 @@
-// Brick skipping in the pose resolution (PoseParams::brick_skipping, GripperSamples::bricks,
+// Brick skipping in the pose resolution (PoseTuning::brick_skipping, GripperSamples::bricks,
 // PoseValueGrid::allOne): bricks partition the samples and bound them; allOne never claims
 // a voxel that reads anything but 1; and the resolution with skipping gives the exhaustive
 // search's winner, sum (bit for bit) and minimum on scenes with free space, unknown space
@@ -10,10 +10,12 @@
 #include <gtest/gtest.h>
 
 #include "planner_test_scenes.hpp"
+#include "pose_test_support.hpp"
 #include "probgrasp/grasp/pose_resolution.hpp"
 
 using namespace probgrasp;
 using namespace probgrasp::grasp;
+using namespace pose_test;
 using grasp_test::analyticVolume;
 using grasp_test::boxSdf;
 using grasp_test::tableSdf;
@@ -94,9 +96,7 @@ TEST(PoseBricks, SkippingGivesTheExhaustiveWinner) {
       }
   const GripperModel g = panda();
   const GripperSamples s = sampleGripper(g, 0.08, kH);
-  PoseParams full;
-  full.exhaustive = true;
-  PoseParams off;
+  PoseTuning off;
   off.brick_skipping = false;
   int found = 0, compared = 0;
   for (const fusion::TsdfVolume* vol : {narrow.get(), wide.get(), unknown.get()}) {
@@ -105,9 +105,9 @@ TEST(PoseBricks, SkippingGivesTheExhaustiveWinner) {
       for (double yaw : {0.0, 0.3, 0.5, 0.9, 1.2})
         for (double half : {0.021, 0.03}) {
           const Eigen::Vector3d d(-std::sin(yaw), std::cos(yaw), 0), c(0.0013, 0.0021, z);
-          const ResolvedPose ref = resolvePose(*vol, g, s, c + half * d, c - half * d, full);
-          const ResolvedPose on = resolvePose(grid, s, c + half * d, c - half * d, PoseParams{});
-          const ResolvedPose plain = resolvePose(grid, s, c + half * d, c - half * d, off);
+          const ResolvedPose ref = resolveOnce(*vol, s, c + half * d, c - half * d, PoseParams{}, exhaustive());
+          const ResolvedPose on = resolveOnce(grid, s, c + half * d, c - half * d, PoseParams{});
+          const ResolvedPose plain = resolveOnce(grid, s, c + half * d, c - half * d, PoseParams{}, off);
           for (const ResolvedPose* r : {&on, &plain}) {
             EXPECT_EQ(r->found, ref.found) << z << " " << yaw;
             EXPECT_EQ(r->sum_value, ref.sum_value) << z << " " << yaw;

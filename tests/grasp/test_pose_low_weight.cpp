@@ -10,10 +10,12 @@
 #include <gtest/gtest.h>
 
 #include "planner_test_scenes.hpp"
+#include "pose_test_support.hpp"
 #include "probgrasp/grasp/pose_resolution.hpp"
 
 using namespace probgrasp;
 using namespace probgrasp::grasp;
+using namespace pose_test;
 
 namespace {
 
@@ -47,11 +49,10 @@ Outcome resolve(const fusion::TsdfVolume& vol, double min_weight) {
   const GripperModel g = loadGripperByName("panda_hand", std::string(PROBGRASP_SOURCE_DIR) + "/configs");
   const GripperSamples s = sampleGripper(g, 0.08, kH);
   PoseParams pp;
-  pp.exhaustive = true;
   pp.min_weight = min_weight;
   const Eigen::Vector3d p1(0, 0.02, 0.07), p2(0, -0.02, 0.07);
   const PoseValueGrid grid(vol, kWorld, pp);
-  return {resolvePose(vol, g, s, p1, p2, pp), resolvePose(grid, s, p1, p2, pp)};
+  return {resolveOnce(vol, s, p1, p2, pp, exhaustive()), resolveOnce(grid, s, p1, p2, pp, exhaustive())};
 }
 
 void expectSame(const ResolvedPose& a, const ResolvedPose& b) {
@@ -125,12 +126,11 @@ Outcome resolveWith(const fusion::TsdfVolume& vol, PoseParams::LowWeightRule rul
   const GripperModel g = loadGripperByName("panda_hand", std::string(PROBGRASP_SOURCE_DIR) + "/configs");
   const GripperSamples s = sampleGripper(g, 0.08, kH);
   PoseParams pp;
-  pp.exhaustive = true;
   pp.min_weight = 3.0;
   pp.low_weight = rule;
   const Eigen::Vector3d p1(0, 0.02, 0.07), p2(0, -0.02, 0.07);
   const PoseValueGrid grid(vol, kWorld, pp);
-  return {resolvePose(vol, g, s, p1, p2, pp), resolvePose(grid, s, p1, p2, pp)};
+  return {resolveOnce(vol, s, p1, p2, pp, exhaustive()), resolveOnce(grid, s, p1, p2, pp, exhaustive())};
 }
 
 }  // namespace

@@ -7,10 +7,13 @@
 #include <gtest/gtest.h>
 
 #include "planner_test_scenes.hpp"
+#include "probgrasp/core/error.hpp"
+#include "pose_test_support.hpp"
 #include "probgrasp/grasp/pose_resolution.hpp"
 
 using namespace probgrasp;
 using namespace probgrasp::grasp;
+using namespace pose_test;
 using grasp_test::analyticVolume;
 using grasp_test::boxSdf;
 using grasp_test::tableSdf;
@@ -40,11 +43,10 @@ int bruteForceWinner(const fusion::TsdfVolume& vol, const GripperSamples& s, con
   const auto poses = approachPoses(p1, p2, pp);
   int best = -1;
   for (size_t k = 0; k < poses.size(); ++k) {
-    double mn = 0, sum = 0;
-    evaluatePose(vol, s, poses[k], pp, &mn, &sum);
-    if (mn > 0 && (best < 0 || sum > *best_sum)) {
+    const PoseValue v = evaluateOnce(vol, s, poses[k], pp);
+    if (v.free() && (best < 0 || v.sum_value > *best_sum)) {
       best = static_cast<int>(k);
-      *best_sum = sum;
+      *best_sum = v.sum_value;
     }
   }
   return best;
@@ -82,17 +84,17 @@ TEST(PoseResolution, HalfCircleGridAndFrames) {
 
 TEST(PoseResolution, AxisParallelToUpHasNoPose) {
   PoseParams pp;
-  pp.exhaustive = true;
+  const ScopedPoseTuning all(exhaustive());
   const auto vol = analyticVolume(kWorld, kH, kXi, [](const Eigen::Vector3d&) { return 1.0; });
   const GripperSamples s = sampleGripper(panda(), 0.08, kH);
   const Eigen::Vector3d a(0, 0, 0.1), b(0, 0, 0.15);
   EXPECT_TRUE(approachPoses(a, b, pp).empty());
-  const ResolvedPose r = resolvePose(*vol, panda(), s, a, b, pp);
+  const ResolvedPose r = resolveOnce(*vol, s, a, b, pp);
   EXPECT_FALSE(r.found);
   EXPECT_EQ(r.poses_tested, 0);
   // Slightly tilted, the half circle exists again; in free space every pose is free and
   // the sums tie, so the approach straight down (k = 9) wins.
-  const ResolvedPose t = resolvePose(*vol, panda(), s, a, Eigen::Vector3d(0.001, 0, 0.15), pp);
+  const ResolvedPose t = resolveOnce(*vol, s, a, Eigen::Vector3d(0.001, 0, 0.15), pp);
   EXPECT_TRUE(t.found);
   EXPECT_EQ(t.poses_tested, 19);
   EXPECT_EQ(t.poses_free, 19);
@@ -109,11 +111,11 @@ TEST(PoseResolution, TopApproachWinsForAnIsolatedBox) {
   const double xi = 0.05;
   const auto vol = analyticVolume(kWorld, kH, xi, sceneSdf);
   PoseParams pp;
-  pp.exhaustive = true;
+  const ScopedPoseTuning all(exhaustive());
   const GripperModel g = panda();
   const GripperSamples s = sampleGripper(g, 0.08, kH);
   const Eigen::Vector3d p1(0, 0.02, 0.07), p2(0, -0.02, 0.07);
-  const ResolvedPose r = resolvePose(*vol, g, s, p1, p2, pp);
+  const ResolvedPose r = resolveOnce(*vol, s, p1, p2, pp);
   ASSERT_TRUE(r.found);
   EXPECT_NEAR(r.approach_angle_rad, M_PI / 2, 1e-12);
   EXPECT_TRUE(r.T_W_tcp.linear().col(2).isApprox(Eigen::Vector3d(0, 0, -1), 1e-12));
@@ -124,23 +126,22 @@ TEST(PoseResolution, TopApproachWinsForAnIsolatedBox) {
   const auto poses = approachPoses(p1, p2, pp);
   int free = 0;
   for (size_t k = 0; k < poses.size(); ++k) {
-    double mn = 0, sm = 0;
-    evaluatePose(*vol, s, poses[k], pp, &mn, &sm);
-    if (mn > 0) ++free;
-    if (k != 9 && mn > 0) {
-      EXPECT_LT(sm, r.sum_value) << k;
+    const PoseValue v = evaluateOnce(*vol, s, poses[k], pp);
+    if (v.free()) ++free;
+    if (k != 9 && v.free()) {
+      EXPECT_LT(v.sum_value, r.sum_value) << k;
     }
   }
   EXPECT_EQ(free, r.poses_free);
   EXPECT_GT(r.poses_free, 1);  // others are free too, the sum decides
-  double mn = 0, sm = 0;
-  evaluatePose(*vol, s, r.T_W_tcp, pp, &mn, &sm);
-  EXPECT_DOUBLE_EQ(mn, r.min_value);
+  const PoseValue winner = evaluateOnce(*vol, s, r.T_W_tcp, pp);
+  EXPECT_EQ(winner.min_value, r.min_value);
+  EXPECT_EQ(winner.sum_value, r.sum_value);
   EXPECT_DOUBLE_EQ(r.clearance_m, r.min_value * xi);
   EXPECT_GT(r.min_value, 0.0);
   // At the simulation truncation (3 voxels) the free poses near the top all read 1 at
   // every point and tie: the tie-break picks straight down as well.
-  const ResolvedPose t = resolvePose(tableScene(), g, s, p1, p2, pp);
+  const ResolvedPose t = resolveOnce(tableScene(), s, p1, p2, pp);
   ASSERT_TRUE(t.found);
   EXPECT_NEAR(t.approach_angle_rad, M_PI / 2, 1e-12);
   EXPECT_DOUBLE_EQ(t.sum_value, static_cast<double>(s.points_tcp.size()));
@@ -167,8 +168,7 @@ TEST(PoseResolution, PosesHittingTheTableOrTheObjectAreRejected) {
       for (const Eigen::Isometry3d& T : approachPoses(p1, p2, pp)) {
         double min_sdf = std::numeric_limits<double>::infinity();
         for (const Eigen::Vector3d& q : s.points_tcp) min_sdf = std::min(min_sdf, sceneSdf(T * q));
-        double mn = 0, sum = 0;
-        evaluatePose(vol, s, T, pp, &mn, &sum);
+        const double mn = evaluateOnce(vol, s, T, pp).min_value;
         if (min_sdf < -kH) {
           EXPECT_LE(mn, 0.0) << "z " << z << " yaw " << yaw;
           ++rejected;
@@ -178,14 +178,14 @@ TEST(PoseResolution, PosesHittingTheTableOrTheObjectAreRejected) {
         }
         any_free = any_free || mn > 0;
       }
-      const ResolvedPose r = resolvePose(vol, g, s, p1, p2, pp);
+      const ResolvedPose r = resolveOnce(vol, s, p1, p2, pp);
       EXPECT_EQ(r.found, any_free);
     }
   }
   EXPECT_GT(rejected, 20);
   EXPECT_GT(free, 5);
   // 1 cm above the table every approach hits the table (sideways) or the box (from above).
-  const ResolvedPose low = resolvePose(vol, g, s, Eigen::Vector3d(0, 0.02, 0.03), Eigen::Vector3d(0, -0.02, 0.03), pp);
+  const ResolvedPose low = resolveOnce(vol, s, Eigen::Vector3d(0, 0.02, 0.03), Eigen::Vector3d(0, -0.02, 0.03), pp);
   EXPECT_FALSE(low.found);
   EXPECT_EQ(low.poses_tested, 19);
   EXPECT_EQ(low.poses_free, 0);
@@ -193,7 +193,7 @@ TEST(PoseResolution, PosesHittingTheTableOrTheObjectAreRejected) {
 
 TEST(PoseResolution, UnknownSpaceBlocksPoses) {
   PoseParams pp;
-  pp.exhaustive = true;
+  const ScopedPoseTuning all(exhaustive());
   const GripperModel g = panda();
   const GripperSamples s = sampleGripper(g, 0.08, kH);
   const Eigen::Vector3d p1(0, 0.02, 0.07), p2(0, -0.02, 0.07);
@@ -201,8 +201,8 @@ TEST(PoseResolution, UnknownSpaceBlocksPoses) {
   auto vol = analyticVolume(kWorld, kH, kXi, sceneSdf);
   grasp_test::markUnknown(*vol,
                           Eigen::AlignedBox3d(Eigen::Vector3d(-0.06, -0.1, 0.1), Eigen::Vector3d(0.06, 0.1, 0.3)));
-  const ResolvedPose r = resolvePose(*vol, g, s, p1, p2, pp);
-  const ResolvedPose known = resolvePose(tableScene(), g, s, p1, p2, pp);
+  const ResolvedPose r = resolveOnce(*vol, s, p1, p2, pp);
+  const ResolvedPose known = resolveOnce(tableScene(), s, p1, p2, pp);
   ASSERT_TRUE(known.found);
   EXPECT_LT(r.poses_free, known.poses_free);
   if (r.found) {
@@ -211,11 +211,11 @@ TEST(PoseResolution, UnknownSpaceBlocksPoses) {
   // A volume that is unknown everywhere (allocated, W = 0) admits no pose at all, nor
   // does a sparse one with nothing allocated.
   const fusion::TsdfVolume unknown(kWorld, kH, kXi, {0.f, 0.f}, 1e10, true);
-  const ResolvedPose u = resolvePose(unknown, g, s, p1, p2, pp);
+  const ResolvedPose u = resolveOnce(unknown, s, p1, p2, pp);
   EXPECT_FALSE(u.found);
   EXPECT_EQ(u.poses_tested, 19);
   const fusion::TsdfVolume empty(kWorld, kH, kXi, {0.f, 0.f}, 1e10, false);
-  EXPECT_FALSE(resolvePose(empty, g, s, p1, p2, pp).found);
+  EXPECT_FALSE(resolveOnce(empty, s, p1, p2, pp).found);
 }
 
 TEST(PoseResolution, KnownFreeCountsAsOneAndOutsideAsUnknown) {
@@ -227,18 +227,15 @@ TEST(PoseResolution, KnownFreeCountsAsOneAndOutsideAsUnknown) {
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
   T.linear() = Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()).toRotationMatrix();  // approach down
   T.translation() = Eigen::Vector3d(0, 0, 0.1);
-  double mn = 0, sum = 0;
-  evaluatePose(vol, s, T, pp, &mn, &sum);
-  EXPECT_DOUBLE_EQ(mn, 1.0);
-  EXPECT_DOUBLE_EQ(sum, static_cast<double>(s.points_tcp.size()));
+  const PoseValue v = evaluateOnce(vol, s, T, pp);
+  EXPECT_DOUBLE_EQ(v.min_value, 1.0);
+  EXPECT_DOUBLE_EQ(v.sum_value, static_cast<double>(s.points_tcp.size()));
   // Near the top of the box the palm leaves the volume: occupied by default, free when
   // the caller says the outside is free.
   T.translation() = Eigen::Vector3d(0, 0, 0.25);
-  evaluatePose(vol, s, T, pp, &mn, &sum);
-  EXPECT_DOUBLE_EQ(mn, 0.0);
+  EXPECT_DOUBLE_EQ(evaluateOnce(vol, s, T, pp).min_value, 0.0);
   pp.outside_is_occupied = false;
-  evaluatePose(vol, s, T, pp, &mn, &sum);
-  EXPECT_DOUBLE_EQ(mn, 1.0);
+  EXPECT_DOUBLE_EQ(evaluateOnce(vol, s, T, pp).min_value, 1.0);
 }
 
 TEST(PoseResolution, ValueGridGivesTheVolumesAnswers) {
@@ -259,9 +256,9 @@ TEST(PoseResolution, ValueGridGivesTheVolumesAnswers) {
     for (double yaw : {0.0, 0.4, 1.2}) {
       const Eigen::Vector3d d(-std::sin(yaw), std::cos(yaw), 0), c(0.002, -0.001, z);
       const Eigen::Vector3d p1 = c + 0.02 * d, p2 = c - 0.02 * d;
-      const ResolvedPose ref = resolvePose(*vol, g, s, p1, p2, pp);
+      const ResolvedPose ref = resolveOnce(*vol, s, p1, p2, pp);
       for (const PoseValueGrid* grid : {&whole, &part}) {
-        const ResolvedPose r = resolvePose(*grid, s, p1, p2, pp);
+        const ResolvedPose r = resolveOnce(*grid, s, p1, p2, pp);
         EXPECT_EQ(r.found, ref.found);
         EXPECT_EQ(r.poses_free, ref.poses_free);
         EXPECT_EQ(r.sum_value, ref.sum_value);
@@ -276,16 +273,15 @@ TEST(PoseResolution, ValueGridGivesTheVolumesAnswers) {
 TEST(PoseResolution, BoundedSearchFindsTheExhaustiveWinner) {
   for (double xi : {kXi, 0.05}) {
     auto vol = analyticVolume(kWorld, kH, xi, sceneSdf);
-    PoseParams fast, full;
-    full.exhaustive = true;
+    const PoseParams fast;
     const GripperModel g = panda();
     const GripperSamples s = sampleGripper(g, 0.08, kH);
     int found = 0;
     for (double z : {0.03, 0.05, 0.07, 0.078})
       for (double yaw : {0.0, 0.3, 0.9}) {
         const Eigen::Vector3d d(-std::sin(yaw), std::cos(yaw), 0), c(0.001, 0.002, z);
-        const ResolvedPose a = resolvePose(*vol, g, s, c + 0.021 * d, c - 0.021 * d, fast);
-        const ResolvedPose b = resolvePose(*vol, g, s, c + 0.021 * d, c - 0.021 * d, full);
+        const ResolvedPose a = resolveOnce(*vol, s, c + 0.021 * d, c - 0.021 * d, fast);
+        const ResolvedPose b = resolveOnce(*vol, s, c + 0.021 * d, c - 0.021 * d, fast, exhaustive());
         EXPECT_EQ(a.found, b.found);
         EXPECT_EQ(a.sum_value, b.sum_value);
         EXPECT_EQ(a.min_value, b.min_value);
@@ -326,8 +322,7 @@ TEST(PoseResolution, AxisRejectionAndHintsMatchTheExhaustiveSearch) {
   };
   for (double xi : {kXi, 0.05}) {
     auto vol = analyticVolume(kWorld, kH, xi, slabSdf);
-    PoseParams fast, full;
-    full.exhaustive = true;
+    const PoseParams fast;
     const GripperModel g = panda();
     const GripperSamples s = sampleGripper(g, 0.08, kH);
     int on_axis = 0, found = 0, n = 0;
@@ -337,8 +332,8 @@ TEST(PoseResolution, AxisRejectionAndHintsMatchTheExhaustiveSearch) {
           const Eigen::Vector3d d(-std::sin(yaw), std::cos(yaw), 0),
               c(x + 0.0011, 0.001, z + 0.0013);  // off the voxel faces
           const Eigen::Vector3d p1 = c + 0.021 * d, p2 = c - 0.021 * d;
-          const ResolvedPose a = resolvePose(*vol, g, s, p1, p2, fast);
-          const ResolvedPose b = resolvePose(*vol, g, s, p1, p2, full);
+          const ResolvedPose a = resolveOnce(*vol, s, p1, p2, fast);
+          const ResolvedPose b = resolveOnce(*vol, s, p1, p2, fast, exhaustive());
           EXPECT_EQ(a.found, b.found) << x << " " << z << " " << yaw;
           EXPECT_EQ(a.sum_value, b.sum_value);
           EXPECT_EQ(a.min_value, b.min_value);
@@ -351,7 +346,7 @@ TEST(PoseResolution, AxisRejectionAndHintsMatchTheExhaustiveSearch) {
           }
           // The value grid takes the same path.
           const PoseValueGrid grid(*vol, kWorld, fast);
-          const ResolvedPose c2 = resolvePose(grid, s, p1, p2, fast);
+          const ResolvedPose c2 = resolveOnce(grid, s, p1, p2, fast);
           EXPECT_EQ(c2.found, a.found);
           EXPECT_EQ(c2.sum_value, a.sum_value);
           EXPECT_EQ(c2.rejected_on_axis, a.rejected_on_axis);
@@ -366,25 +361,24 @@ TEST(PoseResolution, AxisRejectionAndHintsMatchTheExhaustiveSearch) {
 
 TEST(PoseResolution, EveryShortcutCombinationGivesTheExhaustiveWinner) {
   // Axis rejection, probe order and hints switched on and off one by one: the winner, its
-  // sum (bit for bit: the sum is always taken in the points' order) and minimum never move.
+  // sum (bit for bit: it is exact, whatever order the points are read in) and minimum never move.
   auto vol = analyticVolume(kWorld, kH, 0.05, sceneSdf);  // wide truncation: few poses read all ones
   const GripperModel g = panda();
   const GripperSamples s = sampleGripper(g, 0.08, kH);
-  PoseParams full;
-  full.exhaustive = true;
+  const PoseParams pp;
   int found = 0;
   for (int mask = 0; mask < 8; ++mask) {
-    PoseParams fast;
+    PoseTuning fast;
     fast.axis_rejection = mask & 1;
     fast.probe_order = mask & 2;
     fast.hints = mask & 4;
     for (double z : {0.031, 0.052, 0.071})
       for (double yaw : {0.0, 0.5, 1.2}) {
         const Eigen::Vector3d d(-std::sin(yaw), std::cos(yaw), 0), c(0.0013, 0.0021, z);
-        const ResolvedPose a = resolvePose(tableScene(), g, s, c + 0.021 * d, c - 0.021 * d, fast);
-        const ResolvedPose b = resolvePose(tableScene(), g, s, c + 0.021 * d, c - 0.021 * d, full);
-        const ResolvedPose a2 = resolvePose(*vol, g, s, c + 0.021 * d, c - 0.021 * d, fast);
-        const ResolvedPose b2 = resolvePose(*vol, g, s, c + 0.021 * d, c - 0.021 * d, full);
+        const ResolvedPose a = resolveOnce(tableScene(), s, c + 0.021 * d, c - 0.021 * d, pp, fast);
+        const ResolvedPose b = resolveOnce(tableScene(), s, c + 0.021 * d, c - 0.021 * d, pp, exhaustive());
+        const ResolvedPose a2 = resolveOnce(*vol, s, c + 0.021 * d, c - 0.021 * d, pp, fast);
+        const ResolvedPose b2 = resolveOnce(*vol, s, c + 0.021 * d, c - 0.021 * d, pp, exhaustive());
         for (const auto& [x, y] : {std::pair{a, b}, std::pair{a2, b2}}) {
           EXPECT_EQ(x.found, y.found) << mask;
           EXPECT_EQ(x.sum_value, y.sum_value) << mask;
@@ -398,25 +392,27 @@ TEST(PoseResolution, EveryShortcutCombinationGivesTheExhaustiveWinner) {
 }
 
 TEST(PoseResolution, HintsCarriedFromPairToPairChangeNothing) {
-  // One PoseHints over many pairs (as the planner does), including stale indices from a
-  // larger sample set: every answer equals the answer without hints.
+  // One resolver per sample set over many pairs (as the planner does): it reads the points
+  // that rejected earlier pairs first; every answer equals a fresh resolver's.
   const GripperModel g = panda();
   const GripperSamples s = sampleGripper(g, 0.08, kH), small = sampleGripper(g, 0.05, kH);
   const PoseValueGrid grid(tableScene(), kWorld, PoseParams{});
-  PoseHints hints;
-  hints.points = {static_cast<std::uint32_t>(s.points_tcp.size() + 5)};  // out of range: ignored
+  PoseResolver on_grid(grid, s, PoseParams{}), on_grid_small(grid, small, PoseParams{});
+  PoseResolver on_volume(tableScene(), s, PoseParams{}), on_volume_small(tableScene(), small, PoseParams{});
   int found = 0, rejected = 0;
   for (double z : {0.024, 0.031, 0.052, 0.071, 0.079})
     for (double yaw : {0.0, 0.5, 1.2})
-      for (const GripperSamples* samples : {&s, &small}) {
+      for (const bool big : {true, false}) {
+        const GripperSamples& samples = big ? s : small;
         const Eigen::Vector3d d(-std::sin(yaw), std::cos(yaw), 0), c(0.0013, 0.0021, z);
-        const ResolvedPose a = resolvePose(grid, *samples, c + 0.021 * d, c - 0.021 * d, PoseParams{}, hints);
-        const ResolvedPose b = resolvePose(grid, *samples, c + 0.021 * d, c - 0.021 * d, PoseParams{});
+        const Eigen::Vector3d p1 = c + 0.021 * d, p2 = c - 0.021 * d;
+        const ResolvedPose a = (big ? on_grid : on_grid_small).resolve(p1, p2);
+        const ResolvedPose b = resolveOnce(grid, samples, p1, p2, PoseParams{});
         EXPECT_EQ(a.found, b.found);
         EXPECT_EQ(a.sum_value, b.sum_value);
         EXPECT_EQ(a.min_value, b.min_value);
         EXPECT_EQ(a.approach_angle_rad, b.approach_angle_rad);
-        const ResolvedPose v = resolvePose(tableScene(), *samples, c + 0.021 * d, c - 0.021 * d, PoseParams{}, hints);
+        const ResolvedPose v = (big ? on_volume : on_volume_small).resolve(p1, p2);
         EXPECT_EQ(v.found, b.found);
         EXPECT_EQ(v.sum_value, b.sum_value);
         found += b.found;
@@ -424,5 +420,15 @@ TEST(PoseResolution, HintsCarriedFromPairToPairChangeNothing) {
       }
   EXPECT_GT(found, 5);
   EXPECT_GT(rejected, 2);
-  EXPECT_FALSE(hints.points.empty());
+}
+
+TEST(PoseResolution, GridWithAnotherRuleIsRefused) {
+  const GripperSamples s = sampleGripper(panda(), 0.08, kH);
+  const PoseValueGrid grid(tableScene(), kWorld, PoseParams{});
+  PoseParams other;
+  other.min_weight = 2.0;
+  EXPECT_THROW(PoseResolver(grid, s, other), UsageError);
+  other = PoseParams{};
+  other.max_occupied_probability = 1.5;
+  EXPECT_THROW(PoseResolver(tableScene(), s, other), UsageError);
 }

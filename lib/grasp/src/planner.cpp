@@ -5,12 +5,13 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <map>
 #include <numeric>
 
 #include "arm_environment.hpp"
 #include "contact_crossings.hpp"
+#include "incremental_sort.hpp"
 #include "probgrasp/core/error.hpp"
-#include "probgrasp/core/incremental_sort.hpp"
 #include "probgrasp/robot/kinematics.hpp"
 #include "probgrasp/robot/validity.hpp"
 
@@ -247,8 +248,6 @@ GraspResult planGrasps(const fusion::TsdfVolume& vol, const fusion::FusionParams
   // Built on the first resolution (nothing to pay when no pair passes).
   std::optional<PoseValueGrid> grid;
   const bool use_grid = !region.isEmpty() && region.volume() / (h * h * h) <= kMaxGridVoxels;
-  // Rejecting points carried from pair to pair (same samples at the maximum opening).
-  PoseHints hints;
   // The low-weight gate defaults to the extraction's reliability threshold in weight units
   // (1/sigma_thr^2 for proposed / sensor-model, W_thr otherwise; PoseParams::min_weight).
   PoseParams poses = p.poses;
@@ -257,9 +256,18 @@ GraspResult planGrasps(const fusion::TsdfVolume& vol, const fusion::FusionParams
     poses.min_weight = std::isfinite(w) && w > 0 ? w : 0.0;
   }
   out.pose_min_weight = std::max(0.0, poses.min_weight);
-  auto resolve = [&](const GripperSamples& samples, const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  auto resolverOf = [&](const GripperSamples& samples) {
     if (use_grid && !grid) grid.emplace(vol, region, poses);
-    return grid ? resolvePose(*grid, samples, a, b, poses, hints) : resolvePose(vol, samples, a, b, poses, hints);
+    return grid ? PoseResolver(*grid, samples, poses) : PoseResolver(vol, samples, poses);
+  };
+  // The sample sets kept for the whole call (the maximum opening, per finger depth) keep
+  // one resolver each, whose rejecting points carry from pair to pair.
+  std::map<const GripperSamples*, PoseResolver> resolvers;
+  auto resolve = [&](const GripperSamples& samples, bool keep, const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+    if (!keep) return resolverOf(samples).resolve(a, b);
+    auto it = resolvers.find(&samples);
+    if (it == resolvers.end()) it = resolvers.emplace(&samples, resolverOf(samples)).first;
+    return it->second.resolve(a, b);
   };
   const ExecutionParams& ex = p.execution;
   if (ex.standoffs_m.empty()) throwUsageError("standoffs_m", "needs at least one finger depth (0: eq 109 alone)");
@@ -340,7 +348,7 @@ GraspResult planGrasps(const fusion::TsdfVolume& vol, const fusion::FusionParams
           mine.emplace(shifted(base, d));
           samples = &*mine;
         }
-        const ResolvedPose cand = resolve(*samples, ca.position, cb.position);
+        const ResolvedPose cand = resolve(*samples, !own, ca.position, cb.position);
         if (cand.found && (!rpose.found || cand.sum_value > rpose.sum_value)) {
           rpose = cand;
           standoff = d;
@@ -388,13 +396,10 @@ GraspResult planGrasps(const fusion::TsdfVolume& vol, const fusion::FusionParams
         // circle (larger sum first, ties in k order) that passes them, else the pair is
         // removed by the winner's failing check.
         std::vector<std::pair<double, Eigen::Isometry3d>> alternatives;
+        const PoseResolver at_depth = resolverOf(*used);
         for (const Eigen::Isometry3d& T : approachPoses(ca.position, cb.position, p.poses)) {
-          double mn = 0, sum = 0;
-          if (grid)
-            evaluatePose(*grid, *used, T, poses, &mn, &sum);
-          else
-            evaluatePose(vol, *used, T, poses, &mn, &sum);
-          if (mn > 0.0) alternatives.emplace_back(sum, T);
+          const PoseValue v = at_depth.evaluate(T);
+          if (v.free()) alternatives.emplace_back(v.sum_value, T);
         }
         std::stable_sort(alternatives.begin(), alternatives.end(),
                          [](const auto& x, const auto& y) { return x.first > y.first; });
@@ -406,14 +411,9 @@ GraspResult planGrasps(const fusion::TsdfVolume& vol, const fusion::FusionParams
           ch.hand_free = true;
           environment(T, ch);
           if (!ch.all()) continue;
-          double mn = 0, s2 = 0;
-          if (grid)
-            evaluatePose(*grid, *used, T_mid, poses, &mn, &s2);
-          else
-            evaluatePose(vol, *used, T_mid, poses, &mn, &s2);
           g.T_W_tcp = T;
           g.tsdf_sum = sum;
-          g.clearance_m = mn * vol.truncation();
+          g.clearance_m = at_depth.evaluate(T_mid).min_value * vol.truncation();
           g.checks = ch;
           break;
         }

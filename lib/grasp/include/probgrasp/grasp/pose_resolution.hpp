@@ -13,6 +13,10 @@
 // is > 0; eq 109: among those, the largest sum wins. Beyond the truncation every voxel
 // reads 1, so poses in open space tie exactly: among equal sums the approach closest to
 // straight down (phi = pi/2) wins, then the smaller k.
+//
+// The eq 109 sum is exact: each value v (a float) counts as round(v * 2^40) / 2^40, which
+// is v itself for every v >= 2^-17, and these are added as integers. So the sum does not
+// depend on the order the points are read in, and ties are real ties.
 #include <cmath>
 #include <cstdint>
 #include <vector>
@@ -27,15 +31,16 @@ namespace probgrasp::grasp {
 struct PoseParams {
   double angle_step_rad = 0.17453292519943295;  ///< pi/18
   Eigen::Vector3d up = Eigen::Vector3d::UnitZ();
-  /// Pre-grasp opening: the gripper's maximum opening (default), or the grasp width plus
-  /// 2 * opening_margin_m when `open_to_max` is false (capped at the maximum opening).
+  /// Pre-grasp opening (read by the planner): the gripper's maximum opening (default), or
+  /// the grasp width plus 2 * opening_margin_m when `open_to_max` is false (capped at the
+  /// maximum opening).
   bool open_to_max = true;
   double opening_margin_m = 0.01;
   bool outside_is_occupied = true;  ///< points outside the volume's box count as unknown
   /// Measured voxels with 0 < W < min_weight ("low-weight", below the extraction's
   /// reliability threshold) are read by `low_weight` (LowWeightRule). Never observed voxels
   /// (W = 0) stay occupied. 0 = the literal eq 108; a negative value means "the fusion's
-  /// weight threshold" and is resolved by planGrasps (0 when called directly).
+  /// weight threshold" and is resolved by planGrasps (0 when used directly).
   /// Why a gate: with the D435 model, grazing-incidence pixels (sigma of centimetres) land in
   /// the truncation band in free space and turn known-free voxels into measured ones with
   /// W ~ 1e-3 and any sign; on a noisy sensor-rate recording thousands of them surround the
@@ -52,21 +57,13 @@ struct PoseParams {
   enum class LowWeightRule { Free, MeanSign, Probability };
   LowWeightRule low_weight = LowWeightRule::Probability;
   double max_occupied_probability = 0.55;
-  /// Evaluate every pose in full (tests, diagnostics). By default a pose stops as soon as
-  /// it can no longer beat the best so far (same winner; see ResolvedPose's counters).
-  bool exhaustive = false;
-  /// Exact shortcuts of the bounded search, each switchable for the ablation bench (all
-  /// give the same winner; see pose_resolution.cpp): reject the whole half circle when a
-  /// sample point in one voxel under every pose reads <= 0; read the points in
-  /// GripperSamples::probe_order; read the points that rejected earlier poses first.
-  bool axis_rejection = true;
-  bool probe_order = true;
-  bool hints = true;
-  /// With a PoseValueGrid: skip the bricks of sample points (GripperSamples::bricks) whose
-  /// box maps into grid tiles that read exactly 1 everywhere (free space beyond the
-  /// truncation): each of their points would read 1, which neither lowers the minimum nor
-  /// the bound, and the sum of a complete pose still adds them in the points' order.
-  bool brick_skipping = true;
+};
+
+/// The eq 108 minimum and the eq 109 sum of one pose (normalized TSDF units).
+struct PoseValue {
+  double min_value = 0;
+  double sum_value = 0;                          ///< 0 when the pose collides (eq 109 ranks free poses only)
+  bool free() const { return min_value > 0.0; }  ///< eq 108
 };
 
 struct ResolvedPose {
@@ -75,11 +72,11 @@ struct ResolvedPose {
   double min_value = 0;    ///< eq 108 minimum over the volume points (normalized)
   double sum_value = 0;    ///< eq 109 sum
   double clearance_m = 0;  ///< min_value * truncation
-  /// Poses begun, and poses evaluated in full and free. Without `exhaustive`, poses that
-  /// could not win were cut short and are not counted as free.
+  /// Poses begun, and poses evaluated in full and free. Poses that could not win were cut
+  /// short and are not counted as free.
   int poses_tested = 0, poses_free = 0;
-  /// Without `exhaustive`: a sample point whose voxel is the same under every pose of the
-  /// half circle (on or near the closing axis) reads <= 0, so no pose was scanned.
+  /// A sample point whose voxel is the same under every pose of the half circle (on or
+  /// near the closing axis) reads <= 0, so no pose was scanned.
   bool rejected_on_axis = false;
   double approach_angle_rad = 0;  ///< phi of the winner
 };
@@ -91,8 +88,8 @@ struct GripperSamples {
   /// Indices of the points within half a spacing of the closing axis (x = z = 0), for the
   /// exact whole-half-circle rejection (sampleGripper fills it; empty disables it).
   std::vector<std::uint32_t> near_axis;
-  /// The order in which the bounded search reads the points (a permutation; empty: their
-  /// own order). Sums are always taken in the points' own order.
+  /// The order in which the search reads the points (a permutation; empty: their own
+  /// order): the fingers, then the palm from its front face backwards.
   std::vector<std::uint32_t> probe_order;
   /// The points grouped into small bricks (a few spacings wide, fingers and palm apart) with
   /// each brick's bounding box in the TCP frame, in probe order (fingers, then the palm from
@@ -110,25 +107,19 @@ GripperSamples sampleGripper(const GripperModel& g, double opening_m, double spa
 /// midpoint, y = unit(p1 - p2), z(k) as above, x = y cross z); empty when the axis is
 /// parallel to `up` or p1 == p2.
 std::vector<Eigen::Isometry3d> approachPoses(const Eigen::Vector3d& p1, const Eigen::Vector3d& p2, const PoseParams& p);
-/// The winning pose of eq 109 for the pair, or found = false.
-ResolvedPose resolvePose(const fusion::TsdfVolume& vol, const GripperModel& g, const GripperSamples& samples,
-                         const Eigen::Vector3d& p1, const Eigen::Vector3d& p2, const PoseParams& p);
-/// Eq 108 value of one pose: minimum and sum over the samples (for tests and tools).
-void evaluatePose(const fusion::TsdfVolume& vol, const GripperSamples& samples, const Eigen::Isometry3d& T_W_tcp,
-                  const PoseParams& p, double* min_value, double* sum_value);
 
 /// The eq 18 values of the voxels in `region` (world [m], widened to whole voxels and
 /// clipped to the grid) copied once into one flat array, so that the many look-ups of a
 /// planning call cost one index computation and one load instead of a block-table walk.
 /// Points outside the region are read from the volume itself: results are identical to
-/// the volume overloads.
+/// reading the volume.
 class PoseValueGrid {
  public:
   PoseValueGrid(const fusion::TsdfVolume& vol, const Eigen::AlignedBox3d& region, const PoseParams& p);
   const fusion::TsdfVolume& volume() const { return *vol_; }
+  const PoseParams& params() const { return params_; }  ///< the eq 18 rule it was read with
   size_t voxels() const { return values_.size(); }
-  /// Eq 18 value at grid coordinates g (voxel units from the volume's origin). Inline: it
-  /// is the pose resolution's innermost operation.
+
   /// True when every voxel of [lo, hi] (volume voxel coordinates, inclusive) lies in the
   /// copied region and reads exactly 1 (a summed table over tiles of kTile^3 voxels that
   /// hold a value other than 1; conservative at the tiles' granularity).
@@ -147,6 +138,8 @@ class PoseValueGrid {
   }
   static constexpr int kTile = 2;
 
+  /// Eq 18 value at grid coordinates g (voxel units from the volume's origin). Inline: it
+  /// is the pose resolution's innermost operation.
   float value(const Eigen::Vector3d& g) const {
     const int i = static_cast<int>(std::floor(g.x())) - lo_.x(), j = static_cast<int>(std::floor(g.y())) - lo_.y(),
               k = static_cast<int>(std::floor(g.z())) - lo_.z();
@@ -161,40 +154,48 @@ class PoseValueGrid {
  private:
   float valueOutside(const Eigen::Vector3d& g) const;  ///< outside the copied region: the volume itself
   const fusion::TsdfVolume* vol_;
-  Eigen::Vector3i lo_, dims_, grid_dims_;
+  PoseParams params_;
+  Eigen::Vector3i lo_, dims_;
   std::vector<float> values_;
   Eigen::Vector3i tiles_ = Eigen::Vector3i::Zero();
   std::vector<std::int32_t> sat_;  ///< (tiles + 1)^3 prefix sums of "tile holds a value != 1"
-  float outside_;
-  PoseParams gate_;  ///< min_weight and the low-weight rule as applied
 };
-ResolvedPose resolvePose(const PoseValueGrid& grid, const GripperSamples& samples, const Eigen::Vector3d& p1,
-                         const Eigen::Vector3d& p2, const PoseParams& p);
-void evaluatePose(const PoseValueGrid& grid, const GripperSamples& samples, const Eigen::Isometry3d& T_W_tcp,
-                  const PoseParams& p, double* min_value, double* sum_value);
 
-/// Eq 108 over arbitrary points (the execution checks' swept volumes, lib/grasp
-/// execution_checks.cpp): the smallest eq 18 value of points_tcp under T_W_tcp, skipping the
-/// points whose world position lies inside `ignore` when given (the object moving with the
-/// hand); stops at the first value <= 0. +inf when no point was read. `unknown_free`: points
-/// outside the volume's grid and never-observed voxels (unallocated, or W = 0) are skipped,
-/// so only what was measured (or carved free) decides (the approach sweep: the space the
-/// arm comes through is seen little; the final pose keeps eq 108's unknown-is-occupied).
+/// Eq 108-109 for one gripper sample set over one volume (read directly, or through a
+/// PoseValueGrid, which gives the same answers faster). It keeps the sample points that
+/// rejected recent poses and reads them first for the next pair (nearby pairs tend to
+/// collide at the same gripper point): that only changes how soon a pose is rejected,
+/// never the answer. The volume or grid and the samples must outlive the resolver.
+class PoseResolver {
+ public:
+  PoseResolver(const fusion::TsdfVolume& vol, const GripperSamples& samples, const PoseParams& p);
+  /// The grid's own eq 18 rule reads the voxels; `p` must carry the same rule (UsageError
+  /// naming the field otherwise).
+  PoseResolver(const PoseValueGrid& grid, const GripperSamples& samples, const PoseParams& p);
+
+  /// The winning pose of eq 109 for the pair, or found = false.
+  ResolvedPose resolve(const Eigen::Vector3d& p1, const Eigen::Vector3d& p2);
+  /// Eq 108 minimum and eq 109 sum of one pose over all the samples.
+  PoseValue evaluate(const Eigen::Isometry3d& T_W_tcp) const;
+
+ private:
+  const fusion::TsdfVolume* vol_;
+  const PoseValueGrid* grid_;  ///< null: read the volume
+  const GripperSamples* samples_;
+  PoseParams params_;
+  std::vector<std::uint32_t> hints_;  ///< points that rejected recent poses, most recent first
+};
+
+/// Eq 108 over arbitrary points (the execution checks' swept volumes): the smallest eq 18
+/// value of points_tcp under T_W_tcp, skipping the points whose world position lies inside
+/// `ignore` when given (the object moving with the hand); stops at the first value <= 0.
+/// +inf when no point was read. `unknown_free`: points outside the volume's grid and
+/// never-observed voxels (unallocated, or W = 0) are skipped, so only what was measured (or
+/// carved free) decides (the approach sweep: the space the arm comes through is seen
+/// little; the final pose keeps eq 108's unknown-is-occupied).
 double minValueOf(const PoseValueGrid& grid, const std::vector<Eigen::Vector3d>& points_tcp,
                   const Eigen::Isometry3d& T_W_tcp, bool unknown_free, const Eigen::AlignedBox3d* ignore = nullptr);
 double minValueOf(const fusion::TsdfVolume& vol, const PoseParams& p, const std::vector<Eigen::Vector3d>& points_tcp,
                   const Eigen::Isometry3d& T_W_tcp, bool unknown_free, const Eigen::AlignedBox3d* ignore = nullptr);
-
-/// Sample indices that rejected recent poses, carried from pair to pair (the planner resolves
-/// many pairs with the same samples; nearby pairs tend to collide at the same gripper
-/// point). They only decide which points are read first: the results are those of the
-/// overloads without hints. Indices beyond the samples are ignored.
-struct PoseHints {
-  std::vector<std::uint32_t> points;
-};
-ResolvedPose resolvePose(const PoseValueGrid& grid, const GripperSamples& samples, const Eigen::Vector3d& p1,
-                         const Eigen::Vector3d& p2, const PoseParams& p, PoseHints& hints);
-ResolvedPose resolvePose(const fusion::TsdfVolume& vol, const GripperSamples& samples, const Eigen::Vector3d& p1,
-                         const Eigen::Vector3d& p2, const PoseParams& p, PoseHints& hints);
 
 }  // namespace probgrasp::grasp

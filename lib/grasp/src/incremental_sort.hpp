@@ -2,15 +2,15 @@
 // A sequence sorted on demand: at(i) returns the element a full std::sort with the same
 // strict weak order would put at position i, sorting the front in growing slices
 // (partial_sort of 64, 128, 256, ... elements) only as far as it is read. For loops that
-// usually stop after a few of many candidates (the grasp planner resolves pairs in score
-// order until it has enough grasps). With an order that is total on the elements (ties
-// broken by an index), the sequence is exactly that of a stable sort.
+// usually stop after a few of many candidates (planner.cpp resolves pairs in score order
+// until it has enough grasps). With an order that is total on the elements (ties broken by
+// an index), the sequence is exactly that of a stable sort.
 #include <algorithm>
 #include <cstddef>
 #include <utility>
 #include <vector>
 
-namespace probgrasp {
+namespace probgrasp::grasp {
 
 template <typename T, typename Less>
 class IncrementalSort {
@@ -39,4 +39,4 @@ class IncrementalSort {
   size_t sorted_ = 0, slice_;
 };
 
-}  // namespace probgrasp
+}  // namespace probgrasp::grasp

@@ -5,9 +5,9 @@
 #include <random>
 #include <vector>
 
-#include "probgrasp/core/incremental_sort.hpp"
+#include "incremental_sort.hpp"
 
-using probgrasp::IncrementalSort;
+using probgrasp::grasp::IncrementalSort;
 
 namespace {
 
