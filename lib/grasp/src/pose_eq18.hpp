@@ -30,6 +30,18 @@ struct Gate {
   bool probablyFree(float mu, float W) const { return 0.5 * std::erfc(mu * std::sqrt(0.5 * W)) < max_occupied; }
 };
 
+/// The Probability rule's mask, lane by lane (there is no lane erfc; low-weight voxels are
+/// few). Out of line: the common path of eq18 stays free of the call's register spills.
+template <class L>
+__attribute__((noinline, cold)) typename L::F probablyFreeMask(typename L::F mu, typename L::F W, const Gate& g) {
+  float m[L::W], w[L::W];
+  std::uint32_t bits[L::W];
+  L::store(m, mu);
+  L::store(w, W);
+  for (int k = 0; k < L::W; ++k) bits[k] = g.probablyFree(m[k], w[k]) ? ~std::uint32_t{0} : std::uint32_t{0};
+  return L::loadMask(bits);
+}
+
 /// Mask of the lanes whose low-weight voxel reads +1 under the gate's rule.
 template <class L>
 typename L::F readsFree(typename L::F mu, typename L::F W, const Gate& g) {
@@ -41,26 +53,25 @@ typename L::F readsFree(typename L::F mu, typename L::F W, const Gate& g) {
     case PoseParams::LowWeightRule::Probability:
       break;
   }
-  // No lane erfc: the few low-weight voxels are tested one by one.
-  float m[L::W], w[L::W];
-  std::uint32_t bits[L::W];
-  L::store(m, mu);
-  L::store(w, W);
-  for (int k = 0; k < L::W; ++k) bits[k] = g.probablyFree(m[k], w[k]) ? ~std::uint32_t{0} : std::uint32_t{0};
-  return L::loadMask(bits);
+  return probablyFreeMask<L>(mu, W, g);
 }
 
-/// Eq 18 value of voxels (mu, W): known-free (mu NaN) -> +1, never observed (W = 0) -> 0
-/// (occupied), measured below the reliability gate -> by the LowWeightRule, else mu.
+/// Eq 18 value of voxels (mu, W at W_ptr): known-free (mu NaN) -> +1, never observed
+/// (W = 0) -> 0 (occupied), measured below the reliability gate -> by the LowWeightRule,
+/// else mu. W is not loaded when every lane is known-free (most of the space around an
+/// object; the weight channel is another cache line).
 template <class L>
-typename L::F eq18(typename L::F mu, typename L::F W, const Gate& g) {
+typename L::F eq18(typename L::F mu, const float* W_ptr, const Gate& g) {
   using F = typename L::F;
   const F one = L::set1(1.0f);
+  const F known_free = L::isnan(mu);
+  if (L::maskBits(known_free) == (1 << L::W) - 1) return one;
+  const F W = L::load(W_ptr);
   const F measured = L::cmpgt(W, L::set1(0.0f));  // false for W = 0 and for NaN
   F v = L::and_(measured, mu);
   const F low = L::and_(measured, L::cmplt(W, L::set1(g.min_weight)));
   if (L::any(low)) v = simd::select<L>(L::and_(low, readsFree<L>(mu, W, g)), one, v);
-  return simd::select<L>(L::isnan(mu), one, v);
+  return simd::select<L>(known_free, one, v);
 }
 
 /// Eq 18 look-up of one voxel at grid coordinates g (voxel units): outside the grid ->
@@ -81,7 +92,7 @@ class VoxelReader {
     const int32_t id = vol_.blockId(Eigen::Vector3i(bx, by, bz));
     if (id < 0) return 0.0f;
     const int off = fusion::voxelOffset(i - bx * B, j - by * B, k - bz * B);
-    return eq18<simd::Scalar>(vol_.channel(id, 0)[off], vol_.channel(id, 1)[off], gate_);
+    return eq18<simd::Scalar>(vol_.channel(id, 0)[off], vol_.channel(id, 1) + off, gate_);
   }
 
  private:

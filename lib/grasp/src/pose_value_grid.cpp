@@ -19,7 +19,7 @@ int eq18Lanes(const float* mu, const float* W, const detail::Gate& g, int x, int
   constexpr int T = PoseValueGrid::kTile;
   const typename L::F one = L::set1(1.0f);
   for (; x + L::W <= x1; x += L::W) {
-    const typename L::F v = detail::eq18<L>(L::load(mu + x), L::load(W + x), g);
+    const typename L::F v = detail::eq18<L>(L::load(mu + x), W + x, g);
     L::store(out + x, v);
     const int is_one = L::maskBits(L::cmpeq(v, one));
     for (int k = 0; k < L::W; ++k) busy[(x + k) / T] |= static_cast<std::uint8_t>(((is_one >> k) & 1) ^ 1);
