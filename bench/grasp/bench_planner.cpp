@@ -176,6 +176,7 @@ grasp::GraspParams todaysParams() {
   grasp::GraspParams p;
   p.poses.low_weight = grasp::PoseParams::LowWeightRule::Free;
   p.execution.check_approach = false;
+  p.execution.check_lift = false;
   p.execution.nms_distance_m = 0;
   return p;
 }
@@ -195,10 +196,12 @@ void BM_Census(benchmark::State& state, BenchScene* s) {
       {"low_weight_mean_sign", false, [](grasp::GraspParams& p) { p.poses.low_weight = Rule::MeanSign; }},
       {"approach", false, [](grasp::GraspParams& p) { p.execution.check_approach = true; }},
       {"plane", false, [](grasp::GraspParams& p) { p.execution.support_plane_z_m = 0.0; }},
+      {"lift", false, [](grasp::GraspParams& p) { p.execution.check_lift = true; }},
       {"nms", false,
        [](grasp::GraspParams& p) {
          p.execution = grasp::GraspParams{}.execution;
          p.execution.check_approach = false;
+         p.execution.check_lift = false;
        }},
       {"all", true,
        [](grasp::GraspParams& p) {
@@ -305,12 +308,22 @@ int main(int argc, char** argv) {
         o.noisy = noisy;
         return grasp_bench::fuseAtSensorRate(m, Transform::Identity(), o);
       });
+  const size_t rate_series = scenes().size();
+  // D435 noise with the two rings at 45 and 75 deg elevation (issue 14 defect 3: the
+  // low-weight rules compared where the side walls are not all seen at grazing incidence).
+  for (const auto& [name, mesh] : objects)
+    addScene("PlanRate/" + name + "/noisy45-75", mesh, [](const TriangleMesh& m) {
+      grasp_bench::SensorRateOptions o;
+      o.noisy = true;
+      o.elevations_deg = {45, 75};
+      return grasp_bench::fuseAtSensorRate(m, Transform::Identity(), o);
+    });
   for (size_t i = 0; i < scenes().size(); ++i) {
     auto* b = benchmark::RegisterBenchmark(scenes()[i]->name.c_str(), BM_Plan, scenes()[i].get())
                   ->ArgNames({"p_thr_pct", "shortcuts"})
                   ->Args({85, 15});
     if (i < old_series) b->Args({5, 15});
-    if (i >= old_series) b->Args({85, 0})->Args({85, 1})->Args({85, 2})->Args({85, 4})->Args({85, 7})->Args({85, 8});
+    if (i >= old_series && i < rate_series) b->Args({85, 0})->Args({85, 1})->Args({85, 2})->Args({85, 4})->Args({85, 7})->Args({85, 8});
     b->Unit(benchmark::kMillisecond)->Repetitions(5)->ReportAggregatesOnly(true);
   }
   for (size_t i = old_series; i < scenes().size(); ++i)

@@ -82,6 +82,7 @@ TEST(PlannerExecution, ApproachSweepRejectsPreGraspsThroughTheRoof) {
   GraspParams on;
   on.max_grasps = 10;
   on.execution.alternative_poses = 19;  // every other pose of the half circle
+  on.execution.check_lift = false;      // the roof would block the lift of steep grasps too
   GraspParams off = on;
   off.execution.check_approach = false;
   const double h = boxUnderRoof().params.voxel_size_m;
@@ -250,4 +251,77 @@ TEST(PlannerExecution, EmptyResultSaysWhy) {
   EXPECT_EQ(blocked.first_removal, "eq108");
   EXPECT_EQ(blocked.removed.at("eq108"), blocked.pairs_resolved);
   EXPECT_NE(blocked.emptyReason().find("eq108"), std::string::npos) << blocked.emptyReason();
+}
+
+namespace {
+
+// The box under an overhanging slab at z = 0.15 .. 0.16 m: side grasps fit under it and
+// approach under it, but lifting the hand 10 cm after closing runs into it. The target box
+// ends below the slab (the slab is environment, not object).
+constexpr double kOverhangBottom = 0.15;
+const Eigen::AlignedBox3d kLowTarget(Eigen::Vector3d(-0.1, -0.1, 0.005), Eigen::Vector3d(0.1, 0.1, 0.1));
+double overhangSdf(const Eigen::Vector3d& p) {
+  return grasp_test::boxSdf(p, {0, 0, kOverhangBottom + 0.005}, {0.14, 0.14, 0.005});
+}
+const FusedScene& boxUnderOverhang() {
+  static const FusedScene s = grasp_test::analyticScene([](const Eigen::Vector3d& p) {
+    return std::min({p.z(), grasp_test::boxSdf(p, {0, 0, 0.04}, {0.02, 0.03, 0.04}), overhangSdf(p)});
+  });
+  return s;
+}
+
+// Deepest penetration (most negative signed distance) of the hand, fingers at `opening`,
+// into the overhang along the lift from T up by `lift_m` (steps of 5 mm).
+double liftPenetration(const Eigen::Isometry3d& T, double opening, double lift_m, double spacing) {
+  double inside = 1e9;
+  for (double t = 0; t <= lift_m + 1e-12; t += 0.005)
+    for (const Eigen::Vector3d& q : panda().volumePoints(opening, spacing))
+      inside = std::min(inside, overhangSdf(Eigen::Translation3d(0, 0, t) * (T * q)));
+  return inside;
+}
+
+}  // namespace
+
+TEST(PlannerExecution, LiftIsBlockedByAnOverhang) {
+  GraspParams off;
+  off.max_grasps = 10;
+  off.execution.check_lift = false;
+  const double h = boxUnderOverhang().params.voxel_size_m;
+  auto planLow = [&](const FusedScene& s, const GraspParams& p) {
+    return planGrasps(s.volume(), s.params, kLowTarget, panda(), lut(), p);
+  };
+  const GraspResult without = planLow(boxUnderOverhang(), off);
+  int blocked = 0;
+  for (const Grasp& g : without.grasps)
+    if (g.feasible) blocked += liftPenetration(g.T_W_tcp, g.width_m, 0.10, h) < -h ? 1 : 0;
+  ASSERT_GT(blocked, 0) << "no reported grasp lifts into the overhang: the test shows nothing";
+  GraspParams on = off;
+  on.execution.check_lift = true;
+  EXPECT_EQ(on.execution.lift_distance_m, 0.10);  // the default
+  const GraspResult with = planLow(boxUnderOverhang(), on);
+  EXPECT_GT(with.removed.count("lift"), 0u);
+  for (const Grasp& g : with.grasps) {
+    if (!g.feasible) continue;
+    ASSERT_TRUE(g.checks.lift);
+    EXPECT_GT(liftPenetration(g.T_W_tcp, g.width_m, 0.10, h), -h);
+  }
+  // A shorter lift stays under the slab more often: fewer removals.
+  GraspParams shorter = on;
+  shorter.execution.lift_distance_m = 0.01;
+  EXPECT_LT(planLow(boxUnderOverhang(), shorter).removed["lift"], with.removed.at("lift"));
+  // Without an overhang nothing blocks the lift: the object (inside the target box) moves
+  // with the hand and the table is below it, so the check changes no grasp.
+  const GraspResult free_off = planLow(narrowBox(), off), free_on = planLow(narrowBox(), on);
+  ASSERT_FALSE(free_on.grasps.empty());
+  EXPECT_EQ(free_on.removed.count("lift"), 0u);
+  ASSERT_EQ(free_on.grasps.size(), free_off.grasps.size());
+  for (size_t i = 0; i < free_on.grasps.size(); ++i) {
+    EXPECT_TRUE(free_on.grasps[i].T_W_tcp.isApprox(free_off.grasps[i].T_W_tcp, 0.0)) << i;
+    EXPECT_EQ(free_on.grasps[i].contact_index[0], free_off.grasps[i].contact_index[0]) << i;
+    EXPECT_EQ(free_on.grasps[i].feasible, free_off.grasps[i].feasible) << i;
+    if (free_on.grasps[i].feasible) {
+      EXPECT_EQ(free_on.grasps[i].checks.lift, std::optional<bool>(true)) << i;
+    }
+    EXPECT_FALSE(free_off.grasps[i].checks.lift.has_value()) << i;
+  }
 }

@@ -38,6 +38,8 @@ struct GraspCliOptions {
   double approach_distance_m = 0.10;
   bool no_approach_check = false;
   bool no_arm_check = false;
+  double lift_distance_m = 0.10;
+  bool no_lift_check = false;
   int alternative_poses = 0;
   double nms_distance_m = 0.01;
   double nms_angle_deg = 15.0;
@@ -100,6 +102,12 @@ inline void addGraspOptions(CLI::App* sub, GraspCliOptions& o, const std::string
                   "pair (larger eq 109 sum first) [1]")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
+  sub->add_option("--lift-distance", o.lift_distance_m,
+                  "Lift after closing along world +z [m]: the hand with the fingers at the expected width must stay "
+                  "above the support plane and clear of the known occupied voxels outside --bbox while lifted")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  sub->add_flag("--no-lift-check", o.no_lift_check, "Do not check the lift after closing");
   sub->add_flag("--no-arm-check", o.no_arm_check,
                 "With --robot: do not check the arm's capsules at the IK solution against the support plane and the "
                 "fused occupied voxels");
@@ -207,6 +215,8 @@ inline void resolveGraspSetup(const GraspCliOptions& o, GlobalOptions& g, GraspS
   ex.approach_distance_m = o.approach_distance_m;
   ex.check_approach = !o.no_approach_check;
   ex.check_arm = !o.no_arm_check;
+  ex.lift_distance_m = o.lift_distance_m;
+  ex.check_lift = !o.no_lift_check;
   ex.alternative_poses = o.alternative_poses;
   ex.nms_distance_m = o.nms_distance_m;
   ex.nms_angle_rad = o.nms_angle_deg * M_PI / 180.0;

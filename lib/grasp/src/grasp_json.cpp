@@ -74,6 +74,7 @@ nlohmann::json toJson(const Grasp& g, const Eigen::Isometry3d& T_F_W, const std:
   j["checks"] = {{"hand_free", g.checks.hand_free},
                  {"support_plane", optionalBool(g.checks.support_plane)},
                  {"approach", optionalBool(g.checks.approach)},
+                 {"lift", optionalBool(g.checks.lift)},
                  {"ik", optionalBool(g.checks.ik)},
                  {"joint_valid", optionalBool(g.checks.joint_valid)},
                  {"arm_environment", optionalBool(g.checks.arm_environment)}};
@@ -149,6 +150,8 @@ nlohmann::json GraspParams::toJson() const {
       {"check_approach", execution.check_approach},
       {"approach_unknown_blocks", execution.approach_unknown_blocks},
       {"alternative_poses", execution.alternative_poses},
+      {"lift_distance_m", execution.lift_distance_m},
+      {"check_lift", execution.check_lift},
       {"check_arm", execution.check_arm},
       {"nms_distance_m", execution.nms_distance_m},
       {"nms_angle_rad", execution.nms_angle_rad},

@@ -7,6 +7,7 @@
 #include <limits>
 #include <numeric>
 
+#include "approach_sweep.hpp"
 #include "arm_environment.hpp"
 #include "contact_crossings.hpp"
 #include "probgrasp/core/error.hpp"
@@ -121,6 +122,34 @@ GripperModel sweptBackwards(const GripperModel& g, double back_m) {
     b.T_tcp_box.translation() = c;
   }
   return s;
+}
+
+// The approach sweep's samples (the hand swept back by back_m, fingers at the maximum
+// opening) bricked once per thread, like cachedSamples: about 67k points for the Panda hand
+// at 3.75 mm.
+const detail::BrickedSweep& cachedSweep(const GripperModel& g, double back_m, double spacing_m) {
+  struct Entry {
+    std::vector<GripperBox> boxes;
+    double opening = -1, spacing = -1, back = -1;
+    std::optional<detail::BrickedSweep> sweep;
+  };
+  thread_local Entry last;
+  if (!(last.sweep && last.opening == g.max_opening_m && last.spacing == spacing_m && last.back == back_m &&
+        sameBoxes(last.boxes, g.boxes))) {
+    last.sweep.emplace(sampleGripper(sweptBackwards(g, back_m), g.max_opening_m, spacing_m));
+    last.boxes = g.boxes;
+    last.opening = g.max_opening_m;
+    last.spacing = spacing_m;
+    last.back = back_m;
+  }
+  return *last.sweep;
+}
+
+// The gripper's boxes at `opening_m` under T_W_tcp, in world (the lift check).
+std::vector<detail::WorldBox> worldBoxes(const GripperModel& g, double opening_m, const Eigen::Isometry3d& T_W_tcp) {
+  std::vector<detail::WorldBox> out;
+  for (const GripperBox& b : g.boxesAt(opening_m)) out.push_back({T_W_tcp * b.T_tcp_box, 0.5 * b.size_m});
+  return out;
 }
 
 // The samples with the gripper moved by dz along the approach axis (a finger depth of
@@ -271,24 +300,126 @@ GraspResult planGrasps(const fusion::TsdfVolume& vol, const fusion::FusionParams
   out.reachability_checked = reach != nullptr;
   const bool plane = ex.check_support_plane && std::isfinite(ex.support_plane_z_m);
   const bool approach = ex.check_approach && ex.approach_distance_m > 0;
-  // The swept hand of the approach check (fingers at the maximum opening), sampled once.
-  std::optional<GripperSamples> swept;
+  const bool lift = ex.check_lift && ex.lift_distance_m > 0;
+  // The swept hand of the approach check (fingers at the maximum opening), sampled and
+  // bricked once per thread (approach_sweep.hpp).
+  const detail::BrickedSweep* swept = nullptr;
   if (approach) {
     StageTimer::Scope s(timer, "samples");
-    swept.emplace(sampleGripper(sweptBackwards(gripper, ex.approach_distance_m), gripper.max_opening_m, h));
+    swept = &cachedSweep(gripper, ex.approach_distance_m, h);
   }
-  auto minValue = [&](const std::vector<Eigen::Vector3d>& pts, const Eigen::Isometry3d& T) {
+  auto sweepFree = [&](const Eigen::Isometry3d& T) {
     if (use_grid && !grid) grid.emplace(vol, region, poses);
     // The sweep: what was measured decides; never observed space does not block it.
-    return grid ? minValueOf(*grid, pts, T, ex.approach_unknown_blocks == false)
-                : minValueOf(vol, poses, pts, T, ex.approach_unknown_blocks == false);
+    const bool unknown_free = ex.approach_unknown_blocks == false;
+    return grid ? swept->free(*grid, T, unknown_free, ex.eager_checks) : swept->free(vol, poses, T, unknown_free);
   };
   auto remove = [&](const char* reason, bool best_candidate) {
     ++out.removed[reason];
     if (best_candidate && out.first_removal.empty()) out.first_removal = reason;
   };
   const Eigen::Vector3d up = p.poses.up.normalized();
+  // The lift: the occupied voxels near the target (its box grown by the hand's reach and
+  // the lift), built on the first candidate that gets there.
+  std::optional<detail::ArmEnvironment> lift_env;
+  auto liftFree = [&](const Eigen::Isometry3d& T, double width) {
+    if (!lift_env) {
+      Eigen::AlignedBox3d near = box;
+      near.min() -= Eigen::Vector3d::Constant(reach_m + ex.lift_distance_m + h);
+      near.max() += Eigen::Vector3d::Constant(reach_m + ex.lift_distance_m + h);
+      lift_env.emplace(vol, poses.min_weight, &near);
+    }
+    return lift_env->sweepClear(worldBoxes(gripper, width, T), up, ex.lift_distance_m, box);
+  };
   const bool nms = ex.nms_distance_m > 0 && ex.nms_angle_rad > 0;
+  // Candidates that a better accepted grasp already covers are not checked further (lazy):
+  // needs the pose fixed before the checks (no alternative poses).
+  const bool lazy = nms && !ex.eager_checks && ex.alternative_poses == 0;
+  std::optional<detail::ArmEnvironment> arm;  // built on the first IK solution
+  // The checks beyond eq 108, cheap ones first: support plane, approach sweep, lift, IK,
+  // joint validity, arm. `used`: the samples of the winning depth (alternative poses).
+  auto check = [&](Grasp& g, const GripperSamples* used, bool best_candidate) {
+    {
+      StageTimer::Scope s(timer, "execution");
+      auto environment = [&](const Eigen::Isometry3d& T, GraspChecks& ch) {
+        if (plane)
+          ch.support_plane = lowestPoint(gripper, g.opening_m, T, up) >= ex.support_plane_z_m + ex.plane_clearance_m;
+        if (approach && ch.all()) ch.approach = sweepFree(T);
+        if (lift && ch.all()) {
+          // Closed on the object: the hand and the fingers at the expected width, moved up
+          // by lift_distance_m, above the plane (the start is the lowest point) and clear
+          // of the occupied voxels outside the target box.
+          bool ok = !plane || lowestPoint(gripper, g.width_m, T, up) >= ex.support_plane_z_m + ex.plane_clearance_m;
+          ch.lift = ok && liftFree(T, g.width_m);
+        }
+      };
+      environment(g.T_W_tcp, g.checks);
+      if (!g.checks.all() && ex.alternative_poses > 0) {
+        // Eq 109's winner fails an environment check: the next best free pose of the half
+        // circle (larger sum first, ties in k order) that passes them, else the pair is
+        // removed by the winner's failing check.
+        std::vector<std::pair<double, Eigen::Isometry3d>> alternatives;
+        for (const Eigen::Isometry3d& T : approachPoses(g.contact[0], g.contact[1], p.poses)) {
+          double mn = 0, sum = 0;
+          if (grid)
+            evaluatePose(*grid, *used, T, poses, &mn, &sum);
+          else
+            evaluatePose(vol, *used, T, poses, &mn, &sum);
+          if (mn > 0.0) alternatives.emplace_back(sum, T);
+        }
+        std::stable_sort(alternatives.begin(), alternatives.end(),
+                         [](const auto& x, const auto& y) { return x.first > y.first; });
+        int tries = 0;
+        for (const auto& [sum, T_mid] : alternatives) {
+          if (tries++ >= ex.alternative_poses) break;
+          const Eigen::Isometry3d T = T_mid * Eigen::Translation3d(0, 0, g.standoff_m);
+          GraspChecks ch;
+          ch.hand_free = true;
+          environment(T, ch);
+          if (!ch.all()) continue;
+          double mn = 0, s2 = 0;
+          if (grid)
+            evaluatePose(*grid, *used, T_mid, poses, &mn, &s2);
+          else
+            evaluatePose(vol, *used, T_mid, poses, &mn, &s2);
+          g.T_W_tcp = T;
+          g.tsdf_sum = sum;
+          g.clearance_m = mn * vol.truncation();
+          g.checks = ch;
+          break;
+        }
+      }
+      if (g.checks.support_plane && !*g.checks.support_plane)
+        remove("support_plane", best_candidate);
+      else if (g.checks.approach && !*g.checks.approach)
+        remove("approach", best_candidate);
+      else if (g.checks.lift && !*g.checks.lift)
+        remove("lift", best_candidate);
+    }
+    if (p.evaluator == Evaluator::Cluster) g.score = clusterQuality(c, pairs, g.T_W_tcp, p.cluster);
+    g.collision_free = g.checks.all();
+    if (reach && g.collision_free) {
+      StageTimer::Scope s(timer, "ik");
+      checkReachability(*reach, g, gripper);
+      if (!g.ik_ok)
+        remove("ik", best_candidate);
+      else if (!g.configuration_valid)
+        remove("joint_valid", best_candidate);
+      if (g.ik_ok && g.configuration_valid) ++out.reachable;
+      if (g.ik_ok && g.configuration_valid && ex.check_arm) {
+        if (!arm) arm.emplace(vol, poses.min_weight);
+        g.checks.arm_environment = arm->clear(*reach->robot, reach->T_W_base, g.q, plane ? ex.support_plane_z_m : NAN);
+        if (!*g.checks.arm_environment) remove("arm_environment", best_candidate);
+      }
+    }
+    g.feasible = g.checks.all();
+    g.T_W_flange = g.T_W_tcp * gripper.T_flange_tcp.inverse();
+    g.T_W_pregrasp = g.T_W_tcp * Eigen::Translation3d(0, 0, -ex.approach_distance_m);
+  };
+  // The first feasible grasp in `found` within the NMS thresholds of g.
+  auto similarFeasible = [&](const Grasp& g) {
+    return std::find_if(found.begin(), found.end(), [&](const Grasp& f) { return f.feasible && similar(f, g, ex); });
+  };
   int feasible = 0;
   bool first_candidate = true;  // the best-ranked pair: its removal reason is reported
   // Resolution order: key descending, then pair index (pairs come sorted by (a, b)), i.e.
@@ -298,8 +429,11 @@ GraspResult planGrasps(const fusion::TsdfVolume& vol, const fusion::FusionParams
     return x.key != y.key ? x.key > y.key : x.pair < y.pair;
   };
   IncrementalSort<RankedPair, decltype(before)> ranked(std::move(order), before);
-  std::vector<GripperSamples> shifted_max;    // max_open per standoff, built once
-  std::optional<detail::ArmEnvironment> arm;  // built on the first IK solution
+  std::vector<GripperSamples> shifted_max;  // max_open per standoff, built once
+  // Candidates skipped as covered by a better accepted grasp (lazy): whatever their checks
+  // say they are not reported as feasible; only when the result has room for infeasible
+  // grasps are they checked after all (their order in `found` is restored by the sort).
+  std::vector<Grasp> skipped;
   for (size_t next = 0; next < ranked.size(); ++next) {
     if (feasible >= p.max_grasps || out.pairs_resolved >= static_cast<size_t>(p.max_pairs_resolved)) break;
     RankedPair rp;
@@ -375,79 +509,25 @@ GraspResult planGrasps(const fusion::TsdfVolume& vol, const fusion::FusionParams
     g.clearance_m = rpose.clearance_m;
     g.tsdf_sum = rpose.sum_value;
     g.checks.hand_free = true;
-    {
-      StageTimer::Scope s(timer, "execution");
-      auto environment = [&](const Eigen::Isometry3d& T, GraspChecks& ch) {
-        if (plane)
-          ch.support_plane = lowestPoint(gripper, opening, T, up) >= ex.support_plane_z_m + ex.plane_clearance_m;
-        if (approach && ch.all()) ch.approach = minValue(swept->points_tcp, T) > 0.0;
-      };
-      environment(g.T_W_tcp, g.checks);
-      if (!g.checks.all() && ex.alternative_poses > 0) {
-        // Eq 109's winner fails an environment check: the next best free pose of the half
-        // circle (larger sum first, ties in k order) that passes them, else the pair is
-        // removed by the winner's failing check.
-        std::vector<std::pair<double, Eigen::Isometry3d>> alternatives;
-        for (const Eigen::Isometry3d& T : approachPoses(ca.position, cb.position, p.poses)) {
-          double mn = 0, sum = 0;
-          if (grid)
-            evaluatePose(*grid, *used, T, poses, &mn, &sum);
-          else
-            evaluatePose(vol, *used, T, poses, &mn, &sum);
-          if (mn > 0.0) alternatives.emplace_back(sum, T);
-        }
-        std::stable_sort(alternatives.begin(), alternatives.end(),
-                         [](const auto& x, const auto& y) { return x.first > y.first; });
-        int tries = 0;
-        for (const auto& [sum, T_mid] : alternatives) {
-          if (tries++ >= ex.alternative_poses) break;
-          const Eigen::Isometry3d T = T_mid * Eigen::Translation3d(0, 0, standoff);
-          GraspChecks ch;
-          ch.hand_free = true;
-          environment(T, ch);
-          if (!ch.all()) continue;
-          double mn = 0, s2 = 0;
-          if (grid)
-            evaluatePose(*grid, *used, T_mid, poses, &mn, &s2);
-          else
-            evaluatePose(vol, *used, T_mid, poses, &mn, &s2);
-          g.T_W_tcp = T;
-          g.tsdf_sum = sum;
-          g.clearance_m = mn * vol.truncation();
-          g.checks = ch;
-          break;
-        }
-      }
-      if (g.checks.support_plane && !*g.checks.support_plane)
-        remove("support_plane", best_candidate);
-      else if (g.checks.approach && !*g.checks.approach)
-        remove("approach", best_candidate);
-    }
-    g.score = p.evaluator == Evaluator::Cluster ? clusterQuality(c, pairs, g.T_W_tcp, p.cluster) : rp.key;
-    g.collision_free = g.checks.all();
-    if (reach && g.collision_free) {
-      StageTimer::Scope s(timer, "ik");
-      checkReachability(*reach, g, gripper);
-      if (!g.ik_ok)
-        remove("ik", best_candidate);
-      else if (!g.configuration_valid)
-        remove("joint_valid", best_candidate);
-      if (g.ik_ok && g.configuration_valid) ++out.reachable;
-      if (g.ik_ok && g.configuration_valid && ex.check_arm) {
-        if (!arm) arm.emplace(vol, poses.min_weight);
-        g.checks.arm_environment = arm->clear(*reach->robot, reach->T_W_base, g.q, plane ? ex.support_plane_z_m : NAN);
-        if (!*g.checks.arm_environment) remove("arm_environment", best_candidate);
-      }
-    }
-    g.feasible = g.checks.all();
-    g.T_W_flange = g.T_W_tcp * gripper.T_flange_tcp.inverse();
     g.approach_distance_m = ex.approach_distance_m;
-    g.T_W_pregrasp = g.T_W_tcp * Eigen::Translation3d(0, 0, -ex.approach_distance_m);
+    g.score = p.evaluator == Evaluator::Cluster ? clusterQuality(c, pairs, g.T_W_tcp, p.cluster) : rp.key;
+    if (lazy) {
+      // An accepted grasp within the NMS thresholds that g cannot outrank (lower score, or
+      // equal score and lower eq 109 sum; the checks do not move the pose): g would be
+      // suppressed if feasible and listed after every feasible grasp if not.
+      const auto dup = similarFeasible(g);
+      if (dup != found.end() &&
+          (g.score < dup->score || (g.score == dup->score && g.tsdf_sum < dup->tsdf_sum))) {
+        ++out.suppressed;
+        skipped.push_back(std::move(g));
+        continue;
+      }
+    }
+    check(g, used, best_candidate);
     // Diversity: two feasible grasps within the NMS thresholds are one grasp; the better
     // ranked one stays.
     if (g.feasible && nms) {
-      auto dup =
-          std::find_if(found.begin(), found.end(), [&](const Grasp& f) { return f.feasible && similar(f, g, ex); });
+      const auto dup = similarFeasible(g);
       if (dup != found.end()) {
         ++out.suppressed;
         if (rankedBefore(g, *dup)) *dup = std::move(g);
@@ -457,8 +537,10 @@ GraspResult planGrasps(const fusion::TsdfVolume& vol, const fusion::FusionParams
     if (g.feasible) ++feasible;
     found.push_back(std::move(g));
   }
-  std::sort(found.begin(), found.end(), rankedBefore);
-  if (nms) {  // a replacement above may have moved a kept grasp next to another: greedy pass
+  // A replacement above may have moved a kept grasp next to another: greedy pass.
+  auto suppress = [&]() {
+    std::sort(found.begin(), found.end(), rankedBefore);
+    if (!nms) return;
     std::vector<Grasp> kept;
     for (Grasp& g : found) {
       const bool dup = g.feasible && std::any_of(kept.begin(), kept.end(),
@@ -469,6 +551,22 @@ GraspResult planGrasps(const fusion::TsdfVolume& vol, const fusion::FusionParams
         kept.push_back(std::move(g));
     }
     found = std::move(kept);
+  };
+  suppress();
+  const size_t n_feasible = static_cast<size_t>(std::count_if(found.begin(), found.end(), [](const Grasp& g) {
+    return g.feasible;
+  }));
+  if (n_feasible < static_cast<size_t>(p.max_grasps) && !skipped.empty()) {
+    // Room for infeasible grasps: the skipped candidates that fail a check are listed as
+    // the eager evaluation lists them (a feasible one was suppressed there).
+    for (Grasp& g : skipped) {
+      check(g, nullptr, false);
+      if (!g.feasible) {
+        --out.suppressed;
+        found.push_back(std::move(g));
+      }
+    }
+    std::sort(found.begin(), found.end(), rankedBefore);
   }
   if (found.size() > static_cast<size_t>(p.max_grasps)) found.resize(static_cast<size_t>(p.max_grasps));
   out.grasps = std::move(found);

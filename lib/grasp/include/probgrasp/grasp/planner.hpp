@@ -60,6 +60,13 @@ struct ExecutionParams {
   /// whole half circle once and sweeps the hand, about 5 ms per pair on the sensor-rate
   /// YCB scenes, so the default 0 removes the pair (bench/grasp/RESULTS.md).
   int alternative_poses = 0;
+  /// The lift after closing: the hand with the fingers at the expected width (the pair's
+  /// width), moved lift_distance_m along `up` (PoseParams::up, world +z), must stay above
+  /// the support plane and contain no known occupied voxel centre (measured at or above the
+  /// eq 108 gate, mu <= 0) outside the target box; the object inside the box moves with
+  /// the hand, unknown space does not block (lib/grasp arm_environment.hpp).
+  double lift_distance_m = 0.10;
+  bool check_lift = true;
   /// With a robot: the arm's capsules (links 2 .. n-1) at the IK solution must clear the
   /// support plane and the fused occupied voxels (beyond the thesis; lib/grasp
   /// arm_environment.hpp). Unknown space does not block the arm.
@@ -73,6 +80,12 @@ struct ExecutionParams {
   /// along its approach axis (d < 0: the fingers reach less deep, the palm stays farther
   /// out); the best free one wins (eq 109 sum, ties to the first listed). {0}: eq 109 alone.
   std::vector<double> standoffs_m = {0.0};
+  /// Reference mode for the tests (no CLI flag): every check on every resolved candidate,
+  /// and the approach sweep read point by point (no brick skipping).
+  /// By default a candidate within the NMS thresholds of an accepted grasp that it cannot
+  /// outrank is not checked further (it could only be suppressed); the grasps returned are
+  /// the same (tests/grasp/test_planner_lazy.cpp), only stats.removed counts fewer.
+  bool eager_checks = false;
 };
 
 struct GraspParams {
@@ -113,11 +126,12 @@ struct GraspChecks {
   bool hand_free = false;               ///< eq 108 at the grasp pose
   std::optional<bool> support_plane;    ///< ExecutionParams::check_support_plane
   std::optional<bool> approach;         ///< ExecutionParams::check_approach
+  std::optional<bool> lift;             ///< ExecutionParams::check_lift
   std::optional<bool> ik;               ///< an IK solution of the flange pose
   std::optional<bool> joint_valid;      ///< solutionAccepted (limits, self-collision, ...)
   std::optional<bool> arm_environment;  ///< ExecutionParams::check_arm
   bool all() const {
-    for (const std::optional<bool>& c : {support_plane, approach, ik, joint_valid, arm_environment})
+    for (const std::optional<bool>& c : {support_plane, approach, lift, ik, joint_valid, arm_environment})
       if (c && !*c) return false;
     return hand_free;
   }
@@ -157,8 +171,10 @@ struct GraspResult {
   size_t collision_free = 0;  ///< pairs with a free pose by eq 108
   size_t reachable = 0;       ///< meaningful only when reachability_checked
   bool reachability_checked = false;
-  size_t suppressed = 0;  ///< feasible grasps dropped by the non-maximum suppression
-  /// Candidates removed per reason ("eq108", "support_plane", "approach", "ik",
+  /// Candidates dropped by the non-maximum suppression: feasible grasps next to a better one,
+  /// and candidates next to a better accepted grasp that were not checked further.
+  size_t suppressed = 0;
+  /// Candidates removed per reason ("eq108", "support_plane", "approach", "lift", "ik",
   /// "joint_valid", "arm_environment"), and the first reason that removed the best-ranked candidate (empty
   /// when it passed or when no pair was resolved).
   std::map<std::string, size_t> removed;

@@ -1,0 +1,115 @@
+// The planner's lazy checks (issue 14, speed): a candidate within the NMS thresholds of an
+// accepted grasp it cannot outrank is not checked further, and the expensive checks run
+// only on the ranked survivors. The grasps returned (poses, P_fc, order, every check) must
+// be those of the eager reference (ExecutionParams::eager_checks: every check on every
+// resolved candidate), and the lazy path must actually skip work (else the test proves
+// nothing).
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "planner_test_scenes.hpp"
+#include "probgrasp/core/stage_timer.hpp"
+#include "probgrasp/grasp/planner.hpp"
+
+using namespace probgrasp;
+using namespace probgrasp::grasp;
+using grasp_test::FusedScene;
+
+namespace {
+
+const Eigen::AlignedBox3d kTarget(Eigen::Vector3d(-0.1, -0.1, 0.005), Eigen::Vector3d(0.1, 0.1, 0.2));  // below the roof
+
+GripperModel panda() { return loadGripperByName("panda_hand", std::string(PROBGRASP_SOURCE_DIR) + "/configs"); }
+
+// Two objects on the table, a 4 x 6 x 8 cm box and a cylinder next to it, under a roof
+// at z = 0.22 m over half of the scene (so that the approach sweep and the lift remove
+// some of the ranked candidates).
+const FusedScene& twoObjectsUnderARoof() {
+  static const FusedScene s = grasp_test::analyticScene([](const Eigen::Vector3d& p) {
+    return std::min({p.z(), grasp_test::boxSdf(p, {0, 0, 0.04}, {0.02, 0.03, 0.04}),
+                     grasp_test::cylinderSdf(p, {0.075, 0.0, 0.0}, 0.02, 0.12),
+                     grasp_test::boxSdf(p, {0.07, 0, 0.225}, {0.07, 0.14, 0.005})});
+  });
+  return s;
+}
+const FusedScene& twoObjects() {
+  static const FusedScene s = grasp_test::analyticScene([](const Eigen::Vector3d& p) {
+    return std::min({p.z(), grasp_test::boxSdf(p, {0, 0, 0.04}, {0.02, 0.03, 0.04}),
+                     grasp_test::cylinderSdf(p, {0.075, 0.0, 0.0}, 0.02, 0.12)});
+  });
+  return s;
+}
+
+struct PlanRun {
+  GraspResult r;
+  size_t checked = 0;  // candidates that reached the execution checks
+};
+
+PlanRun plan(const FusedScene& s, GraspParams p, bool eager, const Reachability* reach = nullptr) {
+  p.execution.eager_checks = eager;
+  StageTimer timer;
+  PlanRun run;
+  run.r = planGrasps(s.volume(), s.params, kTarget, panda(), grasp_test::coarseLut(), p, reach, &timer);
+  run.checked = timer.samples("execution").size();
+  return run;
+}
+
+// Every reported field of every grasp, in order.
+std::string grasps(const GraspResult& r) { return toJson(r).at("grasps").dump(); }
+
+// `skips`: the result holds --top feasible grasps, so the skipped candidates are never
+// checked (with fewer, they are checked at the end to list the infeasible ones).
+void expectSameAsEager(const FusedScene& s, const GraspParams& p, const Reachability* reach = nullptr,
+                       bool skips = true) {
+  const PlanRun lazy = plan(s, p, false, reach), eager = plan(s, p, true, reach);
+  ASSERT_FALSE(eager.r.grasps.empty());
+  EXPECT_EQ(grasps(lazy.r), grasps(eager.r));
+  EXPECT_EQ(lazy.r.pairs_resolved, eager.r.pairs_resolved);
+  EXPECT_EQ(lazy.r.collision_free, eager.r.collision_free);
+  // The lazy path skipped the checks of some candidates.
+  if (skips) {
+    EXPECT_LT(lazy.checked, eager.checked);
+  } else {
+    EXPECT_LE(lazy.checked, eager.checked);
+  }
+}
+
+}  // namespace
+
+TEST(PlannerLazy, SameGraspsAsEveryCheckOnEveryCandidate) {
+  GraspParams p;
+  p.max_grasps = 10;
+  p.execution.support_plane_z_m = 0.0;
+  expectSameAsEager(twoObjectsUnderARoof(), p);
+  expectSameAsEager(twoObjects(), p);
+  // Without the plane, and with two finger depths.
+  GraspParams q;
+  q.execution.standoffs_m = {0.0, -0.008};
+  expectSameAsEager(twoObjects(), q);
+}
+
+TEST(PlannerLazy, SameGraspsWhenInfeasibleOnesFillTheList) {
+  // More grasps asked for than there are distinct feasible ones among the pairs resolved:
+  // the list ends with infeasible grasps, which the lazy path must check after all.
+  GraspParams p;
+  p.max_grasps = 400;
+  p.max_pairs_resolved = 300;
+  p.execution.support_plane_z_m = 0.0;
+  const PlanRun eager = plan(twoObjectsUnderARoof(), p, true);
+  size_t infeasible = 0;
+  for (const Grasp& g : eager.r.grasps) infeasible += g.feasible ? 0 : 1;
+  ASSERT_GT(infeasible, 0u);
+  expectSameAsEager(twoObjectsUnderARoof(), p, nullptr, false);
+}
+
+TEST(PlannerLazy, SameGraspsWithTheRobot) {
+  const robot::RobotModel m = robot::loadRobot("panda", std::string(PROBGRASP_SOURCE_DIR) + "/configs");
+  Reachability reach;
+  reach.robot = &m;
+  reach.T_W_base.translation() = Eigen::Vector3d(-0.45, 0, 0);
+  reach.ik.time_budget_s = 0.05;
+  GraspParams p;
+  p.max_grasps = 10;
+  p.execution.support_plane_z_m = 0.0;
+  expectSameAsEager(twoObjects(), p, &reach);
+}
