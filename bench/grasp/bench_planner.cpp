@@ -131,7 +131,7 @@ void BM_Plan(benchmark::State& state, BenchScene* s) {
     r = grasp::planGrasps(s->fused().volume(), s->fused().params, s->target, gripper(), lut(), p, nullptr, &timer);
     benchmark::DoNotOptimize(r.grasps.data());
   }
-  for (const char* stage : {"contacts", "pairs", "ranking", "samples", "poses"}) {
+  for (const char* stage : {"contacts", "pairs", "ranking", "samples", "poses", "execution", "ik"}) {
     const auto v = timer.samples(stage);
     double total = 0;
     for (double x : v) total += x;
