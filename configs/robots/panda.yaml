@@ -29,6 +29,11 @@ frames:
   camera: {parent: flange, xyz_m: [0.0459619, -0.0459619, 0.04], rpy_rad: [0, 0, -0.7853981633974483]}
 gripper: panda_hand            # configs/grippers/panda_hand.yaml (the Franka Hand on the flange)
 ready_rad: [0.0, -0.7853981633974483, 0.0, -2.356194490192345, 0.0, 1.5707963267948966, 0.7853981633974483]
+# Pose uncertainty for hand-eye calibration (probgrasp handeye --robot panda): the published
+# ISO 9283 pose repeatability +-0.1 mm (Franka datasheet); rotation not published:
+# 0.1 mm over a 0.2 m wrist lever = 5e-4 rad.
+pose_repeatability_m: 1.0e-4
+pose_repeatability_rad: 5.0e-4
 capsule_padding_m: 0.03        # safety_distance added to every capsule radius
 capsules:
   - {name: link0,  frame: link0, p0_m: [-0.09, 0, 0.06],  p1_m: [-0.06, 0, 0.06],  radius_m: 0.06}

@@ -72,4 +72,50 @@ inline std::vector<HandEyeObservation> makeViews(HandEyeMode mode, const Transfo
   return views;
 }
 
+/// Views from `n` seeded random camera poses on a cap around the grid (0.45-0.65 m, tilt
+/// 15-50 deg, any azimuth, roll +-0.5 rad): unlike makeViews, no symmetry for any n.
+inline std::vector<HandEyeObservation> makeRandomViews(const Transform& X, const Transform& Y, int n, double noise_px,
+                                                       std::uint64_t seed) {
+  auto rng = makeRng(seed, 3);
+  const auto k = testIntrinsics();
+  const auto model = targetPoints(parseTargetSpec("mcircles:10x10:0.0254"));
+  const Eigen::Vector3d centre(0.1143, 0.1143, 0);
+  std::vector<HandEyeObservation> views;
+  for (int i = 0; i < n; ++i) {
+    const double a = 2 * M_PI * (i + uniform01(rng)) / n, tilt = uniform(rng, 0.26, 0.87);
+    const double dist = uniform(rng, 0.45, 0.65), roll = uniform(rng, -0.5, 0.5);
+    const Eigen::Vector3d eye =
+        centre + dist * Eigen::Vector3d(std::sin(tilt) * std::cos(a), std::sin(tilt) * std::sin(a), std::cos(tilt));
+    const Transform T_C_T = lookAt(eye, centre, roll).inverse();
+    HandEyeObservation v;
+    v.source = "view" + std::to_string(i);
+    v.T_B_E = Transform(X * T_C_T * Y.inverse()).inverse();  // eye-in-hand: T_C_T = X^-1 T_B_E^-1 Y
+    for (const auto& p : model) {
+      const Eigen::Vector3d c = T_C_T * p;
+      v.image_points.push_back(Eigen::Vector2d(k.fx * c.x() / c.z() + k.cx, k.fy * c.y() / c.z() + k.cy) +
+                               noise_px * Eigen::Vector2d(standardNormal(rng), standardNormal(rng)));
+      v.object_points.push_back(p);
+    }
+    views.push_back(v);
+  }
+  return views;
+}
+
+/// Robot pose error: each reported flange pose T_B_E becomes T_B_E * D with D a rotation
+/// about a random axis by N(0, sigma_rad^2) per axis and a N(0, sigma_m^2) per-axis shift
+/// (in the flange frame; what repeatability / kinematic error does to the reported pose).
+inline void perturbRobotPoses(std::vector<HandEyeObservation>& views, double sigma_m, double sigma_rad,
+                              std::uint64_t seed) {
+  auto rng = makeRng(seed, 7);
+  for (auto& v : views) {
+    const Eigen::Vector3d r(standardNormal(rng), standardNormal(rng), standardNormal(rng));
+    const Eigen::Vector3d t(standardNormal(rng), standardNormal(rng), standardNormal(rng));
+    Transform d = Transform::Identity();
+    const Eigen::Vector3d rv = sigma_rad * r;
+    if (rv.norm() > 0) d.linear() = Eigen::AngleAxisd(rv.norm(), rv.normalized()).toRotationMatrix();
+    d.translation() = sigma_m * t;
+    v.T_B_E = v.T_B_E * d;
+  }
+}
+
 }  // namespace probgrasp::calib::test

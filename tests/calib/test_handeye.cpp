@@ -98,6 +98,7 @@ TEST(HandEye, RefiningIntrinsicsRecoversPerturbedFocalLength) {
   HandEyeParams p;
   p.refine_intrinsics = true;
   const auto r = calibrateHandEye(views, wrong, p);
+  EXPECT_EQ(r.chosen, "refined_intrinsics") << r.intrinsics_refused << " / " << r.choice_reason;
   EXPECT_NEAR(r.intrinsics.fx, 550, 1e-4);
   EXPECT_NEAR(r.intrinsics.fy, 550, 1e-4);
   EXPECT_NEAR(r.intrinsics.cx, 320, 1e-4);
