@@ -13,7 +13,9 @@
 #include "probgrasp/fusion/fusion.hpp"
 #include "probgrasp/fusion/mesh.hpp"
 #include "probgrasp/fusion/surface_io.hpp"
+#include "probgrasp/fusion/tracking.hpp"
 #include "probgrasp/fusion/volume_file.hpp"
+#include "probgrasp/core/atomic_file.hpp"
 #include "probgrasp/io/dataset_spec.hpp"
 #include "probgrasp/sensor/noise_model.hpp"
 #ifdef PROBGRASP_HAS_SYNTH
@@ -29,6 +31,7 @@ struct FuseOptions {
   std::string spec, out_cloud, out_volume, out_mesh, out_npz, out, frames;
   FusionCliOptions fusion;
   bool ascii = false;
+  std::string track = "none", out_poses;  // issue 18: frame-to-model tracking
 };
 
 std::pair<size_t, size_t> parseFrames(const std::string& text) {
@@ -57,10 +60,25 @@ void runFuse(const FuseOptions& o, GlobalOptions& g) {
   const std::string bounds_source = applyDatasetWorkspace(p, *seq, o.fusion);
   const auto noise = sensor::resolveNoiseModel(p.sensor, configDir());
   const auto [first, last] = parseFrames(o.frames);
+  const fusion::Tracking track = fusion::parseTracking(o.track, "--track");
+  const bool has_poses = fusion::sequenceHasPoses(*seq);
+  if (track == fusion::Tracking::None && !has_poses)
+    spdlog::warn("{}: the recording has no camera poses, every frame is fused at the identity pose; use --track icp "
+                 "to estimate them",
+                 spec.canonical());
+  if (track != fusion::Tracking::None && p.refine_poses != fusion::PoseRefinement::None)
+    throwUsageError("--track", "--track icp already refines given poses: drop --refine-poses");
+  if (!o.out_poses.empty() && track == fusion::Tracking::None)
+    throwUsageError("--out-poses", "needs --track icp (without tracking the poses are the dataset's)");
 
   const auto t0 = std::chrono::steady_clock::now();
-  fusion::FusionResult r = fusion::fuseSequence(*seq, p, *noise, &g.timer, first, last);
+  std::vector<fusion::TrackedFrame> tracked;
+  fusion::FusionResult r = track == fusion::Tracking::None
+                               ? fusion::fuseSequence(*seq, p, *noise, &g.timer, first, last)
+                               : fusion::fuseSequenceTracked(*seq, p, *noise, fusion::TrackerParams{}, has_poses,
+                                                             tracked, &g.timer, first, last);
   const auto t1 = std::chrono::steady_clock::now();
+  if (!o.out_poses.empty()) writeFileAtomically(o.out_poses, fusion::tumTrajectory(tracked));
   std::vector<fusion::SurfacePoint> points;
   {
     StageTimer::Scope s(&g.timer, "extract");
@@ -106,6 +124,25 @@ void runFuse(const FuseOptions& o, GlobalOptions& g) {
     j["pose_corrections"] = pc;
     j["pose_refinement"] = {{"frames_refined", refined}, {"max_translation_m", max_t}, {"max_rotation_rad", max_r}};
   }
+  j["track"] = fusion::trackingName(track);
+  j["poses_given"] = has_poses;
+  if (track != fusion::Tracking::None) {
+    // Per frame: status (first | ok | lost: why), finest-level inliers and point-to-plane
+    // RMS [m] before / after, ICP steps, ray cast + ICP time [ms].
+    nlohmann::json tf = nlohmann::json::array();
+    size_t lost = 0;
+    double time_sum = 0;
+    for (const auto& f : tracked) {
+      tf.push_back(f.toJson());
+      lost += f.tracked ? 0 : 1;
+      time_sum += f.time_ms;
+    }
+    j["tracking"] = {{"frames", tf},
+                     {"lost_frames", lost},
+                     {"mean_time_ms", tracked.empty() ? 0.0 : time_sum / tracked.size()},
+                     {"reported_poses_refined", has_poses}};
+    if (!o.out_poses.empty()) j["outputs_poses"] = o.out_poses;
+  }
   j["memory"] = {
       {"bytes", r.integrator->memoryBytes()},
       {"allocated_voxels", r.integrator->allocatedVoxels()},
@@ -139,6 +176,13 @@ void registerFuse(CLI::App& app, GlobalOptions& g) {
                   "Dense grid for numpy.load: float32 (nx,ny,nz) mu [xi units], W, sigma = sqrt(1/W) (+ tau_sq, v "
                   "for proposed), box_m, origin_m, voxel_size_m, truncation_m [m] [none]");
   addFusionOptions(sub, o->fusion, /*with_variant=*/true);
+  sub->add_option("--track", o->track,
+                  "Camera tracking: none | icp (frame-to-model point-to-plane ICP on a 3-level pyramid; refines the "
+                  "dataset's poses when it has them, else estimates them from the first frame = identity)")
+      ->capture_default_str();
+  sub->add_option("--out-poses", o->out_poses,
+                  "With --track icp: the tracked trajectory in TUM format (t tx ty tz qx qy qz qw) [s, m]; lost "
+                  "frames left out [none]");
   sub->add_option("--frames", o->frames, "Frame range A:B, first inclusive, last exclusive (default all)");
   sub->add_flag("--ascii", o->ascii, "Write ASCII PLY instead of binary little endian");
   sub->add_option("--out", o->out, "Write the JSON summary here instead of stdout");

@@ -20,6 +20,8 @@
 #include "probgrasp/core/error.hpp"
 #include "probgrasp/core/transform.hpp"
 #include "probgrasp/fusion/fusion.hpp"
+#include "probgrasp/fusion/tracking.hpp"
+#include "probgrasp/core/atomic_file.hpp"
 #include "probgrasp/grasp/planner.hpp"
 #include "probgrasp/io/dataset_spec.hpp"
 #include "probgrasp/report/report.hpp"
@@ -34,6 +36,7 @@ namespace {
 struct ReplayOptions {
   std::string spec, bbox, out, integrate = "latest", report;
   double rate_hz = 5.0;
+  std::string track = "none", out_poses;  // issue 18: frame-to-model tracking
   FusionCliOptions fusion;
   GraspCliOptions grasp;  // the names and defaults of `probgrasp grasp`
 };
@@ -71,6 +74,16 @@ void runReplay(const ReplayOptions& o, GlobalOptions& g) {
     throwUsageError("--refine-poses", "replay does not refine poses yet (use fuse --refine-poses icp)");
   std::string bounds_source = applyDatasetWorkspace(fp, *seq, o.fusion);
   const auto noise = sensor::resolveNoiseModel(fp.sensor, configDir());
+  const fusion::Tracking track = fusion::parseTracking(o.track, "--track");
+  const bool has_poses = fusion::sequenceHasPoses(*seq);
+  if (track == fusion::Tracking::None && !has_poses)
+    spdlog::warn("{}: the recording has no camera poses, every frame is fused at the identity pose; use --track icp "
+                 "to estimate them",
+                 spec.canonical());
+  if (!o.out_poses.empty() && track == fusion::Tracking::None)
+    throwUsageError("--out-poses", "needs --track icp (without tracking the poses are the dataset's)");
+  std::optional<fusion::FrameTracker> tracker;
+  if (track != fusion::Tracking::None) tracker.emplace(fusion::TrackerParams{}, has_poses, fp.min_depth_m, fp.max_depth_m);
   if (!fp.bounds) {
     StageTimer::Scope s(&g.timer, "auto_bounds");
     fp.bounds = fusion::autoBounds(*seq, fp);
@@ -123,7 +136,13 @@ void runReplay(const ReplayOptions& o, GlobalOptions& g) {
     s["time_s"] = tick - t0;
     nlohmann::json integrated = nlohmann::json::array();
     double integrate_ms = 0;
-    for (const DepthFrame& f : pending) {
+    for (DepthFrame& f : pending) {
+      if (tracker) {
+        StageTimer::Scope ts(&g.timer, "track");
+        const auto pose = tracker->track(integrator->volume(), f, k);
+        if (!pose) continue;  // lost: not integrated (fusion/tracking.hpp)
+        f.T_W_C = *pose;
+      }
       const auto a = std::chrono::steady_clock::now();
       integrator->integrate(f, k);
       integrate_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - a).count();
@@ -191,6 +210,15 @@ void runReplay(const ReplayOptions& o, GlobalOptions& g) {
   params["noise_model"] = {{"name", noise->name()}, {"parameters", noise->parameters()}};
   j["parameters"] = params;
   j["steps"] = steps;
+  j["track"] = fusion::trackingName(track);
+  j["poses_given"] = has_poses;
+  if (tracker) {
+    nlohmann::json tf = nlohmann::json::array();
+    size_t lost = 0;
+    for (const auto& f : tracker->frames()) tf.push_back(f.toJson()), lost += f.tracked ? 0 : 1;
+    j["tracking"] = {{"frames", tf}, {"lost_frames", lost}, {"reported_poses_refined", has_poses}};
+    if (!o.out_poses.empty()) writeFileAtomically(o.out_poses, fusion::tumTrajectory(tracker->frames()));
+  }
   j["summary"] = {{"steps", steps.size()},
                   {"sequence_frames", n},
                   {"frames_fused", fused},
@@ -238,6 +266,13 @@ void registerReplay(CLI::App& app, GlobalOptions& g) {
                   "thesis does at the sensor rate; use it for sensor-rate recordings such as "
                   "synth:tabletop?frames_per_view=30)")
       ->capture_default_str();
+  sub->add_option("--track", o->track,
+                  "Camera tracking: none | icp (frame-to-model ICP of each fused frame; refines the dataset's poses "
+                  "when it has them). Needs explicit --bounds or a dataset workspace when the poses are unknown")
+      ->capture_default_str();
+  sub->add_option("--out-poses", o->out_poses,
+                  "With --track icp: the tracked trajectory of the fused frames in TUM format (t tx ty tz qx qy qz qw) "
+                  "[s, m] [none]");
   sub->add_option("--report", o->report,
                   "Also write an HTML report (probgrasp report) of the timeline, the final reconstruction and the "
                   "camera path into this folder");

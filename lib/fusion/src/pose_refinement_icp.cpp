@@ -15,29 +15,22 @@
 
 #include "probgrasp/fusion/pose_refinement.hpp"
 #include "probgrasp/fusion/raycast.hpp"
+#include "icp_terms.hpp"
 
 namespace probgrasp::fusion {
 namespace {
-
-/// Smallest / largest eigenvalue of the (lever-arm scaled) A^T A below which the geometry is
-/// taken not to fix all six degrees of freedom. A single plane gives exactly 0 for three of
-/// them; ray-cast normals of a fused plane (1 mm voxels) measured 6e-5, a floor with a dozen
-/// part-sized spheres 1.3e-3 to 1.9e-3 (tests/fusion/test_pose_refinement.cpp).
-constexpr double kMinConditioning = 2e-4;
-
-struct Sample {
-  Eigen::Vector3f p, n;  // incoming point and normal, camera frame of the frame
-};
 
 Eigen::Vector3f backProject(const Intrinsics& k, int u, int v, float z) {
   return {static_cast<float>((u - k.cx) * z / k.fx), static_cast<float>((v - k.cy) * z / k.fy), z};
 }
 
-/// Incoming points with a normal from the +-r neighbours (central differences, cross
-/// product), oriented towards the camera; neighbours across a depth jump (> 5 % of z) drop the pixel.
-std::vector<Sample> incomingSamples(const DepthImage& depth, const Intrinsics& k, const IcpParams& p, double zmin,
+}  // namespace
+
+namespace detail {
+
+std::vector<IcpSample> incomingSamples(const DepthImage& depth, const Intrinsics& k, const IcpParams& p, double zmin,
                                     double zmax) {
-  std::vector<Sample> out;
+  std::vector<IcpSample> out;
   const int r = p.normal_radius_px, s = p.pixel_stride;
   auto valid = [&](int u, int v) {
     const float z = depth(u, v);
@@ -63,19 +56,13 @@ std::vector<Sample> incomingSamples(const DepthImage& depth, const Intrinsics& k
   return out;
 }
 
-struct Pairs {
-  std::vector<Eigen::Vector3f> src, dst, normals;
-  double rms_m = 0;
-};
-
-/// Projective association of X p with the ray-cast image, then the distance and angle tests.
-Pairs associate(const std::vector<Sample>& samples, const Eigen::Isometry3f& X, const RaycastResult& model,
+IcpPairs associate(const std::vector<IcpSample>& samples, const Eigen::Isometry3f& X, const RaycastResult& model,
                 const Intrinsics& k, const IcpParams& p) {
-  Pairs out;
+  IcpPairs out;
   const float cos_max = static_cast<float>(std::cos(p.max_normal_angle_rad));
   const float d2_max = static_cast<float>(p.max_distance_m * p.max_distance_m);
   double sum = 0;
-  for (const Sample& s : samples) {
+  for (const IcpSample& s : samples) {
     const Eigen::Vector3f q = X * s.p;
     if (!(q.z() > 0)) continue;
     const int u = static_cast<int>(std::lround(k.fx * q.x() / q.z() + k.cx));
@@ -98,9 +85,7 @@ Pairs associate(const std::vector<Sample>& samples, const Eigen::Isometry3f& X, 
   return out;
 }
 
-/// Ratio of the extreme eigenvalues of the eq 17 normal matrix A^T A (rows [p x n, n]),
-/// with the rotation columns divided by the RMS lever arm so that both halves are unitless.
-double conditioning(const Pairs& pr) {
+double conditioning(const IcpPairs& pr) {
   double lever = 0;
   for (const auto& p : pr.src) lever += p.cast<double>().squaredNorm();
   lever = std::sqrt(lever / std::max<size_t>(pr.src.size(), 1));
@@ -117,7 +102,7 @@ double conditioning(const Pairs& pr) {
   return ev(5) > 0 ? ev(0) / ev(5) : 0.0;
 }
 
-}  // namespace
+}  // namespace detail
 
 Transform pointToPlaneStep(const std::vector<Eigen::Vector3f>& src, const std::vector<Eigen::Vector3f>& dst,
                            const std::vector<Eigen::Vector3f>& dst_normals) {
@@ -148,7 +133,8 @@ IcpResult alignToModel(const TsdfVolume& model, const DepthImage& depth, const I
   rp.max_depth_m = max_depth_m;
   const RaycastResult cast = raycast(model, k, T_W_C_init, rp);
   r.model_pixels = cast.hits;
-  const std::vector<Sample> samples = incomingSamples(depth, k, p, min_depth_m, max_depth_m);
+  using namespace detail;
+  const std::vector<IcpSample> samples = incomingSamples(depth, k, p, min_depth_m, max_depth_m);
   const auto fail = [&](std::string why) {
     r.applied = false;
     r.T_W_C = T_W_C_init;
@@ -158,7 +144,7 @@ IcpResult alignToModel(const TsdfVolume& model, const DepthImage& depth, const I
 
   Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
   for (int it = 0; it < p.iterations; ++it) {
-    const Pairs pr = associate(samples, X.cast<float>(), cast, k, p);
+    const IcpPairs pr = associate(samples, X.cast<float>(), cast, k, p);
     if (it == 0) r.rms_initial_m = pr.rms_m;
     r.inliers = pr.src.size();
     if (pr.src.size() < static_cast<size_t>(p.min_inliers))
@@ -177,7 +163,7 @@ IcpResult alignToModel(const TsdfVolume& model, const DepthImage& depth, const I
     X = step * X;
     r.iterations = it + 1;
   }
-  const Pairs last = associate(samples, X.cast<float>(), cast, k, p);
+  const IcpPairs last = associate(samples, X.cast<float>(), cast, k, p);
   r.inliers = last.src.size();
   r.rms_m = last.rms_m;
   r.T_W_C = T_W_C_init * X;

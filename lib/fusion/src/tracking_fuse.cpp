@@ -1,0 +1,56 @@
+// fuseSequenceTracked: the fusion loop with frame-to-model tracking before each integration.
+#include <spdlog/spdlog.h>
+
+#include "probgrasp/core/error.hpp"
+#include "probgrasp/core/progress.hpp"
+#include "probgrasp/fusion/tracking.hpp"
+
+namespace probgrasp::fusion {
+
+FusionResult fuseSequenceTracked(const Sequence& seq, const FusionParams& params_in, const sensor::NoiseModel& noise,
+                                 const TrackerParams& tracker_params, bool reported_poses,
+                                 std::vector<TrackedFrame>& frames, StageTimer* timer, size_t first, size_t last,
+                                 double auto_margin_m) {
+  last = std::min(last, seq.size());
+  if (first >= last)
+    throwUsageError("--frames",
+                    "the frame range is empty (the sequence has " + std::to_string(seq.size()) + " frames)");
+  FusionParams params = params_in;
+  if (!params.bounds) {
+    // The trajectory is what tracking finds out, so the box comes from the first frame
+    // (with poses: from all reported frames) plus a margin for where the camera goes.
+    StageTimer::Scope s(timer, "bounds");
+    Eigen::AlignedBox3d box = autoBounds(seq, params, first, reported_poses ? last : first + 1);
+    box.min().array() -= auto_margin_m;
+    box.max().array() += auto_margin_m;
+    params.bounds = box;
+  }
+  FusionResult result;
+  result.integrator = makeIntegrator(params, noise);
+  FrameTracker tracker(tracker_params, reported_poses, params.min_depth_m, params.max_depth_m);
+  Progress progress("fuse+track " + variantName(params.variant), last - first);
+  for (size_t i = first; i < last; ++i) {
+    DepthFrame frame;
+    {
+      StageTimer::Scope s(timer, "load");
+      frame = seq.frame(i);
+    }
+    std::optional<Transform> pose;
+    {
+      StageTimer::Scope s(timer, "track");
+      pose = tracker.track(result.integrator->volume(), frame, seq.intrinsics());
+    }
+    if (pose) {
+      frame.T_W_C = *pose;
+      StageTimer::Scope s(timer, "integrate");
+      result.integrator->integrate(frame, seq.intrinsics());
+      ++result.frames_fused;
+    }
+    progress.advance();
+  }
+  progress.finish();
+  frames = tracker.frames();
+  return result;
+}
+
+}  // namespace probgrasp::fusion

@@ -1,0 +1,194 @@
+// Frame-to-model tracking (issue 18) and the TUM trajectory errors: ATE / RPE against
+// hand-computed cases; tracking a smooth orbit over the analytic tabletop without poses,
+// lost-tracking on an empty frame, and the refinement of perturbed reported poses.
+#include <cmath>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "probgrasp/core/error.hpp"
+#include "probgrasp/fusion/fusion.hpp"
+#include "probgrasp/fusion/tracking.hpp"
+#include "probgrasp/fusion/trajectory_error.hpp"
+#include "probgrasp/sensor/noise_model.hpp"
+#include "test_pose_refinement_scene.hpp"
+
+using namespace probgrasp;
+using namespace probgrasp::fusion;
+
+namespace {
+
+Transform at(double x, double y, double z, double yaw = 0) {
+  Transform t = Transform::Identity();
+  t.linear() = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  t.translation() = Eigen::Vector3d(x, y, z);
+  return t;
+}
+
+TEST(TrajectoryError, ZeroForARigidlyMovedCopy) {
+  std::vector<Transform> gt = {at(0, 0, 0), at(1, 0, 0, 0.2), at(1, 1, 0, 0.4), at(0, 1, 0.5, 0.1)};
+  const Transform S = at(0.3, -2, 1, 1.2);
+  std::vector<Transform> est;
+  for (const auto& q : gt) est.push_back(S * q);
+  const TrajectoryError e = trajectoryError(gt, est);
+  EXPECT_LT(e.ate_rmse_m, 1e-12);
+  EXPECT_LT(e.rpe_translation_rmse_m, 1e-12);
+  EXPECT_LT(e.rpe_rotation_rmse_rad, 1e-12);
+  EXPECT_LT((e.alignment.matrix() - S.inverse().matrix()).norm(), 1e-9);
+}
+
+TEST(TrajectoryError, HandComputedTranslationCase) {
+  // Ground truth on the x axis at 1 m steps; the estimate zig-zags +-0.1 m in y with the
+  // same centroid and no x-y covariance, so the alignment is the identity (up to rotations
+  // about the x axis, which keep every distance): ATE = 0.1 m. RPE (delta 1): the relative
+  // motions differ by (0, -0.2, 0), 0, (0, 0.2, 0): sqrt(0.08 / 3).
+  std::vector<Transform> gt = {at(0, 0, 0), at(1, 0, 0), at(2, 0, 0), at(3, 0, 0)};
+  std::vector<Transform> est = {at(0, 0.1, 0), at(1, -0.1, 0), at(2, -0.1, 0), at(3, 0.1, 0)};
+  const TrajectoryError e = trajectoryError(gt, est);
+  EXPECT_NEAR(e.ate_rmse_m, 0.1, 1e-12);
+  EXPECT_NEAR(e.rpe_translation_rmse_m, std::sqrt(0.08 / 3), 1e-12);
+  EXPECT_NEAR(e.rpe_rotation_rmse_rad, 0.0, 1e-12);
+  // delta 2: pairs (0,2): (0,-0.2,0), (1,3): (0,0.2,0) -> 0.2.
+  EXPECT_NEAR(trajectoryError(gt, est, 2).rpe_translation_rmse_m, 0.2, 1e-12);
+}
+
+TEST(TrajectoryError, HandComputedRotationCase) {
+  // Pose 2 of the estimate turned by 0.1 rad about z in place: ATE 0; RPE rotation over
+  // pairs (0,1), (1,2), (2,3) = 0, 0.1, 0.1 -> sqrt(0.02 / 3); RPE translation: only
+  // (2,3), R^T (1,0,0) - (1,0,0) of length 2 sin(0.05) -> that / sqrt(3).
+  std::vector<Transform> gt = {at(0, 0, 0), at(1, 0, 0), at(2, 0, 0), at(3, 0, 0)};
+  std::vector<Transform> est = gt;
+  est[2] = at(2, 0, 0, 0.1);
+  const TrajectoryError e = trajectoryError(gt, est);
+  EXPECT_NEAR(e.ate_rmse_m, 0.0, 1e-12);
+  EXPECT_NEAR(e.rpe_rotation_rmse_rad, std::sqrt(0.02 / 3), 1e-12);
+  EXPECT_NEAR(e.rpe_translation_rmse_m, 2 * std::sin(0.05) / std::sqrt(3.0), 1e-12);
+}
+
+TEST(TrajectoryError, BadInputIsAUsageError) {
+  std::vector<Transform> a = {at(0, 0, 0), at(1, 0, 0), at(2, 0, 0)};
+  EXPECT_THROW(trajectoryError(a, {at(0, 0, 0)}), UsageError);
+  EXPECT_THROW(trajectoryError({at(0, 0, 0), at(1, 0, 0)}, {at(0, 0, 0), at(1, 0, 0)}), UsageError);
+  EXPECT_THROW(trajectoryError(a, a, 0), UsageError);
+}
+
+// A smooth orbit over the analytic tabletop: 2.5 mm and 1.1 deg per frame.
+Transform orbit(int i) {
+  const double az = 0.02 * i;
+  const Eigen::Vector3d target(0, 0, 0.01);
+  const double el = 65.0 * M_PI / 180.0;
+  const Eigen::Vector3d eye =
+      target + 0.3 * Eigen::Vector3d(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
+  return scenes::lookAt(eye, target, Eigen::Vector3d::UnitZ());
+}
+
+FusionParams trackingParams(const Transform& first) {
+  FusionParams p;
+  p.variant = Variant::Traditional;
+  p.voxel_size_m = 0.001;
+  p.truncation_m = 0.004;
+  // The world of an untracked recording is the first camera: the box in that frame.
+  Eigen::AlignedBox3d world(Eigen::Vector3d(-0.14, -0.14, -0.01), Eigen::Vector3d(0.14, 0.14, 0.05));
+  Eigen::AlignedBox3d box;
+  for (int c = 0; c < 8; ++c) box.extend(first.inverse() * world.corner(static_cast<Eigen::AlignedBox3d::CornerType>(c)));
+  p.bounds = box;
+  p.allocation = "sparse";
+  return p;
+}
+
+TEST(FrameTracker, FollowsASmoothOrbitWithoutPoses) {
+  const scenes::Tabletop scene;
+  const Intrinsics k = scenes::tabletopIntrinsics();
+  static const sensor::ConstantModel noise(0.0005);
+  const FusionParams p = trackingParams(orbit(0));
+  auto integ = makeIntegrator(p, noise);
+  FrameTracker tracker(TrackerParams{}, /*reported_poses=*/false, p.min_depth_m, p.max_depth_m);
+  std::vector<Transform> gt, est;
+  for (int i = 0; i < 20; ++i) {
+    DepthFrame f = scenes::makeFrame(k, orbit(i), scene, i);
+    f.T_W_C = Transform::Identity();  // no poses
+    const auto pose = tracker.track(integ->volume(), f, k);
+    ASSERT_TRUE(pose) << tracker.frames().back().status;
+    f.T_W_C = *pose;
+    integ->integrate(f, k);
+    gt.push_back(orbit(i)), est.push_back(*pose);
+  }
+  EXPECT_EQ(tracker.frames().front().status, "first");
+  for (size_t i = 1; i < tracker.frames().size(); ++i) {
+    EXPECT_EQ(tracker.frames()[i].status, "ok");
+    EXPECT_GT(tracker.frames()[i].inlier_fraction, 0.5);
+  }
+  const TrajectoryError e = trajectoryError(gt, est);
+  // Total motion 48 mm / 22 deg; exact depth, 1 mm voxels.
+  EXPECT_LT(e.ate_rmse_m, 1e-3);
+  EXPECT_LT(e.rpe_translation_rmse_m, 5e-4);
+  EXPECT_LT(e.rpe_rotation_rmse_rad, 0.1 * M_PI / 180);
+  // Tracking errors are not the motion: the orbit moves 2.5 mm per frame.
+  EXPECT_GT(translationDistance(gt[0], gt[1]), 2e-3);
+}
+
+TEST(FrameTracker, AnEmptyFrameIsLostAndNotIntegrated) {
+  const scenes::Tabletop scene;
+  const Intrinsics k = scenes::tabletopIntrinsics();
+  static const sensor::ConstantModel noise(0.0005);
+  const FusionParams p = trackingParams(orbit(0));
+  auto integ = makeIntegrator(p, noise);
+  FrameTracker tracker(TrackerParams{}, false, p.min_depth_m, p.max_depth_m);
+  for (int i = 0; i < 6; ++i) {
+    DepthFrame f = scenes::makeFrame(k, orbit(i), scene, i);
+    if (i == 3) f.depth = DepthImage(k.width, k.height, 0.0f);  // sensor dropout
+    f.T_W_C = Transform::Identity();
+    const auto pose = tracker.track(integ->volume(), f, k);
+    if (i == 3) {
+      EXPECT_FALSE(pose);
+    } else {
+      ASSERT_TRUE(pose) << tracker.frames().back().status;
+      f.T_W_C = *pose;
+      integ->integrate(f, k);
+    }
+  }
+  const auto& frames = tracker.frames();
+  ASSERT_EQ(frames.size(), 6u);
+  EXPECT_EQ(frames[3].status.rfind("lost: too few pairs", 0), 0u) << frames[3].status;
+  EXPECT_FALSE(frames[3].integrated);
+  EXPECT_EQ(frames[4].status, "ok");  // re-acquired from the last tracked pose
+  EXPECT_EQ(frames[3].toJson()["tracked"], false);
+  // TUM output leaves the lost frame out: header + 5 lines.
+  const std::string tum = tumTrajectory(frames);
+  EXPECT_EQ(std::count(tum.begin(), tum.end(), '\n'), 6);
+}
+
+TEST(FrameTracker, RefinesPerturbedReportedPoses) {
+  const scenes::Tabletop scene;
+  const Intrinsics k = scenes::tabletopIntrinsics();
+  static const sensor::ConstantModel noise(0.0005);
+  FusionParams p = trackingParams(Transform::Identity());
+  p.bounds = Eigen::AlignedBox3d(Eigen::Vector3d(-0.14, -0.14, -0.01), Eigen::Vector3d(0.14, 0.14, 0.05));
+  auto integ = makeIntegrator(p, noise);
+  FrameTracker tracker(TrackerParams{}, true, p.min_depth_m, p.max_depth_m);
+  double reported_err = 0, tracked_err = 0;
+  for (int i = 0; i < 15; ++i) {
+    DepthFrame f = scenes::makeFrame(k, orbit(i), scene, i);
+    // A drift growing to 4.2 mm / 0.7 deg at the last frame.
+    f.T_W_C = scenes::perturb(orbit(i), Eigen::Vector3d(0.3e-3 * i, -0.1e-3 * i, 0), Eigen::Vector3d(1, 1, 0),
+                              0.05 * i * M_PI / 180);
+    const auto pose = tracker.track(integ->volume(), f, k);
+    ASSERT_TRUE(pose);
+    reported_err += translationDistance(f.T_W_C, orbit(i));
+    tracked_err += translationDistance(*pose, orbit(i));
+    f.T_W_C = *pose;
+    integ->integrate(f, k);
+  }
+  EXPECT_LT(tracked_err, 0.2 * reported_err);
+}
+
+TEST(FrameTracker, ParsesAndValidates) {
+  EXPECT_EQ(parseTracking("icp"), Tracking::Icp);
+  EXPECT_EQ(parseTracking("none"), Tracking::None);
+  EXPECT_THROW(parseTracking("orb"), UsageError);
+  TrackerParams bad;
+  bad.iterations = {};
+  EXPECT_THROW(FrameTracker(bad, false, 0.1, 2.0), DataError);
+}
+
+}  // namespace
