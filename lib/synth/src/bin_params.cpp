@@ -126,6 +126,7 @@ nlohmann::json toJson(const BinSceneParams& p) {
       {"material", toString(p.material)},
       {"seed", p.seed},
       {"views", p.viewCount()},
+
       {"sensor", p.sensor},
       {"resolution", p.full_resolution ? "full" : "half"},
       {"settle", toString(p.settle)},
@@ -150,6 +151,12 @@ nlohmann::json toJson(const BinSceneParams& p) {
                        {"rotation_deg", p.pose_error_deg},
                        {"profile", "smoothstep from 0 at the first view; seeded directions (pose_drift.hpp)"},
                        {"applies_to", "the noisy recording's reported poses; ground truth exact"}};
+  // Only for the hand-held path: the sphere scenes' synth.json stays byte-identical.
+  if (p.handheld)
+    j["camera_path"] = {{"kind", "handheld"},
+                        {"speed_mps", p.path_speed_mps},
+                        {"rate_hz", p.path_rate_hz},
+                        {"distance_m", p.path_distance_m}};
   return j;
 }
 
@@ -217,7 +224,7 @@ BinSceneParams loadBinSceneParams(const std::string& path, const BinSceneParams&
 
 BinSceneParams binParamsFromSpec(const io::DatasetSpec& spec) {
   spec.allowOnly({"fill", "material", "seed", "gt", "views", "sensor", "resolution", "settle", "config",
-                  "pose_error_mm", "pose_error_deg"});
+                  "pose_error_mm", "pose_error_deg", "path", "speed_mps"});
   const std::string where = "dataset spec '" + spec.text + "'";
   BinSceneParams p;
   if (spec.has("config")) p = loadBinSceneParams(spec.get("config"));
@@ -276,6 +283,14 @@ BinSceneParams binParamsFromSpec(const io::DatasetSpec& spec) {
   p.pose_error_mm = err_mm;
   p.pose_error_deg = err_deg;
 
+  const std::string path = spec.get("path", "sphere");
+  if (path != "sphere" && path != "handheld") throw UsageError(where + ": path: '" + path + "' (expected sphere|handheld)");
+  p.handheld = path == "handheld";
+  p.path_speed_mps = spec.getDouble("speed_mps", p.path_speed_mps);
+  if (!(p.path_speed_mps > 0 && p.path_speed_mps <= 3))
+    throw UsageError(where + ": speed_mps: must lie in (0, 3] (metres per second)");
+  if (spec.has("speed_mps") && !p.handheld) throw UsageError(where + ": speed_mps: only with path=handheld");
+
   (void)spec.getBool("gt", false);  // validated here, used by the opener
   p.validate(spec.has("config") ? spec.get("config") : where);
   return p;
@@ -289,8 +304,12 @@ std::string canonicalBinSpec(const BinSceneParams& p, const std::string& config_
   // Shortest round-trip decimals of the spec's own units; absent when zero (old names kept).
   if (p.pose_error_deg > 0) s << "&pose_error_deg=" << fmt::format("{}", p.pose_error_deg);
   if (p.pose_error_mm > 0) s << "&pose_error_mm=" << fmt::format("{}", p.pose_error_mm);
+  // The hand-held path's keys appear only when set (old names kept).
+  if (p.handheld) s << "&path=handheld";
   s << "&resolution=" << (p.full_resolution ? "full" : "half") << "&seed=" << p.seed << "&sensor=" << p.sensor
-    << "&settle=" << toString(p.settle) << "&views=" << p.viewCount();
+    << "&settle=" << toString(p.settle);
+  if (p.handheld) s << "&speed_mps=" << fmt::format("{}", p.path_speed_mps);
+  s << "&views=" << p.viewCount();
   return s.str();
 }
 

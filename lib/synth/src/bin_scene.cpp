@@ -25,7 +25,8 @@ std::string sensorFolder(const std::string& sensor) {
 
 io::RobiSceneData generateBinScene(const BinSceneParams& p, std::vector<DepthImage>* exact_depth) {
   const BinLayout layout = makeBinLayout(p);
-  const std::vector<CameraView> views = makeBinCameraViews(p, layout.look_at);
+  const std::vector<CameraView> views =
+      p.handheld ? makeHandheldCameraPath(p, layout.look_at) : makeBinCameraViews(p, layout.look_at);
   const Intrinsics k = p.intrinsics();
   const auto model = sensor::makeNoiseModel(p.sensor);
 
@@ -59,7 +60,7 @@ io::RobiSceneData generateBinScene(const BinSceneParams& p, std::vector<DepthIma
     const RenderedView view = renderer.render(k, views[i].T_W_C, p.max_render_depth_m);
     DepthFrame f;
     f.index = static_cast<int>(i);
-    f.timestamp_s = static_cast<double>(i);
+    f.timestamp_s = p.handheld ? static_cast<double>(i) / p.path_rate_hz : static_cast<double>(i);
     f.T_W_C = views[i].T_W_C;
     f.source = fmt::format("{} view {}", canonicalBinSpec(p), i);
     DepthFrame g = f;  // the sprayed ground truth keeps the exact pose

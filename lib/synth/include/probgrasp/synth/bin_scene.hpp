@@ -49,6 +49,13 @@ struct BinSceneParams {
   /// so that the canonical spec prints the given decimals.
   double pose_error_mm = 0;
   double pose_error_deg = 0;
+  /// Camera path: false = the view sphere (ROBI-like still views, 1 s apart); true = a
+  /// hand-held sweep (`path=handheld`, makeHandheldCameraPath): frames at path_rate_hz,
+  /// the camera centre moving at path_speed_mps around the bin.
+  bool handheld = false;
+  double path_speed_mps = 0.5;  ///< camera-centre speed of the hand-held path [m/s]
+  double path_rate_hz = 30.0;   ///< frame rate of the hand-held path [Hz]
+  double path_distance_m = 0.5;  ///< camera distance from the look-at point [m]
 
   // --- bin and parts ---
   Eigen::Vector3d bin_outer_m{0.20, 0.15, 0.05};
@@ -81,7 +88,9 @@ struct BinSceneParams {
   // --- noise application (materials: 0 bin, 1 matte, 2 glossy, 3 chrome) ---
   sensor::DepthNoiseParams noise = defaultNoise();
 
-  int viewCount() const { return views > 0 ? views : (fill == Fill::Full ? views_full : views_low); }
+  int viewCount() const {
+    return views > 0 ? views : handheld ? 90 : (fill == Fill::Full ? views_full : views_low);
+  }
   int partCount() const { return fill == Fill::Full ? parts_full : parts_low; }
   Intrinsics intrinsics() const;
   /// Throws DataError (naming `source` and the field) for impossible values.
@@ -135,6 +144,13 @@ struct CameraView {
 /// [distance_min, distance_max]; optical axis (+z_C) through `look_at`, image x-axis along
 /// increasing azimuth.
 std::vector<CameraView> makeBinCameraViews(const BinSceneParams& p, const Eigen::Vector3d& look_at);
+
+/// The hand-held path (issue 18): a person walking around the bin with the camera pointed
+/// at it. Frame i at t = i / path_rate_hz: the centre orbits the look-at point at
+/// path_distance_m, elevation 60 deg + 8 deg sin(2 pi t / 3 s), azimuth advancing so that
+/// the centre moves at path_speed_mps; hand shake: per axis, three sinusoids (1-4 Hz,
+/// 1.5 mm each, seeded phases) on the centre and on the aim point. Seed stream of (seed, fill).
+std::vector<CameraView> makeHandheldCameraPath(const BinSceneParams& p, const Eigen::Vector3d& look_at);
 
 /// Layout, cameras, rendering and both recordings, in memory, ready for io::writeRobiScene.
 /// OBJECT folder = material name capitalised ("Matte"), Scene_1 = full, Scene_2 = low
