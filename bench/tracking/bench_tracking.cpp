@@ -58,6 +58,11 @@ void BM_TrackHandheld(benchmark::State& state, const std::string& spec) {
     est.push_back(f.T_W_C);
     if (f.status == "ok") ms.push_back(f.time_ms);
   }
+  state.counters["lost"] = static_cast<double>(lost);
+  if (gt.size() < 3) {
+    state.SkipWithError("fewer than 3 tracked frames");
+    return;
+  }
   const TrajectoryError e = trajectoryError(gt, est);
   state.counters["frames"] = static_cast<double>(frames.size());
   state.counters["lost"] = static_cast<double>(lost);
