@@ -1,9 +1,10 @@
-// `probgrasp table R.json... --kind reconstruction|uncertainty --format md|csv|latex`:
+// `probgrasp table R.json... --kind reconstruction|uncertainty|sim|reliability --format md|csv|latex`:
 // Tables 4 and 5 (thesis 3.3.1) from one or more `probgrasp eval` results files (shards
 // are merged). The layout and aggregation are documented in lib/eval/include/probgrasp/eval/table.hpp.
 #include <iostream>
 
 #include "cli_common.hpp"
+#include "probgrasp/eval/reliability.hpp"
 #include "probgrasp/eval/results.hpp"
 #include "probgrasp/eval/sim_table.hpp"
 #include "probgrasp/eval/table.hpp"
@@ -23,15 +24,18 @@ void registerTable(CLI::App& app, GlobalOptions& g) {
       app.add_subcommand("table", "Print Table 4 (reconstruction) or Table 5 (uncertainty) from eval results");
   sub->add_option("results", args->files,
                   "Results JSON files written by `probgrasp eval --out` (shards are merged), or `sim --out` JSONL with "
-                  "--kind sim")
+                  "--kind sim or reliability")
       ->required()
       ->check(CLI::ExistingFile);
   sub->add_option("--kind", args->kind,
                   "reconstruction = Table 4 (point distance mm, outliers %, completeness %, F-score % per bin x "
                   "category and Total); uncertainty = Table 5 (ME mm, WE mm, WE/ME per variant); sim = Table 10 from "
                   "`probgrasp sim` trial lines (SR, FR, AR, ST, D with 95 % "
-                  "intervals per setup and policy)")
-      ->check(CLI::IsMember({"reconstruction", "uncertainty", "sim"}))
+                  "intervals per setup and policy); reliability = is P_fc a probability: the reliability diagram (10 bins of "
+                  "the forecast, n, mean forecast, observed success rate with Wilson 95 % interval) and the Brier score "
+                  "with its decomposition per setup and evaluator over the executed grasps of `probgrasp sim` lines "
+                  "(heuristic scores rank-normalised, see lib/eval/include/probgrasp/eval/reliability.hpp)")
+      ->check(CLI::IsMember({"reconstruction", "uncertainty", "sim", "reliability"}))
       ->capture_default_str();
   sub->add_option("--format", args->format, "Output format: md (Markdown), csv, latex")
       ->check(CLI::IsMember({"md", "csv", "latex"}))
@@ -44,11 +48,14 @@ void registerTable(CLI::App& app, GlobalOptions& g) {
   sub->callback([args, &g] {
     setAction([args, &g] {
       (void)g;
-      if (args->kind == "sim") {
+      if (args->kind == "sim" || args->kind == "reliability") {
         std::vector<nlohmann::json> trials;
         for (const auto& f : args->files)
           for (auto& t : eval::readJsonLines(f)) trials.push_back(std::move(t));
-        std::cout << eval::renderSimTable(trials, eval::parseTableFormat(args->format)) << std::flush;
+        const eval::TableFormat format = eval::parseTableFormat(args->format);
+        std::cout << (args->kind == "sim" ? eval::renderSimTable(trials, format)
+                                          : eval::renderReliabilityTable(trials, format))
+                  << std::flush;
         return;
       }
       std::vector<std::vector<eval::SceneVariantResult>> parts;

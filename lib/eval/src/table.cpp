@@ -267,4 +267,14 @@ std::string displayName(const std::string& key) {
   return o;
 }
 
+std::string renderPlainTable(const std::vector<std::string>& columns, const std::vector<std::vector<std::string>>& rows,
+                             size_t label_columns, TableFormat format) {
+  Grid g;
+  g.columns = columns;
+  g.group_of.assign(columns.size(), -1);
+  g.rows = rows;
+  g.label_columns = label_columns;
+  return renderGrid(g, format);
+}
+
 }  // namespace probgrasp::eval

@@ -55,12 +55,48 @@ struct EdgeHit {
 
 // Step 3's neighbour search: nearest (Chebyshev) neighbour across a discontinuity; ties
 // broken by the larger jump, then by scan order.
+// A lower bound of std::tan(theta) for theta in [0, pi/2): the first four terms of its
+// Taylor series (all coefficients are positive), shrunk by 1e-12 for the rounding of the
+// terms and of std::tan itself (within an ulp). 2.5 % below tan at 50 deg, 3 % at 60 deg.
+double tanLowerBound(double theta) {
+  const double t2 = theta * theta;
+  return theta * (1.0 + t2 * (1.0 / 3.0 + t2 * (2.0 / 15.0 + t2 * (17.0 / 315.0)))) * (1.0 - 1e-12);
+}
+
+// True when no valid neighbour within the window can qualify as a discontinuity: each is
+// tested against the threshold with a lower bound of the slope instead of tan(theta),
+// which is safe because IEEE multiplication and addition are monotone (a smaller slope
+// never gives a larger threshold). Most pixels of a frame end here without a tan; the
+// window's rows are read without bounds checks, so only interior pixels take this path.
+inline bool smoothAround(const RenderedView& view, const Intrinsics& k, const EdgeSmearParams& e, int u, int v,
+                         double z, double theta) {
+  const int r = e.width_px;
+  if (u < r || v < r || u + r >= view.depth.width() || v + r >= view.depth.height()) return false;
+  const double slope_low = (z / std::min(k.fx, k.fy)) * tanLowerBound(theta);
+  double threshold[17];  // per Chebyshev distance d <= width_px <= 16, as findEdge forms it
+  for (int d = 0; d <= r; ++d) threshold[d] = e.jump_m + e.slope_factor * d * slope_low;
+  bool rough = false;
+  for (int dv = -r; dv <= r; ++dv) {
+    const float* row = &view.depth(u - r, v + dv);
+    for (int du = -r; du <= r; ++du) {
+      const double zn = row[du + r];
+      rough |= zn > 0.0 && std::abs(zn - z) > threshold[std::max(std::abs(du), std::abs(dv))];
+    }
+  }
+  return !rough;
+}
+
 EdgeHit findEdge(const RenderedView& view, const Intrinsics& k, const DepthNoiseParams& p, int u, int v) {
   EdgeHit best;
   const EdgeSmearParams& e = p.edges;
   const double z = view.depth(u, v);
   const double theta = std::min(static_cast<double>(view.incidence_rad(u, v)), p.max_incidence_rad);
-  const double slope_per_px = (z / std::min(k.fx, k.fy)) * std::tan(theta);
+  if (theta >= 0.0 && smoothAround(view, k, e, u, v, z, theta)) return best;
+  // The slope term is >= 0 for theta in [0, pi/2), so a jump <= jump_m never qualifies and
+  // tan (the costliest call of the search) is evaluated only for a larger jump, once.
+  const bool slope_nonnegative = theta >= 0.0;
+  bool have_slope = !slope_nonnegative;
+  double slope_per_px = have_slope ? (z / std::min(k.fx, k.fy)) * std::tan(theta) : 0.0;
   double best_jump = 0.0;
   for (int dv = -e.width_px; dv <= e.width_px; ++dv) {
     for (int du = -e.width_px; du <= e.width_px; ++du) {
@@ -71,6 +107,11 @@ EdgeHit findEdge(const RenderedView& view, const Intrinsics& k, const DepthNoise
       if (zn <= 0.0) continue;
       const int d = std::max(std::abs(du), std::abs(dv));
       const double jump = std::abs(zn - z);
+      if (slope_nonnegative && jump <= e.jump_m) continue;
+      if (!have_slope) {
+        slope_per_px = (z / std::min(k.fx, k.fy)) * std::tan(theta);
+        have_slope = true;
+      }
       if (jump <= e.jump_m + e.slope_factor * d * slope_per_px) continue;
       if (best.distance == 0 || d < best.distance || (d == best.distance && jump > best_jump)) {
         best.distance = d;
@@ -141,15 +182,28 @@ DepthImage applyDepthNoise(const RenderedView& view, const Intrinsics& k, const 
   const std::uint64_t frame_key = deriveSeed(seed, stream);
   const double unit = k.depth_unit_m;
 
+  // Each row in two passes with the same per-pixel arithmetic as one pass: steps 1-4 and
+  // tau per pixel, then the sensor sigma of the row's surviving pixels in one sigmaBatch
+  // call (bit for bit sigma(), 2 pixels per SSE2 instruction for the built-in models),
+  // then steps 5-6. A material whose dropout probability is 0 draws no number for step 4
+  // (no draw could pass), so the numbers drawn are those of the one-pass loop.
+  std::vector<char> may_drop(p.materials.size());
+  for (size_t m = 0; m < p.materials.size(); ++m)
+    may_drop[m] = p.materials[m].dropout_prob > 0.0 || p.materials[m].specular_dropout_prob > 0.0;
   parallelForChunks(static_cast<size_t>(h), 16, [&](size_t v0, size_t v1) {
+    std::vector<int> us(static_cast<size_t>(w));
+    std::vector<double> zs(static_cast<size_t>(w)), thetas(zs.size()), taus(zs.size()), sigmas(zs.size());
+    std::vector<std::uint64_t> keys(zs.size());
     for (int v = static_cast<int>(v0); v < static_cast<int>(v1); ++v) {
+      size_t n = 0;
       for (int u = 0; u < w; ++u) {
         const double z_exact = view.depth(u, v);
         if (!(z_exact > 0.0)) continue;  // 1. no hit
         const double theta = view.incidence_rad(u, v);
         if (!(theta <= p.max_incidence_rad)) continue;  // 2. grazing
         const std::uint64_t pixel = static_cast<std::uint64_t>(v) * static_cast<std::uint64_t>(w) + u;
-        const PixelRandom rnd(deriveSeed(frame_key, pixel));
+        const std::uint64_t key = deriveSeed(frame_key, pixel);
+        const PixelRandom rnd(key);
 
         double z = z_exact;  // 3. mixed pixels
         if (p.edges.enabled && p.edges.max_weight > 0.0) {
@@ -170,14 +224,26 @@ DepthImage applyDepthNoise(const RenderedView& view, const Intrinsics& k, const 
                                std::to_string(m) + " but the table has " + std::to_string(p.materials.size()) +
                                " entries");
           const MaterialNoise& mat = p.materials[static_cast<size_t>(m)];
-          if (rnd.uniform(kDropout) < mat.dropout(theta)) continue;  // 4. dropout
+          if (may_drop[static_cast<size_t>(m)] && rnd.uniform(kDropout) < mat.dropout(theta)) continue;  // 4.
           tau = mat.tau(model, z);
         }
-
-        const double sigma = p.gaussian ? model.sigma(z, theta) : 0.0;  // 5. Gaussian
+        us[n] = u;
+        zs[n] = z;
+        thetas[n] = theta;
+        taus[n] = tau;
+        keys[n] = key;
+        ++n;
+      }
+      if (p.gaussian)  // 5. Gaussian
+        model.sigmaBatch(zs.data(), thetas.data(), n, sigmas.data());
+      else
+        std::fill_n(sigmas.begin(), n, 0.0);
+      for (size_t i = 0; i < n; ++i) {
+        double z = zs[i];
+        const double sigma = sigmas[i], tau = taus[i];
         const double s = std::sqrt(sigma * sigma + tau * tau);
         if (p.max_sigma_m > 0.0 && s > p.max_sigma_m) continue;
-        if (s > 0.0) z += s * rnd.normal(kNoise);
+        if (s > 0.0) z += s * PixelRandom(keys[i]).normal(kNoise);
 
         if (!(z >= p.min_depth_m && z <= p.max_depth_m) || !(z > 0.0)) continue;  // 6. range
         if (p.quantize) {
@@ -185,7 +251,7 @@ DepthImage applyDepthNoise(const RenderedView& view, const Intrinsics& k, const 
           if (counts < 1.0 || counts > static_cast<double>(kMaxCount)) continue;
           z = counts * unit;
         }
-        out(u, v) = static_cast<float>(z);
+        out(us[i], v) = static_cast<float>(z);
       }
     }
   });

@@ -50,6 +50,11 @@ UncertaintyMetrics aggregateUncertainty(const std::vector<const SceneVariantResu
 /// Renders the table. Throws DataError when `results` is empty.
 std::string renderTable(const std::vector<SceneVariantResult>& results, const TableOptions& options);
 
+/// A table with one header row and `label_columns` left-aligned label columns, in the
+/// layout of Tables 4-5 ("n/a" cells are empty in CSV and "--" in LaTeX).
+std::string renderPlainTable(const std::vector<std::string>& columns, const std::vector<std::vector<std::string>>& rows,
+                             size_t label_columns, TableFormat format);
+
 /// "large_size" -> "Large Size", "full" -> "Full".
 std::string displayName(const std::string& key);
 
