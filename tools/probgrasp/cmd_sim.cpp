@@ -23,6 +23,7 @@
 #include "probgrasp/sensor/noise_model.hpp"
 #include "probgrasp/sim/config.hpp"
 #include "probgrasp/sim/loop.hpp"
+#include "probgrasp/sim/trial_figure.hpp"
 #include "probgrasp/synth/tabletop_scene.hpp"
 
 namespace fs = std::filesystem;
@@ -31,7 +32,7 @@ namespace probgrasp::cli {
 namespace {
 
 struct SimOptions {
-  std::string setup, policy, out, shard = "0/1", sim_config, record;
+  std::string setup, policy, out, shard = "0/1", sim_config, record, out_figure;
   int trials = 0;
   bool no_wall_times = false;
   GraspCliOptions grasp;
@@ -120,6 +121,11 @@ void runSim(const SimOptions& o, GlobalOptions& g) {
                   .dump(2) +
               "\n");
     }
+    if (!o.out_figure.empty()) {
+      fs::create_directories(o.out_figure);
+      sim::writeTrialFigure(fs::path(o.out_figure) / ("trial_" + std::to_string(i) + ".ply"), scene, r,
+                            in.loop.intrinsics());
+    }
     spdlog::info("sim trial {}: {} after {} views ({:.1f} s simulated)", i, r.outcome, r.views, r.st_sim_s);
     progress.advance();
   }
@@ -149,6 +155,9 @@ void registerSim(CLI::App& app, GlobalOptions& g) {
   sub->add_option("--sim-config", o->sim_config, "Sim config YAML (default configs/sim/<setup>.yaml)");
   sub->add_option("--record", o->record,
                   "Write each trial's fused frames, camera poses and target bbox as a dir: dataset DIR/trial_<i>");
+  sub->add_option("--out-figure", o->out_figure,
+                  "Write each trial's Fig 36 as DIR/trial_<i>.ply: camera path, a frustum every 10 policy steps, the "
+                  "chosen grasp, the target (eval/plots/sim_fig36.py draws it)");
   sub->add_flag("--no-wall-times", o->no_wall_times,
                 "Leave out the wall-clock fields (the lines are then the same bytes for the same seed)");
   sub->add_option("--fc-lut", o->grasp.fc_lut, "Force-closure table file (default: the cached default table)");

@@ -187,6 +187,7 @@ TrialResult runTrial(const SimScene& scene, const Policy& policy, const TrialInp
       f.index = frame;
       f.timestamp_s = frame * frame_dt;
       f.T_W_C = cam.T;
+      r.camera_path.push_back(cam.T);
       f.depth = sensor::applyDepthNoise(view, k, *in.noise_model, noise, seed, static_cast<std::uint64_t>(frame));
       f.source = "sim frame " + std::to_string(frame);
       addMs(r.stage_total_ms, "noise", msSince(a));
@@ -198,6 +199,7 @@ TrialResult runTrial(const SimScene& scene, const Policy& policy, const TrialInp
       ++r.frames_fused;
     }
     advance(tick);
+    r.policy_poses.push_back(cam.T);
     // Policy step: evaluate grasps.
     auto a = Clock::now();
     const grasp::GraspResult g = grasp::planGrasps(integrator->volume(), integrator->params(), box, *in.grasp.gripper,

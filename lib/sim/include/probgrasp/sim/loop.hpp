@@ -114,6 +114,9 @@ struct TrialResult {
   std::vector<double> policy_step_ms;
   double execution_wall_s = 0;
   std::vector<DepthFrame> frames;  ///< every fused frame when recording
+  /// T_W_C of every sensor frame and at every policy step's evaluation (Fig 36's path and
+  /// frusta, trial_figure.hpp); not in the JSON line.
+  std::vector<Transform> camera_path, policy_poses;
 };
 
 nlohmann::json toJson(const TrialResult& r, bool wall_times);

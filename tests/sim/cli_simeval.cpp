@@ -1,5 +1,5 @@
 // `table --kind reliability` on trial lines: the summary row, the formats, and exit code 1
-// (data) when no trial executed a grasp.
+// (data) when no trial executed a grasp; `sim --out-figure`: one Fig 36 PLY per trial.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -10,6 +10,7 @@
 namespace {
 
 using probgrasp::test_support::runCli;
+using probgrasp::test_support::slurp;
 namespace fs = std::filesystem;
 
 std::string writeLines(const std::string& name, const std::string& text) {
@@ -33,6 +34,21 @@ TEST(ReliabilityCli, TableFromTrialLines) {
   EXPECT_NE(runCli("table " + f + " --kind reliability --format latex").out.find("\\end{tabular}"), std::string::npos);
   const std::string none = writeLines("rel_none.jsonl", "{\"setup\":\"single\",\"outcome\":\"abort\",\"grasp\":null}\n");
   EXPECT_EQ(runCli("table " + none + " --kind reliability").code, 1);
+}
+
+TEST(SimFigureCli, OneFigurePerTrial) {
+  const fs::path dir = fs::path(PROBGRASP_TEST_TMP) / "fig36";
+  fs::remove_all(dir);
+  ASSERT_EQ(runCli("sim --setup single --policy initial-view --trials 2 --seed 9 --no-wall-times --out " +
+                   (fs::path(PROBGRASP_TEST_TMP) / "fig36.jsonl").string() + " --out-figure " + dir.string())
+                .code,
+            0);
+  for (int i = 0; i < 2; ++i) {
+    const std::string ply = slurp(dir / ("trial_" + std::to_string(i) + ".ply"));
+    EXPECT_EQ(ply.rfind("ply\nformat ascii 1.0\n", 0), 0u);
+    EXPECT_NE(ply.find("comment path_vertices 6\n"), std::string::npos);  // one policy step: 6 frames
+    EXPECT_NE(ply.find("comment frusta 1 "), std::string::npos);
+  }
 }
 
 }  // namespace
