@@ -86,6 +86,27 @@ inline bool smoothAround(const RenderedView& view, const Intrinsics& k, const Ed
   return !rough;
 }
 
+// Per column u of row v, the largest and smallest valid depth (> 0) of rows v - r .. v + r
+// (inside the image): with them the window of a pixel is rejected in O(1) per pixel. The
+// rejection is exact: fl(zn - z) is monotone in zn, so no valid neighbour differs from z
+// by more than t exactly when neither max - z nor z - min does; and t = the distance-1
+// threshold is the smallest of the window (the slope term grows with d).
+void columnExtremes(const DepthImage& depth, int v, int r, std::vector<float>& hi, std::vector<float>& lo) {
+  const int w = depth.width();
+  std::fill(hi.begin(), hi.end(), 0.0f);
+  std::fill(lo.begin(), lo.end(), std::numeric_limits<float>::infinity());
+  for (int vv = std::max(0, v - r); vv <= std::min(depth.height() - 1, v + r); ++vv) {
+    const float* row = &depth(0, vv);
+    for (int u = 0; u < w; ++u) {
+      const float z = row[u];
+      if (z > 0.0f) {
+        hi[static_cast<size_t>(u)] = std::max(hi[static_cast<size_t>(u)], z);
+        lo[static_cast<size_t>(u)] = std::min(lo[static_cast<size_t>(u)], z);
+      }
+    }
+  }
+}
+
 EdgeHit findEdge(const RenderedView& view, const Intrinsics& k, const DepthNoiseParams& p, int u, int v) {
   EdgeHit best;
   const EdgeSmearParams& e = p.edges;
@@ -190,12 +211,28 @@ DepthImage applyDepthNoise(const RenderedView& view, const Intrinsics& k, const 
   std::vector<char> may_drop(p.materials.size());
   for (size_t m = 0; m < p.materials.size(); ++m)
     may_drop[m] = p.materials[m].dropout_prob > 0.0 || p.materials[m].specular_dropout_prob > 0.0;
+  const bool edges = p.edges.enabled && p.edges.max_weight > 0.0;
   parallelForChunks(static_cast<size_t>(h), 16, [&](size_t v0, size_t v1) {
     std::vector<int> us(static_cast<size_t>(w));
     std::vector<double> zs(static_cast<size_t>(w)), thetas(zs.size()), taus(zs.size()), sigmas(zs.size());
     std::vector<std::uint64_t> keys(zs.size());
+    std::vector<float> col_hi(zs.size()), col_lo(zs.size());
+    const int r = p.edges.width_px;
+    // Step 3's fast rejection of interior pixels (findEdge decides the rest exactly).
+    auto windowSmooth = [&](int u, double z0, double theta) {
+      if (u < r || u + r >= w || !(theta >= 0.0)) return false;
+      const double th = std::min(theta, p.max_incidence_rad);
+      const double threshold = p.edges.jump_m + p.edges.slope_factor * 1 * ((z0 / std::min(k.fx, k.fy)) * tanLowerBound(th));
+      float hi = 0.0f, lo = std::numeric_limits<float>::infinity();
+      for (int i = u - r; i <= u + r; ++i) {
+        hi = std::max(hi, col_hi[static_cast<size_t>(i)]);
+        lo = std::min(lo, col_lo[static_cast<size_t>(i)]);
+      }
+      return !(static_cast<double>(hi) - z0 > threshold) && !(z0 - static_cast<double>(lo) > threshold);
+    };
     for (int v = static_cast<int>(v0); v < static_cast<int>(v1); ++v) {
       size_t n = 0;
+      if (edges) columnExtremes(view.depth, v, r, col_hi, col_lo);
       for (int u = 0; u < w; ++u) {
         const double z_exact = view.depth(u, v);
         if (!(z_exact > 0.0)) continue;  // 1. no hit
@@ -206,7 +243,7 @@ DepthImage applyDepthNoise(const RenderedView& view, const Intrinsics& k, const 
         const PixelRandom rnd(key);
 
         double z = z_exact;  // 3. mixed pixels
-        if (p.edges.enabled && p.edges.max_weight > 0.0) {
+        if (edges && !windowSmooth(u, z_exact, theta)) {
           const EdgeHit edge = findEdge(view, k, p, u, v);
           if (edge.distance > 0 && rnd.uniform(kEdgeChance) < p.edges.probability) {
             const double reach = static_cast<double>(p.edges.width_px - edge.distance + 1) / p.edges.width_px;
