@@ -160,7 +160,8 @@ TEST(Reliability, TableGroupsBySetupAndEvaluatorOverExecutedGrasps) {
   };
   const std::vector<std::string> rows = csvRows(renderReliabilityTable(t, TableFormat::Csv));
   ASSERT_EQ(rows.size(), 1u + 3u * 11u);
-  EXPECT_EQ(rows[0], "Setup,Evaluator,Forecast,Bin,n,Mean forecast,Observed,CI low,CI high,Brier,REL,RES,UNC,Within,AUC");
+  EXPECT_EQ(rows[0],
+            "Setup,Evaluator,Forecast,Bin,n,Mean forecast,Observed,CI low,CI high,Brier,REL,RES,UNC,Within,AUC");
   // P_fc: BS = (0.05^2 + 0.15^2 + 0.85^2) / 3 = 0.7475 / 3; AUC: success 0.95 beats the
   // failure, success 0.15 ties it: (1 + 0.5) / 2.
   EXPECT_EQ(rows[11].rfind("single,probabilistic,P_fc,all,3,0.417,0.667,", 0), 0u) << rows[11];

@@ -22,17 +22,19 @@ std::string writeLines(const std::string& name, const std::string& text) {
 
 TEST(ReliabilityCli, TableFromTrialLines) {
   // Forecasts 0.9 (success), 0.9 (failure), 0.2 (failure): BS = (0.01 + 0.81 + 0.04) / 3.
-  const std::string f = writeLines("rel.jsonl",
-                                   "{\"setup\":\"single\",\"outcome\":\"success\",\"grasp\":{\"p_fc\":0.9,\"score\":0.9}}\n"
-                                   "{\"setup\":\"single\",\"outcome\":\"failure\",\"grasp\":{\"p_fc\":0.9,\"score\":0.9}}\n"
-                                   "{\"setup\":\"single\",\"outcome\":\"failure\",\"grasp\":{\"p_fc\":0.2,\"score\":0.2}}\n"
-                                   "{\"setup\":\"single\",\"outcome\":\"abort\",\"grasp\":null}\n");
+  const std::string f =
+      writeLines("rel.jsonl",
+                 "{\"setup\":\"single\",\"outcome\":\"success\",\"grasp\":{\"p_fc\":0.9,\"score\":0.9}}\n"
+                 "{\"setup\":\"single\",\"outcome\":\"failure\",\"grasp\":{\"p_fc\":0.9,\"score\":0.9}}\n"
+                 "{\"setup\":\"single\",\"outcome\":\"failure\",\"grasp\":{\"p_fc\":0.2,\"score\":0.2}}\n"
+                 "{\"setup\":\"single\",\"outcome\":\"abort\",\"grasp\":null}\n");
   const auto csv = runCli("table " + f + " --kind reliability --format csv");
   ASSERT_EQ(csv.code, 0);
   EXPECT_NE(csv.out.find("single,probabilistic,P_fc,all,3,0.667,0.333,"), std::string::npos) << csv.out;
   EXPECT_NE(csv.out.find(",0.2867,"), std::string::npos) << csv.out;
   EXPECT_NE(runCli("table " + f + " --kind reliability --format latex").out.find("\\end{tabular}"), std::string::npos);
-  const std::string none = writeLines("rel_none.jsonl", "{\"setup\":\"single\",\"outcome\":\"abort\",\"grasp\":null}\n");
+  const std::string none =
+      writeLines("rel_none.jsonl", "{\"setup\":\"single\",\"outcome\":\"abort\",\"grasp\":null}\n");
   EXPECT_EQ(runCli("table " + none + " --kind reliability").code, 1);
 }
 

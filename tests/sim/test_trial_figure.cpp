@@ -74,8 +74,10 @@ TEST(TrialFigure, ScriptedTrialHasThePathFrustaGraspAndMeshes) {
   const Intrinsics k = lp.intrinsics();
   TrialResult r;
   r.outcome = "success";
-  for (int i = 0; i < 25; ++i) r.camera_path.push_back(lookAt(Eigen::Vector3d(0.1 + 0.01 * i, 0.2, 0.4), Eigen::Vector3d(0.5, 0, 0.05)));
-  for (int i = 0; i < 23; ++i) r.policy_poses.push_back(lookAt(Eigen::Vector3d(0.1, 0.2 + 0.01 * i, 0.4), Eigen::Vector3d(0.5, 0, 0.05)));
+  for (int i = 0; i < 25; ++i)
+    r.camera_path.push_back(lookAt(Eigen::Vector3d(0.1 + 0.01 * i, 0.2, 0.4), Eigen::Vector3d(0.5, 0, 0.05)));
+  for (int i = 0; i < 23; ++i)
+    r.policy_poses.push_back(lookAt(Eigen::Vector3d(0.1, 0.2 + 0.01 * i, 0.4), Eigen::Vector3d(0.5, 0, 0.05)));
   r.grasp = grasp::Grasp{};
   r.grasp->T_W_tcp.translation() = Eigen::Vector3d(0.5, 0, 0.06);
   r.opening_m = 0.07;

@@ -27,14 +27,15 @@ void registerTable(CLI::App& app, GlobalOptions& g) {
                   "--kind sim or reliability")
       ->required()
       ->check(CLI::ExistingFile);
-  sub->add_option("--kind", args->kind,
-                  "reconstruction = Table 4 (point distance mm, outliers %, completeness %, F-score % per bin x "
-                  "category and Total); uncertainty = Table 5 (ME mm, WE mm, WE/ME per variant); sim = Table 10 from "
-                  "`probgrasp sim` trial lines (SR, FR, AR, ST, D with 95 % "
-                  "intervals per setup and policy); reliability = is P_fc a probability: the reliability diagram (10 bins of "
-                  "the forecast, n, mean forecast, observed success rate with Wilson 95 % interval) and the Brier score "
-                  "with its decomposition per setup and evaluator over the executed grasps of `probgrasp sim` lines "
-                  "(heuristic scores rank-normalised, see lib/eval/include/probgrasp/eval/reliability.hpp)")
+  sub->add_option(
+         "--kind", args->kind,
+         "reconstruction = Table 4 (point distance mm, outliers %, completeness %, F-score % per bin x "
+         "category and Total); uncertainty = Table 5 (ME mm, WE mm, WE/ME per variant); sim = Table 10 from "
+         "`probgrasp sim` trial lines (SR, FR, AR, ST, D with 95 % "
+         "intervals per setup and policy); reliability = is P_fc a probability: the reliability diagram (10 bins of "
+         "the forecast, n, mean forecast, observed success rate with Wilson 95 % interval) and the Brier score "
+         "with its decomposition per setup and evaluator over the executed grasps of `probgrasp sim` lines "
+         "(heuristic scores rank-normalised, see lib/eval/include/probgrasp/eval/reliability.hpp)")
       ->check(CLI::IsMember({"reconstruction", "uncertainty", "sim", "reliability"}))
       ->capture_default_str();
   sub->add_option("--format", args->format, "Output format: md (Markdown), csv, latex")

@@ -134,7 +134,8 @@ std::string stringField(const nlohmann::json& t, const char* key, size_t i) {
 void evaluatorOf(const nlohmann::json& g, size_t i, std::string& evaluator, std::string& forecast, double& score) {
   const std::string where = "trial " + std::to_string(i);
   auto number = [&](const char* key) {
-    if (!g.contains(key) || !g[key].is_number()) throwDataError(where, std::string("grasp.") + key, "missing or not a number");
+    if (!g.contains(key) || !g[key].is_number())
+      throwDataError(where, std::string("grasp.") + key, "missing or not a number");
     return g[key].get<double>();
   };
   if (g.contains("energy")) {
@@ -177,9 +178,9 @@ std::string renderReliabilityTable(const std::vector<nlohmann::json>& trials, Ta
   }
   if (groups.empty()) throwDataError("trials", "outcome", "no trial executed a grasp (all abort / no-path)");
 
-  const std::vector<std::string> head = {"Setup", "Evaluator", "Forecast", "Bin",  "n",   "Mean forecast",
-                                         "Observed", "CI low", "CI high", "Brier", "REL", "RES",
-                                         "UNC",   "Within", "AUC"};
+  const std::vector<std::string> head = {"Setup",         "Evaluator", "Forecast", "Bin",     "n",
+                                         "Mean forecast", "Observed",  "CI low",   "CI high", "Brier",
+                                         "REL",           "RES",       "UNC",      "Within",  "AUC"};
   std::vector<std::vector<std::string>> rows;
   for (const Group& g : groups) {
     const std::vector<double> f = g.evaluator == "probabilistic" ? g.score : rankNormalise(g.score);

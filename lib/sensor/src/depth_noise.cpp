@@ -222,7 +222,8 @@ DepthImage applyDepthNoise(const RenderedView& view, const Intrinsics& k, const 
     auto windowSmooth = [&](int u, double z0, double theta) {
       if (u < r || u + r >= w || !(theta >= 0.0)) return false;
       const double th = std::min(theta, p.max_incidence_rad);
-      const double threshold = p.edges.jump_m + p.edges.slope_factor * 1 * ((z0 / std::min(k.fx, k.fy)) * tanLowerBound(th));
+      const double threshold =
+          p.edges.jump_m + p.edges.slope_factor * 1 * ((z0 / std::min(k.fx, k.fy)) * tanLowerBound(th));
       float hi = 0.0f, lo = std::numeric_limits<float>::infinity();
       for (int i = u - r; i <= u + r; ++i) {
         hi = std::max(hi, col_hi[static_cast<size_t>(i)]);

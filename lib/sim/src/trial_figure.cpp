@@ -30,7 +30,8 @@ struct Ply {
   void mesh(const TriangleMesh& m, const Transform& T, const Rgb& c) {
     const int base = static_cast<int>(vertices.size());
     for (const Eigen::Vector3f& v : m.vertices) add(T * v.cast<double>(), c);
-    for (const Eigen::Vector3i& t : m.triangles) faces.push_back({base + t[0], base + t[1], base + t[2], c[0], c[1], c[2]});
+    for (const Eigen::Vector3i& t : m.triangles)
+      faces.push_back({base + t[0], base + t[1], base + t[2], c[0], c[1], c[2]});
   }
 };
 
@@ -61,7 +62,8 @@ std::string trialFigurePly(const SimScene& scene, const TrialResult& r, const In
     const double d = p.frustum_depth_m;
     const std::array<std::array<double, 2>, 4> px = {
         {{-0.5, -0.5}, {k.width - 0.5, -0.5}, {k.width - 0.5, k.height - 0.5}, {-0.5, k.height - 0.5}}};
-    for (const auto& c : px) ply.add(T * Eigen::Vector3d((c[0] - k.cx) / k.fx * d, (c[1] - k.cy) / k.fy * d, d), kFrustum);
+    for (const auto& c : px)
+      ply.add(T * Eigen::Vector3d((c[0] - k.cx) / k.fx * d, (c[1] - k.cy) / k.fy * d, d), kFrustum);
     for (int i = 0; i < 4; ++i) {
       ply.edge(apex, apex + 1 + i, kFrustum);
       ply.edge(apex + 1 + i, apex + 1 + (i + 1) % 4, kFrustum);

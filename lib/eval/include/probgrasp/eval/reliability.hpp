@@ -53,8 +53,8 @@ size_t reliabilityBin(double f, size_t bins);
 /// Reliability diagram and Brier decomposition of forecasts f in [0, 1] with outcomes o.
 /// DataError (naming `source`) when the sizes differ, a forecast is outside [0, 1] or
 /// not finite, or there are no forecasts.
-Reliability computeReliability(const std::vector<double>& forecast, const std::vector<bool>& outcome,
-                               size_t bins = 10, const std::string& source = "forecasts");
+Reliability computeReliability(const std::vector<double>& forecast, const std::vector<bool>& outcome, size_t bins = 10,
+                               const std::string& source = "forecasts");
 
 /// Mann-Whitney AUC of scores (any scale) against outcomes.
 double rocAuc(const std::vector<double>& score, const std::vector<bool>& outcome);
