@@ -66,6 +66,10 @@ endforeach()
 
 add_subdirectory(tools)
 
+# probgrasp_test_utils: the helpers that tests and benches share (tests/common).
+if(PROBGRASP_BUILD_TESTS OR PROBGRASP_BUILD_BENCH)
+  add_subdirectory(tests/common)
+endif()
 if(PROBGRASP_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

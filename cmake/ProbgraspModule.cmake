@@ -21,6 +21,12 @@ function(probgrasp_add_module)
     target_link_libraries(${target} INTERFACE ${M_PUBLIC_DEPS})
   endif()
   add_library(probgrasp::${M_NAME} ALIAS ${target})
+  # For tests and benches only (not installed): the module's private headers in src/, so
+  # that they include them by name instead of by a relative path into lib/<name>/src.
+  add_library(${target}_internals INTERFACE)
+  target_include_directories(${target}_internals INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+  target_link_libraries(${target}_internals INTERFACE ${target})
+  add_library(probgrasp::${M_NAME}_internals ALIAS ${target}_internals)
   set_target_properties(${target} PROPERTIES EXPORT_NAME ${M_NAME})
   install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/include/ DESTINATION include)
   set(PROBGRASP_EXPORTED_TARGETS ${PROBGRASP_EXPORTED_TARGETS} ${target} CACHE INTERNAL "")
@@ -32,7 +38,7 @@ endfunction()
 function(probgrasp_add_test)
   cmake_parse_arguments(T "" "NAME" "SOURCES;DEPS" ${ARGN})
   add_executable(${T_NAME} ${T_SOURCES})
-  target_link_libraries(${T_NAME} PRIVATE ${T_DEPS} GTest::gtest GTest::gtest_main probgrasp_warnings)
+  target_link_libraries(${T_NAME} PRIVATE ${T_DEPS} probgrasp_test_utils GTest::gtest GTest::gtest_main probgrasp_warnings)
   target_compile_definitions(${T_NAME} PRIVATE
     PROBGRASP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     PROBGRASP_TEST_TMP="${PROJECT_BINARY_DIR}/test-tmp")

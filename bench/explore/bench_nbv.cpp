@@ -24,6 +24,7 @@
 #include "probgrasp/io/dataset_spec.hpp"
 #include "probgrasp/sensor/noise_model.hpp"
 #include "probgrasp/synth/synth.hpp"
+#include "simulation_fusion.hpp"
 
 using namespace probgrasp;
 
@@ -40,17 +41,8 @@ struct Target {
 
 // Table 9 fusion settings (configs/fusion/simulation.yaml): 0.3 m cube, 80^3 voxels.
 fusion::FusionParams table9(const Eigen::Vector3d& target) {
-  fusion::FusionParams p;
+  fusion::FusionParams p = test_support::simulationFusionParams();
   p.variant = fusion::Variant::Proposed;
-  p.voxel_size_m = 0.00375;
-  p.truncation_m = 0.01125;
-  p.tau0_sq = 0.81;
-  p.v0 = 0.0375;
-  p.sensor = "d435";
-  p.allocation = "dense";
-  p.min_depth_m = 0.05;
-  p.max_depth_m = 1.5;
-  p.reference_depth_m = 0.4;
   p.bounds = Eigen::AlignedBox3d(Eigen::Vector3d(target.x() - 0.15, target.y() - 0.15, -0.03),
                                  Eigen::Vector3d(target.x() + 0.15, target.y() + 0.15, 0.27));
   return p;

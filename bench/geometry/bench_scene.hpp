@@ -7,6 +7,7 @@
 #include <random>
 #include <vector>
 
+#include "probgrasp/core/look_at.hpp"
 #include "probgrasp/geometry/procedural.hpp"
 #include "probgrasp/geometry/renderer.hpp"
 
@@ -63,14 +64,7 @@ inline Transform lookAtBin(double distance_m = 0.85, double tilt_rad = 0.52, dou
   const Eigen::Vector3d eye =
       target + distance_m * Eigen::Vector3d(std::sin(azimuth_rad) * std::sin(tilt_rad),
                                             -std::cos(azimuth_rad) * std::sin(tilt_rad), std::cos(tilt_rad));
-  const Eigen::Vector3d zc = (target - eye).normalized();
-  const Eigen::Vector3d xc = zc.cross(Eigen::Vector3d::UnitZ()).normalized();
-  Transform T = Transform::Identity();
-  T.linear().col(0) = xc;
-  T.linear().col(1) = zc.cross(xc);
-  T.linear().col(2) = zc;
-  T.translation() = eye;
-  return T;
+  return lookAt(eye, target);
 }
 
 }  // namespace probgrasp::geometry::bench

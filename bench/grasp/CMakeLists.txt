@@ -5,5 +5,5 @@ file(GLOB GRASP_BENCHES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench_*.cp
 if(GRASP_BENCHES)
   probgrasp_add_bench(NAME bench_grasp SOURCES ${GRASP_BENCHES}
     DEPS probgrasp::grasp probgrasp::fusion probgrasp::stats probgrasp::robot probgrasp::geometry
-         probgrasp::sensor probgrasp::core)
+         probgrasp::sensor probgrasp::io probgrasp::core probgrasp_test_utils)
 endif()

@@ -7,7 +7,7 @@
 
 #include <benchmark/benchmark.h>
 
-#include "../../tests/grasp/grasp_test_volumes.hpp"
+#include "grasp_test_volumes.hpp"
 #include "probgrasp/core/parallel.hpp"
 #include "probgrasp/core/random.hpp"
 #include "probgrasp/grasp/contacts.hpp"

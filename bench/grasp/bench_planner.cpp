@@ -31,8 +31,8 @@
 #include <benchmark/benchmark.h>
 #include <tbb/global_control.h>
 
-#include "../../tests/grasp/planner_test_scenes.hpp"
 #include "bench_sensor_rate_scene.hpp"
+#include "planner_test_scenes.hpp"
 #include "probgrasp/core/error.hpp"
 #include "probgrasp/core/stage_timer.hpp"
 #include "probgrasp/geometry/mesh_io.hpp"

@@ -9,7 +9,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "../../tests/grasp/planner_test_scenes.hpp"
+#include "planner_test_scenes.hpp"
 #include "probgrasp/core/rendered_view.hpp"
 #include "probgrasp/sensor/depth_noise.hpp"
 

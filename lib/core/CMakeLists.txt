@@ -12,4 +12,5 @@ probgrasp_add_module(NAME core
     src/stage_timer.cpp
     src/parallel.cpp
     src/cpu_dispatch.cpp
+    src/look_at.cpp
   PUBLIC_DEPS Eigen3::Eigen nlohmann_json::nlohmann_json spdlog::spdlog fmt::fmt TBB::tbb)

@@ -5,13 +5,13 @@ file(GLOB IO_BAG_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/bag_*
 if(IO_BAG_SOURCES)
   list(REMOVE_ITEM IO_SOURCES ${IO_BAG_SOURCES})
 endif()
-set(IO_PRIVATE_DEPS ${OpenCV_LIBS} yaml-cpp::yaml-cpp probgrasp::geometry PkgConfig::LIBZIP)
+set(IO_PRIVATE_DEPS ${OpenCV_LIBS} probgrasp::geometry PkgConfig::LIBZIP)
 if(PROBGRASP_WITH_ROSBAG AND IO_BAG_SOURCES)
   list(APPEND IO_SOURCES ${IO_BAG_SOURCES})
 endif()
 probgrasp_add_module(NAME io
   SOURCES ${IO_SOURCES}
-  PUBLIC_DEPS probgrasp::core
+  PUBLIC_DEPS probgrasp::core yaml-cpp::yaml-cpp nlohmann_json::nlohmann_json
   PRIVATE_DEPS ${IO_PRIVATE_DEPS})
 if(PROBGRASP_WITH_ROSBAG AND IO_BAG_SOURCES)
   target_include_directories(probgrasp_io SYSTEM PRIVATE ${rosbag_storage_INCLUDE_DIRS} ${sensor_msgs_INCLUDE_DIRS} ${roslz4_INCLUDE_DIRS})

@@ -4,7 +4,7 @@ file(GLOB SIM_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 probgrasp_add_module(NAME sim
   SOURCES ${SIM_SOURCES}
   PUBLIC_DEPS probgrasp::core probgrasp::explore probgrasp::grasp probgrasp::fusion probgrasp::sensor probgrasp::synth
-  PRIVATE_DEPS probgrasp::geometry probgrasp::robot yaml-cpp::yaml-cpp)
+  PRIVATE_DEPS probgrasp::geometry probgrasp::robot probgrasp::io yaml-cpp::yaml-cpp)
 if(NOT BULLET_FOUND)
   message(FATAL_ERROR "lib/sim needs Bullet (libbullet-dev)")
 endif()

@@ -14,7 +14,7 @@
 #include <sensor_msgs/Image.h>
 #include <nlohmann/json.hpp>
 
-#include "../common/cli_run.hpp"
+#include "cli_run.hpp"
 #include "probgrasp/robot/kinematics.hpp"
 #include "probgrasp/robot/robot_model.hpp"
 

@@ -4,9 +4,9 @@
 
 #include <gtest/gtest.h>
 
-#include "../common/repo_data.hpp"
 #include "probgrasp/calib/calib_data.hpp"
 #include "probgrasp/core/error.hpp"
+#include "repo_data.hpp"
 
 namespace probgrasp::calib {
 namespace {

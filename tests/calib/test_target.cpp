@@ -5,9 +5,9 @@
 
 #include <gtest/gtest.h>
 
-#include "../common/repo_data.hpp"
 #include "probgrasp/calib/target.hpp"
 #include "probgrasp/core/error.hpp"
+#include "repo_data.hpp"
 #include "synthetic_views.hpp"
 
 namespace probgrasp::calib {

@@ -7,8 +7,8 @@
 #include <fstream>
 #include <random>
 
-#include "../common/look_at.hpp"
 #include "probgrasp/core/error.hpp"
+#include "probgrasp/core/look_at.hpp"
 #include "probgrasp/eval/pipeline.hpp"
 #include "probgrasp/eval/table.hpp"
 #include "probgrasp/geometry/procedural.hpp"
@@ -20,7 +20,6 @@ using namespace probgrasp::eval;
 namespace fs = std::filesystem;
 
 namespace {
-using test_support::lookAt;
 
 // Writes ROOT/Fixture/Scene_N; noise_m = 0 makes the noisy recording equal to the GT one.
 fs::path writeFixture(const std::string& name, double noise_m, bool with_gt, bool blank_noisy = false) {

@@ -3,7 +3,7 @@
 file(GLOB EXPLORE_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 if(EXPLORE_TESTS)
   probgrasp_add_test(NAME test_explore SOURCES ${EXPLORE_TESTS}
-    DEPS probgrasp::explore probgrasp::fusion probgrasp::robot probgrasp::core yaml-cpp::yaml-cpp)
+    DEPS probgrasp::explore probgrasp::fusion probgrasp::robot probgrasp::io probgrasp::core yaml-cpp::yaml-cpp)
   target_include_directories(test_explore PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 endif()
 file(GLOB EXPLORE_CLI_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli_*.cpp)

@@ -14,7 +14,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "../common/cli_run.hpp"
+#include "cli_run.hpp"
 
 namespace fs = std::filesystem;
 

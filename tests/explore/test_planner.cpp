@@ -6,13 +6,13 @@
 #include <fstream>
 
 #include <gtest/gtest.h>
-#include <yaml-cpp/yaml.h>
 #include <nlohmann/json.hpp>
 
 #include "explore_test_volumes.hpp"
 #include "probgrasp/core/error.hpp"
 #include "probgrasp/core/parallel.hpp"
 #include "probgrasp/explore/next_best_view.hpp"
+#include "probgrasp/io/yaml_json.hpp"
 #include "probgrasp/robot/kinematics.hpp"
 
 using namespace probgrasp;
@@ -201,24 +201,6 @@ TEST(Planner, BadInputIsAClearError) {
   throwsNaming([&] { ViewPlanner(grid, objectBox(cx), k, p); }, "resolution_factor");
 }
 
-namespace {
-nlohmann::json yamlToJson(const YAML::Node& n) {
-  if (n.IsMap()) {
-    nlohmann::json j = nlohmann::json::object();
-    for (const auto& kv : n) j[kv.first.as<std::string>()] = yamlToJson(kv.second);
-    return j;
-  }
-  if (n.IsSequence()) {
-    nlohmann::json j = nlohmann::json::array();
-    for (const auto& v : n) j.push_back(yamlToJson(v));
-    return j;
-  }
-  const std::string s = n.as<std::string>();
-  if (s == "true" || s == "false") return s == "true";
-  return n.as<double>();
-}
-}  // namespace
-
 TEST(Planner, ShippedConfigEqualsTheCompiledDefaults) {
   const std::string path = std::string(PROBGRASP_SOURCE_DIR) + "/configs/explore/nbv.yaml";
   PlannerParams p;
@@ -230,7 +212,7 @@ TEST(Planner, ShippedConfigEqualsTheCompiledDefaults) {
   k.height = 10;
   k.fx = k.fy = 10;
   k.cx = k.cy = 5;
-  applyExploreConfig(p, k, yamlToJson(YAML::LoadFile(path)), path);
+  applyExploreConfig(p, k, io::yamlFileToJson(path), path);
   EXPECT_EQ(p.toJson(), PlannerParams{}.toJson());
   EXPECT_EQ(k, defaultSensorIntrinsics());
   EXPECT_THROW(applyExploreConfig(p, k, nlohmann::json{{"gamma_deg", 1}}, "x.yaml"), DataError);

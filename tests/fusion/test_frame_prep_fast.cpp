@@ -7,8 +7,8 @@
 
 #include <gtest/gtest.h>
 
-#include "../../lib/fusion/src/frame_prep.hpp"
 #include "analytic_scenes.hpp"
+#include "frame_prep.hpp"
 #include "probgrasp/core/cpu_dispatch.hpp"
 #include "probgrasp/core/random.hpp"
 #include "probgrasp/sensor/noise_model.hpp"

@@ -7,7 +7,7 @@
 
 #include <gtest/gtest.h>
 
-#include "../../lib/fusion/src/frame_prep.hpp"
+#include "frame_prep.hpp"
 #include "probgrasp/core/camera_model.hpp"
 #include "probgrasp/core/random.hpp"
 

@@ -6,9 +6,9 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "../common/repo_data.hpp"
 #include "probgrasp/core/random.hpp"
 #include "probgrasp/fusion/probabilistic_update.hpp"
+#include "repo_data.hpp"
 
 using namespace probgrasp;
 using namespace probgrasp::fusion;

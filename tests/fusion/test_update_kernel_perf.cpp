@@ -22,14 +22,14 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "../../lib/fusion/src/band_blocks_kernel.hpp"
-#include "../../lib/fusion/src/frame_prep.hpp"
-#include "../../lib/fusion/src/update_kernel.hpp"
-#include "../common/repo_data.hpp"
 #include "analytic_scenes.hpp"
+#include "band_blocks_kernel.hpp"
+#include "frame_prep.hpp"
 #include "probgrasp/core/cpu_dispatch.hpp"
 #include "probgrasp/fusion/fusion.hpp"
 #include "probgrasp/sensor/noise_model.hpp"
+#include "repo_data.hpp"
+#include "update_kernel.hpp"
 
 using namespace probgrasp;
 using namespace probgrasp::fusion;

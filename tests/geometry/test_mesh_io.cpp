@@ -12,11 +12,11 @@
 #include <sstream>
 #include <string>
 
-#include "../common/repo_data.hpp"
 #include "mesh_checks.hpp"
 #include "probgrasp/core/error.hpp"
 #include "probgrasp/geometry/mesh_io.hpp"
 #include "probgrasp/geometry/procedural.hpp"
+#include "repo_data.hpp"
 
 namespace probgrasp::geometry {
 namespace {

@@ -7,9 +7,10 @@
 #include <optional>
 #include <vector>
 
-#include "../common/look_at.hpp"
 #include "probgrasp/core/camera_model.hpp"
+#include "probgrasp/core/cpu_dispatch.hpp"
 #include "probgrasp/core/error.hpp"
+#include "probgrasp/core/look_at.hpp"
 #include "probgrasp/core/parallel.hpp"
 #include "probgrasp/geometry/procedural.hpp"
 #include "probgrasp/geometry/renderer.hpp"
@@ -29,8 +30,6 @@ Intrinsics smallCamera(int w = 64, int h = 48, double f = 55) {
   k.cy = (h - 1) / 2.0 - 0.2;
   return k;
 }
-
-using test_support::lookAt;
 
 Transform pose(const Eigen::Vector3d& axis, double angle, const Eigen::Vector3d& t) {
   Transform T = Transform::Identity();
@@ -289,6 +288,42 @@ TEST(Renderer, DeterministicAcrossThreadCountsAndRayModes) {
     }
     EXPECT_LE(differing_ids, 2);
   }
+}
+
+TEST(Renderer, EveryDispatchLevelRendersTheSameBytesAsScalar) {
+  // The shading lanes are picked per batch by core/cpu_dispatch (PROBGRASP_SIMD caps it);
+  // a whole render on each level the CPU runs must equal the scalar one in every channel.
+  const TriangleMesh bin = makeBin({0.5, 0.4, 0.2}, 0.01);
+  const TriangleMesh sphere = makeSphere(0.04, 3);
+  const TriangleMesh gear = makeGear(0.03, 0.037, 0.01, 14, 0.008);
+  Renderer r;
+  r.add({&bin, Transform::Identity(), -1, 0});
+  for (int i = 0; i < 8; ++i)
+    r.add({i % 2 ? &gear : &sphere,
+           pose({1, std::cos(i), 0.2 * i}, 0.7 * i, {0.04 * (i % 4) - 0.06, 0.05 * (i / 4), 0.05}), i + 1, i % 3});
+  r.build();
+  const Intrinsics k = smallCamera(101, 73, 95);
+  const Transform T_W_C = lookAt({0.25, -0.35, 0.6}, {0, 0, 0.03});
+  std::vector<SimdLevel> levels{SimdLevel::Scalar, SimdLevel::Sse2, SimdLevel::Avx2};
+  for (auto mode : kModes) {
+    r.setRayMode(mode);
+    setSimdLevelCap(SimdLevel::Scalar);
+    const RenderedView scalar = r.render(k, T_W_C, 0.7);  // max depth cuts the bin floor
+    int hits = 0;
+    for (float d : scalar.depth.pixels()) hits += d > 0;
+    EXPECT_GT(hits, 1000);
+    for (SimdLevel level : levels) {
+      setSimdLevelCap(level);
+      if (simdLevel() != level) continue;  // the CPU lacks it
+      const RenderedView v = r.render(k, T_W_C, 0.7);
+      EXPECT_TRUE(v.depth == scalar.depth) << simdLevelName(level);
+      EXPECT_TRUE(v.normal_C == scalar.normal_C) << simdLevelName(level);
+      EXPECT_TRUE(v.object_id == scalar.object_id) << simdLevelName(level);
+      EXPECT_TRUE(v.incidence_rad == scalar.incidence_rad) << simdLevelName(level);
+      EXPECT_TRUE(v.material == scalar.material) << simdLevelName(level);
+    }
+  }
+  setSimdLevelCap(cpuSimdLevel());
 }
 
 TEST(Renderer, RejectsMisuse) {

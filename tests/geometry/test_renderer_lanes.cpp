@@ -1,6 +1,6 @@
 // The renderer's private fast paths against the plain Eigen code they replaced: the
-// tabulated ray directions must equal Eigen's R * d_C bit for bit, and the SIMD shading
-// (SSE2, and AVX2 where the CPU has it) must reproduce the per-pixel Eigen computation
+// tabulated ray directions must equal Eigen's R * d_C bit for bit, and the shading lanes
+// (scalar, SSE2, and AVX2 where the CPU has it) must each reproduce the per-pixel Eigen computation
 // bit for bit -- synth:bin output bytes depend on it. The acos polynomial is also checked
 // against std::acos. (The shading outputs are floats, whose rounding hides most last-bit
 // differences of the double arithmetic; bench/geometry/render_digest compares whole renders.)
@@ -11,9 +11,11 @@
 #include <cstdint>
 #include <cstring>
 #include <random>
+#include <string>
+#include <vector>
 
-#include "../../lib/geometry/src/renderer_lanes.hpp"
-#include "../../lib/geometry/src/renderer_rays.hpp"
+#include "renderer_lanes.hpp"
+#include "renderer_rays.hpp"
 
 namespace probgrasp::geometry::detail {
 namespace {
@@ -93,12 +95,14 @@ Reference shadeWithEigen(const Eigen::Matrix3d& R, const Eigen::Vector3d& o, dou
   return r;
 }
 
-bool cpuHasAvx2() {
-#if PROBGRASP_RENDERER_AVX2
-  return __builtin_cpu_supports("avx2");
-#else
-  return false;
+/// Every instruction set this CPU and build can run, scalar first.
+std::vector<SimdLevel> levels() {
+  std::vector<SimdLevel> l{SimdLevel::Scalar};
+  if (cpuSimdLevel() >= SimdLevel::Sse2) l.push_back(SimdLevel::Sse2);
+#if PROBGRASP_SIMD_AVX2_TU
+  if (cpuSimdLevel() >= SimdLevel::Avx2) l.push_back(SimdLevel::Avx2);
 #endif
+  return l;
 }
 
 TEST(RendererLanes, SimdShadingIsTheEigenComputationBitForBit) {
@@ -137,20 +141,20 @@ TEST(RendererLanes, SimdShadingIsTheEigenComputationBitForBit) {
       in.x_sq[i] = d_C[i].x() * d_C[i].x();
       in.y_sq[i] = d_C[i].y() * d_C[i].y();
     }
-    LaneOutputs sse2, avx2;
-    shadeLanesSse2(lf, in, kLanes, sse2);
-#if PROBGRASP_RENDERER_AVX2
-    if (cpuHasAvx2()) shadeLanesAvx2(lf, in, kLanes, avx2);
-#endif
+    const std::vector<SimdLevel> paths = levels();
+    std::vector<LaneOutputs> outs(paths.size());
+    for (size_t p = 0; p < paths.size(); ++p) shadeLanesFor(paths[p])(lf, in, kLanes, outs[p]);
     for (int i = 0; i < kLanes; ++i) {
       const Reference r = shadeWithEigen(R, o, lf.max_depth, n[i], in.pd[i], static_cast<float>(in.t[i]), d_C[i]);
-      for (const LaneOutputs* out : {&sse2, cpuHasAvx2() ? &avx2 : &sse2}) {
-        ASSERT_EQ(bitsOf(out->keep[i]) != 0, r.keep) << trial << " " << i;
-        ASSERT_EQ(bitsOf(out->depth[i]), bitsOf(r.depth)) << trial << " " << i;
-        ASSERT_EQ(bitsOf(out->n0[i]), bitsOf(r.normal.x())) << trial << " " << i;
-        ASSERT_EQ(bitsOf(out->n1[i]), bitsOf(r.normal.y())) << trial << " " << i;
-        ASSERT_EQ(bitsOf(out->n2[i]), bitsOf(r.normal.z())) << trial << " " << i;
-        ASSERT_EQ(bitsOf(out->incidence[i]), bitsOf(r.incidence)) << trial << " " << i;
+      for (size_t p = 0; p < paths.size(); ++p) {
+        const LaneOutputs* out = &outs[p];
+        const std::string at = simdLevelName(paths[p]) + " " + std::to_string(trial) + " " + std::to_string(i);
+        ASSERT_EQ(bitsOf(out->keep[i]) != 0, r.keep) << at;
+        ASSERT_EQ(bitsOf(out->depth[i]), bitsOf(r.depth)) << at;
+        ASSERT_EQ(bitsOf(out->n0[i]), bitsOf(r.normal.x())) << at;
+        ASSERT_EQ(bitsOf(out->n1[i]), bitsOf(r.normal.y())) << at;
+        ASSERT_EQ(bitsOf(out->n2[i]), bitsOf(r.normal.z())) << at;
+        ASSERT_EQ(bitsOf(out->incidence[i]), bitsOf(r.incidence)) << at;
       }
       if (r.keep) {
         ++kept;

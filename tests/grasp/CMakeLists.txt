@@ -4,7 +4,7 @@ file(GLOB GRASP_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 if(GRASP_TESTS)
   probgrasp_add_test(NAME test_grasp SOURCES ${GRASP_TESTS}
     DEPS probgrasp::grasp probgrasp::fusion probgrasp::stats probgrasp::robot probgrasp::geometry
-         probgrasp::sensor probgrasp::core)
+         probgrasp::sensor probgrasp::io probgrasp::core)
   target_include_directories(test_grasp PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 endif()
 file(GLOB GRASP_CLI_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli_*.cpp)

@@ -1,6 +1,6 @@
 probgrasp_add_test(NAME test_io
   SOURCES test_dataset_spec.cpp test_depth_png.cpp test_robi.cpp test_robi_bad_input.cpp test_directory.cpp
-          test_3dmatch_tum.cpp
+          test_3dmatch_tum.cpp test_yaml_json.cpp
   DEPS probgrasp::io probgrasp::geometry ${OpenCV_LIBS})
 
 # The CLI contract on the fixture: runs the built binary (kept in its own executable so

@@ -9,9 +9,9 @@
 #include <fcl/fcl.h>
 #include <assimp/Importer.hpp>
 
-#include "../common/repo_data.hpp"
 #include "probgrasp/core/random.hpp"
 #include "probgrasp/robot/self_collision.hpp"
+#include "repo_data.hpp"
 #include "robot_test_util.hpp"
 
 using namespace probgrasp::robot;

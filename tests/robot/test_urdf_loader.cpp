@@ -9,10 +9,10 @@
 #include <fmt/format.h>
 #include <yaml-cpp/yaml.h>
 
-#include "../common/repo_data.hpp"
 #include "probgrasp/core/error.hpp"
 #include "probgrasp/core/random.hpp"
 #include "probgrasp/robot/kinematics.hpp"
+#include "repo_data.hpp"
 #include "robot_test_util.hpp"
 
 using namespace probgrasp::robot;

@@ -7,9 +7,9 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "../common/repo_data.hpp"
 #include "probgrasp/core/error.hpp"
 #include "probgrasp/sensor/noise_model.hpp"
+#include "repo_data.hpp"
 
 using namespace probgrasp;
 using namespace probgrasp::sensor;

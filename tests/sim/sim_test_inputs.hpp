@@ -1,13 +1,15 @@
 #pragma once
-// Loop inputs for the tests: Table 9 fusion (the values of configs/fusion/simulation.yaml),
+// Loop inputs for the tests: Table 9 fusion (configs/fusion/simulation.yaml),
 // the D435 model, 320x240, the default force-closure table.
 #include <memory>
 
+#include "probgrasp/core/look_at.hpp"
 #include "probgrasp/grasp/planner.hpp"
 #include "probgrasp/sensor/noise_model.hpp"
 #include "probgrasp/sim/loop.hpp"
 #include "probgrasp/synth/tabletop_scene.hpp"
 #include "sim_test_scenes.hpp"
+#include "simulation_fusion.hpp"
 
 namespace probgrasp::sim::test {
 
@@ -17,15 +19,7 @@ struct LoopFixture {
   std::unique_ptr<sensor::NoiseModel> noise = sensor::makeNoiseModel("d435");
   TrialInputs in;
   LoopFixture() {
-    fusion::FusionParams& f = in.fusion;
-    f.voxel_size_m = 0.00375;
-    f.truncation_m = 0.01125;
-    f.tau0_sq = 0.81;
-    f.v0 = 0.0375;
-    f.reference_depth_m = 0.4;
-    f.max_depth_m = 1.5;
-    f.sensor = "d435";
-    f.allocation = "dense";
+    in.fusion = test_support::simulationFusionParams();
     in.noise_model = noise.get();
     in.noise = synth::TabletopParams::defaultNoise();
     in.grasp.gripper = &gripper;

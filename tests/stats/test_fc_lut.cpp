@@ -9,11 +9,11 @@
 #include <Eigen/Geometry>
 #include <nlohmann/json.hpp>
 
-#include "../common/repo_data.hpp"
 #include "probgrasp/core/error.hpp"
 #include "probgrasp/core/random.hpp"
 #include "probgrasp/stats/fc_lut.hpp"
 #include "projected_normal_quadrature.hpp"
+#include "repo_data.hpp"
 
 using namespace probgrasp;
 using namespace probgrasp::stats;

@@ -10,12 +10,12 @@
 
 #include <nlohmann/json.hpp>
 
-#include "../common/repo_data.hpp"
 #include "probgrasp/core/error.hpp"
 #include "probgrasp/io/dataset_spec.hpp"
 #include "probgrasp/synth/synth.hpp"
 #include "probgrasp/synth/tabletop_scene.hpp"
 #include "probgrasp/synth/ycb_model.hpp"
+#include "repo_data.hpp"
 #include "synth_test_cache.hpp"
 
 namespace fs = std::filesystem;

@@ -60,30 +60,6 @@ void emitResult(nlohmann::json result, const std::string& out, const GlobalOptio
   }
 }
 
-nlohmann::json yamlToJson(const YAML::Node& n) {
-  if (n.IsMap()) {
-    nlohmann::json j = nlohmann::json::object();
-    for (const auto& kv : n) j[kv.first.as<std::string>()] = yamlToJson(kv.second);
-    return j;
-  }
-  if (n.IsSequence()) {
-    nlohmann::json j = nlohmann::json::array();
-    for (const auto& e : n) j.push_back(yamlToJson(e));
-    return j;
-  }
-  if (n.IsScalar()) {
-    const std::string s = n.Scalar();
-    try {
-      size_t used = 0;
-      const double d = std::stod(s, &used);
-      if (used == s.size()) return d;
-    } catch (const std::exception&) {
-    }
-    return s;
-  }
-  return nullptr;
-}
-
 std::vector<double> parseNumberList(const std::string& text, const std::string& option, size_t expected) {
   std::vector<double> values;
   std::stringstream ss(text);

@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "probgrasp/core/stage_timer.hpp"
+#include "probgrasp/io/yaml_json.hpp"
 
 namespace probgrasp::cli {
 
@@ -41,9 +42,8 @@ void emitResult(nlohmann::json result, const std::string& out, const GlobalOptio
 /// `--config` value at a dotted path ("fusion.voxel_size_m"), if present.
 std::optional<YAML::Node> configValue(const GlobalOptions& g, const std::string& dotted_path);
 
-/// YAML -> JSON (maps, sequences; scalars that parse fully as numbers become numbers),
-/// so YAML config sections can feed the libraries' JSON parameter readers.
-nlohmann::json yamlToJson(const YAML::Node& node);
+/// YAML -> JSON for the libraries' JSON parameter readers (lib/io: the scalar rules).
+using io::yamlToJson;
 
 /// Splits "a,b,c" into numbers; throws UsageError naming `option` on a bad list.
 std::vector<double> parseNumberList(const std::string& text, const std::string& option, size_t expected = 0);

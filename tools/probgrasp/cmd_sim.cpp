@@ -82,6 +82,7 @@ void runSim(const SimOptions& o, GlobalOptions& g) {
   in.grasp.params = gs.params;
   in.grasp.reach = gs.reachability();
   in.physics = cfg.physics;
+  in.nbv = sim::loadNbvConfig((fs::path(configDir()) / "explore" / "nbv.yaml").string());
 
   const int begin = static_cast<int>(static_cast<long long>(o.trials) * shard / shards);
   const int end = static_cast<int>(static_cast<long long>(o.trials) * (shard + 1) / shards);

@@ -2,15 +2,10 @@
 // Private to the renderer: the inputs and outputs of the shading arithmetic for up to 16
 // hit pixels, structure of arrays. Plain structs and nothing else, because this header is
 // also compiled for AVX2 (renderer_shade_avx2.cpp) and must not bring inline functions
-// that the linker could share with the SSE2 code.
+// that the linker could share with the baseline code.
 #include <cstdint>
 
-/// The AVX2 lanes are built with GCC's `#pragma GCC target` (x86-64 only).
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
-#define PROBGRASP_RENDERER_AVX2 1
-#else
-#define PROBGRASP_RENDERER_AVX2 0
-#endif
+#include "probgrasp/core/cpu_dispatch.hpp"
 
 namespace probgrasp::geometry::detail {
 
@@ -38,10 +33,16 @@ struct LaneOutputs {
   alignas(32) double keep[kLanes];  ///< all-ones bit pattern where kept
 };
 
-/// The arithmetic for lanes [0, count) (count rounded up to 4; the padding must be set).
+/// The arithmetic for lanes [0, count) (count rounded up to 4; the padding must be set),
+/// one instantiation per instruction set (renderer_shade_kernel.hpp).
+using ShadeLanes = void (*)(const LaneFrame& f, const LaneInputs& in, int count, LaneOutputs& out);
+void shadeLanesScalar(const LaneFrame& f, const LaneInputs& in, int count, LaneOutputs& out);
 void shadeLanesSse2(const LaneFrame& f, const LaneInputs& in, int count, LaneOutputs& out);
-#if PROBGRASP_RENDERER_AVX2
+#if PROBGRASP_SIMD_AVX2_TU
 void shadeLanesAvx2(const LaneFrame& f, const LaneInputs& in, int count, LaneOutputs& out);
 #endif
+/// The instantiation for `level` (core/cpu_dispatch: simdLevel()); SSE2 where the build
+/// has no AVX2 unit, scalar where it has no SSE2.
+ShadeLanes shadeLanesFor(SimdLevel level);
 
 }  // namespace probgrasp::geometry::detail

@@ -1,90 +1,18 @@
 // Shading of a batch of hits: misses are written at once; the hits are compacted into
 // lanes, their planes gathered, and the double-precision arithmetic (depth, normal,
 // incidence) runs on all hit lanes at once without branches -- AVX2 when the CPU has it,
-// else SSE2 -- so the divisions and square roots of different pixels overlap and
-// data-dependent branches cannot mispredict. The arithmetic: renderer_shade_kernel.hpp.
+// else SSE2, as core/cpu_dispatch's simdLevel() says -- so the divisions and square roots
+// of different pixels overlap and data-dependent branches cannot mispredict. The
+// arithmetic: renderer_shade_kernel.hpp.
 #include "renderer_shade.hpp"
 
 #include <cmath>
 #include <cstring>
 
-#include "renderer_lanes.hpp"
-
-#if defined(__SSE2__)
-#include <emmintrin.h>
-#endif
+#include "renderer_shade_kernel.hpp"
 
 namespace probgrasp::geometry::detail {
 namespace {
-
-#if defined(__SSE2__)
-struct Sse2 {
-  using D = __m128d;
-  static constexpr int W = 2;
-  static D load(const double* p) { return _mm_load_pd(p); }
-  static D set1(double x) { return _mm_set1_pd(x); }
-  static D add(D a, D b) { return _mm_add_pd(a, b); }
-  static D sub(D a, D b) { return _mm_sub_pd(a, b); }
-  static D mul(D a, D b) { return _mm_mul_pd(a, b); }
-  static D div(D a, D b) { return _mm_div_pd(a, b); }
-  static D sqrt(D a) { return _mm_sqrt_pd(a); }
-  static D and_(D a, D b) { return _mm_and_pd(a, b); }
-  static D andnot(D a, D b) { return _mm_andnot_pd(a, b); }
-  static D or_(D a, D b) { return _mm_or_pd(a, b); }
-  static D xor_(D a, D b) { return _mm_xor_pd(a, b); }
-  static D cmpgt(D a, D b) { return _mm_cmpgt_pd(a, b); }
-  static D cmpngt(D a, D b) { return _mm_cmpngt_pd(a, b); }
-  static D cmplt(D a, D b) { return _mm_cmplt_pd(a, b); }
-  static void store(double* p, D a) { _mm_store_pd(p, a); }
-  static void storeFloats(float* p, D a) { _mm_storel_pi(reinterpret_cast<__m64*>(p), _mm_cvtpd_ps(a)); }
-};
-using Baseline = Sse2;
-#else
-/// One lane of plain double; masks are doubles with all bits set, as in SSE.
-struct Scalar {
-  using D = double;
-  static constexpr int W = 1;
-  static std::uint64_t bits(D a) {
-    std::uint64_t b;
-    std::memcpy(&b, &a, sizeof b);
-    return b;
-  }
-  static D fromBits(std::uint64_t b) {
-    D a;
-    std::memcpy(&a, &b, sizeof a);
-    return a;
-  }
-  static D mask(bool m) { return fromBits(m ? ~std::uint64_t{0} : 0); }
-  static D load(const double* p) { return *p; }
-  static D set1(double x) { return x; }
-  static D add(D a, D b) { return a + b; }
-  static D sub(D a, D b) { return a - b; }
-  static D mul(D a, D b) { return a * b; }
-  static D div(D a, D b) { return a / b; }
-  static D sqrt(D a) { return std::sqrt(a); }
-  static D and_(D a, D b) { return fromBits(bits(a) & bits(b)); }
-  static D andnot(D a, D b) { return fromBits(~bits(a) & bits(b)); }
-  static D or_(D a, D b) { return fromBits(bits(a) | bits(b)); }
-  static D xor_(D a, D b) { return fromBits(bits(a) ^ bits(b)); }
-  static D cmpgt(D a, D b) { return mask(a > b); }
-  static D cmpngt(D a, D b) { return mask(!(a > b)); }
-  static D cmplt(D a, D b) { return mask(a < b); }
-  static void store(double* p, D a) { *p = a; }
-  static void storeFloats(float* p, D a) { *p = static_cast<float>(a); }
-};
-using Baseline = Scalar;
-#endif
-
-#include "renderer_shade_kernel.hpp"
-
-using ShadeLanes = void (*)(const LaneFrame&, const LaneInputs&, int, LaneOutputs&);
-
-ShadeLanes pickShadeLanes() {
-#if PROBGRASP_RENDERER_AVX2
-  if (__builtin_cpu_supports("avx2")) return shadeLanesAvx2;
-#endif
-  return shadeLanesSse2;
-}
 
 LaneFrame laneFrame(const FrameRays& f) {
   LaneFrame lf;
@@ -96,12 +24,27 @@ LaneFrame laneFrame(const FrameRays& f) {
 
 }  // namespace
 
+void shadeLanesScalar(const LaneFrame& f, const LaneInputs& in, int count, LaneOutputs& out) {
+  shadeLanesKernel<simd::Scalar>(f, in, count, out);
+}
+
 void shadeLanesSse2(const LaneFrame& f, const LaneInputs& in, int count, LaneOutputs& out) {
-  shadeLanesKernel<Baseline>(f, in, count, out);
+#if defined(__SSE2__)
+  shadeLanesKernel<simd::Sse2>(f, in, count, out);
+#else
+  shadeLanesKernel<simd::Scalar>(f, in, count, out);
+#endif
+}
+
+ShadeLanes shadeLanesFor(SimdLevel level) {
+#if PROBGRASP_SIMD_AVX2_TU
+  if (level == SimdLevel::Avx2) return shadeLanesAvx2;
+#endif
+  return level == SimdLevel::Scalar ? shadeLanesScalar : shadeLanesSse2;
 }
 
 void shadeBatch(const SceneData& s, const FrameRays& f, const HitBatch& h, const OutputPixels& out) {
-  static const ShadeLanes shadeLanes = pickShadeLanes();
+  const ShadeLanes shadeLanes = shadeLanesFor(simdLevel());
   // Locals (and __restrict): an int32 store could otherwise alias out.width or h.u and
   // force reloads after every store.
   const size_t width = static_cast<size_t>(out.width);

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "probgrasp/core/error.hpp"
+#include "probgrasp/core/look_at.hpp"
 #include "probgrasp/geometry/renderer.hpp"
 
 namespace probgrasp::sim {

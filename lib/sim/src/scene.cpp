@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "probgrasp/core/error.hpp"
+#include "probgrasp/core/look_at.hpp"
 #include "probgrasp/core/random.hpp"
 #include "probgrasp/geometry/procedural.hpp"
 #include "probgrasp/geometry/renderer.hpp"
@@ -165,21 +166,6 @@ Eigen::Vector3d SimScene::tableSize() const {
 }
 
 TriangleMesh SimScene::tableMesh() const { return geometry::makeBox(tableSize()).transformed(tablePose()); }
-
-Transform lookAt(const Eigen::Vector3d& position, const Eigen::Vector3d& target) {
-  const Eigen::Vector3d z = (target - position).normalized();
-  Eigen::Vector3d x = z.cross(Eigen::Vector3d::UnitZ());
-  if (x.norm() < 1e-9) x = Eigen::Vector3d::UnitY();  // straight above: any horizontal x
-  x.normalize();
-  Eigen::Matrix3d R;
-  R.col(0) = x;
-  R.col(1) = z.cross(x);
-  R.col(2) = z;
-  Transform T = Transform::Identity();
-  T.linear() = R;
-  T.translation() = position;
-  return T;
-}
 
 nlohmann::json toJson(const SimScene& s) {
   nlohmann::json objects = nlohmann::json::array();

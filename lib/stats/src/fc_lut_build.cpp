@@ -5,6 +5,7 @@
 #include "probgrasp/core/parallel.hpp"
 #include "probgrasp/core/random.hpp"
 #include "probgrasp/stats/fc_lut.hpp"
+#include "stats_kernels.hpp"
 
 namespace probgrasp::stats {
 namespace {
@@ -31,27 +32,10 @@ Samples drawSamples(std::uint64_t trials, std::uint64_t seed) {
   return s;
 }
 
-#if defined(__GNUC__) && defined(__x86_64__) && !defined(__clang__)
-__attribute__((target_clones("avx2", "default")))
-#endif
-// counts[j] += #{s in [b, e): angle(g_s, z) <= theta_f} with g_s = r_j (sin a, 0, cos a) + n_s.
-// angle <= theta_f  <=>  g_z > 0 and g_x^2 + g_y^2 <= tan^2(theta_f) g_z^2 (theta_f < 90 deg).
-void countInside(const double* __restrict x, const double* __restrict y2, const double* __restrict z, size_t n,
-                 double sa, double ca, const double* ratios, int nr, double tan_sq, double* counts) {
-  for (int j = 0; j < nr; ++j) {
-    const double mx = ratios[j] * sa, mz = ratios[j] * ca;
-    double c = 0.0;
-    for (size_t s = 0; s < n; ++s) {
-      const double gx = mx + x[s], gz = mz + z[s];
-      c += ((gz > 0.0) & (gx * gx + y2[s] <= tan_sq * gz * gz)) ? 1.0 : 0.0;
-    }
-    counts[j] += c;
-  }
-}
-
 std::vector<double> rowCounts(const Samples& s, double angle, const std::vector<double>& ratios, double tan_sq) {
   std::vector<double> counts(ratios.size(), 0.0);
   const size_t n = s.x.size();
+  const detail::CountKernel countInside = detail::kernelsFor(simdLevel()).count_inside;
   for (size_t b = 0; b < n; b += kBlock) {
     const size_t len = std::min(kBlock, n - b);
     countInside(s.x.data() + b, s.y2.data() + b, s.z.data() + b, len, std::sin(angle), std::cos(angle), ratios.data(),

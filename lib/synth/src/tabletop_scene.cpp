@@ -24,21 +24,15 @@ std::vector<TabletopView> makeTabletopCameraViews(const TabletopParams& p, const
   const int n = p.views;
   Rng rng = makeRng(p.seed, kCameraStream);
   const double t0 = p.theta_min_deg * kPi / 180, t1 = p.theta_max_deg * kPi / 180;
-  const double golden = kPi * (3.0 - std::sqrt(5.0));  // 137.5 deg
-  const double phi0 = 2 * kPi * uniform01(rng);
   // Stratified theta: one value in each of n equal bands, bands in a random order.
-  const std::vector<int> band = detail::shuffledBands(n, rng);
   std::vector<TabletopView> views;
   views.reserve(static_cast<size_t>(n));
-  for (int i = 0; i < n; ++i) {
+  for (const detail::SphereView& s : detail::stratifiedViews(n, rng, t0, t1, p.distance_min_m, p.distance_max_m)) {
     TabletopView v;
-    v.theta_rad = t0 + (t1 - t0) * (band[i] + uniform01(rng)) / n;
-    v.phi_rad = std::fmod(phi0 + i * golden, 2 * kPi);
-    v.distance_m = uniform(rng, p.distance_min_m, p.distance_max_m);
-    const double st = std::sin(v.theta_rad), ct = std::cos(v.theta_rad);
-    const double sp = std::sin(v.phi_rad), cp = std::cos(v.phi_rad);
-    const Eigen::Vector3d position = c + v.distance_m * Eigen::Vector3d(st * cp, st * sp, ct);
-    v.T_W_C = detail::cameraLookingAt(position, c, v.phi_rad);
+    v.theta_rad = s.angle_rad;
+    v.phi_rad = s.azimuth_rad;
+    v.distance_m = s.distance_m;
+    v.T_W_C = detail::sphereCamera(c, std::sin(s.angle_rad), std::cos(s.angle_rad), s.azimuth_rad, s.distance_m);
     views.push_back(v);
   }
   return views;

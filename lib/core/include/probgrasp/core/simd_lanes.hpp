@@ -1,7 +1,7 @@
 #pragma once
-// Lane types for kernels written once and compiled for several instruction sets (the
-// pattern of lib/geometry's renderer_shade_kernel.hpp): a kernel is a template over a lane
-// type L and uses only L's operations:
+// Lane types for kernels written once and compiled for several instruction sets (fusion's
+// frame preparation and voxel updates, the renderer's shading, the stats kernels): a kernel
+// is a template over a lane type L and uses only L's operations:
 //   L::F      W floats (L::D: W doubles), masks are the same type with all bits set or clear
 //   L::W      lanes per value
 // Scalar (W = 1, plain float/double), Sse2 (W = 4 floats / 2 doubles, the x86-64 baseline)
@@ -112,6 +112,19 @@ struct Scalar {
   static D minD(D a, D b) { return a < b ? a : b; }
   static D maxD(D a, D b) { return a > b ? a : b; }
   /// floor(x) for |x| < 2^31 (truncate, then one down where that rounded up).
+  static D divD(D a, D b) { return a / b; }
+  static D andD(D a, D b) { return fromBits(bits(a) & bits(b)); }
+  static D andnotD(D a, D b) { return fromBits(~bits(a) & bits(b)); }  ///< ~a & b
+  static D orD(D a, D b) { return fromBits(bits(a) | bits(b)); }
+  static D xorD(D a, D b) { return fromBits(bits(a) ^ bits(b)); }
+  static D cmpgtD(D a, D b) { return maskD(a > b); }
+  static D cmpngtD(D a, D b) { return maskD(!(a > b)); }
+  static D cmpltD(D a, D b) { return maskD(a < b); }
+  static D cmpleD(D a, D b) { return maskD(a <= b); }
+  /// Lane sum in lane order (((d0 + d1) + d2) + ...).
+  static double sumD(D a) { return a; }
+  /// The WD doubles rounded to float (round to nearest, as static_cast<float>) at p.
+  static void storeDAsFloats(float* p, D a) { *p = static_cast<float>(a); }
   static D floorD(D x) {
     const double t = static_cast<double>(static_cast<int32_t>(x));
     return x < t ? t - 1.0 : t;
@@ -184,6 +197,17 @@ struct Sse2 {
   static D sqrtD(D a) { return _mm_sqrt_pd(a); }
   static D minD(D a, D b) { return _mm_min_pd(a, b); }
   static D maxD(D a, D b) { return _mm_max_pd(a, b); }
+  static D divD(D a, D b) { return _mm_div_pd(a, b); }
+  static D andD(D a, D b) { return _mm_and_pd(a, b); }
+  static D andnotD(D a, D b) { return _mm_andnot_pd(a, b); }
+  static D orD(D a, D b) { return _mm_or_pd(a, b); }
+  static D xorD(D a, D b) { return _mm_xor_pd(a, b); }
+  static D cmpgtD(D a, D b) { return _mm_cmpgt_pd(a, b); }
+  static D cmpngtD(D a, D b) { return _mm_cmpngt_pd(a, b); }
+  static D cmpltD(D a, D b) { return _mm_cmplt_pd(a, b); }
+  static D cmpleD(D a, D b) { return _mm_cmple_pd(a, b); }
+  static double sumD(D a) { return _mm_cvtsd_f64(a) + _mm_cvtsd_f64(_mm_unpackhi_pd(a, a)); }
+  static void storeDAsFloats(float* p, D a) { _mm_storel_pi(reinterpret_cast<__m64*>(p), _mm_cvtpd_ps(a)); }
   static D floorD(D x) {  // |x| < 2^31; SSE2 has no roundpd
     const D t = _mm_cvtepi32_pd(_mm_cvttpd_epi32(x));
     return _mm_sub_pd(t, _mm_and_pd(_mm_cmplt_pd(x, t), _mm_set1_pd(1.0)));
@@ -256,6 +280,21 @@ struct Avx2 {
   static D sqrtD(D a) { return _mm256_sqrt_pd(a); }
   static D minD(D a, D b) { return _mm256_min_pd(a, b); }
   static D maxD(D a, D b) { return _mm256_max_pd(a, b); }
+  static D divD(D a, D b) { return _mm256_div_pd(a, b); }
+  static D andD(D a, D b) { return _mm256_and_pd(a, b); }
+  static D andnotD(D a, D b) { return _mm256_andnot_pd(a, b); }
+  static D orD(D a, D b) { return _mm256_or_pd(a, b); }
+  static D xorD(D a, D b) { return _mm256_xor_pd(a, b); }
+  static D cmpgtD(D a, D b) { return _mm256_cmp_pd(a, b, _CMP_GT_OQ); }
+  static D cmpngtD(D a, D b) { return _mm256_cmp_pd(a, b, _CMP_NGT_UQ); }
+  static D cmpltD(D a, D b) { return _mm256_cmp_pd(a, b, _CMP_LT_OQ); }
+  static D cmpleD(D a, D b) { return _mm256_cmp_pd(a, b, _CMP_LE_OQ); }
+  static double sumD(D a) {
+    alignas(32) double d[4];
+    _mm256_store_pd(d, a);
+    return ((d[0] + d[1]) + d[2]) + d[3];
+  }
+  static void storeDAsFloats(float* p, D a) { _mm_storeu_ps(p, _mm256_cvtpd_ps(a)); }
   static D floorD(D x) { return _mm256_floor_pd(x); }
   static void storeInt32(int32_t* p, D a) { _mm_storeu_si128(reinterpret_cast<__m128i*>(p), _mm256_cvttpd_epi32(a)); }
 };
@@ -267,26 +306,65 @@ inline typename L::F select(typename L::F mask, typename L::F a, typename L::F b
   return L::or_(L::and_(mask, a), L::andnot(mask, b));
 }
 
-/// A float lane value with arithmetic operators, so that formula templates written for a
-/// scalar Real (fusion/probabilistic_update.hpp) run on lanes unchanged: `Real(1)`
-/// broadcasts, + - * / are one lane operation each, maxZero is max(x, 0) as std::max.
+/// mask ? a : b for double lanes.
 template <class L>
+inline typename L::D selectD(typename L::D mask, typename L::D a, typename L::D b) {
+  return L::orD(L::andD(mask, a), L::andnotD(mask, b));
+}
+
+/// The float (L::F) or double (L::D) operations of lane type L under one set of names, so
+/// that the lane value below and kernels generic in their precision are written once.
+template <class L, typename Real>
+struct Precision;
+template <class L>
+struct Precision<L, float> {
+  using V = typename L::F;
+  static constexpr int W = L::W;
+  static V load(const float* p) { return L::load(p); }
+  static void store(float* p, V a) { L::store(p, a); }
+  static V set1(float x) { return L::set1(x); }
+  static V add(V a, V b) { return L::add(a, b); }
+  static V sub(V a, V b) { return L::sub(a, b); }
+  static V mul(V a, V b) { return L::mul(a, b); }
+  static V div(V a, V b) { return L::div(a, b); }
+  static V max(V a, V b) { return L::max(a, b); }
+};
+template <class L>
+struct Precision<L, double> {
+  using V = typename L::D;
+  static constexpr int W = L::WD;
+  static V load(const double* p) { return L::loadD(p); }
+  static void store(double* p, V a) { L::storeD(p, a); }
+  static V set1(double x) { return L::set1D(x); }
+  static V add(V a, V b) { return L::addD(a, b); }
+  static V sub(V a, V b) { return L::subD(a, b); }
+  static V mul(V a, V b) { return L::mulD(a, b); }
+  static V div(V a, V b) { return L::divD(a, b); }
+  static V max(V a, V b) { return L::maxD(a, b); }
+};
+
+/// A lane value (W floats, or WD doubles with Real = double) with arithmetic operators, so
+/// that formula templates written for a scalar Real (fusion/probabilistic_update.hpp) run on
+/// lanes unchanged: `Real(1)` broadcasts, + - * / are one lane operation each, maxZero is
+/// max(x, 0) as std::max.
+template <class L, typename Real = float>
 struct Lanes {
-  typename L::F v;
+  using P = Precision<L, Real>;
+  typename P::V v;
   Lanes() = default;
-  Lanes(float x) : v(L::set1(x)) {}  // NOLINT(google-explicit-constructor): Real(1) in formulas
-  static Lanes of(typename L::F x) {
+  Lanes(Real x) : v(P::set1(x)) {}  // NOLINT(google-explicit-constructor): Real(1) in formulas
+  static Lanes of(typename P::V x) {
     Lanes r;
     r.v = x;
     return r;
   }
-  friend Lanes operator+(Lanes a, Lanes b) { return of(L::add(a.v, b.v)); }
-  friend Lanes operator-(Lanes a, Lanes b) { return of(L::sub(a.v, b.v)); }
-  friend Lanes operator*(Lanes a, Lanes b) { return of(L::mul(a.v, b.v)); }
-  friend Lanes operator/(Lanes a, Lanes b) { return of(L::div(a.v, b.v)); }
+  friend Lanes operator+(Lanes a, Lanes b) { return of(P::add(a.v, b.v)); }
+  friend Lanes operator-(Lanes a, Lanes b) { return of(P::sub(a.v, b.v)); }
+  friend Lanes operator*(Lanes a, Lanes b) { return of(P::mul(a.v, b.v)); }
+  friend Lanes operator/(Lanes a, Lanes b) { return of(P::div(a.v, b.v)); }
   Lanes& operator+=(Lanes b) { return *this = *this + b; }
   /// std::max(x, 0) = (x < 0) ? 0 : x; max(0, x) = (0 > x) ? 0 : x: the same for every x.
-  friend Lanes maxZero(Lanes x) { return of(L::max(L::set1(0.f), x.v)); }
+  friend Lanes maxZero(Lanes x) { return of(P::max(P::set1(Real(0)), x.v)); }
 };
 
 }  // namespace

@@ -21,4 +21,9 @@ struct SimConfig {
 /// Reads `path` over `defaults`. Throws DataError naming the file and key.
 SimConfig loadSimConfig(const std::string& path, const SimConfig& defaults = {});
 
+/// The next-best-view policies' planner (TrialInputs::nbv) from configs/explore/nbv.yaml
+/// (explore::applyExploreConfig's keys) over `defaults`; its `sensor` section is checked but
+/// not used (the loop plans with its own camera). Throws DataError naming the file and key.
+explore::PlannerParams loadNbvConfig(const std::string& path, const explore::PlannerParams& defaults = {});
+
 }  // namespace probgrasp::sim

@@ -92,10 +92,6 @@ struct SimScene {
 
 nlohmann::json toJson(const SimScene& s);
 
-/// Camera at `position` looking at `target` (+z_C towards it), image x horizontal
-/// (perpendicular to the vertical plane through the optical axis; defined also from above).
-Transform lookAt(const Eigen::Vector3d& position, const Eigen::Vector3d& target);
-
 /// Builds, settles and renders (for the visibility count) the scene of `seed`. Throws
 /// DataError for missing YCB files (naming the object and folders), UsageError for
 /// impossible parameters.

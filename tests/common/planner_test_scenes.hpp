@@ -10,9 +10,9 @@
 
 #include <Eigen/Geometry>
 
-#include "../common/look_at.hpp"
 #include "probgrasp/core/depth_frame.hpp"
 #include "probgrasp/core/intrinsics.hpp"
+#include "probgrasp/core/look_at.hpp"
 #include "probgrasp/fusion/fusion.hpp"
 #include "probgrasp/fusion/volume.hpp"
 #include "probgrasp/geometry/procedural.hpp"
@@ -20,6 +20,7 @@
 #include "probgrasp/sensor/noise_model.hpp"
 
 #include "probgrasp/stats/fc_lut.hpp"
+#include "simulation_fusion.hpp"
 
 namespace probgrasp::grasp_test {
 
@@ -100,8 +101,6 @@ inline const stats::FcLut& coarseLut() {
 
 // ---- noise-free synthetic fusion at the simulation settings (Table 9, note 18) ----
 
-using test_support::lookAt;
-
 /// An object on a table (top at z = 0) in the 0.3 m simulation cube around the origin:
 /// fused (integrator) or written from a signed distance (analytic).
 struct FusedScene {
@@ -111,20 +110,12 @@ struct FusedScene {
   const fusion::TsdfVolume& volume() const { return analytic ? *analytic : integrator->volume(); }
 };
 
-/// The simulation fusion parameters: 3.75 mm voxels (80 per 0.3 m side), 3-voxel
-/// truncation, tau0 = 0.9, v0 = 0.0375, D435 model, dense (configs/fusion/simulation.yaml).
+/// The simulation fusion parameters of configs/fusion/simulation.yaml (3.75 mm voxels, 80 per
+/// 0.3 m side, 3-voxel truncation, tau0 = 0.9, v0 = 0.0375, D435 model, dense), proposed, in
+/// the simulation cube around the origin.
 inline fusion::FusionParams simulationParams() {
-  fusion::FusionParams fp;
+  fusion::FusionParams fp = test_support::simulationFusionParams();
   fp.variant = fusion::Variant::Proposed;
-  fp.voxel_size_m = 0.00375;
-  fp.truncation_m = 0.01125;
-  fp.tau0_sq = 0.81;
-  fp.v0 = 0.0375;
-  fp.sensor = "d435";
-  fp.allocation = "dense";
-  fp.reference_depth_m = 0.4;
-  fp.min_depth_m = 0.05;
-  fp.max_depth_m = 1.5;
   fp.bounds = Eigen::AlignedBox3d(Eigen::Vector3d(-0.15, -0.15, -0.03), Eigen::Vector3d(0.15, 0.15, 0.27));
   return fp;
 }
