@@ -84,6 +84,7 @@ void runSim(const SimOptions& o, GlobalOptions& g) {
   in.grasp.params = gs.params;
   in.grasp.reach = gs.reachability();
   in.physics = cfg.physics;
+  in.nbv = sim::loadNbvConfig((fs::path(configDir()) / "explore" / "nbv.yaml").string());
   // The physics' finger coefficient and the planner's cone should be the same friction.
   const double physics_deg = std::atan(in.physics.fingerContactFriction()) * 180.0 / M_PI;
   if (std::abs(physics_deg - gs.lut->params().friction_angle_deg) > 0.1)
