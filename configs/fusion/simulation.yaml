@@ -3,7 +3,7 @@
 fusion:
   voxel_size_m: 0.00375           # Table 9: 0.3 m cube, 80 voxels per side
   truncation_m: 0.01125           # not in Table 9: 3 voxels (our choice)
-  tau0_normalized: 0.9            # Table 9: tau_0 = 0.9, read as tau (tau0^2 = 0.81)
+  tau0_sq_normalized: 0.81        # Table 9: tau_0 = 0.9, read as tau (tau0^2 = 0.81)
   v0_normalized: 0.0375           # Table 9
   weight_threshold: 3
   sigma_threshold_normalized: -1

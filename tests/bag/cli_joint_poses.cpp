@@ -32,8 +32,8 @@ fs::path dir() {
 
 constexpr double kStamp = 500.25;
 
-fs::path oneFrameBag() {
-  const fs::path path = dir() / "one.bag";
+fs::path oneFrameBag(const std::string& name = "one.bag") {
+  const fs::path path = dir() / name;
   rosbag::Bag bag(path.string(), rosbag::bagmode::Write);
   sensor_msgs::CameraInfo ci;
   ci.width = 4, ci.height = 3;
@@ -89,4 +89,21 @@ TEST(BagCli, JointAnglesBecomeFlangePoseTimesHandEye) {
             1);                                           // eye-to-hand
   EXPECT_EQ(run("dataset info '" + base + "'").code, 2);  // no handeye
   EXPECT_EQ(run("dataset info '" + base + "&handeye=" + (dir() / "nope.yaml").string() + "'").code, 1);
+}
+
+// A pose file on another clock (no pose within the tolerance of any depth frame) is a data
+// error naming the bag and the pose file (issue 19: it was reported as an empty --frames).
+TEST(BagCli, PosesThatNeverMatchAreNamedAsSuch) {
+  const fs::path bag = oneFrameBag("poses_far.bag");
+  const fs::path poses = dir() / "far_poses.txt";
+  std::ofstream(poses) << "9000.0 0 0 0 0 0 0 1\n9001.0 0 0 0 0 0 0 1\n";
+  const CliRun r = probgrasp::test_support::runCli(
+      "fuse 'bag:" + bag.string() + "?poses=" + poses.string() + "' --out-volume " + (dir() / "far.pgv").string(),
+      true);
+  EXPECT_EQ(r.code, 1) << r.out;
+  EXPECT_NE(r.out.find(bag.string()), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find(poses.string()), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("none of the 1 depth frames"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("--frames"), std::string::npos) << r.out;
+  EXPECT_FALSE(fs::exists(dir() / "far.pgv"));
 }

@@ -117,7 +117,7 @@ TEST(CliReplay, SlowerPolicySkipsFramesUnlessIntegratingAll) {
   // 2.5 Hz: ticks at 0, 0.4, 0.8 s. Tick 0.4 sees frames 1 and 2 (fuses 2, skips 1);
   // tick 0.8 sees frame 3.
   const fs::path a = scratch() / "t25.json";
-  CliRun r = run(replay(" --rate 2.5", a));
+  CliRun r = run(replay(" --rate 2.5 --integrate latest", a));
   ASSERT_EQ(r.code, 0) << r.out;
   nlohmann::json j = readJson(a);
   ASSERT_EQ(j.at("steps").size(), 3u);

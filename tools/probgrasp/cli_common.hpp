@@ -51,6 +51,27 @@ std::vector<double> parseNumberList(const std::string& text, const std::string& 
 /// The configs/ folder: $PROBGRASP_CONFIG_DIR, next to the binary's share/, or the source tree.
 std::string configDir();
 
+/// Range checks for numeric flags (CLI11's own Range / PositiveNumber let NaN through
+/// because every comparison with NaN is false). Each rejects NaN and +-Inf and names the
+/// bound; CLI11 prefixes the message with the flag.
+CLI::Validator finiteNumber();
+CLI::Validator positiveNumber();                     ///< finite, > 0
+CLI::Validator nonNegativeNumber();                  ///< finite, >= 0
+CLI::Validator numberInRange(double lo, double hi);  ///< finite, lo <= v <= hi
+CLI::Validator numberAbove(double lo, double hi);    ///< finite, lo < v <= hi
+
+/// The safety net under the per-flag ranges: every floating-point option of `app` and
+/// its subcommands refuses NaN/Inf, and every unsigned one refuses a leading '-' (CLI11
+/// 2.1 wraps "-1" to 2^64-1). Called once after every subcommand registered itself.
+void addNumericSafetyChecks(CLI::App& app);
+
+/// Refuses (exit 2) the same file named by two output flags, e.g. --out-cloud and
+/// --out-volume: the second write would silently replace the first. Empty paths are skipped.
+void refuseSameOutputs(const std::vector<std::pair<std::string, std::string>>& flag_paths);
+
+/// Refuses (exit 2) `hi` <= `lo` for a flag pair such as --min-depth / --max-depth.
+void refuseInvertedRange(const std::string& lo_flag, double lo, const std::string& hi_flag, double hi);
+
 using Registrar = void (*)(CLI::App& app, GlobalOptions& g);
 struct RegisterCommand {
   RegisterCommand(const char* name, Registrar registrar);

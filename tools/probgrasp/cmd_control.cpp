@@ -10,6 +10,7 @@
 #include "probgrasp/core/error.hpp"
 #include "probgrasp/robot/collision_map.hpp"
 #include "probgrasp/robot/collision_map_cache.hpp"
+#include "probgrasp/robot/collision_map_robot.hpp"
 
 namespace probgrasp::cli {
 namespace {
@@ -29,6 +30,7 @@ void runFig41Command(const ControlOptions& o, GlobalOptions& g) {
   if (!o.map.empty()) {
     auto t = g.timer.scope("control.load_map");
     map = robot::loadCollisionMap(o.map);
+    robot::requireCollisionMapRobot(map, m, o.map);
     map_info = {{"file", o.map}};
   } else {
     auto t = g.timer.scope("control.cached_map");
@@ -75,22 +77,24 @@ void registerControl(CLI::App& app, GlobalOptions& g) {
                 "Collision map file (robot collision-map build); default: the cached map at --map-step-deg");
   f->add_option(
        "--map-step-deg", o->map_step_deg,
-       "Grid step [deg] of the cached map used when --map is absent (default 7.5, the thesis's; built once into "
+       "Grid step [deg], in (0, 90], of the cached map used when --map is absent (default 7.5, the thesis's; built "
+       "once into "
        "$PROBGRASP_CACHE_DIR/collision_map, ~3 min, 5.5 GB peak, 3.6 GB on disk; 15: a coarse map in seconds, on "
        "which the proposed law stops at a joint limit)")
-      ->check(CLI::PositiveNumber);
+      ->check(numberAbove(0, 90));
   f->add_option("--alphas", o->alphas, "Comma list of alpha values (default 0,0.02,...,0.2)");
-  f->add_option("--beta", o->beta, "Null-space weight beta (default 10)");
-  f->add_option("--d-thr-rad", o->d_thr, "Activation threshold d_thr [rad] (default 0.3)")->check(CLI::PositiveNumber);
-  f->add_option("--k", o->k, "Neighbours per query (default 500)")->check(CLI::PositiveNumber);
+  f->add_option("--beta", o->beta, "Null-space weight beta [1] (default 10)")->check(nonNegativeNumber());
+  f->add_option("--d-thr-rad", o->d_thr, "Activation threshold d_thr [rad] (default 0.3)")->check(positiveNumber());
+  f->add_option("--k", o->k, "Neighbours per query, in [1, 1e6] (default 500)")->check(CLI::Range(1, 1000000));
   f->add_option("--knn-cache", o->knn_cache,
                 "Neighbours cached between steps, exact by the triangle inequality (default 2000; 0: query the KD-tree "
                 "every step)")
       ->check(CLI::NonNegativeNumber);
-  f->add_option("--dt-s", o->dt, "Control period [s] (default 0.001)")->check(CLI::PositiveNumber);
-  f->add_option("--speed-m-s", o->speed, "Desired linear speed l_vd [m/s] (default 0.05)")->check(CLI::PositiveNumber);
-  f->add_option("--max-time-s", o->max_time, "Simulated time limit per run [s] (default 30)")
-      ->check(CLI::PositiveNumber);
+  f->add_option("--dt-s", o->dt, "Control period [s], in (0, 1] (default 0.001)")->check(numberAbove(0, 1));
+  f->add_option("--speed-m-s", o->speed, "Desired linear speed l_vd [m/s], in (0, 10] (default 0.05)")
+      ->check(numberAbove(0, 10));
+  f->add_option("--max-time-s", o->max_time, "Simulated time limit per run [s], in (0, 3600] (default 30)")
+      ->check(numberAbove(0, 3600));
   f->add_option("--target", o->target, "Scan target x,y,z [m] (default 0.35,0.30,0.10)");
   f->add_option("--goal", o->goal, "Camera goal position x,y,z [m] (default -0.15,0.35,0.45)");
   f->add_option("--csv-dir", o->csv_dir, "Write per-run trajectories / joint velocities as CSV here");

@@ -93,7 +93,8 @@ void registerEval(CLI::App& app, GlobalOptions& g) {
       "Fuse noisy and ground-truth recordings per variant and score them as in thesis 3.3.1 (Tables 4-5, Fig 28). "
       "Without SPEC: the 6 embedded synth:bin scenes (generated once, cached). Output: without --out/--json the two "
       "tables (Markdown) on stdout; --json: the results JSON on stdout; --out FILE: the results JSON in FILE "
-      "(stdout quiet unless --print-tables). Table layout: see `probgrasp table --help`.");
+      "(stdout quiet unless --print-tables). Table 4 scores the thresholded cloud; Table 5's ME and WE are the "
+      "unthresholded mean error and 1/sigma-weighted error (3.3.1). Table layout: see `probgrasp table --help`.");
   sub->add_option("specs", a->specs,
                   "Dataset specs of the NOISY recordings (the ground truth is the same spec with gt=1), or scene "
                   "list files (*.yaml, e.g. eval/robi.yaml). Default: the standard synth:bin scenes");
@@ -104,9 +105,10 @@ void registerEval(CLI::App& app, GlobalOptions& g) {
   sub->add_option("--out", a->out, "Write the results JSON to this file (atomically)");
   sub->add_flag("--json", a->json, "Print the results JSON on stdout instead of the tables");
   sub->add_flag("--print-tables", a->print_tables, "With --out: also print the tables on stdout");
-  sub->add_option("--jobs", a->jobs, "Scenes evaluated in parallel (each fuses its variants one after another)")
+  sub->add_option("--jobs", a->jobs,
+                  "Scenes evaluated in parallel, in [1, 1024] (each fuses its variants one after another)")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(CLI::Range(1, 1024));
   sub->add_option(
          "--shard", a->shard,
          "Evaluate only shard i of n (scenes k with k mod n = i-1, in list order); merge with `probgrasp table`")
@@ -116,16 +118,24 @@ void registerEval(CLI::App& app, GlobalOptions& g) {
                   "*_sigma_unthresholded.ply (coloured by sigma), *_gt.ply into this folder");
   sub->add_option("--robi-root", a->robi_root, "ROBI dataset root for scene lists (overrides the list's `root`)");
   sub->add_option("--voxel-size", a->voxel_size_m,
-                  "Voxel edge [m] for every scene (default: the scene list's / dataset's; FusionParams 0.0005)");
+                  "Voxel edge [m], in (0, 1], for every scene (default: the scene list's / dataset's; FusionParams "
+                  "0.0005)")
+      ->check(numberAbove(0, 1));
   sub->add_option("--truncation", a->truncation_m,
-                  "Truncation distance xi [m] (default: the scene list's; FusionParams 0.0015)");
+                  "Truncation distance xi [m], in (0, 1] (default: the scene list's; FusionParams 0.0015)")
+      ->check(numberAbove(0, 1));
   sub->add_option(
       "--sensor", a->sensor,
       "Noise model for proposed / sensor-model (d435|ensenso|kinect|constant|FILE.yaml; default: the dataset's)");
-  sub->add_option("--inlier-threshold", a->inlier_threshold_m, "Inlier distance [m] (default 0.002, Table 3)");
-  sub->add_option("--object-distance", a->object_distance_m, "Object mask distance [m] (default 0.01, Table 3)");
+  sub->add_option("--inlier-threshold", a->inlier_threshold_m,
+                  "Inlier distance [m], in (0, 1] (default 0.002, Table 3)")
+      ->check(numberAbove(0, 1));
+  sub->add_option("--object-distance", a->object_distance_m,
+                  "Object mask distance [m], in (0, 1] (default 0.01, Table 3)")
+      ->check(numberAbove(0, 1));
   sub->add_option("--tt-voxel", a->tt_voxel_m,
-                  "Common spacing [m] for the Tanks-and-Temples scores (default: 2 x voxel size)");
+                  "Common spacing [m], in (0, 1], for the Tanks-and-Temples scores (default: 2 x voxel size)")
+      ->check(numberAbove(0, 1));
   sub->add_option("--refine-poses", a->refine_poses,
                   "none | icp: ICP pose refinement of the noisy recordings (thesis 2.2.4; the ground truth is never "
                   "refined) (default: config, none)")

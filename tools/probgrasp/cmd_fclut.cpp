@@ -25,7 +25,8 @@ void registerFcLut(CLI::App& app, GlobalOptions& g) {
       "Build the force-closure probability table P(angle(g, contact line) <= friction angle) over the expected "
       "angle [0, pi/4] rad and ||mu_g||/sigma_m (0, 10] (--out), or query one (--table with --query)");
   cmd->add_option("--out", o->out, "Table file to write (binary: magic, version, JSON header, float32 values)");
-  cmd->add_option("--trials", o->trials, "Seeded samples per grid node (default 100000)")->check(CLI::PositiveNumber);
+  cmd->add_option("--trials", o->trials, "Seeded samples per grid node, in [1, 1e9] (default 100000)")
+      ->check(CLI::Range(std::uint64_t{1}, std::uint64_t{1000000000}));
   cmd->add_option("--friction-deg", o->friction_deg, "Friction angle theta_f [deg] (default 25)")
       ->check(CLI::Range(0.0, 90.0));
   cmd->add_option("--angles", o->angles, "Grid nodes over the expected angle [0, pi/4] rad (default 90)")

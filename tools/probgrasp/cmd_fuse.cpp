@@ -26,7 +26,7 @@ namespace probgrasp::cli {
 namespace {
 
 struct FuseOptions {
-  std::string spec, out_cloud, out_volume, out_mesh, out_npz, out, frames;
+  std::string spec, out_cloud, out_volume, out_mesh, out_npz, out, frames, sigma_unit = "truncation";
   FusionCliOptions fusion;
   bool ascii = false;
 };
@@ -50,6 +50,13 @@ std::pair<size_t, size_t> parseFrames(const std::string& text) {
 }
 
 void runFuse(const FuseOptions& o, GlobalOptions& g) {
+  if (o.out_cloud.empty() && o.out_volume.empty() && o.out_mesh.empty() && o.out_npz.empty())
+    throwUsageError("--out-cloud", "give at least one of --out-cloud, --out-volume, --out-mesh, --out-npz");
+  refuseSameOutputs({{"--out-cloud", o.out_cloud},
+                     {"--out-volume", o.out_volume},
+                     {"--out-mesh", o.out_mesh},
+                     {"--out-npz", o.out_npz},
+                     {"--out", o.out}});
   const io::DatasetSpec spec = io::parseDatasetSpec(o.spec);
   auto seq = io::openDataset(spec);
   fusion::FusionParams p = resolveFusionParams(spec, *seq, o.fusion, g);
@@ -57,12 +64,19 @@ void runFuse(const FuseOptions& o, GlobalOptions& g) {
   const std::string bounds_source = applyDatasetWorkspace(p, *seq, o.fusion);
   const auto noise = sensor::resolveNoiseModel(p.sensor, configDir());
   const auto [first, last] = parseFrames(o.frames);
+  if (seq->size() == 0) throwDataError(spec.canonical(), "frames", "the dataset has no frames");
+  // A range beyond the sequence is a mistake to report, not to clamp silently.
+  if (last != static_cast<size_t>(-1) && last > seq->size())
+    throwUsageError("--frames", o.frames + " ends beyond the sequence's " + std::to_string(seq->size()) + " frames");
+  if (first >= std::min(last, seq->size()))
+    throwUsageError("--frames", "'" + o.frames + "' selects no frame (the sequence has " + std::to_string(seq->size()) +
+                                    " frames)");
 
   const auto t0 = std::chrono::steady_clock::now();
   fusion::FusionResult r = fusion::fuseSequence(*seq, p, *noise, &g.timer, first, last);
   const auto t1 = std::chrono::steady_clock::now();
   std::vector<fusion::SurfacePoint> points;
-  {
+  if (!o.out_cloud.empty()) {
     StageTimer::Scope s(&g.timer, "extract");
     points = r.integrator->extractSurface({});
   }
@@ -70,7 +84,12 @@ void runFuse(const FuseOptions& o, GlobalOptions& g) {
   std::string cloud_format, mesh_format;
   {
     StageTimer::Scope s(&g.timer, "write");
-    cloud_format = writeSurfaceCloud(o.out_cloud, points, o.ascii);
+    if (!o.out_cloud.empty())
+      cloud_format =
+          o.sigma_unit == "m"
+              ? writeSurfaceCloud(o.out_cloud, fusion::sigmaInMetres(points, r.integrator->params().truncation_m),
+                                  o.ascii, fusion::SigmaUnit::Metres)
+              : writeSurfaceCloud(o.out_cloud, points, o.ascii);
     if (!o.out_volume.empty()) fusion::saveVolume(r.integrator->volume(), o.out_volume);
     if (!o.out_mesh.empty()) {
       const fusion::MeshResult mesh = fusion::extractMesh(r.integrator->volume(), r.integrator->params(), {});
@@ -89,7 +108,7 @@ void runFuse(const FuseOptions& o, GlobalOptions& g) {
   j["noise_model"] = {{"name", noise->name()}, {"parameters", noise->parameters()}};
   const size_t lastf = std::min(last, seq->size());
   j["frames"] = {{"first", first}, {"last", lastf}, {"fused", r.frames_fused}, {"sequence_size", seq->size()}};
-  j["points"] = points.size();
+  if (!o.out_cloud.empty()) j["points"] = points.size();
   j["refine_poses"] = fusion::poseRefinementName(p.refine_poses);
   if (p.refine_poses != fusion::PoseRefinement::None) {
     // Per fused frame: the correction applied to the reported pose (camera-centre shift [m],
@@ -111,11 +130,13 @@ void runFuse(const FuseOptions& o, GlobalOptions& g) {
       {"allocated_voxels", r.integrator->allocatedVoxels()},
       {"bytes_per_allocated_voxel",
        r.integrator->allocatedVoxels() ? double(r.integrator->memoryBytes()) / r.integrator->allocatedVoxels() : 0.0},
-      {"limit_bytes", p.memory_limit_bytes}};
+      {"limit_bytes", static_cast<std::uint64_t>(p.memory_limit_bytes)}};
   j["elapsed_ms"] = {{"fuse_total", ms(t0, t1)},
                      {"integrate_per_frame", r.frames_fused ? ms(t0, t1) / r.frames_fused : 0.0},
                      {"extract", ms(t1, t2)}};
-  j["outputs"] = {{"cloud", o.out_cloud}, {"cloud_format", cloud_format}};
+  j["outputs"] = nlohmann::json::object();
+  if (!o.out_cloud.empty())
+    j["outputs"] = {{"cloud", o.out_cloud}, {"cloud_format", cloud_format}, {"cloud_sigma_unit", o.sigma_unit}};
   if (!o.out_volume.empty()) j["outputs"]["volume"] = o.out_volume;
   if (!o.out_mesh.empty()) {
     j["outputs"]["mesh"] = o.out_mesh;
@@ -130,8 +151,8 @@ void registerFuse(CLI::App& app, GlobalOptions& g) {
   auto* sub = app.add_subcommand("fuse", "Fuse a depth sequence into a TSDF with one variant (thesis ch. 3)");
   sub->add_option("spec", o->spec, "Dataset spec KIND:PATH[?k=v...] (robi:, dir:, bag:, synth:)")->required();
   sub->add_option("--out-cloud", o->out_cloud,
-                  "Surface points (x y z nx ny nz sigma weight): PLY, or binary PCD when the name ends in .pcd")
-      ->required();
+                  "Surface points (x y z nx ny nz sigma weight): PLY, or binary PCD when the name ends in .pcd "
+                  "[none; at least one --out-* output is required]");
   sub->add_option("--out-volume", o->out_volume, "Volume file (.pgv, versioned binary) [none]");
   sub->add_option("--out-mesh", o->out_mesh,
                   "Marching-cubes mesh: PLY, or Wavefront OBJ when the name ends in .obj [none]");
@@ -140,6 +161,11 @@ void registerFuse(CLI::App& app, GlobalOptions& g) {
                   "for proposed), box_m, origin_m, voxel_size_m, truncation_m [m] [none]");
   addFusionOptions(sub, o->fusion, /*with_variant=*/true);
   sub->add_option("--frames", o->frames, "Frame range A:B, first inclusive, last exclusive (default all)");
+  sub->add_option("--sigma-unit", o->sigma_unit,
+                  "Unit of the cloud's sigma column: truncation (sigma / truncation_m, as extracted, eq 53-54) or m "
+                  "(metres); the file's header states it")
+      ->check(CLI::IsMember({"truncation", "m"}))
+      ->capture_default_str();
   sub->add_flag("--ascii", o->ascii, "Write ASCII PLY instead of binary little endian");
   sub->add_option("--out", o->out, "Write the JSON summary here instead of stdout");
   sub->callback([o, &g] { setAction([o, &g] { runFuse(*o, g); }); });

@@ -7,6 +7,7 @@
 #include <memory>
 
 #include "cli_common.hpp"
+#include "flag_alias.hpp"
 #include "grasp_options.hpp"
 #include "probgrasp/calib/calib_data.hpp"
 #include "probgrasp/core/error.hpp"
@@ -200,21 +201,31 @@ void registerNbv(CLI::App& app, GlobalOptions& g) {
   sub->add_option("--out", o->out, "Write the JSON result here (default: stdout)");
   sub->add_option("--out-ply", o->out_ply,
                   "Write the candidate frusta as points coloured by utility (field sigma = utility scaled to [0, 1])");
-  sub->add_option("--frustum-depth", o->frustum_depth_m, "Depth of the drawn frusta [m]")->capture_default_str();
+  sub->add_option("--frustum-depth", o->frustum_depth_m, "Depth of the drawn frusta [m], in (0, 10]")
+      ->capture_default_str()
+      ->check(numberAbove(0, 10));
   sub->add_option("--explore-config", o->explore_config, "Explore parameters YAML (default: configs/explore/nbv.yaml)");
   sub->add_option("--intrinsics", o->intrinsics,
                   "Sensor intrinsics YAML: width height fx fy cx cy [px] (default: the config's D435 640x480)");
   sub->add_option("--theta", o->theta,
                   "Candidate polar angles from the vertical, comma separated [deg] (default 15,30)");
-  sub->add_option("--phi-count", o->phi_count, "Candidate azimuths per polar angle [1] (default 8: every 45 deg)");
+  sub->add_option("--phi-count", o->phi_count,
+                  "Candidate azimuths per polar angle [1], in [1, 360] (default 8: every 45 deg)")
+      ->check(CLI::Range(1, 360));
   sub->add_option("--radius", o->radius_m,
-                  "Fixed candidate sphere radius [m] (default: half the bbox diagonal + min range + 0.01)");
-  sub->add_option("--min-range", o->min_range_m, "Camera minimum range for the radius rule [m] (default 0.25, D435)");
-  sub->add_option("--resolution-factor", o->resolution_factor, "Ray image / sensor resolution [1] (default 0.1)");
-  sub->add_option("--gamma", o->gamma, "Eq 69 cost weight [1] (default 0.05)");
+                  "Fixed candidate sphere radius [m], in (0, 100] (default: half the bbox diagonal + min range + 0.01)")
+      ->check(numberAbove(0, 100));
+  sub->add_option("--min-range", o->min_range_m,
+                  "Camera minimum range for the radius rule [m], >= 0 (default 0.25, D435)")
+      ->check(nonNegativeNumber());
+  sub->add_option("--resolution-factor", o->resolution_factor,
+                  "Ray image / sensor resolution [1], in (0, 1] (default 0.1)")
+      ->check(numberAbove(0, 1));
+  sub->add_option("--gamma", o->gamma, "Eq 69 cost weight [1], >= 0 (default 0.05)")->check(nonNegativeNumber());
   sub->add_option("--prior-variance", o->prior_variance,
                   "Entropy prior sigma0^2: posterior variance 1/(W + 1/sigma0^2), never-observed voxels sigma0^2 "
-                  "[normalized t^2] (default 1)");
+                  "[normalized t^2], > 0 (default 1)")
+      ->check(positiveNumber());
   sub->add_option("--robot", o->robot, "Check reachability with this robot: panda | jaco7 | jaco6 | model.yaml");
   sub->add_option("--robot-base", o->robot_base, "Robot base in world: x,y,z[,qx,qy,qz,qw] [m] (default identity)");
   sub->add_option("--q", o->q,
@@ -225,14 +236,17 @@ void registerNbv(CLI::App& app, GlobalOptions& g) {
   sub->add_option("--table-height", o->table_height_m,
                   "Table plane z in the robot base frame for the collision check [m] (default: none)");
   sub->add_option("--limit-margin", o->limit_margin_rad,
-                  "Solutions closer than this to a joint limit are invalid [rad]")
-      ->capture_default_str();
+                  "Solutions closer than this to a joint limit are invalid [rad], in [0, pi]")
+      ->capture_default_str()
+      ->check(numberInRange(0, M_PI));
   sub->add_option("--min-manipulability", o->min_manipulability,
-                  "Solutions below this manipulability (eq 84) are invalid [1]")
+                  "Solutions below this manipulability (eq 84) are invalid [1], >= 0")
+      ->capture_default_str()
+      ->check(nonNegativeNumber());
+  sub->add_option("--ik-time-budget-s", o->ik_budget_s, "IK CPU-time budget per candidate [s], in (0, 60]")
+      ->check(numberAbove(0, 60))
       ->capture_default_str();
-  sub->add_option("--ik-budget", o->ik_budget_s, "IK CPU-time budget per candidate [s]")
-      ->check(CLI::PositiveNumber)
-      ->capture_default_str();
+  addHiddenAlias(sub, "--ik-budget", "--ik-time-budget-s", o->ik_budget_s, numberAbove(0, 60));
   sub->callback([o, &g] { setAction([o, &g] { runNbv(*o, g); }); });
 }
 

@@ -85,6 +85,8 @@ struct RaycastOptions {
 };
 
 void runRaycast(const RaycastOptions& o, GlobalOptions& g) {
+  refuseInvertedRange("--min-depth", o.params.min_depth_m, "--max-depth", o.params.max_depth_m);
+  refuseSameOutputs({{"--out", o.out}, {"--out-json", o.out_json}});
   const auto vol = fusion::loadVolume(o.volume);
   const Intrinsics k = readIntrinsics(o.intrinsics);
   const Transform T_W_C = readPose(o.pose);
@@ -119,12 +121,22 @@ void registerRaycast(CLI::App& app, GlobalOptions& g) {
   sub->add_option("--intrinsics", o->intrinsics, "Intrinsics YAML or JSON: width height fx fy cx cy [px]")->required();
   sub->add_option("--pose", o->pose, "Camera pose T_W_C: 4x4 row-major or x y z qx qy qz qw [m]")->required();
   sub->add_option("--out", o->out, "Depth PNG, 16-bit counts of --depth-unit")->required();
-  sub->add_option("--depth-unit", o->depth_unit_m, "Metres per PNG count [m]")->capture_default_str();
-  sub->add_option("--min-depth", o->params.min_depth_m, "Nearest depth searched [m]")->capture_default_str();
-  sub->add_option("--max-depth", o->params.max_depth_m, "Farthest depth searched [m]")->capture_default_str();
-  sub->add_option("--min-weight", o->params.min_weight, "Voxels with W <= this are ignored [1]")->capture_default_str();
-  sub->add_option("--step", o->params.step_voxels, "March step inside allocated blocks [voxels]")
-      ->capture_default_str();
+  sub->add_option("--depth-unit", o->depth_unit_m, "Metres per PNG count [m], in (0, 1]")
+      ->capture_default_str()
+      ->check(numberAbove(0, 1));
+  sub->add_option("--min-depth", o->params.min_depth_m, "Nearest depth searched [m], >= 0")
+      ->capture_default_str()
+      ->check(nonNegativeNumber());
+  sub->add_option("--max-depth", o->params.max_depth_m, "Farthest depth searched [m], > --min-depth, <= 1000")
+      ->capture_default_str()
+      ->check(numberAbove(0, 1000));
+  sub->add_option("--min-weight", o->params.min_weight, "Voxels with W <= this are ignored [1], >= 0")
+      ->capture_default_str()
+      ->check(nonNegativeNumber());
+  // A step of 0 (or 1e-12) never reaches --max-depth: bounded below.
+  sub->add_option("--step", o->params.step_voxels, "March step inside allocated blocks [voxels], in [0.05, 10]")
+      ->capture_default_str()
+      ->check(numberInRange(0.05, 10));
   sub->add_option("--out-json", o->out_json, "Write the JSON summary here instead of stdout");
   sub->callback([o, &g] { setAction([o, &g] { runRaycast(*o, g); }); });
 }

@@ -32,7 +32,10 @@ namespace probgrasp::cli {
 namespace {
 
 struct ReplayOptions {
-  std::string spec, bbox, out, integrate = "latest", report;
+  // "all" by default: the thesis fuses every frame at the sensor rate (4.3.1: "process
+  // typical camera clock rates of 30 Hz without having to drop information") and plans at
+  // the policy rate; "latest" models a fusion that cannot keep up.
+  std::string spec, bbox, out, integrate = "all", report;
   double rate_hz = 5.0;
   FusionCliOptions fusion;
   GraspCliOptions grasp;  // the names and defaults of `probgrasp grasp`
@@ -228,16 +231,21 @@ void runReplay(const ReplayOptions& o, GlobalOptions& g) {
 void registerReplay(CLI::App& app, GlobalOptions& g) {
   auto o = std::make_shared<ReplayOptions>();
   auto* sub = app.add_subcommand(
-      "replay", "Replay a sequence at a policy rate, fusing (proposed variant) and planning grasps after each step");
+      "replay",
+      "Replay a sequence at a policy rate, fusing with --variant (default proposed) and planning grasps after each "
+      "step");
   sub->add_option("spec", o->spec, "Dataset spec KIND:PATH[?k=v...] (robi:, dir:, bag:, synth:)")->required();
   sub->add_option("--bbox", o->bbox, "Target box x0,y0,z0,x1,y1,z1 in world [m]")->required();
   sub->add_option("--out", o->out, "Write the JSON timeline here (default: stdout)");
-  sub->add_option("--rate", o->rate_hz, "Policy rate [Hz of sequence time]")->capture_default_str();
+  sub->add_option("--rate", o->rate_hz, "Policy rate [Hz of sequence time], in (0, 1000]")
+      ->capture_default_str()
+      ->check(numberAbove(0, 1000));
   sub->add_option("--integrate", o->integrate,
-                  "latest: fuse the newest frame at each tick, skip the rest | all: fuse every frame (as the "
-                  "thesis does at the sensor rate; use it for sensor-rate recordings such as "
-                  "synth:tabletop?frames_per_view=30)")
-      ->capture_default_str();
+                  "all: fuse every frame that arrived since the last tick (the thesis: fusion at the sensor rate, "
+                  "planning at the policy rate) | latest: fuse only the newest frame at each tick and skip the "
+                  "rest (a fusion that cannot keep up with the sensor)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"all", "latest"}));
   sub->add_option("--report", o->report,
                   "Also write an HTML report (probgrasp report) of the timeline, the final reconstruction and the "
                   "camera path into this folder");

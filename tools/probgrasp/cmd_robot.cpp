@@ -16,6 +16,7 @@
 #include "probgrasp/core/random.hpp"
 #include "probgrasp/robot/collision_map.hpp"
 #include "probgrasp/robot/collision_map_explain.hpp"
+#include "probgrasp/robot/collision_map_robot.hpp"
 #include "probgrasp/robot/ik.hpp"
 #include "probgrasp/robot/kinematics.hpp"
 #include "probgrasp/robot/self_collision.hpp"
@@ -150,7 +151,8 @@ void registerRobot(CLI::App& app, GlobalOptions& g) {
       "Target pose x,y,z [m],roll,pitch,yaw [rad], R = Rz(yaw) Ry(pitch) Rx(roll), in the base frame (overrides --q)");
   ik->add_option("--seed-q", o->seed_q, "IK seed configuration [rad] (default ready)");
   ik->add_option("--ik-mode", o->ik_mode, "speed | distance | manipulability (default speed)");
-  ik->add_option("--ik-time-budget-s", o->ik_budget_s, "Time budget [s] (default 0.005)")->check(CLI::PositiveNumber);
+  ik->add_option("--ik-time-budget-s", o->ik_budget_s, "Time budget [s], in (0, 60] (default 0.005)")
+      ->check(numberAbove(0, 60));
   ik->add_flag("--ik-cpu-time", o->ik_cpu_time, "Measure the budget in thread CPU time instead of wall-clock");
   ik->callback([o, &g] {
     robotAction([o, &g] {
@@ -190,9 +192,11 @@ void registerRobot(CLI::App& app, GlobalOptions& g) {
   cm->require_subcommand(1);
   auto addMap = [o](CLI::App* c) {
     addCommon(c, *o);
-    c->add_option("--step-deg", o->step_deg, "Grid step [deg] (default 7.5)")->check(CLI::PositiveNumber);
-    c->add_option("--limit-margin-rad", o->margin_rad, "Invalid within this of a joint limit [rad] (default 0.05)");
-    c->add_option("--min-manipulability", o->min_manip, "Invalid below this manipulability at --frame (default 0.02)");
+    c->add_option("--step-deg", o->step_deg, "Grid step [deg], in (0, 90] (default 7.5)")->check(numberAbove(0, 90));
+    c->add_option("--limit-margin-rad", o->margin_rad, "Invalid within this of a joint limit [rad] (default 0.05)")
+        ->check(numberInRange(0, M_PI));
+    c->add_option("--min-manipulability", o->min_manip, "Invalid below this manipulability at --frame (default 0.02)")
+        ->check(nonNegativeNumber());
     c->add_option("--table-height-m", o->table_m, "Optional table plane z [m] (default none)");
     c->add_option("--region-lower", o->region_lower,
                   "Restricted region lower bounds, 6 values [rad] (default joint limits)");
@@ -221,11 +225,12 @@ void registerRobot(CLI::App& app, GlobalOptions& g) {
       nlohmann::json j = st.toJson();
       j["command"] = "robot collision-map build";
       j["map"] = o->map;
-      j["file_bytes"] = static_cast<double>(std::filesystem::file_size(o->map));
+      // Sizes and counts are integers in the JSON.
+      j["file_bytes"] = std::uintmax_t{std::filesystem::file_size(o->map)};
       j["kdtree_file_bytes"] = std::filesystem::exists(o->map + ".kdtree")
-                                   ? static_cast<double>(std::filesystem::file_size(o->map + ".kdtree"))
-                                   : 0.0;
-      j["kdtree_bytes"] = map.indexBytes();
+                                   ? std::uintmax_t{std::filesystem::file_size(o->map + ".kdtree")}
+                                   : std::uintmax_t{0};
+      j["kdtree_bytes"] = static_cast<std::uint64_t>(map.indexBytes());
       emitResult(j, o->out, g);
     });
   });
@@ -233,11 +238,12 @@ void registerRobot(CLI::App& app, GlobalOptions& g) {
   addCommon(query, *o);
   query->add_option("--map", o->map, "Map file")->required();
   query->add_option("--q", o->q, "Configuration [rad] (default ready)");
-  query->add_option("--k", o->k, "Neighbours (default 500)")->check(CLI::PositiveNumber);
+  query->add_option("--k", o->k, "Neighbours, in [1, 1e6] (default 500)")->check(CLI::Range(1, 1000000));
   query->callback([o, &g] {
     robotAction([o, &g] {
       const RobotModel m = loadRobot(o->robot, configDir());
       const CollisionMap map = loadCollisionMap(o->map);
+      requireCollisionMapRobot(map, m, o->map);
       std::vector<std::uint32_t> idx;
       std::vector<float> d;
       map.knn(parseQ(m, o->q, "--q"), static_cast<size_t>(o->k), idx, d);
@@ -261,6 +267,7 @@ void registerRobot(CLI::App& app, GlobalOptions& g) {
     robotAction([o, &g] {
       const RobotModel m = loadRobot(o->robot, configDir());
       const CollisionMap map = loadCollisionMap(o->map);
+      requireCollisionMapRobot(map, m, o->map);
       nlohmann::json j = explainCollisionMap(m, map, o->queries, g.seed).toJson();
       j["command"] = "robot collision-map explain";
       j["map"] = o->map;

@@ -142,8 +142,10 @@ void registerSim(CLI::App& app, GlobalOptions& g) {
                   "average entropy) | ours-se (summed entropy) | ours-rs (rear side) | ours-unknown (unknown "
                   "voxels) | antipodal-energy | cluster (ours' views with that evaluator)")
       ->required();
-  sub->add_option("--trials", o->trials, "Number of trials N [1] (scene seeds derived from --seed and the index)")
-      ->required();
+  sub->add_option("--trials", o->trials,
+                  "Number of trials N [1], in [1, 1e6] (scene seeds derived from --seed and the index)")
+      ->required()
+      ->check(CLI::Range(1, 1000000));
   sub->add_option("--shard", o->shard, "Run only block i of n of the trials: i/n")->capture_default_str();
   sub->add_option("--out", o->out, "Trial lines (JSONL), written atomically; - or empty = stdout");
   sub->add_option("--sim-config", o->sim_config, "Sim config YAML (default configs/sim/<setup>.yaml)");

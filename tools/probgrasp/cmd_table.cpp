@@ -26,11 +26,14 @@ void registerTable(CLI::App& app, GlobalOptions& g) {
                   "--kind sim")
       ->required()
       ->check(CLI::ExistingFile);
-  sub->add_option("--kind", args->kind,
-                  "reconstruction = Table 4 (point distance mm, outliers %, completeness %, F-score % per bin x "
-                  "category and Total); uncertainty = Table 5 (ME mm, WE mm, WE/ME per variant); sim = Table 10 from "
-                  "`probgrasp sim` trial lines (SR, FR, AR, ST, D with 95 % "
-                  "intervals per setup and policy)")
+  sub->add_option(
+         "--kind", args->kind,
+         "reconstruction = Table 4 (point distance mm, outliers %, completeness %, F-score % per bin x "
+         "category and Total); uncertainty = Table 5 (ME mm, WE mm, WE/ME per variant; ME and WE are the mean and "
+         "the 1/sigma-weighted mean of the point errors over the UNTHRESHOLDED noisy cloud, 3.3.1); sim = "
+         "Table 10 from "
+         "`probgrasp sim` trial lines (SR, FR, AR, ST, D with 95 % "
+         "intervals per setup and policy)")
       ->check(CLI::IsMember({"reconstruction", "uncertainty", "sim"}))
       ->capture_default_str();
   sub->add_option("--format", args->format, "Output format: md (Markdown), csv, latex")

@@ -13,6 +13,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "probgrasp/core/error.hpp"
+#include "probgrasp/core/yaml_file.hpp"
 #include "probgrasp/io/bag.hpp"
 #if PROBGRASP_HAS_ROBOT
 #include "probgrasp/robot/kinematics.hpp"
@@ -29,13 +30,7 @@ namespace {
 /// does not move with the arm, so joint angles do not give its pose.
 Transform readHandEye(const std::string& path) {
   YAML::Node root;
-  try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::BadFile&) {
-    throwDataError(path, "", "cannot read hand-eye file");
-  } catch (const YAML::Exception& e) {
-    throwDataError(path, "line " + std::to_string(e.mark.line + 1), "invalid YAML: " + e.msg);
-  }
+  root = loadYamlFile(path);
   const std::string parent = root["parent"] ? root["parent"].as<std::string>("") : "";
   if (parent != "flange")
     throwDataError(path, "parent",

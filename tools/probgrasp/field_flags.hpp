@@ -26,4 +26,29 @@ auto withFlagNames(const FieldFlags& flags, F&& f) -> decltype(f()) {
   }
 }
 
+/// The fields of the libraries' parameter structs that a flag of the same meaning sets in
+/// every command that has it (main.cpp applies this table to every command's errors, after
+/// a command's own table such as robotFlags()).
+inline const FieldFlags& libraryFieldFlags() {
+  static const FieldFlags flags = {{"FusionParams::variant", "--variant"},
+                                   {"FusionParams::bounds", "--bounds"},
+                                   {"FusionParams::refine_poses", "--refine-poses"},
+                                   {"TsdfVolume::box", "--bounds"},
+                                   {"TsdfVolume::voxel_size_m", "--voxel-size"},
+                                   {"TsdfVolume::truncation_m", "--truncation"},
+                                   {"fuseSequence::frames", "--frames"},
+                                   {"sensor", "--sensor"},
+                                   {"gripper", "--gripper"},
+                                   {"evaluator", "--evaluator"},
+                                   {"ReportParams::out_dir", "--out"},
+                                   {"ReportParams::max_points", "--max-points"},
+                                   {"TableKind", "--kind"},
+                                   {"TableFormat", "--format"},
+                                   {"Aggregate", "--aggregate"},
+                                   {"trials", "--trials"},
+                                   {"trace_trials", "--trace-trials"},
+                                   {"trace_cells", "--trace"}};
+  return flags;
+}
+
 }  // namespace probgrasp::cli

@@ -30,12 +30,12 @@ inline std::string lowerExtension(const std::filesystem::path& path) {
 /// `.pcd`: binary PCD; anything else: PLY (binary, or ASCII with `ascii`). Returns the
 /// format written ("pcd-binary", "ply-binary", "ply-ascii").
 inline std::string writeSurfaceCloud(const std::filesystem::path& path, const std::vector<fusion::SurfacePoint>& points,
-                                     bool ascii) {
+                                     bool ascii, fusion::SigmaUnit sigma_unit = fusion::SigmaUnit::Truncation) {
   if (lowerExtension(path) == ".pcd") {
-    fusion::writeSurfacePcd(path, points);
+    fusion::writeSurfacePcd(path, points, sigma_unit);
     return "pcd-binary";
   }
-  fusion::writeSurfacePly(path, points, ascii);
+  fusion::writeSurfacePly(path, points, ascii, sigma_unit);
   return ascii ? "ply-ascii" : "ply-binary";
 }
 

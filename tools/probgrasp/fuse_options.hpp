@@ -14,6 +14,7 @@
 #include "cli_common.hpp"
 #include "probgrasp/core/error.hpp"
 #include "probgrasp/core/sequence.hpp"
+#include "probgrasp/core/yaml_file.hpp"
 #include "probgrasp/fusion/fusion.hpp"
 #include "probgrasp/io/dataset_spec.hpp"
 
@@ -33,12 +34,7 @@ inline std::string fusionConfigNameFor(const io::DatasetSpec& spec) {
 }
 
 inline void applyFusionYamlFile(fusion::FusionParams& p, const std::filesystem::path& file) {
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(file.string());
-  } catch (const YAML::Exception& e) {
-    throwDataError(file.string(), "line " + std::to_string(e.mark.line + 1), "invalid YAML: " + e.msg);
-  }
+  const YAML::Node root = loadYamlFile(file.string());
   if (root["fusion"]) fusion::applyFusionConfig(p, yamlToJson(root["fusion"]), file.string());
 }
 
@@ -49,8 +45,10 @@ inline void addFusionOptions(CLI::App* sub, FusionCliOptions& o, bool with_varia
                     "open3d-scalable")
         ->capture_default_str();
   sub->add_option("--voxel-size", o.voxel_size,
-                  "Voxel edge [m] (default from configs/fusion: 0.0005 ROBI, 0.00375 sim/tabletop)");
-  sub->add_option("--truncation", o.truncation, "Truncation distance xi [m] (default from config)");
+                  "Voxel edge [m], in (0, 1] (default from configs/fusion: 0.0005 ROBI, 0.00375 sim/tabletop)")
+      ->check(numberAbove(0, 1));
+  sub->add_option("--truncation", o.truncation, "Truncation distance xi [m], in (0, 1] (default from config)")
+      ->check(numberAbove(0, 1));
   sub->add_option(
       "--bounds", o.bounds,
       "Volume box: auto (from frustums and depth range) or x0,y0,z0,x1,y1,z1 [m] (default: the config's, else "
@@ -58,7 +56,9 @@ inline void addFusionOptions(CLI::App* sub, FusionCliOptions& o, bool with_varia
   sub->add_option(
       "--sensor", o.sensor,
       "Noise model: d435 | ensenso | kinect | constant | FILE.yaml (default: the dataset's sensor, else config)");
-  sub->add_option("--memory-limit-gb", o.memory_limit_gb, "Refuse volumes larger than this [GiB] (default 8)");
+  sub->add_option("--memory-limit-gb", o.memory_limit_gb,
+                  "Refuse volumes larger than this [GiB], in (0, 1e6] (default 8)")
+      ->check(numberAbove(0, 1e6));
   sub->add_option("--refine-poses", o.refine_poses,
                   "none | icp: frame-to-model point-to-plane ICP of each frame's pose against a ray cast of the "
                   "volume so far (thesis 2.2.4); the per-frame correction is reported (default: config, none)")

@@ -11,10 +11,12 @@
 #include <CLI/CLI.hpp>
 
 #include "cli_common.hpp"
+#include "flag_alias.hpp"
 #include "probgrasp/core/error.hpp"
 #include "probgrasp/core/transform.hpp"
 #include "probgrasp/grasp/planner.hpp"
 #include "probgrasp/robot/collision_map.hpp"
+#include "probgrasp/robot/collision_map_robot.hpp"
 
 namespace probgrasp::cli {
 
@@ -55,7 +57,8 @@ inline void addGraspOptions(CLI::App* sub, GraspCliOptions& o, const std::string
       ->capture_default_str();
   sub->add_option("--gripper", o.gripper, "configs/grippers/NAME.yaml or a path to a gripper YAML")
       ->capture_default_str();
-  sub->add_option("--max-width", o.max_width_m, "Widest contact pair [m] (default: the gripper's maximum opening)");
+  sub->add_option("--max-width", o.max_width_m, "Widest contact pair [m], > 0 (default: the gripper's maximum opening)")
+      ->check(positiveNumber());
   sub->add_option("--max-pairs", o.max_pairs, "Pose resolutions tried at most" + per + " [1]")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
@@ -124,9 +127,11 @@ inline void addGraspOptions(CLI::App* sub, GraspCliOptions& o, const std::string
                   "check of the solution always decides")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
-  sub->add_option("--ik-budget", o.ik_budget_s, "IK time budget per grasp [s]")
-      ->check(CLI::PositiveNumber)
+  // One name with its unit in every command (robot ik's); --ik-budget stays as a hidden alias.
+  sub->add_option("--ik-time-budget-s", o.ik_budget_s, "IK time budget per grasp [s], in (0, 60]")
+      ->check(numberAbove(0, 60))
       ->capture_default_str();
+  addHiddenAlias(sub, "--ik-budget", "--ik-time-budget-s", o.ik_budget_s, numberAbove(0, 60));
   sub->add_option("--fc-lut", o.fc_lut,
                   "Force-closure table file (fc-lut --out); default: the cached default table, built once");
 }
@@ -236,6 +241,7 @@ inline void resolveGraspSetup(const GraspCliOptions& o, GlobalOptions& g, GraspS
     if (!o.collision_map.empty()) {
       if (!fs::exists(o.collision_map)) throwDataError(o.collision_map, "", "collision map file not found");
       s.map = robot::loadCollisionMap(o.collision_map);
+      robot::requireCollisionMapRobot(*s.map, *s.robot, o.collision_map);
       s.reach->map = &*s.map;
     }
   } else if (!o.robot_base.empty() || !o.collision_map.empty()) {

@@ -10,6 +10,7 @@
 
 #include "cli_common.hpp"
 #include "dataset_kinds.hpp"
+#include "field_flags.hpp"
 #include "probgrasp/core/error.hpp"
 #include "probgrasp/core/parallel.hpp"
 #include "probgrasp/core/progress.hpp"
@@ -48,6 +49,11 @@ int main(int argc, char** argv) {
   auto& list = registrars();
   std::sort(list.begin(), list.end());
   for (auto& [name, reg] : list) reg(app, g);
+  addNumericSafetyChecks(app);
+  // CLI11's errors read like ours ("probgrasp: error: ...", exit 2, CLI.md).
+  app.failure_message([](const CLI::App*, const CLI::Error& e) {
+    return std::string("probgrasp: error: ") + e.what() + "\n(run with --help for the flags)\n";
+  });
 
   try {
     app.parse(argc, argv);
@@ -58,7 +64,12 @@ int main(int argc, char** argv) {
   } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
-    app.exit(e);
+    // A misspelt flag must be named even when CLI11 first found a required flag missing
+    // (`fuse --bogus x` answered "--out-cloud is required"): unparsed arguments win.
+    if (e.get_name() == "RequiredError" && app.remaining_size(true) > 0)
+      app.exit(CLI::ExtrasError(app.get_name(), app.remaining(true)));
+    else
+      app.exit(e);
     return 2;
   } catch (const probgrasp::Error& e) {
     spdlog::error("{}", e.what());
@@ -71,11 +82,14 @@ int main(int argc, char** argv) {
   setThreadCount(g.threads);
 
   try {
+    // The --config file is read and checked (YAML, duplicate keys, known sections) before
+    // any command starts, whether or not the command reads a section of it.
+    g.config();
     if (!currentAction()) {
       std::cerr << app.help();
       return 2;
     }
-    currentAction()();
+    withFlagNames(libraryFieldFlags(), currentAction());
   } catch (const probgrasp::Error& e) {
     spdlog::error("{}", e.what());
     return e.exitCode();

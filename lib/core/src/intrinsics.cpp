@@ -2,19 +2,28 @@
 
 #include <cmath>
 
+#include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
 #include "probgrasp/core/error.hpp"
 
 namespace probgrasp {
+namespace {
+/// The largest image side accepted [px]: above every depth sensor's (4096 px), small enough
+/// that a typo's image (100000 px) is refused before a buffer for it is allocated.
+constexpr int kMaxSidePx = 16384;
+}  // namespace
 
 void Intrinsics::validate(const std::string& source) const {
   auto positive = [&](double value, const char* field) {
     if (!std::isfinite(value) || value <= 0)
       throwDataError(source, field, "must be a positive finite number, got " + std::to_string(value));
   };
-  if (width <= 0) throwDataError(source, "width", "must be positive, got " + std::to_string(width));
-  if (height <= 0) throwDataError(source, "height", "must be positive, got " + std::to_string(height));
+  // An image larger than any depth sensor's is refused before anyone allocates it.
+  if (width <= 0 || width > kMaxSidePx)
+    throwDataError(source, "width", fmt::format("must be in [1, {}] pixels, got {}", kMaxSidePx, width));
+  if (height <= 0 || height > kMaxSidePx)
+    throwDataError(source, "height", fmt::format("must be in [1, {}] pixels, got {}", kMaxSidePx, height));
   positive(fx, "fx");
   positive(fy, "fy");
   positive(depth_unit_m, "depth_unit_m");
@@ -53,8 +62,18 @@ Intrinsics intrinsicsFromJson(const nlohmann::json& j, const std::string& source
     if (!j.at(field).is_number()) throwDataError(source, field, "must be a number");
     return j.at(field).get<double>();
   };
-  k.width = static_cast<int>(number("width"));
-  k.height = static_cast<int>(number("height"));
+  // Checked before the cast: a fractional width is not truncated, and 4e9 is reported as
+  // given (an int cast would print -2147483648).
+  auto side = [&](const char* field) -> int {
+    const double v = number(field);
+    if (!std::isfinite(v) || v != std::floor(v))
+      throwDataError(source, field, "must be a whole number of pixels, got " + fmt::format("{}", v));
+    if (v <= 0 || v > kMaxSidePx)
+      throwDataError(source, field, fmt::format("must be in [1, {}] pixels, got {:.0f}", kMaxSidePx, v));
+    return static_cast<int>(v);
+  };
+  k.width = side("width");
+  k.height = side("height");
   k.fx = number("fx");
   k.fy = number("fy");
   k.cx = number("cx");

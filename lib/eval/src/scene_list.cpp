@@ -5,6 +5,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "probgrasp/core/error.hpp"
+#include "probgrasp/core/yaml_file.hpp"
 #include "probgrasp/eval/pipeline.hpp"
 
 namespace fs = std::filesystem;
@@ -56,11 +57,7 @@ std::string str(const YAML::Node& n, const std::string& src, const std::string& 
 SceneList loadSceneList(const std::string& path, const std::string& root_override) {
   YAML::Node doc;
   if (!fs::exists(path)) throwDataError(path, "", "scene list not found");
-  try {
-    doc = YAML::LoadFile(path);
-  } catch (const YAML::Exception& e) {
-    throwDataError(path, "line " + std::to_string(e.mark.line + 1), "invalid YAML: " + e.msg);
-  }
+  doc = loadYamlFile(path);
   if (!doc.IsMap()) throwDataError(path, "", "expected a map");
   for (const auto& kv : doc) {
     const std::string k = kv.first.as<std::string>();

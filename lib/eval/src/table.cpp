@@ -205,18 +205,18 @@ std::string renderUncertainty(const std::vector<SceneVariantResult>& results, co
 TableKind parseTableKind(const std::string& s) {
   if (s == "reconstruction") return TableKind::Reconstruction;
   if (s == "uncertainty") return TableKind::Uncertainty;
-  throwUsageError("--kind", "'" + s + "' is not one of reconstruction, uncertainty");
+  throwUsageError("TableKind", "'" + s + "' is not one of reconstruction, uncertainty");
 }
 TableFormat parseTableFormat(const std::string& s) {
   if (s == "md" || s == "markdown") return TableFormat::Markdown;
   if (s == "csv") return TableFormat::Csv;
   if (s == "latex" || s == "tex") return TableFormat::Latex;
-  throwUsageError("--format", "'" + s + "' is not one of md, csv, latex");
+  throwUsageError("TableFormat", "'" + s + "' is not one of md, csv, latex");
 }
 Aggregation parseAggregation(const std::string& s) {
   if (s == "pooled") return Aggregation::Pooled;
   if (s == "scene-mean") return Aggregation::SceneMean;
-  throwUsageError("--aggregate", "'" + s + "' is not one of pooled, scene-mean");
+  throwUsageError("Aggregate", "'" + s + "' is not one of pooled, scene-mean");
 }
 
 ReconstructionMetrics aggregateReconstruction(const std::vector<const SceneVariantResult*>& rs, Aggregation a) {

@@ -14,9 +14,10 @@ namespace probgrasp::fusion {
 
 std::unique_ptr<Integrator> makeIntegrator(const FusionParams& params, const sensor::NoiseModel& noise) {
   if (!variantAvailable(params.variant))
-    throwUsageError("--variant",
+    throwUsageError("FusionParams::variant",
                     variantName(params.variant) + " is not available in this build (PROBGRASP_WITH_OPEN3D=OFF)");
-  if (!params.bounds) throwUsageError("--bounds", "makeIntegrator needs bounds (use autoBounds or fuseSequence)");
+  if (!params.bounds)
+    throwUsageError("FusionParams::bounds", "makeIntegrator needs bounds (use autoBounds or fuseSequence)");
   if (params.variant == Variant::Open3D || params.variant == Variant::Open3DScalable) {
 #ifdef PROBGRASP_FUSION_WITH_OPEN3D
     return detail::makeOpen3DIntegrator(params);
@@ -48,9 +49,10 @@ Eigen::AlignedBox3d autoBounds(const Sequence& seq, const FusionParams& params, 
 
 FusionResult fuseSequence(const Sequence& seq, const FusionParams& params_in, const sensor::NoiseModel& noise,
                           StageTimer* timer, size_t first, size_t last) {
+  if (seq.size() == 0) throwDataError(seq.metadata().spec, "frames", "the sequence has no frames (nothing to fuse)");
   last = std::min(last, seq.size());
   if (first >= last)
-    throwUsageError("--frames",
+    throwUsageError("fuseSequence::frames",
                     "the frame range is empty (the sequence has " + std::to_string(seq.size()) + " frames)");
   FusionParams params = params_in;
   if (!params.bounds) {

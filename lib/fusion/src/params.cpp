@@ -1,6 +1,7 @@
 // Variant names, parameter (de)serialization and the default extraction threshold.
 #include <cmath>
 
+#include <spdlog/spdlog.h>
 #include <nlohmann/json.hpp>
 
 #include "probgrasp/core/error.hpp"
@@ -22,7 +23,7 @@ Variant parseVariant(const std::string& name) {
     if (name == n) return v;
   std::string all;
   for (const auto& [v, n] : kNames) all += std::string(all.empty() ? "" : ", ") + n;
-  throwUsageError("--variant", "unknown variant '" + name + "' (expected one of " + all + ")");
+  throwUsageError("FusionParams::variant", "unknown variant '" + name + "' (expected one of " + all + ")");
 }
 
 std::string variantName(Variant v) {
@@ -93,26 +94,49 @@ void applyFusionConfig(FusionParams& p, const nlohmann::json& j, const std::stri
   for (const auto& [key, value] : j.items()) {
     auto num = [&]() -> double {
       if (!value.is_number()) throwDataError(source, key, "expected a number");
-      return value.get<double>();
+      const double v = value.get<double>();
+      if (!std::isfinite(v)) throwDataError(source, key, "must be a finite number");
+      return v;
+    };
+    auto nonNegative = [&]() -> double {
+      const double v = num();
+      if (v < 0) throwDataError(source, key, "must be >= 0");
+      return v;
+    };
+    // One name per prior in every config (Table 3's and Table 9's): the squared value,
+    // in truncation units. The older spellings still read, with a warning.
+    auto deprecated = [&](const char* use) {
+      spdlog::warn("{}: {}: deprecated key, write {} (normalized by truncation_m, THESIS-NOTES note 2)", source, key,
+                   use);
     };
     if (key == "voxel_size_m")
       p.voxel_size_m = num();
     else if (key == "truncation_m")
       p.truncation_m = num();
-    else if (key == "tau0_sq" || key == "tau0_sq_normalized")
-      p.tau0_sq = num();
-    else if (key == "tau0_normalized")
-      p.tau0_sq = num() * num();
-    else if (key == "v0" || key == "v0_normalized")
-      p.v0 = num();
-    else if (key == "sigma_threshold" || key == "sigma_threshold_normalized")
+    else if (key == "tau0_sq_normalized")
+      p.tau0_sq = nonNegative();
+    else if (key == "tau0_sq") {
+      deprecated("tau0_sq_normalized");
+      p.tau0_sq = nonNegative();
+    } else if (key == "tau0_normalized") {
+      deprecated("tau0_sq_normalized (the square of tau0_normalized)");
+      const double t = nonNegative();
+      p.tau0_sq = t * t;
+    } else if (key == "v0_normalized")
+      p.v0 = nonNegative();
+    else if (key == "v0") {
+      deprecated("v0_normalized");
+      p.v0 = nonNegative();
+    } else if (key == "sigma_threshold" || key == "sigma_threshold_normalized")
       p.sigma_threshold = num();
     else if (key == "weight_threshold")
       p.weight_threshold = num();
-    else if (key == "memory_limit_gb")
-      p.memory_limit_bytes = num() * double(1ull << 30);
-    else if (key == "min_depth_m")
-      p.min_depth_m = num();
+    else if (key == "memory_limit_gb") {
+      const double gb = num();
+      if (!(gb > 0)) throwDataError(source, key, "must be > 0");
+      p.memory_limit_bytes = gb * double(1ull << 30);
+    } else if (key == "min_depth_m")
+      p.min_depth_m = nonNegative();
     else if (key == "max_depth_m")
       p.max_depth_m = num();
     else if (key == "max_incidence_deg")
@@ -173,7 +197,11 @@ void applyFusionConfig(FusionParams& p, const nlohmann::json& j, const std::stri
         throwDataError(source, key, "expected auto, sparse or dense");
     } else if (key == "variant") {
       if (!value.is_string()) throwDataError(source, key, "expected a string");
-      p.variant = parseVariant(value.get<std::string>());
+      try {
+        p.variant = parseVariant(value.get<std::string>());
+      } catch (const UsageError& e) {
+        throwDataError(source, key, e.what());
+      }
     } else if (key == "bounds_m") {
       if (value.is_string() && value.get<std::string>() == "auto") {
         p.bounds.reset();
@@ -196,6 +224,7 @@ void applyFusionConfig(FusionParams& p, const nlohmann::json& j, const std::stri
   }
   if (!(p.voxel_size_m > 0)) throwDataError(source, "voxel_size_m", "must be > 0");
   if (!(p.truncation_m > 0)) throwDataError(source, "truncation_m", "must be > 0");
+  if (!(p.max_depth_m > p.min_depth_m)) throwDataError(source, "max_depth_m", "must exceed min_depth_m");
   p.icp.validate(source);
 }
 

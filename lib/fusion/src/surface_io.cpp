@@ -16,14 +16,26 @@ const char* kFields[] = {"x", "y", "z", "nx", "ny", "nz", "sigma", "weight"};
 void writeFloats(std::ostream& os, const float* v, int n) { os.write(reinterpret_cast<const char*>(v), n * 4); }
 }  // namespace
 
-void writeSurfacePly(const std::filesystem::path& path, const std::vector<SurfacePoint>& points, bool ascii) {
+std::string sigmaUnitComment(SigmaUnit unit) {
+  return unit == SigmaUnit::Metres
+             ? "units: x y z in metres, n unit vectors; sigma in metres (sigma_normalized * truncation_m)"
+             : "units: x y z in metres, n unit vectors; sigma in truncation units (normalized, THESIS-NOTES "
+               "note 2): sigma [m] = sigma * truncation_m of the fusion config";
+}
+
+std::vector<SurfacePoint> sigmaInMetres(std::vector<SurfacePoint> points, double truncation_m) {
+  for (SurfacePoint& p : points) p.sigma = static_cast<float>(p.sigma * truncation_m);
+  return points;
+}
+
+void writeSurfacePly(const std::filesystem::path& path, const std::vector<SurfacePoint>& points, bool ascii,
+                     SigmaUnit sigma_unit) {
   writeFileAtomically(
       path,
       [&](std::ostream& os) {
         os << "ply\nformat " << (ascii ? "ascii" : "binary_little_endian") << " 1.0\n"
            << "comment probgrasp surface points (eq 53-54): sigma = sqrt(1/min(W1,W2)), weight = min(W1,W2)\n"
-           << "comment units: x y z in metres, n unit vectors; sigma in truncation units (normalized, "
-              "THESIS-NOTES note 2): sigma [m] = sigma * truncation_m of the fusion config\n"
+           << "comment " << sigmaUnitComment(sigma_unit) << "\n"
            << "element vertex " << points.size() << "\n";
         for (const char* f : kFields) os << "property float " << f << "\n";
         os << "end_header\n";

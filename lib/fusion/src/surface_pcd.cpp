@@ -9,7 +9,7 @@
 
 namespace probgrasp::fusion {
 
-void writeSurfacePcd(const std::filesystem::path& path, const std::vector<SurfacePoint>& points) {
+void writeSurfacePcd(const std::filesystem::path& path, const std::vector<SurfacePoint>& points, SigmaUnit sigma_unit) {
   static const char* const kFields[] = {"x", "y", "z", "normal_x", "normal_y", "normal_z", "sigma", "weight"};
   constexpr int kCount = 8;
   pcl::PCLPointCloud2 cloud;
@@ -39,7 +39,8 @@ void writeSurfacePcd(const std::filesystem::path& path, const std::vector<Surfac
   const std::string header =
       pcl::PCDWriter().generateHeaderBinary(cloud, Eigen::Vector4f::Zero(), Eigen::Quaternionf::Identity());
   writeFileAtomically(path, [&](std::ostream& os) {
-    os << header << "DATA binary\n";
+    // PCD readers skip '#' lines; PCL's generated header starts with one already.
+    os << "# probgrasp " << sigmaUnitComment(sigma_unit) << "\n" << header << "DATA binary\n";
     os.write(reinterpret_cast<const char*>(cloud.data.data()), static_cast<std::streamsize>(cloud.data.size()));
   });
 }

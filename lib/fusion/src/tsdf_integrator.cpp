@@ -81,10 +81,11 @@ void integrateBlocks(TsdfVolume& vol, Variant variant, const std::vector<int32_t
 
 TsdfIntegrator::TsdfIntegrator(const FusionParams& params, const sensor::NoiseModel& noise)
     : params_(params), noise_(&noise) {
-  if (!params_.bounds) throwUsageError("--bounds", "the TSDF integrator needs resolved bounds");
+  if (!params_.bounds) throwUsageError("FusionParams::bounds", "the TSDF integrator needs resolved bounds");
   if (params_.variant == Variant::Open3D || params_.variant == Variant::Open3DScalable)
-    throwUsageError("--variant", "not a TSDF variant of this integrator");
-  if (!(params_.max_depth_m > params_.min_depth_m)) throwUsageError("--max-depth", "must exceed the minimum depth");
+    throwUsageError("FusionParams::variant", "not a TSDF variant of this integrator");
+  if (!(params_.max_depth_m > params_.min_depth_m))
+    throwUsageError("FusionParams::max_depth_m", "must exceed FusionParams::min_depth_m");
   if (usesSigmaThreshold(params_.variant)) params_.sigma_threshold = resolveSigmaThreshold(params_, noise);
   volume_ = std::make_unique<TsdfVolume>(*params_.bounds, params_.voxel_size_m, params_.truncation_m,
                                          initialChannels(params_), params_.memory_limit_bytes, chooseDense(params_));

@@ -46,7 +46,7 @@ UpdateKernels kernelsFor(Variant v) {
     case Variant::BylowConst:
       return scalarUpdateKernels<L, Variant::BylowConst>();
     default:
-      throwUsageError("--variant", "not a TSDF variant");
+      throwUsageError("FusionParams::variant", "not a TSDF variant");
   }
 }
 

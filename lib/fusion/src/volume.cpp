@@ -25,10 +25,12 @@ TsdfVolume::TsdfVolume(const Eigen::AlignedBox3d& box, double voxel_size_m, doub
       initial_(std::move(initial)),
       memory_limit_(memory_limit_bytes),
       dense_(dense) {
-  if (!(voxel_size_m > 0) || !std::isfinite(voxel_size_m)) throwUsageError("--voxel-size", "must be > 0 metres");
-  if (!(truncation_m > 0) || !std::isfinite(truncation_m)) throwUsageError("--truncation", "must be > 0 metres");
+  if (!(voxel_size_m > 0) || !std::isfinite(voxel_size_m))
+    throwUsageError("TsdfVolume::voxel_size_m", "must be > 0 metres");
+  if (!(truncation_m > 0) || !std::isfinite(truncation_m))
+    throwUsageError("TsdfVolume::truncation_m", "must be > 0 metres");
   if (box.isEmpty() || !box.min().allFinite() || !box.max().allFinite() || (box.sizes().array() <= 0).any())
-    throwUsageError("--bounds", "the volume box is empty");
+    throwUsageError("TsdfVolume::box", "the volume box is empty");
   if (initial_.size() < 2) throwUsageError("fusion", "a volume needs at least the mu and W channels");
   origin_ = box.min();
   const double block_len = voxel_size_ * kBlockSide;

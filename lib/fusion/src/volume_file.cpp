@@ -1,5 +1,6 @@
 #include "probgrasp/fusion/volume_file.hpp"
 
+#include <cmath>
 #include <cstring>
 #include <fstream>
 
@@ -109,7 +110,18 @@ std::unique_ptr<TsdfVolume> loadVolume(const std::filesystem::path& path, double
     blocks = h.at("blocks").get<size_t>();
     const Eigen::AlignedBox3d box(Eigen::Vector3d(b[0], b[1], b[2]), Eigen::Vector3d(b[3], b[4], b[5]));
     const double vs = h.at("voxel_size_m").get<double>();
-    vol = std::make_unique<TsdfVolume>(box, vs, h.at("truncation_m").get<double>(), initial, memory_limit_bytes, false);
+    const double trunc = h.at("truncation_m").get<double>();
+    // The file is at fault here, not a flag: named as such (exit 1) before TsdfVolume's own
+    // parameter checks (exit 2) could blame --voxel-size or --bounds.
+    if (!(vs > 0) || !std::isfinite(vs)) throwDataError(src, "voxel_size_m", "must be a finite number > 0");
+    if (!(trunc > 0) || !std::isfinite(trunc)) throwDataError(src, "truncation_m", "must be a finite number > 0");
+    if (!box.min().allFinite() || !box.max().allFinite() || (box.max().array() <= box.min().array()).any())
+      throwDataError(src, "box_m", "the box is empty or inverted (each max must exceed its min)");
+    try {
+      vol = std::make_unique<TsdfVolume>(box, vs, trunc, initial, memory_limit_bytes, false);
+    } catch (const UsageError& e) {
+      throwDataError(src, "header", e.what());
+    }
     const auto dims = h.at("block_dims").get<std::vector<int>>();
     if (dims.size() != 3 || Eigen::Vector3i(dims[0], dims[1], dims[2]) != vol->blockDims())
       throwDataError(src, "block_dims", "do not match the box and voxel size");

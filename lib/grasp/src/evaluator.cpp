@@ -8,7 +8,7 @@ Evaluator parseEvaluator(const std::string& s) {
   if (s == "probabilistic") return Evaluator::Probabilistic;
   if (s == "antipodal-energy") return Evaluator::AntipodalEnergy;
   if (s == "cluster") return Evaluator::Cluster;
-  throwUsageError("--evaluator", "unknown evaluator '" + s + "' (probabilistic, antipodal-energy, cluster)");
+  throwUsageError("evaluator", "unknown evaluator '" + s + "' (probabilistic, antipodal-energy, cluster)");
 }
 
 std::string evaluatorName(Evaluator e) {

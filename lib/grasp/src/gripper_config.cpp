@@ -6,6 +6,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "probgrasp/core/error.hpp"
+#include "probgrasp/core/yaml_file.hpp"
 #include "probgrasp/grasp/gripper.hpp"
 #include "probgrasp/robot/robot_model.hpp"
 
@@ -78,11 +79,7 @@ GripperBox mirrored(const GripperBox& b) {
 GripperModel loadGripper(const std::string& yaml_path) {
   if (!std::filesystem::exists(yaml_path)) throwDataError(yaml_path, "", "gripper file not found");
   YAML::Node root;
-  try {
-    root = YAML::LoadFile(yaml_path);
-  } catch (const YAML::Exception& e) {
-    throwDataError(yaml_path, "line " + std::to_string(e.mark.line + 1), "invalid YAML: " + e.msg);
-  }
+  root = loadYamlFile(yaml_path);
   if (!root.IsMap()) throwDataError(yaml_path, "", "expected a map of gripper parameters");
   const Reader r{yaml_path};
   r.onlyKeys(root,
@@ -117,8 +114,7 @@ GripperModel loadGripperByName(const std::string& name_or_path, const std::strin
   const fs::path p(name_or_path);
   if (p.extension() == ".yaml" || p.extension() == ".yml") return loadGripper(name_or_path);
   const fs::path cfg = fs::path(config_dir) / "grippers" / (name_or_path + ".yaml");
-  if (!fs::exists(cfg))
-    throwUsageError("--gripper", "unknown gripper '" + name_or_path + "' (no " + cfg.string() + ")");
+  if (!fs::exists(cfg)) throwUsageError("gripper", "unknown gripper '" + name_or_path + "' (no " + cfg.string() + ")");
   return loadGripper(cfg.string());
 }
 

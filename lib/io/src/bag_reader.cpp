@@ -333,6 +333,13 @@ class BagSequence : public Sequence {
       f.colour = nearestColour(f.stamp_s);
       frames_.push_back(f);
     }
+    // No depth frame met a pose: a clock or file mismatch, named as such (not as an empty
+    // frame range later).
+    if (with_poses && messages > 0 && frames_.empty() && !poses.empty())
+      throwDataError(path_, "poses",
+                     fmt::format("none of the {} depth frames (first at t = {} s) has a pose in {} within {} s "
+                                 "(poses from t = {:.6f} to {:.6f} s): are both on the same clock?",
+                                 messages, first_missing, spec.get("poses"), tol, poses.front().t_s, poses.back().t_s));
     if (without_pose > 0)
       spdlog::warn("{}: {} of {} depth frames have no pose within {} s (first at t = {} s); skipped", path_,
                    without_pose, messages, tol, first_missing);

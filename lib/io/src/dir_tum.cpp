@@ -56,6 +56,9 @@ std::unique_ptr<Sequence> openTumDirectory(const DatasetSpec& spec) {
   std::string k_source = "spec parameters";
   if (!intrinsicsFromSpec(spec, k)) {
     int fr = spec.getInt("freiburg", 0);
+    if (spec.has("freiburg") && (fr < 1 || fr > 3))
+      throw UsageError("dataset spec '" + spec.text + "': freiburg: " + spec.get("freiburg") +
+                       " is not a TUM camera (expected 1, 2 or 3)");
     if (!spec.has("freiburg")) {
       std::smatch m;
       const std::string name = fs::absolute(dir).lexically_normal().filename().string();

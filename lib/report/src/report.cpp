@@ -107,10 +107,11 @@ void writeText(const fs::path& path, const std::string& text) {
 void checkTarget(const fs::path& dir) {
   std::error_code ec;
   if (!fs::exists(dir, ec)) return;
-  if (!fs::is_directory(dir, ec)) throwUsageError("--out", dir.string() + " exists and is not a folder");
+  if (!fs::is_directory(dir, ec))
+    throwUsageError("ReportParams::out_dir", dir.string() + " exists and is not a folder");
   if (fs::is_empty(dir, ec)) return;
   if (fs::exists(dir / "index.html") && fs::exists(dir / "data" / "report.js")) return;
-  throwUsageError("--out",
+  throwUsageError("ReportParams::out_dir",
                   dir.string() + " is a non-empty folder that is not a probgrasp report (refusing to replace it)");
 }
 
@@ -119,8 +120,8 @@ void checkTarget(const fs::path& dir) {
 nlohmann::json writeReport(const ReportParams& p) {
   if (p.inputs.empty() && p.documents.empty() && p.clouds.empty())
     throwUsageError("INPUT", "at least one input file or dataset spec is required");
-  if (p.out_dir.empty()) throwUsageError("--out", "the report folder is required");
-  if (p.max_points == 0) throwUsageError("--max-points", "must be > 0");
+  if (p.out_dir.empty()) throwUsageError("ReportParams::out_dir", "the report folder is required");
+  if (p.max_points == 0) throwUsageError("ReportParams::max_points", "must be > 0");
   for (const auto& f : kThreeFiles) {
     const fs::path src = fs::path(p.three_dir) / f[0];
     if (!fs::is_regular_file(src))

@@ -48,7 +48,7 @@ nlohmann::json CollisionMapStats::toJson() const {
           {"index_seconds", index_seconds},
           {"grid_bytes", count(grid_bytes)},
           {"index_parts", index_parts},
-          {"peak_rss_bytes", peak_rss_bytes},
+          {"peak_rss_bytes", count(peak_rss_bytes)},
           {"grid_first_value_rad", lower_rad},
           {"grid_last_value_rad", last_value_rad}};
 }

@@ -13,6 +13,7 @@
 #include "collision_map_index_impl.hpp"
 #include "probgrasp/core/atomic_file.hpp"
 #include "probgrasp/core/error.hpp"
+#include "probgrasp/robot/collision_map_robot.hpp"
 
 namespace probgrasp::robot {
 namespace {
@@ -137,6 +138,15 @@ CollisionMap loadCollisionMap(const std::string& path, int leaf_size) {
   }
   map.buildIndex(want, h.value("index_parts", 0));
   return map;
+}
+
+void requireCollisionMapRobot(const CollisionMap& map, const RobotModel& m, const std::string& path) {
+  const nlohmann::json& h = map.metadata();
+  if (!h.contains("robot") || !h["robot"].is_string())
+    throwDataError(path, "robot", "the header names no robot; rebuild the map for " + m.name);
+  const std::string built_for = h["robot"].get<std::string>();
+  if (built_for != m.name)
+    throwDataError(path, "robot", "the map was built for " + built_for + ", not for " + m.name + " (--robot)");
 }
 
 }  // namespace probgrasp::robot

@@ -7,6 +7,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "probgrasp/core/error.hpp"
+#include "probgrasp/core/yaml_file.hpp"
 
 namespace probgrasp::robot {
 namespace {
@@ -141,11 +142,7 @@ void RobotModel::checkConfiguration(const Eigen::VectorXd& q, const std::string&
 
 RobotModel loadRobotModel(const std::string& path) {
   YAML::Node root;
-  try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::Exception& e) {
-    throwDataError(path, "", std::string("cannot read robot model: ") + e.what());
-  }
+  root = loadYamlFile(path);
   RobotModel m;
   m.source = path;
   m.name = root["name"] ? root["name"].as<std::string>() : std::filesystem::path(path).stem().string();
@@ -207,7 +204,7 @@ RobotModel loadRobotModel(const std::string& path) {
     for (int i = 0; i < m.dof(); ++i) m.ready[i] = r[i].as<double>();
   }
   const double pad = root["capsule_padding_m"] ? root["capsule_padding_m"].as<double>() : 0.0;
-  if (pad < 0) throwDataError(path, "capsule_padding_m", "must be >= 0");
+  if (!(pad >= 0) || !std::isfinite(pad)) throwDataError(path, "capsule_padding_m", "must be a finite number >= 0");
   if (const YAML::Node cs = root["capsules"]) {
     for (size_t i = 0; i < cs.size(); ++i) {
       const std::string f = fmt::format("capsules[{}]", i);
@@ -221,7 +218,9 @@ RobotModel loadRobotModel(const std::string& path) {
       }
       c.p0 = vec3(cs[i], "p0_m", path, f);
       c.p1 = vec3(cs[i], "p1_m", path, f);
-      c.radius_m = num(cs[i], "radius_m", path, f) + pad;
+      const double radius = num(cs[i], "radius_m", path, f);
+      if (radius < 0) throwDataError(path, f + ".radius_m", "must be >= 0");
+      c.radius_m = radius + pad;
       m.capsules.push_back(c);
     }
     if (const YAML::Node ps = root["collision_pairs"]) {
@@ -240,8 +239,9 @@ RobotModel loadRobotModel(const std::string& path) {
       }
     }
   } else if (const YAML::Node ac = root["auto_capsules"]) {
-    autoCapsules(m, num(ac, "radius_m", path, "auto_capsules") + pad,
-                 ac["min_index_gap"] ? ac["min_index_gap"].as<int>() : 3);
+    const double radius = num(ac, "radius_m", path, "auto_capsules");
+    if (radius < 0) throwDataError(path, "auto_capsules.radius_m", "must be >= 0");
+    autoCapsules(m, radius + pad, ac["min_index_gap"] ? ac["min_index_gap"].as<int>() : 3);
   }
   return m;
 }

@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "probgrasp/core/error.hpp"
+#include "probgrasp/core/yaml_file.hpp"
 #include "probgrasp/sensor/depth_noise.hpp"
 
 namespace probgrasp::sensor {
@@ -70,13 +71,7 @@ void checkKeys(const YAML::Node& node, const Reader& r, std::initializer_list<co
 DepthNoiseParams loadDepthNoiseParams(const std::string& path, const std::string& node_path,
                                       const DepthNoiseParams& defaults) {
   YAML::Node root;
-  try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::BadFile&) {
-    throwDataError(path, "", "cannot read noise parameter file");
-  } catch (const YAML::Exception& e) {
-    throwDataError(path, "line " + std::to_string(e.mark.line + 1), "invalid YAML: " + e.msg);
-  }
+  root = loadYamlFile(path);
   YAML::Node node = root;
   std::string prefix;
   if (!node_path.empty()) {

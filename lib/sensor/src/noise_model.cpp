@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "probgrasp/core/error.hpp"
+#include "probgrasp/core/yaml_file.hpp"
 
 namespace probgrasp::sensor {
 namespace {
@@ -113,18 +114,11 @@ std::unique_ptr<NoiseModel> makeNoiseModel(const std::string& name) {
   if (name == "ensenso") return std::make_unique<EnsensoModel>();
   if (name == "kinect") return std::make_unique<NguyenKinectModel>();
   if (name == "constant") return std::make_unique<ConstantModel>();
-  throwUsageError("--sensor", "unknown sensor model '" + name + "' (d435, ensenso, kinect, constant, or a YAML file)");
+  throwUsageError("sensor", "unknown sensor model '" + name + "' (d435, ensenso, kinect, constant, or a YAML file)");
 }
 
 std::unique_ptr<NoiseModel> loadNoiseModel(const std::string& path) {
-  YAML::Node y;
-  try {
-    y = YAML::LoadFile(path);
-  } catch (const YAML::BadFile&) {
-    throwDataError(path, "", "cannot read sensor file");
-  } catch (const YAML::Exception& e) {
-    throwDataError(path, "line " + std::to_string(e.mark.line + 1), "invalid YAML: " + e.msg);
-  }
+  const YAML::Node y = loadYamlFile(path);
   if (!y.IsMap() || !y["model"]) throwDataError(path, "model", "missing (d435 | ensenso | kinect | constant)");
   const std::string model = y["model"].as<std::string>();
   auto number = [&](const char* key, double fallback) {
@@ -132,6 +126,9 @@ std::unique_ptr<NoiseModel> loadNoiseModel(const std::string& path) {
     try {
       const double v = y[key].as<double>();
       if (!std::isfinite(v)) throwDataError(path, key, "must be finite");
+      // Every coefficient of the models scales a non-negative term of sigma: a negative one
+      // would give a negative (or zero) standard deviation somewhere in the depth range.
+      if (v < 0) throwDataError(path, key, "must be >= 0");
       return v;
     } catch (const YAML::Exception&) {
       throwDataError(path, key, "must be a number");

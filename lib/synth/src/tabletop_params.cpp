@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "probgrasp/core/error.hpp"
+#include "probgrasp/core/yaml_file.hpp"
 #include "probgrasp/sensor/noise_model.hpp"
 #include "probgrasp/synth/tabletop_scene.hpp"
 #include "yaml_reader.hpp"
@@ -161,13 +162,7 @@ nlohmann::json toJson(const TabletopParams& p) {
 
 TabletopParams loadTabletopParams(const std::string& path, const TabletopParams& defaults) {
   YAML::Node root;
-  try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::BadFile&) {
-    throwDataError(path, "", "cannot read synth config");
-  } catch (const YAML::Exception& e) {
-    throwDataError(path, "line " + std::to_string(e.mark.line + 1), "invalid YAML: " + e.msg);
-  }
+  root = loadYamlFile(path);
   const YamlReader r(path);
   r.allow(root, "", {"table", "target", "shapes", "distractors", "cameras", "camera", "workspace", "noise"});
   TabletopParams p = defaults;

@@ -56,6 +56,26 @@ urdf::ModelInterfaceSharedPtr parseUrdf(const fs::path& urdf_path) {
   return model;
 }
 
+/// Every mesh element's scale must be finite and > 0 (a NaN scale would make every vertex
+/// NaN, a negative one would mirror the faces inwards).
+void checkMeshScales(const urdf::ModelInterface& model, const fs::path& urdf_path) {
+  const auto check = [&](const auto& e) {
+    if (!e || !e->geometry || e->geometry->type != urdf::Geometry::MESH) return;
+    const auto mesh = std::dynamic_pointer_cast<urdf::Mesh>(e->geometry);
+    if (!mesh) return;
+    const Eigen::Vector3d s(mesh->scale.x, mesh->scale.y, mesh->scale.z);
+    if (!s.allFinite() || !(s.array() > 0).all())
+      throwDataError(urdf_path.string(), "mesh.scale",
+                     "must be three finite numbers > 0 (" + mesh->filename + ": " + std::to_string(s.x()) + " " +
+                         std::to_string(s.y()) + " " + std::to_string(s.z()) + ")");
+  };
+  const auto root = model.getRoot();
+  for (const auto& v : root->visual_array) check(v);
+  for (const auto& c : root->collision_array) check(c);
+  check(root->visual);
+  check(root->collision);
+}
+
 }  // namespace
 
 std::vector<fs::path> ycbRootCandidates(const std::string& explicit_root) {
@@ -105,6 +125,7 @@ YcbModel loadYcbModel(const fs::path& dir) {
   m.name = dir.filename().string();
   const fs::path urdf_path = dir / "model.urdf";
   const urdf::ModelInterfaceSharedPtr model = parseUrdf(urdf_path);
+  checkMeshScales(*model, urdf_path);
   std::error_code ec;
   const bool visual = fs::is_regular_file(dir / kVisualMesh, ec);
   const std::string file = visual ? kVisualMesh : kCollisionMesh;
@@ -149,6 +170,7 @@ std::vector<YcbObjectInfo> listYcbObjects(const fs::path& root) {
     const fs::path urdf_path = e.path() / "model.urdf";
     if (!e.is_directory() || !fs::is_regular_file(urdf_path, ec)) continue;
     const auto model = parseUrdf(urdf_path);
+    checkMeshScales(*model, urdf_path);
     YcbObjectInfo o;
     o.name = e.path().filename().string();
     o.dir = e.path();

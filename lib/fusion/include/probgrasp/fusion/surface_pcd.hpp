@@ -7,9 +7,12 @@
 #include <vector>
 
 #include "probgrasp/fusion/fusion.hpp"
+#include "probgrasp/fusion/surface_io.hpp"
 
 namespace probgrasp::fusion {
 
-void writeSurfacePcd(const std::filesystem::path& path, const std::vector<SurfacePoint>& points);
+/// `sigma_unit` as in writeSurfacePly: a `#` comment line at the top states it.
+void writeSurfacePcd(const std::filesystem::path& path, const std::vector<SurfacePoint>& points,
+                     SigmaUnit sigma_unit = SigmaUnit::Truncation);
 
 }  // namespace probgrasp::fusion
