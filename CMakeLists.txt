@@ -17,6 +17,7 @@ option(PROBGRASP_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(PROBGRASP_WITH_OPEN3D "Build the Open3D 0.16 peer fusion variant" ON)
 option(PROBGRASP_WITH_ROSBAG "Read ROS bag v2 / RealSense recordings (rosbag_storage)" ON)
 option(PROBGRASP_SANITIZE "AddressSanitizer + UndefinedBehaviorSanitizer build" OFF)
+option(PROBGRASP_FUZZ "libFuzzer harnesses in fuzz/ (clang; libraries built with ASan + UBSan): tools/fuzz.sh" OFF)
 # The Python module (tools/python): ON by default when pybind11 and Debian's /usr/bin/python3
 # (with its headers) are found; the first python3 on PATH may not be Debian's.
 if(NOT Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
@@ -54,6 +55,15 @@ if(PROBGRASP_SANITIZE)
   target_link_options(probgrasp_warnings INTERFACE -fsanitize=address,undefined)
 endif()
 
+if(PROBGRASP_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "PROBGRASP_FUZZ needs clang (CXX=clang++-15): libFuzzer is part of LLVM")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 configure_file(cmake/version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/probgrasp/version.hpp @ONLY)
 
 # One folder and target per capability; order does not matter for linking.
@@ -65,6 +75,9 @@ foreach(module IN LISTS PROBGRASP_MODULES)
 endforeach()
 
 add_subdirectory(tools)
+if(PROBGRASP_FUZZ)
+  add_subdirectory(fuzz)
+endif()
 
 if(PROBGRASP_BUILD_TESTS)
   enable_testing()

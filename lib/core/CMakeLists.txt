@@ -8,6 +8,8 @@ probgrasp_add_module(NAME core
     src/scene.cpp
     src/sequence.cpp
     src/atomic_file.cpp
+    src/interrupt.cpp
+    src/output_set.cpp
     src/progress.cpp
     src/stage_timer.cpp
     src/parallel.cpp

@@ -11,6 +11,7 @@
 
 #include "cli_common.hpp"
 #include "probgrasp/core/error.hpp"
+#include "probgrasp/core/output_set.hpp"
 #include "probgrasp/core/progress.hpp"
 #include "probgrasp/eval/pipeline.hpp"
 #include "probgrasp/eval/table.hpp"
@@ -185,9 +186,13 @@ void registerEval(CLI::App& app, GlobalOptions& g) {
       progress.finish();
 
       const bool tables = a->out.empty() ? !a->json : a->print_tables;
-      if (!a->out.empty()) emitResult(result, a->out, g);
+      {
+        OutputSet outputs;  // the results file and the report folder appear together or not at all
+        if (!a->out.empty()) emitResult(result, a->out, g);
+        if (!a->report.empty()) writeEvalReport(*a, result);
+        outputs.commit();
+      }
       if (a->json && a->out.empty()) emitResult(result, "", g);
-      if (!a->report.empty()) writeEvalReport(*a, result);
       if (tables) {
         // Rendered from the JSON round trip so that `probgrasp table R.json` prints the same bytes.
         const auto rs = eval::resultsFromJson(nlohmann::json::parse(result.dump()), "results");

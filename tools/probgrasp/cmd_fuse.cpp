@@ -9,6 +9,7 @@
 #include "cli_common.hpp"
 #include "fuse_exports.hpp"
 #include "fuse_options.hpp"
+#include "output_commit.hpp"
 #include "probgrasp/core/error.hpp"
 #include "probgrasp/fusion/fusion.hpp"
 #include "probgrasp/fusion/mesh.hpp"
@@ -68,6 +69,7 @@ void runFuse(const FuseOptions& o, GlobalOptions& g) {
   }
   const auto t2 = std::chrono::steady_clock::now();
   std::string cloud_format, mesh_format;
+  OutputSet outputs;  // cloud, volume, mesh, npz and summary appear together or not at all
   {
     StageTimer::Scope s(&g.timer, "write");
     cloud_format = writeSurfaceCloud(o.out_cloud, points, o.ascii);
@@ -122,7 +124,7 @@ void runFuse(const FuseOptions& o, GlobalOptions& g) {
     j["outputs"]["mesh_format"] = mesh_format;
   }
   if (!o.out_npz.empty()) j["outputs"]["npz"] = o.out_npz;
-  emitResult(j, o.out, g);
+  commitWithSummary(outputs, j, o.out, g);
 }
 
 void registerFuse(CLI::App& app, GlobalOptions& g) {

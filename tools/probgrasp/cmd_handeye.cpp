@@ -6,6 +6,7 @@
 
 #include "cli_common.hpp"
 #include "field_flags.hpp"
+#include "output_commit.hpp"
 #include "probgrasp/calib/calib_data.hpp"
 #include "probgrasp/core/atomic_file.hpp"
 #include "probgrasp/core/error.hpp"
@@ -106,8 +107,9 @@ void registerHandEye(CLI::App& app, GlobalOptions& g) {
       j["data"] = o->data;
       j["target"] = target.text;
       j["rejected_images"] = run.rejected;
+      OutputSet outputs;  // the transform and the residuals appear together or not at all
       writeFileAtomically(o->out, calib::handEyeYaml(run.result));
-      emitResult(j, o->residuals, g);
+      commitWithSummary(outputs, j, o->residuals, g);
     });
   });
 }

@@ -8,6 +8,7 @@
 
 #include "cli_common.hpp"
 #include "probgrasp/core/error.hpp"
+#include "probgrasp/eval/pipeline.hpp"
 #include "probgrasp/sensor/noise_model.hpp"
 #include "probgrasp/stats/montecarlo.hpp"
 
@@ -19,6 +20,7 @@ struct MonteCarloOptions {
   std::optional<std::string> draw, precision, sensor;
   std::vector<std::string> trace;
   std::string out;
+  std::string shard = "1/1";
 };
 
 void registerMonteCarlo(CLI::App& app, GlobalOptions& g) {
@@ -42,6 +44,10 @@ void registerMonteCarlo(CLI::App& app, GlobalOptions& g) {
                   "How many trials (the first ones) enter the Fig 31 quantiles (default 20000)")
       ->check(CLI::PositiveNumber);
   cmd->add_option("--out", o->out, "JSON result file (default: stdout)");
+  cmd->add_option("--shard", o->shard,
+                  "Simulate only shard i of n (contiguous blocks of the 1000-trial chunks; shard 1 also traces the "
+                  "Fig 31 trials) and write a shard file; `probgrasp merge` of all n gives the bytes of one run")
+      ->capture_default_str();
   cmd->callback([o, &g] {
     setAction([o, &g] {
       stats::MonteCarloParams p;
@@ -62,6 +68,17 @@ void registerMonteCarlo(CLI::App& app, GlobalOptions& g) {
         }
       }
       const auto model = sensor::resolveNoiseModel(p.sensor, configDir());
+      int shard_index = 1, shard_count = 1;
+      eval::parseShard(o->shard, shard_index, shard_count);
+      if (shard_count > 1) {
+        const auto s = stats::simulateMonteCarloShard(p, *model, shard_index, shard_count, &g.timer);
+        nlohmann::json j = stats::toJson(s);
+        j["sensor_parameters"] = model->parameters();
+        spdlog::info("montecarlo: shard {}/{}: chunks [{}, {}) of {}", shard_index, shard_count, s.chunk_begin,
+                     s.chunk_end, stats::monteCarloChunks(p));
+        emitResult(j, o->out, g);
+        return;
+      }
       const stats::MonteCarloResult r = stats::runMonteCarlo(p, *model, &g.timer);
       nlohmann::json j = stats::toJson(r);
       j["sensor"] = model->parameters();

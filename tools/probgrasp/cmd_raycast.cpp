@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "cli_common.hpp"
+#include "output_commit.hpp"
 #include "probgrasp/core/error.hpp"
 #include "probgrasp/core/intrinsics.hpp"
 #include "probgrasp/core/transform.hpp"
@@ -93,6 +94,7 @@ void runRaycast(const RaycastOptions& o, GlobalOptions& g) {
     StageTimer::Scope s(&g.timer, "raycast");
     r = fusion::raycast(*vol, k, T_W_C, o.params);
   }
+  OutputSet outputs;  // the depth PNG and the JSON appear together or not at all
   const size_t clipped = io::writeDepthPng(r.depth, o.out, o.depth_unit_m);
   nlohmann::json j;
   j["command"] = "raycast";
@@ -109,7 +111,7 @@ void runRaycast(const RaycastOptions& o, GlobalOptions& g) {
                      {"min_weight", o.params.min_weight},
                      {"step_voxels", o.params.step_voxels}};
   j["output"] = o.out;
-  emitResult(j, o.out_json, g);
+  commitWithSummary(outputs, j, o.out_json, g);
 }
 
 void registerRaycast(CLI::App& app, GlobalOptions& g) {

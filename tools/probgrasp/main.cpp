@@ -11,6 +11,7 @@
 #include "cli_common.hpp"
 #include "dataset_kinds.hpp"
 #include "probgrasp/core/error.hpp"
+#include "probgrasp/core/interrupt.hpp"
 #include "probgrasp/core/parallel.hpp"
 #include "probgrasp/core/progress.hpp"
 #include "probgrasp/version.hpp"
@@ -22,6 +23,8 @@ Action& currentAction();
 int main(int argc, char** argv) {
   using namespace probgrasp;
   using namespace probgrasp::cli;
+  // Before any thread starts: an interrupt removes the temporary outputs (interrupt.hpp).
+  installInterruptHandler();
   // Logs go to stderr: stdout carries results only.
   auto logger = spdlog::stderr_color_mt("probgrasp");
   logger->set_pattern("probgrasp: %l: %v");

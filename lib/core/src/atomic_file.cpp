@@ -1,6 +1,8 @@
 #include "probgrasp/core/atomic_file.hpp"
 
 #include <atomic>
+#include <cerrno>
+#include <cstring>
 #include <fstream>
 #include <random>
 #include <system_error>
@@ -8,6 +10,7 @@
 #include <unistd.h>
 
 #include "probgrasp/core/error.hpp"
+#include "probgrasp/core/output_set.hpp"
 
 namespace fs = std::filesystem;
 
@@ -27,23 +30,20 @@ void writeFileAtomically(const fs::path& path, const std::function<void(std::ost
   if (path.empty()) throwUsageError("output", "empty output path");
   const fs::path parent = path.parent_path().empty() ? fs::path(".") : path.parent_path();
   if (!fs::is_directory(parent)) throwDataError(path.string(), "", "output folder does not exist");
-  const fs::path tmp = temporarySibling(path);
-  try {
-    {
-      std::ofstream out(tmp, binary ? std::ios::binary | std::ios::trunc : std::ios::trunc);
-      if (!out) throwDataError(path.string(), "", "cannot open for writing");
-      write(out);
-      out.flush();
-      if (!out) throwDataError(path.string(), "", "write failed (disk full?)");
-    }
-    std::error_code ec;
-    fs::rename(tmp, path, ec);
-    if (ec) throwDataError(path.string(), "", "cannot rename temporary file into place: " + ec.message());
-  } catch (...) {
-    std::error_code ignore;
-    fs::remove(tmp, ignore);
-    throw;
+  TemporaryPath tmp(temporarySibling(path));  // removed on every exit path, also an interrupt
+  {
+    std::ofstream out(tmp.path(), binary ? std::ios::binary | std::ios::trunc : std::ios::trunc);
+    if (!out) throwDataError(path.string(), "", "cannot open for writing: " + std::string(std::strerror(errno)));
+    write(out);
+    out.flush();
+    if (!out) throwDataError(path.string(), "", "write failed (disk full?)");
+    out.close();
+    if (!out) throwDataError(path.string(), "", "write failed on close (disk full?)");
   }
+  if (OutputSet* set = OutputSet::current())
+    set->stage(path, std::move(tmp));  // renamed with the command's other outputs
+  else
+    tmp.renameTo(path);
 }
 
 void writeFileAtomically(const fs::path& path, const std::string& contents) {
@@ -62,25 +62,21 @@ AtomicDirectory::AtomicDirectory(fs::path target, bool overwrite) : target_(std:
   std::error_code ec;
   fs::create_directories(parent, ec);
   if (ec) throwDataError(parent.string(), "", "cannot create folder: " + ec.message());
-  staging_ = temporarySibling(target_);
+  staging_tmp_ = TemporaryPath(temporarySibling(target_), /*directory=*/true);
+  staging_ = staging_tmp_.path();
   fs::create_directories(staging_, ec);
   if (ec) throwDataError(staging_.string(), "", "cannot create staging folder: " + ec.message());
 }
 
-AtomicDirectory::~AtomicDirectory() {
-  if (!committed_) {
-    std::error_code ignore;
-    fs::remove_all(staging_, ignore);
-  }
-}
+AtomicDirectory::~AtomicDirectory() = default;  // staging_tmp_ removes an uncommitted folder
 
 void AtomicDirectory::commit() {
-  std::error_code ec;
-  if (fs::exists(target_)) fs::remove_all(target_, ec);
-  if (ec) throwDataError(target_.string(), "", "cannot replace existing folder: " + ec.message());
-  fs::rename(staging_, target_, ec);
-  if (ec) throwDataError(target_.string(), "", "cannot move staging folder into place: " + ec.message());
+  if (committed_) return;
   committed_ = true;
+  if (OutputSet* set = OutputSet::current())
+    set->stage(target_, std::move(staging_tmp_));
+  else
+    staging_tmp_.renameTo(target_);
 }
 
 }  // namespace probgrasp

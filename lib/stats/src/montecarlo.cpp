@@ -7,6 +7,8 @@
 #include <memory>
 #include <optional>
 
+#include <nlohmann/json.hpp>
+
 #include "montecarlo_kernel.hpp"
 #include "probgrasp/core/error.hpp"
 #include "probgrasp/core/parallel.hpp"
@@ -29,10 +31,13 @@ constexpr size_t kLanes = 8;           // cell arrays padded to a multiple of on
 // cells (trials are independent; the cells and scenarios of one trial share its draws).
 constexpr size_t kMatrices = 4;
 
+// Simulates the chunks [chunk_begin, chunk_end) into `sums` / `second` (one slot per
+// chunk of the range) and, when trace_n > 0, the first trace_n trials into the traces
+// (also when their chunks lie outside the range: shard 1 of a sharded run traces them).
 template <typename Real>
 void simulate(const MonteCarloParams& p, const sensor::NoiseModel& model, const std::vector<int>& trace_idx,
-              size_t trace_n, std::vector<double>& sums, std::vector<double>& second, std::vector<float>& trace,
-              std::vector<float>& opt_trace) {
+              size_t trace_n, size_t chunk_begin, size_t chunk_end, std::vector<double>& sums,
+              std::vector<double>& second, std::vector<float>& trace, std::vector<float>& opt_trace) {
   const int K = p.n_tau, M = p.measurements;
   const size_t nc = static_cast<size_t>(p.n_tau0) * static_cast<size_t>(p.n_v0);
   const size_t npad = (nc + kLanes - 1) / kLanes * kLanes;
@@ -44,7 +49,7 @@ void simulate(const MonteCarloParams& p, const sensor::NoiseModel& model, const 
     tau0[c] = static_cast<Real>(p.tau0Sq(static_cast<int>(cc / p.n_v0)));
     v0[c] = static_cast<Real>(p.v0(static_cast<int>(cc % p.n_v0)));
   }
-  const size_t n_chunks = (p.trials + kChunkTrials - 1) / kChunkTrials;
+  const size_t n_chunks = chunk_end - chunk_begin;
   sums.assign(n_chunks * K * per_k, 0.0);
   const size_t n1 = nc + 1, mat = n1 * n1;
   second.assign(n_chunks * kMatrices * mat, 0.0);
@@ -52,67 +57,80 @@ void simulate(const MonteCarloParams& p, const sensor::NoiseModel& model, const 
   trace.assign(static_cast<size_t>(n_trace) * K * M * 2 * trace_n, 0.0f);
   opt_trace.assign(static_cast<size_t>(K) * M * trace_n, 0.0f);
 
-  parallelForChunks(p.trials, kChunkTrials, [&](size_t b, size_t e) {
-    const size_t chunk = b / kChunkTrials;
-    std::vector<Real> mu(npad), tau(npad), v(npad), W(npad), t(M), s2(M);
-    std::vector<Real> trace_local(static_cast<size_t>(n_trace) * M * 2);
-    double* acc = sums.data() + chunk * K * per_k;
-    double* acc2 = second.data() + chunk * kMatrices * mat;
-    std::vector<double> trial_tot((nc + 1) * 3);
-    for (size_t n = b; n < e; ++n) {
-      const TrialDraws d = drawTrial(p, model, n);
-      const bool traced = n < trace_n;
-      std::fill(trial_tot.begin(), trial_tot.end(), 0.0);
-      for (int k = 0; k < K; ++k) {
-        const double tk = p.tauSq(k);
-        for (int i = 0; i < M; ++i) {
-          s2[i] = static_cast<Real>(d.sigma_sq[i]);
-          t[i] = static_cast<Real>(d.normal[i] * std::sqrt(d.sigma_sq[i] + tk));
+  // The chunks to run: the range, then the traced chunks outside it.
+  std::vector<size_t> work;
+  for (size_t c = chunk_begin; c < chunk_end; ++c) work.push_back(c);
+  for (size_t c = 0; c * kChunkTrials < trace_n; ++c)
+    if (c < chunk_begin || c >= chunk_end) work.push_back(c);
+  std::vector<double> scratch_sums(work.size() * K * per_k), scratch_second(work.size() * kMatrices * mat);
+  parallelForChunks(work.size(), 1, [&](size_t wb, size_t we) {
+    for (size_t slot = wb; slot < we; ++slot) {
+      const size_t chunk = work[slot];
+      const bool owned = chunk >= chunk_begin && chunk < chunk_end;
+      const size_t b = chunk * kChunkTrials;
+      const size_t e = owned ? std::min<size_t>(p.trials, b + kChunkTrials) : std::min(trace_n, b + kChunkTrials);
+      std::vector<Real> mu(npad), tau(npad), v(npad), W(npad), t(M), s2(M);
+      std::vector<Real> trace_local(static_cast<size_t>(n_trace) * M * 2);
+      // A traced chunk outside the range accumulates into scratch that is dropped.
+      double* acc = owned ? sums.data() + (chunk - chunk_begin) * K * per_k : scratch_sums.data() + slot * K * per_k;
+      double* acc2 = owned ? second.data() + (chunk - chunk_begin) * kMatrices * mat
+                           : scratch_second.data() + slot * kMatrices * mat;
+      std::vector<double> trial_tot((nc + 1) * 3);
+      for (size_t n = b; n < e; ++n) {
+        const TrialDraws d = drawTrial(p, model, n);
+        const bool traced = n < trace_n;
+        std::fill(trial_tot.begin(), trial_tot.end(), 0.0);
+        for (int k = 0; k < K; ++k) {
+          const double tk = p.tauSq(k);
+          for (int i = 0; i < M; ++i) {
+            s2[i] = static_cast<Real>(d.sigma_sq[i]);
+            t[i] = static_cast<Real>(d.normal[i] * std::sqrt(d.sigma_sq[i] + tk));
+          }
+          detail::fuseSweep(mu.data(), tau.data(), v.data(), W.data(), tau0.data(), v0.data(), npad, t.data(),
+                            s2.data(), M, trace_idx.data(), n_trace, traced ? trace_local.data() : nullptr);
+          double* a = acc + k * per_k;
+          for (size_t c = 0; c < nc; ++c) {
+            const double am = std::abs(static_cast<double>(mu[c])), w = std::sqrt(static_cast<double>(W[c]));
+            a[3 * c] += am;
+            a[3 * c + 1] += am * w;
+            a[3 * c + 2] += w;
+            trial_tot[3 * c] += am;
+            trial_tot[3 * c + 1] += am * w;
+            trial_tot[3 * c + 2] += w;
+          }
+          // The optimal estimator: inverse-variance weighting with the true sigma_i^2 + tau_k^2.
+          Real mo = 0, wo = 0;
+          for (int i = 0; i < M; ++i) {
+            fusion::inverseVarianceUpdate(mo, wo, t[i], static_cast<Real>(d.sigma_sq[i] + tk));
+            if (traced) opt_trace[(static_cast<size_t>(k) * M + i) * trace_n + n] = static_cast<float>(mo);
+          }
+          const double am = std::abs(static_cast<double>(mo)), w = std::sqrt(static_cast<double>(wo));
+          a[3 * nc] += am;
+          a[3 * nc + 1] += am * w;
+          a[3 * nc + 2] += w;
+          trial_tot[3 * nc] += am;
+          trial_tot[3 * nc + 1] += am * w;
+          trial_tot[3 * nc + 2] += w;
+          if (traced) {
+            for (int j = 0; j < n_trace; ++j)
+              for (int i = 0; i < M; ++i)
+                for (int q = 0; q < 2; ++q)
+                  trace[((((static_cast<size_t>(j) * K + k) * M + i) * 2 + q) * trace_n) + n] =
+                      static_cast<float>(trace_local[(static_cast<size_t>(j) * M + i) * 2 + q]);
+          }
         }
-        detail::fuseSweep(mu.data(), tau.data(), v.data(), W.data(), tau0.data(), v0.data(), npad, t.data(), s2.data(),
-                          M, trace_idx.data(), n_trace, traced ? trace_local.data() : nullptr);
-        double* a = acc + k * per_k;
-        for (size_t c = 0; c < nc; ++c) {
-          const double am = std::abs(static_cast<double>(mu[c])), w = std::sqrt(static_cast<double>(W[c]));
-          a[3 * c] += am;
-          a[3 * c + 1] += am * w;
-          a[3 * c + 2] += w;
-          trial_tot[3 * c] += am;
-          trial_tot[3 * c + 1] += am * w;
-          trial_tot[3 * c + 2] += w;
-        }
-        // The optimal estimator: inverse-variance weighting with the true sigma_i^2 + tau_k^2.
-        Real mo = 0, wo = 0;
-        for (int i = 0; i < M; ++i) {
-          fusion::inverseVarianceUpdate(mo, wo, t[i], static_cast<Real>(d.sigma_sq[i] + tk));
-          if (traced) opt_trace[(static_cast<size_t>(k) * M + i) * trace_n + n] = static_cast<float>(mo);
-        }
-        const double am = std::abs(static_cast<double>(mo)), w = std::sqrt(static_cast<double>(wo));
-        a[3 * nc] += am;
-        a[3 * nc + 1] += am * w;
-        a[3 * nc + 2] += w;
-        trial_tot[3 * nc] += am;
-        trial_tot[3 * nc + 1] += am * w;
-        trial_tot[3 * nc + 2] += w;
-        if (traced) {
-          for (int j = 0; j < n_trace; ++j)
-            for (int i = 0; i < M; ++i)
-              for (int q = 0; q < 2; ++q)
-                trace[((((static_cast<size_t>(j) * K + k) * M + i) * 2 + q) * trace_n) + n] =
-                    static_cast<float>(trace_local[(static_cast<size_t>(j) * M + i) * 2 + q]);
-        }
-      }
-      for (size_t i = 0; i < n1; ++i) {
-        const double ai = trial_tot[3 * i], bi = trial_tot[3 * i + 1], ci = trial_tot[3 * i + 2];
-        double* aa = acc2 + i * n1;
-        double* bb = aa + mat;
-        double* bc = bb + mat;
-        double* cc = bc + mat;
-        for (size_t j = 0; j < n1; ++j) {
-          aa[j] += ai * trial_tot[3 * j];
-          bb[j] += bi * trial_tot[3 * j + 1];
-          bc[j] += bi * trial_tot[3 * j + 2];
-          cc[j] += ci * trial_tot[3 * j + 2];
+        for (size_t i = 0; i < n1; ++i) {
+          const double ai = trial_tot[3 * i], bi = trial_tot[3 * i + 1], ci = trial_tot[3 * i + 2];
+          double* aa = acc2 + i * n1;
+          double* bb = aa + mat;
+          double* bc = bb + mat;
+          double* cc = bc + mat;
+          for (size_t j = 0; j < n1; ++j) {
+            aa[j] += ai * trial_tot[3 * j];
+            bb[j] += bi * trial_tot[3 * j + 1];
+            bc[j] += bi * trial_tot[3 * j + 2];
+            cc[j] += ci * trial_tot[3 * j + 2];
+          }
         }
       }
     }
@@ -261,40 +279,127 @@ std::vector<double> measurements(const TrialDraws& d, double tau_sq) {
   return t;
 }
 
-MonteCarloResult runMonteCarlo(const MonteCarloParams& p, const sensor::NoiseModel& model, StageTimer* timer) {
+size_t monteCarloChunks(const MonteCarloParams& p) { return (p.trials + kChunkTrials - 1) / kChunkTrials; }
+
+MonteCarloShard simulateMonteCarloShard(const MonteCarloParams& p, const sensor::NoiseModel& model, int index,
+                                        int count, StageTimer* timer) {
   p.validate();
-  const auto start = std::chrono::steady_clock::now();
+  if (count < 1 || index < 1 || index > count) throwUsageError("--shard", "need 1 <= i <= n");
+  const size_t n_chunks = monteCarloChunks(p);
+  MonteCarloShard s;
+  s.params = p;
+  s.sensor = model.name();
+  s.index = index;
+  s.count = count;
+  s.chunk_begin = n_chunks * static_cast<size_t>(index - 1) / static_cast<size_t>(count);
+  s.chunk_end = n_chunks * static_cast<size_t>(index) / static_cast<size_t>(count);
   const int K = p.n_tau, M = p.measurements;
-  const size_t nc = static_cast<size_t>(p.n_tau0) * static_cast<size_t>(p.n_v0);
-  const size_t per_k = (nc + 1) * 3;
   std::vector<int> trace_idx;
   for (const auto& [l, m] : p.trace_cells) trace_idx.push_back(l * p.n_v0 + m);
-  const size_t trace_n = static_cast<size_t>(std::min(p.trace_trials, p.trials));
-
-  std::vector<double> sums, second;
+  // Shard 1 traces the first trials (Fig 31) for the whole run.
+  const size_t trace_n = index == 1 ? static_cast<size_t>(std::min(p.trace_trials, p.trials)) : 0;
   std::vector<float> trace, opt_trace;
   {
     std::optional<StageTimer::Scope> scope;
     if (timer) scope.emplace(timer, "montecarlo.simulate");
     if (p.precision == Precision::Float)
-      simulate<float>(p, model, trace_idx, trace_n, sums, second, trace, opt_trace);
+      simulate<float>(p, model, trace_idx, trace_n, s.chunk_begin, s.chunk_end, s.sums, s.second, trace, opt_trace);
     else
-      simulate<double>(p, model, trace_idx, trace_n, sums, second, trace, opt_trace);
+      simulate<double>(p, model, trace_idx, trace_n, s.chunk_begin, s.chunk_end, s.sums, s.second, trace, opt_trace);
   }
+  if (index != 1) return s;
+  std::optional<StageTimer::Scope> scope;
+  if (timer) scope.emplace(timer, "montecarlo.quantiles");
+  s.has_traces = true;
+  s.traced_trials = trace_n;
+  const int n_trace = static_cast<int>(trace_idx.size());
+  s.traces.resize(n_trace);
+  for (int j = 0; j < n_trace; ++j) {
+    s.traces[j].first = p.trace_cells[j];
+    s.traces[j].second.mu.resize(K);
+    s.traces[j].second.tau_sq.resize(K);
+  }
+  s.optimal_trace.mu.resize(K);
+  // One job per (trace, k) plus one per k for the optimal estimator.
+  const size_t jobs = static_cast<size_t>(n_trace + 1) * K;
+  parallelForChunks(jobs, 1, [&](size_t b, size_t e) {
+    for (size_t job = b; job < e; ++job) {
+      const int j = static_cast<int>(job / K), k = static_cast<int>(job % K);
+      if (j < n_trace) {
+        const float* base = trace.data() + ((static_cast<size_t>(j) * K + k) * M) * 2 * trace_n;
+        s.traces[j].second.mu[k] = quartilesPerStep(base, M, 2 * trace_n, trace_n);
+        s.traces[j].second.tau_sq[k] = quartilesPerStep(base + trace_n, M, 2 * trace_n, trace_n);
+      } else {
+        s.optimal_trace.mu[k] =
+            quartilesPerStep(opt_trace.data() + static_cast<size_t>(k) * M * trace_n, M, trace_n, trace_n);
+      }
+    }
+  });
+  return s;
+}
+
+MonteCarloResult runMonteCarlo(const MonteCarloParams& p, const sensor::NoiseModel& model, StageTimer* timer) {
+  const auto start = std::chrono::steady_clock::now();
+  std::vector<MonteCarloShard> one;
+  one.push_back(simulateMonteCarloShard(p, model, 1, 1, timer));
+  MonteCarloResult r = combineMonteCarloShards(one, {"this run"});
+  r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return r;
+}
+
+MonteCarloResult combineMonteCarloShards(const std::vector<MonteCarloShard>& shards,
+                                         const std::vector<std::string>& sources) {
+  if (shards.empty()) throwUsageError("SHARD", "no montecarlo shards to combine");
+  const MonteCarloParams& p = shards.front().params;
+  const int count = shards.front().count;
+  const auto source = [&](size_t i) { return i < sources.size() ? sources[i] : "shard " + std::to_string(i + 1); };
+  std::vector<const MonteCarloShard*> by_index(static_cast<size_t>(count), nullptr);
+  for (size_t i = 0; i < shards.size(); ++i) {
+    const auto& s = shards[i];
+    if (s.count != count || s.index < 1 || s.index > count)
+      throwDataError(source(i), "shard", "is not one of " + std::to_string(count) + " shards like " + source(0));
+    if (toJson(s.params) != toJson(p) || s.sensor != shards.front().sensor)
+      throwDataError(source(i), "parameters", "differ from those of " + source(0));
+    if (by_index[s.index - 1])
+      throwDataError(source(i), "shard", "shard " + std::to_string(s.index) + " is given twice");
+    by_index[s.index - 1] = &s;
+  }
+  for (int i = 0; i < count; ++i)
+    if (!by_index[i])
+      throwDataError(source(0), "shard",
+                     "shard " + std::to_string(i + 1) + "/" + std::to_string(count) + " is missing");
+  const int K = p.n_tau, M = p.measurements;
+  const size_t nc = static_cast<size_t>(p.n_tau0) * static_cast<size_t>(p.n_v0);
+  const size_t per_k = (nc + 1) * 3;
+  const size_t n1 = nc + 1;
+  // Every chunk's sums in chunk order: shard i holds the contiguous range after shard i-1.
+  std::vector<double> sums, second;
+  size_t next_chunk = 0;
+  for (const auto* s : by_index) {
+    if (s->chunk_begin != next_chunk || s->chunk_end < s->chunk_begin ||
+        s->sums.size() != (s->chunk_end - s->chunk_begin) * K * per_k ||
+        s->second.size() != (s->chunk_end - s->chunk_begin) * kMatrices * n1 * n1)
+      throwDataError("shard " + std::to_string(s->index), "chunks", "do not continue the previous shard's range");
+    sums.insert(sums.end(), s->sums.begin(), s->sums.end());
+    second.insert(second.end(), s->second.begin(), s->second.end());
+    next_chunk = s->chunk_end;
+  }
+  if (next_chunk != monteCarloChunks(p)) throwDataError(source(0), "chunks", "the shards do not cover every trial");
+  const MonteCarloShard& first = *by_index[0];
+  if (!first.has_traces) throwDataError(source(0), "traces", "shard 1 holds no traces");
 
   // Combine the chunks in chunk order (deterministic for any thread count).
   std::vector<double> total(K * per_k, 0.0);
   const size_t n_chunks = sums.size() / (K * per_k);
   for (size_t ch = 0; ch < n_chunks; ++ch)
     for (size_t i = 0; i < total.size(); ++i) total[i] += sums[ch * K * per_k + i];
-  const size_t n1 = nc + 1;
   std::vector<double> total2(kMatrices * n1 * n1, 0.0);
   for (size_t ch = 0; ch < n_chunks; ++ch)
     for (size_t i = 0; i < total2.size(); ++i) total2[i] += second[ch * total2.size() + i];
 
   MonteCarloResult r;
   r.params = p;
-  r.sensor = model.name();
+  r.sensor = first.sensor;
   const double N = static_cast<double>(p.trials);
   std::vector<CellSums> sums_cells;
   for (int l = 0; l < p.n_tau0; ++l)
@@ -319,36 +424,9 @@ MonteCarloResult runMonteCarlo(const MonteCarloParams& p, const sensor::NoiseMod
       r.optimal = cell;
   }
   r.updates = N * K * static_cast<double>(nc) * M;
-  r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-
-  {
-    std::optional<StageTimer::Scope> scope;
-    if (timer) scope.emplace(timer, "montecarlo.quantiles");
-    r.traced_trials = trace_n;
-    const int n_trace = static_cast<int>(trace_idx.size());
-    r.traces.resize(n_trace);
-    for (int j = 0; j < n_trace; ++j) {
-      r.traces[j].first = p.trace_cells[j];
-      r.traces[j].second.mu.resize(K);
-      r.traces[j].second.tau_sq.resize(K);
-    }
-    r.optimal_trace.mu.resize(K);
-    // One job per (trace, k) plus one per k for the optimal estimator.
-    const size_t jobs = static_cast<size_t>(n_trace + 1) * K;
-    parallelForChunks(jobs, 1, [&](size_t b, size_t e) {
-      for (size_t job = b; job < e; ++job) {
-        const int j = static_cast<int>(job / K), k = static_cast<int>(job % K);
-        if (j < n_trace) {
-          const float* base = trace.data() + ((static_cast<size_t>(j) * K + k) * M) * 2 * trace_n;
-          r.traces[j].second.mu[k] = quartilesPerStep(base, M, 2 * trace_n, trace_n);
-          r.traces[j].second.tau_sq[k] = quartilesPerStep(base + trace_n, M, 2 * trace_n, trace_n);
-        } else {
-          r.optimal_trace.mu[k] =
-              quartilesPerStep(opt_trace.data() + static_cast<size_t>(k) * M * trace_n, M, trace_n, trace_n);
-        }
-      }
-    });
-  }
+  r.traced_trials = first.traced_trials;
+  r.traces = first.traces;
+  r.optimal_trace = first.optimal_trace;
   return r;
 }
 

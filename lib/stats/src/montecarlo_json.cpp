@@ -1,5 +1,6 @@
 // YAML configuration and JSON results of the Monte Carlo prior search.
 #include <cmath>
+#include <cstdio>
 #include <set>
 
 #include <yaml-cpp/yaml.h>
@@ -205,6 +206,119 @@ nlohmann::json toJson(const MonteCarloResult& r) {
   j["traced_trials"] = r.traced_trials;
   j["updates"] = r.updates;
   return j;
+}
+
+}  // namespace probgrasp::stats
+
+namespace probgrasp::stats {
+namespace {
+template <typename T>
+T field(const nlohmann::json& j, const char* key, const std::string& source, const std::string& prefix) {
+  if (!j.is_object() || !j.contains(key)) throwDataError(source, prefix + key, "missing");
+  try {
+    return j.at(key).get<T>();
+  } catch (const nlohmann::json::exception&) {
+    throwDataError(source, prefix + key, "has the wrong type");
+  }
+}
+
+nlohmann::json traceJson(const QuantileTrace& t) { return {{"mu", t.mu}, {"tau_sq", t.tau_sq}}; }
+
+QuantileTrace traceFromJson(const nlohmann::json& j, const std::string& source) {
+  QuantileTrace t;
+  t.mu = field<decltype(t.mu)>(j, "mu", source, "traces.");
+  t.tau_sq = field<decltype(t.tau_sq)>(j, "tau_sq", source, "traces.");
+  return t;
+}
+}  // namespace
+
+MonteCarloParams monteCarloParamsFromJson(const nlohmann::json& j, const std::string& source) {
+  const std::string pre = "parameters.";
+  MonteCarloParams p;
+  p.z_min_m = field<double>(j, "z_min_m", source, pre);
+  p.z_max_m = field<double>(j, "z_max_m", source, pre);
+  p.theta_max_deg = field<double>(j, "theta_max_deg", source, pre);
+  p.measurements = field<int>(j, "measurements", source, pre);
+  p.tau_max_m = field<double>(j, "tau_max_m", source, pre);
+  p.n_tau = field<int>(j, "n_tau", source, pre);
+  p.tau0_sq_max_m2 = field<double>(j, "tau0_sq_max_m2", source, pre);
+  p.n_tau0 = field<int>(j, "n_tau0", source, pre);
+  p.v0_max_m4 = field<double>(j, "v0_max_m4", source, pre);
+  p.n_v0 = field<int>(j, "n_v0", source, pre);
+  p.trials = field<std::uint64_t>(j, "trials", source, pre);
+  p.draw = parseDrawMode(field<std::string>(j, "draw", source, pre), source + ": parameters.draw");
+  p.precision = parsePrecision(field<std::string>(j, "precision", source, pre), source + ": parameters.precision");
+  p.trace_cells.clear();
+  for (const auto& c : field<std::vector<std::vector<int>>>(j, "trace_cells", source, pre)) {
+    if (c.size() != 2) throwDataError(source, "parameters.trace_cells", "each entry must be [l, m]");
+    p.trace_cells.emplace_back(c[0], c[1]);
+  }
+  p.trace_trials = field<std::uint64_t>(j, "trace_trials", source, pre);
+  p.seed = field<std::uint64_t>(j, "seed", source, pre);
+  p.sensor = field<std::string>(j, "sensor", source, pre);
+  try {
+    p.validate();
+  } catch (const std::exception& e) {
+    throwDataError(source, "parameters", e.what());
+  }
+  return p;
+}
+
+nlohmann::json toJson(const MonteCarloShard& s) {
+  nlohmann::json traces = nlohmann::json::array();
+  for (const auto& [lm, t] : s.traces) traces.push_back({{"l", lm.first}, {"m", lm.second}, {"trace", traceJson(t)}});
+  const size_t n = s.chunk_end - s.chunk_begin;
+  const size_t per = n ? s.sums.size() / n : 0, per2 = n ? s.second.size() / n : 0;
+  nlohmann::json sums = nlohmann::json::array(), second = nlohmann::json::array();
+  for (size_t c = 0; c < n; ++c) {
+    sums.push_back(std::vector<double>(s.sums.begin() + c * per, s.sums.begin() + (c + 1) * per));
+    second.push_back(std::vector<double>(s.second.begin() + c * per2, s.second.begin() + (c + 1) * per2));
+  }
+  nlohmann::json j = {{"kind", "probgrasp-montecarlo-shard"},
+                      {"parameters", toJson(s.params)},
+                      {"sensor_name", s.sensor},
+                      {"shard", std::to_string(s.index) + "/" + std::to_string(s.count)},
+                      {"chunk_trials", 1000},
+                      {"chunks", {s.chunk_begin, s.chunk_end}},
+                      {"sums", sums},
+                      {"second_moments", second}};
+  if (s.has_traces) {
+    j["traces"] = traces;
+    j["optimal_trace"] = traceJson(s.optimal_trace);
+    j["traced_trials"] = s.traced_trials;
+  }
+  return j;
+}
+
+MonteCarloShard monteCarloShardFromJson(const nlohmann::json& j, const std::string& source) {
+  if (!j.is_object() || j.value("kind", "") != "probgrasp-montecarlo-shard")
+    throwDataError(source, "kind", "not a `probgrasp montecarlo --shard` file");
+  MonteCarloShard s;
+  s.params = monteCarloParamsFromJson(field<nlohmann::json>(j, "parameters", source, ""), source);
+  s.sensor = field<std::string>(j, "sensor_name", source, "");
+  const auto shard = field<std::string>(j, "shard", source, "");
+  if (std::sscanf(shard.c_str(), "%d/%d", &s.index, &s.count) != 2 || s.count < 1 || s.index < 1 || s.index > s.count)
+    throwDataError(source, "shard", "'" + shard + "' is not i/n");
+  const auto chunks = field<std::vector<size_t>>(j, "chunks", source, "");
+  if (chunks.size() != 2 || chunks[1] < chunks[0] || chunks[1] > monteCarloChunks(s.params))
+    throwDataError(source, "chunks", "must be [begin, end] within the run's chunks");
+  s.chunk_begin = chunks[0];
+  s.chunk_end = chunks[1];
+  const auto sums = field<std::vector<std::vector<double>>>(j, "sums", source, "");
+  const auto second = field<std::vector<std::vector<double>>>(j, "second_moments", source, "");
+  if (sums.size() != s.chunk_end - s.chunk_begin || second.size() != sums.size())
+    throwDataError(source, "sums", "one entry per chunk expected");
+  for (const auto& c : sums) s.sums.insert(s.sums.end(), c.begin(), c.end());
+  for (const auto& c : second) s.second.insert(s.second.end(), c.begin(), c.end());
+  if (j.contains("traces")) {
+    s.has_traces = true;
+    for (const auto& t : j.at("traces"))
+      s.traces.push_back({{field<int>(t, "l", source, "traces."), field<int>(t, "m", source, "traces.")},
+                          traceFromJson(field<nlohmann::json>(t, "trace", source, "traces."), source)});
+    s.optimal_trace = traceFromJson(field<nlohmann::json>(j, "optimal_trace", source, ""), source);
+    s.traced_trials = field<std::uint64_t>(j, "traced_trials", source, "");
+  }
+  return s;
 }
 
 }  // namespace probgrasp::stats

@@ -6,17 +6,21 @@
 #include <ostream>
 #include <string>
 
+#include "probgrasp/core/interrupt.hpp"
+
 namespace probgrasp {
 
 /// Calls `write` with a stream on a temporary file next to `path`, flushes, checks the
-/// stream and renames it to `path`. On any failure (exception or bad stream) the
-/// temporary is removed and a DataError naming `path` is thrown.
+/// stream and renames it to `path` (inside an open OutputSet: stages it for the set's
+/// commit, output_set.hpp). On any failure (exception or bad stream) the temporary is
+/// removed and a DataError naming `path` is thrown; an interrupt removes it too.
 void writeFileAtomically(const std::filesystem::path& path, const std::function<void(std::ostream&)>& write,
                          bool binary = true);
 void writeFileAtomically(const std::filesystem::path& path, const std::string& contents);
 
-/// A folder built under a temporary name and renamed into place by commit(); removed in
-/// the destructor when commit() was not reached. Refuses an existing non-empty target
+/// A folder built under a temporary name and renamed into place by commit() (inside an
+/// open OutputSet: at the set's commit); removed in the destructor when commit() was not
+/// reached, and on an interrupt. Refuses an existing non-empty target
 /// unless `overwrite`.
 class AtomicDirectory {
  public:
@@ -32,6 +36,7 @@ class AtomicDirectory {
  private:
   std::filesystem::path target_;
   std::filesystem::path staging_;
+  TemporaryPath staging_tmp_;
   bool overwrite_ = false;
   bool committed_ = false;
 };

@@ -124,5 +124,37 @@ std::vector<double> measurements(const TrialDraws& d, double tau_sq);
 MonteCarloResult runMonteCarlo(const MonteCarloParams& p, const sensor::NoiseModel& model, StageTimer* timer = nullptr);
 
 nlohmann::json toJson(const MonteCarloResult& r);
+/// Reads the "parameters" object of a result or shard file; throws DataError naming
+/// `source` and the key.
+MonteCarloParams monteCarloParamsFromJson(const nlohmann::json& j, const std::string& source);
+
+/// Trials are simulated in fixed chunks of 1000 (the unit of sharding); how many a run has.
+size_t monteCarloChunks(const MonteCarloParams& p);
+
+/// Shard i of n of a run, for sweeps on a cluster (`montecarlo --shard i/n`): the raw
+/// per-chunk sums of the contiguous chunk range [n_chunks (i-1)/n, n_chunks i/n) and, in
+/// shard 1 only, the Fig 31 traces of the first trace_trials trials (shard 1 simulates
+/// those trials even when they lie outside its range). combineMonteCarloShards of all n
+/// shards adds the chunks in chunk order, as one process does: the same result bits.
+struct MonteCarloShard {
+  MonteCarloParams params;
+  std::string sensor;  ///< the noise model's name
+  int index = 1, count = 1;
+  size_t chunk_begin = 0, chunk_end = 0;
+  std::vector<double> sums, second;  ///< per chunk of the range, chunk-major (internal layout)
+  bool has_traces = false;
+  std::vector<std::pair<std::pair<int, int>, QuantileTrace>> traces;
+  QuantileTrace optimal_trace;
+  std::uint64_t traced_trials = 0;
+};
+MonteCarloShard simulateMonteCarloShard(const MonteCarloParams& p, const sensor::NoiseModel& model, int index,
+                                        int count, StageTimer* timer = nullptr);
+/// Combines all shards of one run (any order); throws DataError naming the source of a
+/// missing, repeated or mismatched shard. wall_s stays 0.
+MonteCarloResult combineMonteCarloShards(const std::vector<MonteCarloShard>& shards,
+                                         const std::vector<std::string>& sources);
+/// The shard file (kind "probgrasp-montecarlo-shard"); doubles round-trip exactly.
+nlohmann::json toJson(const MonteCarloShard& s);
+MonteCarloShard monteCarloShardFromJson(const nlohmann::json& j, const std::string& source);
 
 }  // namespace probgrasp::stats
