@@ -16,7 +16,8 @@ namespace probgrasp::fuzz {
 
 /// The bytes in a per-process file with `extension` (readers choose formats by it).
 inline std::string asFile(const std::uint8_t* data, size_t size, const std::string& extension) {
-  const std::filesystem::path dir = std::filesystem::temp_directory_path() / ("probgrasp-fuzz-" + std::to_string(::getpid()));
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("probgrasp-fuzz-" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   const std::filesystem::path p = dir / ("input" + extension);
   std::ofstream out(p, std::ios::binary | std::ios::trunc);
