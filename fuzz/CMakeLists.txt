@@ -2,19 +2,19 @@
 # Only with -DPROBGRASP_FUZZ=ON and clang (Debian: clang-15 + libfuzzer-15-dev): the top
 # CMakeLists then builds every library with -fsanitize=fuzzer-no-link,address,undefined.
 set(PROBGRASP_FUZZ_HARNESSES
-  depth_png:probgrasp::io
-  dataset_spec:probgrasp::io
-  robi:probgrasp::io
-  pose_files:probgrasp::io
-  bag:probgrasp::io
-  volume_pgv:probgrasp::fusion
-  mesh:probgrasp::geometry
-  collision_map:probgrasp::robot
-  fc_lut:probgrasp::stats
-  handeye_files:probgrasp::calib
-  montecarlo_yaml:probgrasp::stats)
+  depth_png=probgrasp::io
+  dataset_spec=probgrasp::io
+  robi=probgrasp::io
+  pose_files=probgrasp::io
+  bag=probgrasp::io
+  volume_pgv=probgrasp::fusion
+  mesh=probgrasp::geometry
+  collision_map=probgrasp::robot
+  fc_lut=probgrasp::stats
+  handeye_files=probgrasp::calib
+  montecarlo_yaml=probgrasp::stats)
 foreach(entry IN LISTS PROBGRASP_FUZZ_HARNESSES)
-  string(REPLACE ":" ";" parts ${entry})
+  string(REPLACE "=" ";" parts ${entry})
   list(GET parts 0 name)
   list(GET parts 1 lib)
   if(NOT TARGET ${lib})

@@ -21,7 +21,7 @@ if [ ! -f "$build/CMakeCache.txt" ]; then
     -DPROBGRASP_FUZZ=ON -DPROBGRASP_BUILD_TESTS=OFF -DPROBGRASP_BUILD_BENCH=OFF -DPROBGRASP_PYTHON=OFF \
     -DPROBGRASP_WITH_OPEN3D=OFF -DPython3_EXECUTABLE=/usr/bin/python3 "${launcher[@]}" >/dev/null
 fi
-mapfile -t all < <(sed -n 's/^ *\([a-z_0-9]*\):probgrasp::.*/\1/p' fuzz/CMakeLists.txt)
+mapfile -t all < <(sed -n 's/^ *\([a-z_0-9]*\)=probgrasp::.*/\1/p' fuzz/CMakeLists.txt)
 harnesses=("${@:-${all[@]}}")
 targets=()
 for h in "${harnesses[@]}"; do targets+=("fuzz_$h"); done
