@@ -33,7 +33,7 @@ write_config() {
   cat >"$conf" <<CONF
 # Written by tools/slurm/local-cluster.sh: one node, no accounting, no cgroups.
 ClusterName=probgrasp-local
-SlurmctldHost=$host
+SlurmctldHost=$host(127.0.0.1)
 SlurmUser=$user
 SlurmdUser=$user
 SlurmctldPort=$port
@@ -58,7 +58,7 @@ ReturnToService=2
 MpiDefault=none
 KillWait=5
 MinJobAge=300
-NodeName=$host CPUs=$(nproc) RealMemory=$mem State=UNKNOWN
+NodeName=$host NodeAddr=127.0.0.1 CPUs=$(nproc) RealMemory=$mem State=UNKNOWN
 PartitionName=local Nodes=$host Default=YES MaxTime=INFINITE State=UP
 CONF
 }
