@@ -14,6 +14,7 @@
 #include "fuse_options.hpp"
 #include "probgrasp/core/atomic_file.hpp"
 #include "probgrasp/core/error.hpp"
+#include "probgrasp/eval/pipeline.hpp"
 #include "probgrasp/sensor/noise_model.hpp"
 #include "probgrasp/stats/montecarlo.hpp"
 
@@ -26,6 +27,7 @@ struct MonteCarloOptions {
   std::vector<std::string> trace;
   std::string out, out_config, choose = "me";
   std::optional<double> truncation_m;
+  std::string shard = "1/1";
 };
 
 /// The truncation distance xi that normalizes the priors: --truncation, else the ROBI /
@@ -92,6 +94,10 @@ void registerMonteCarlo(CLI::App& app, GlobalOptions& g) {
                   "Truncation distance xi [m] that normalizes the --out-config priors, in (0, 1] (default: "
                   "configs/fusion/robi.yaml's truncation_m, 0.0015)")
       ->check(numberAbove(0, 1));
+  cmd->add_option("--shard", o->shard,
+                  "Simulate only shard i of n (contiguous blocks of the 1000-trial chunks; shard 1 also traces the "
+                  "Fig 31 trials) and write a shard file; `probgrasp merge` of all n gives the bytes of one run")
+      ->capture_default_str();
   cmd->callback([o, &g] {
     setAction([o, &g] {
       refuseSameOutputs({{"--out", o->out}, {"--out-config", o->out_config}});
@@ -121,6 +127,19 @@ void registerMonteCarlo(CLI::App& app, GlobalOptions& g) {
         }
       }
       const auto model = sensor::resolveNoiseModel(p.sensor, configDir());
+      int shard_index = 1, shard_count = 1;
+      eval::parseShard(o->shard, shard_index, shard_count);
+      if (shard_count > 1 && !o->out_config.empty())
+        throwUsageError("--out-config", "a shard has no argmin: write the config from the merged run");
+      if (shard_count > 1) {
+        const auto s = stats::simulateMonteCarloShard(p, *model, shard_index, shard_count, &g.timer);
+        nlohmann::json j = stats::toJson(s);
+        j["sensor_parameters"] = model->parameters();
+        spdlog::info("montecarlo: shard {}/{}: chunks [{}, {}) of {}", shard_index, shard_count, s.chunk_begin,
+                     s.chunk_end, stats::monteCarloChunks(p));
+        emitResult(j, o->out, g);
+        return;
+      }
       const stats::MonteCarloResult r = stats::runMonteCarlo(p, *model, &g.timer);
       nlohmann::json j = stats::toJson(r);
       j["sensor"] = model->parameters();
