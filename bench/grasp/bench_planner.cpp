@@ -329,7 +329,8 @@ int main(int argc, char** argv) {
                   ->ArgNames({"p_thr_pct", "shortcuts"})
                   ->Args({85, 15});
     if (i < old_series) b->Args({5, 15});
-    if (i >= old_series && i < rate_series) b->Args({85, 0})->Args({85, 1})->Args({85, 2})->Args({85, 4})->Args({85, 7})->Args({85, 8});
+    if (i >= old_series && i < rate_series)
+      b->Args({85, 0})->Args({85, 1})->Args({85, 2})->Args({85, 4})->Args({85, 7})->Args({85, 8});
     b->Unit(benchmark::kMillisecond)->Repetitions(5)->ReportAggregatesOnly(true);
   }
   for (size_t i = old_series; i < scenes().size(); ++i)

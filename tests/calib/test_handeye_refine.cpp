@@ -57,7 +57,8 @@ TEST(HandEyeRefine, DefaultIsNeverWorseThanTheClosedForm) {
       const double e_refined = poseError(r.candidates[1].X, X);
       const double e_uncertain = poseError(r.candidates[2].X, X);
       std::printf(
-          "views %2d robot %.1f mm %.2f deg pixel %.1f seed %llu: X error closed %.3f refined %.3f uncertain-robot %.3f "
+          "views %2d robot %.1f mm %.2f deg pixel %.1f seed %llu: X error closed %.3f refined %.3f uncertain-robot "
+          "%.3f "
           "-> %s\n",
           c.views, c.robot_m * 1e3, c.robot_deg, c.pixel_px, static_cast<unsigned long long>(seed), e_closed, e_refined,
           e_uncertain, r.chosen.c_str());
@@ -66,7 +67,8 @@ TEST(HandEyeRefine, DefaultIsNeverWorseThanTheClosedForm) {
       const auto& lc = r.candidates[0].check;
       ASSERT_EQ(lc.n_views, views.size());
       for (const auto& cand : r.candidates)
-        if (cand.name == r.chosen && r.chosen != "closed_form") EXPECT_LT(cand.check.lovo_rms_px, 0.95 * lc.lovo_rms_px);
+        if (cand.name == r.chosen && r.chosen != "closed_form")
+          EXPECT_LT(cand.check.lovo_rms_px, 0.95 * lc.lovo_rms_px);
       sum_closed += e_closed, sum_chosen += e_chosen, sum_refined += std::max(e_refined, e_uncertain);
     }
   std::printf("total X error: closed %.3f, refined %.3f, auto %.3f\n", sum_closed, sum_refined, sum_chosen);

@@ -90,7 +90,8 @@ FusionParams trackingParams(const Transform& first) {
   // The world of an untracked recording is the first camera: the box in that frame.
   Eigen::AlignedBox3d world(Eigen::Vector3d(-0.14, -0.14, -0.01), Eigen::Vector3d(0.14, 0.14, 0.05));
   Eigen::AlignedBox3d box;
-  for (int c = 0; c < 8; ++c) box.extend(first.inverse() * world.corner(static_cast<Eigen::AlignedBox3d::CornerType>(c)));
+  for (int c = 0; c < 8; ++c)
+    box.extend(first.inverse() * world.corner(static_cast<Eigen::AlignedBox3d::CornerType>(c)));
   p.bounds = box;
   p.allocation = "sparse";
   return p;

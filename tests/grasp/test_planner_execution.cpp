@@ -207,7 +207,8 @@ TEST(PlannerExecution, ShallowerFingerDepthFreesRimGrasps) {
   const GripperSamples s = sampleGripper(panda(), 0.08, rim().params.voxel_size_m);
   int shallow = 0;
   for (const Grasp& g : b.grasps) {
-    EXPECT_GT(PoseResolver(rim().volume(), s, PoseParams{}).evaluate(g.T_W_tcp).min_value, 0.0);  // the reported pose (with its depth) is free
+    EXPECT_GT(PoseResolver(rim().volume(), s, PoseParams{}).evaluate(g.T_W_tcp).min_value,
+              0.0);  // the reported pose (with its depth) is free
     if (g.standoff_m == -0.008) {
       ++shallow;
       // The contacts lie in front of the moved TCP, on the pads (z within the tip box).

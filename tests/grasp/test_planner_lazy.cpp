@@ -17,7 +17,8 @@ using grasp_test::FusedScene;
 
 namespace {
 
-const Eigen::AlignedBox3d kTarget(Eigen::Vector3d(-0.1, -0.1, 0.005), Eigen::Vector3d(0.1, 0.1, 0.2));  // below the roof
+const Eigen::AlignedBox3d kTarget(Eigen::Vector3d(-0.1, -0.1, 0.005),
+                                  Eigen::Vector3d(0.1, 0.1, 0.2));  // below the roof
 
 GripperModel panda() { return loadGripperByName("panda_hand", std::string(PROBGRASP_SOURCE_DIR) + "/configs"); }
 

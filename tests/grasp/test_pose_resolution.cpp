@@ -7,8 +7,8 @@
 #include <gtest/gtest.h>
 
 #include "planner_test_scenes.hpp"
-#include "probgrasp/core/error.hpp"
 #include "pose_test_support.hpp"
+#include "probgrasp/core/error.hpp"
 #include "probgrasp/grasp/pose_resolution.hpp"
 
 using namespace probgrasp;

@@ -56,7 +56,8 @@ TEST(SimCli, ShardsConcatenateToOneRunAndTheTableReadsThem) {
 TEST(SimCli, ClutterTrialRuns) {
   // CI's trial of the second setup: four boxes / cylinders, the least visible one the target.
   const std::string out = tmp("sim_clutter.jsonl");
-  ASSERT_EQ(runCli("sim --setup clutter --policy initial-view --trials 1 --seed 3 --no-wall-times --out " + out).code, 0);
+  ASSERT_EQ(runCli("sim --setup clutter --policy initial-view --trials 1 --seed 3 --no-wall-times --out " + out).code,
+            0);
   const std::string a = slurp(out);
   EXPECT_NE(a.find("\"setup\":\"clutter\""), std::string::npos) << a;
   EXPECT_NE(a.find("\"last_plan\""), std::string::npos);

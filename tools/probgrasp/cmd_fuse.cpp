@@ -10,13 +10,13 @@
 #include "fuse_exports.hpp"
 #include "fuse_options.hpp"
 #include "output_commit.hpp"
+#include "probgrasp/core/atomic_file.hpp"
 #include "probgrasp/core/error.hpp"
 #include "probgrasp/fusion/fusion.hpp"
 #include "probgrasp/fusion/mesh.hpp"
 #include "probgrasp/fusion/surface_io.hpp"
 #include "probgrasp/fusion/tracking.hpp"
 #include "probgrasp/fusion/volume_file.hpp"
-#include "probgrasp/core/atomic_file.hpp"
 #include "probgrasp/io/dataset_spec.hpp"
 #include "probgrasp/sensor/noise_model.hpp"
 #ifdef PROBGRASP_HAS_SYNTH
@@ -79,9 +79,10 @@ void runFuse(const FuseOptions& o, GlobalOptions& g) {
   const fusion::Tracking track = fusion::parseTracking(o.track, "--track");
   const bool has_poses = fusion::sequenceHasPoses(*seq);
   if (track == fusion::Tracking::None && !has_poses)
-    spdlog::warn("{}: the recording has no camera poses, every frame is fused at the identity pose; use --track icp "
-                 "to estimate them",
-                 spec.canonical());
+    spdlog::warn(
+        "{}: the recording has no camera poses, every frame is fused at the identity pose; use --track icp "
+        "to estimate them",
+        spec.canonical());
   if (track != fusion::Tracking::None && p.refine_poses != fusion::PoseRefinement::None)
     throwUsageError("--track", "--track icp already refines given poses: drop --refine-poses");
   if (!o.out_poses.empty() && track == fusion::Tracking::None)

@@ -17,11 +17,11 @@
 #include "cli_common.hpp"
 #include "fuse_options.hpp"
 #include "grasp_options.hpp"
+#include "probgrasp/core/atomic_file.hpp"
 #include "probgrasp/core/error.hpp"
 #include "probgrasp/core/transform.hpp"
 #include "probgrasp/fusion/fusion.hpp"
 #include "probgrasp/fusion/tracking.hpp"
-#include "probgrasp/core/atomic_file.hpp"
 #include "probgrasp/grasp/planner.hpp"
 #include "probgrasp/io/dataset_spec.hpp"
 #include "probgrasp/report/report.hpp"
@@ -80,13 +80,15 @@ void runReplay(const ReplayOptions& o, GlobalOptions& g) {
   const fusion::Tracking track = fusion::parseTracking(o.track, "--track");
   const bool has_poses = fusion::sequenceHasPoses(*seq);
   if (track == fusion::Tracking::None && !has_poses)
-    spdlog::warn("{}: the recording has no camera poses, every frame is fused at the identity pose; use --track icp "
-                 "to estimate them",
-                 spec.canonical());
+    spdlog::warn(
+        "{}: the recording has no camera poses, every frame is fused at the identity pose; use --track icp "
+        "to estimate them",
+        spec.canonical());
   if (!o.out_poses.empty() && track == fusion::Tracking::None)
     throwUsageError("--out-poses", "needs --track icp (without tracking the poses are the dataset's)");
   std::optional<fusion::FrameTracker> tracker;
-  if (track != fusion::Tracking::None) tracker.emplace(fusion::TrackerParams{}, has_poses, fp.min_depth_m, fp.max_depth_m);
+  if (track != fusion::Tracking::None)
+    tracker.emplace(fusion::TrackerParams{}, has_poses, fp.min_depth_m, fp.max_depth_m);
   if (!fp.bounds) {
     StageTimer::Scope s(&g.timer, "auto_bounds");
     fp.bounds = fusion::autoBounds(*seq, fp);

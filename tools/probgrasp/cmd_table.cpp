@@ -30,7 +30,8 @@ void registerTable(CLI::App& app, GlobalOptions& g) {
   sub->add_option(
          "--kind", args->kind,
          "reconstruction = Table 4 (point distance mm, outliers %, completeness %, F-score % per bin x "
-         "category and Total); uncertainty = Table 5 (ME mm, WE mm, WE/ME per variant; ME and WE are the mean and the 1/sigma-weighted mean of the point errors over the UNTHRESHOLDED noisy cloud, 3.3.1); sim = Table 10 from "
+         "category and Total); uncertainty = Table 5 (ME mm, WE mm, WE/ME per variant; ME and WE are the mean and the "
+         "1/sigma-weighted mean of the point errors over the UNTHRESHOLDED noisy cloud, 3.3.1); sim = Table 10 from "
          "`probgrasp sim` trial lines (SR, FR, AR, ST, D with 95 % "
          "intervals per setup and policy); reliability = is P_fc a probability: the reliability diagram (10 bins of "
          "the forecast, n, mean forecast, observed success rate with Wilson 95 % interval) and the Brier score "

@@ -13,8 +13,8 @@
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core/eigen.hpp>
 
-#include "probgrasp/core/error.hpp"
 #include "handeye_fit.hpp"
+#include "probgrasp/core/error.hpp"
 
 namespace probgrasp::calib {
 namespace {
@@ -255,7 +255,8 @@ HandEyeResult calibrateHandEye(const std::vector<HandEyeObservation>& views, con
   if (!(res.pixel_sigma_px > 0)) {
     double s = 0;
     size_t n = 0;
-    for (size_t i = 0; i < views.size(); ++i) s += detail::sumSquaredError(views[i], pnp[i], k), n += views[i].object_points.size();
+    for (size_t i = 0; i < views.size(); ++i)
+      s += detail::sumSquaredError(views[i], pnp[i], k), n += views[i].object_points.size();
     res.pixel_sigma_px = std::max(std::sqrt(s / (2.0 * static_cast<double>(n))), 0.05);
   }
   const double sigma_px = res.pixel_sigma_px;
@@ -286,7 +287,8 @@ HandEyeResult calibrateHandEye(const std::vector<HandEyeObservation>& views, con
     auto refined_fitter = [&](const HandEyeParams& pp, bool with_k) {
       return detail::HandEyeFitter([&, pp, with_k](const std::vector<HandEyeObservation>& vs) {
         // As the full solve: the intrinsics start from the refinement with K fixed.
-        const detail::HandEyeFit start = detail::fitRefined(vs, detail::fitClosedForm(vs, k, params), pp, sigma_px, false);
+        const detail::HandEyeFit start =
+            detail::fitRefined(vs, detail::fitClosedForm(vs, k, params), pp, sigma_px, false);
         return with_k ? detail::fitRefined(vs, start, pp, sigma_px, true) : start;
       });
     };
@@ -314,14 +316,15 @@ HandEyeResult calibrateHandEye(const std::vector<HandEyeObservation>& views, con
         // With the robot poses exact: per-view corrections and K together are too free.
         const detail::HandEyeFit with_k = detail::fitRefined(views, refined, exact, sigma_px, true);
         if (!(with_k.intrinsics_rel_sigma <= params.max_intrinsics_rel_sigma))
-          res.intrinsics_refused =
-              fmt::format("fx, fy are poorly determined by these views: relative 1-sigma {:.3g} > "
-                          "max_intrinsics_rel_sigma {:.3g}",
-                          with_k.intrinsics_rel_sigma, params.max_intrinsics_rel_sigma);
+          res.intrinsics_refused = fmt::format(
+              "fx, fy are poorly determined by these views: relative 1-sigma {:.3g} > "
+              "max_intrinsics_rel_sigma {:.3g}",
+              with_k.intrinsics_rel_sigma, params.max_intrinsics_rel_sigma);
         else
           res.candidates.push_back(candidate("refined_intrinsics", with_k, refined_fitter(exact, true)));
       }
-      if (!res.intrinsics_refused.empty()) spdlog::warn("handeye: --refine-intrinsics refused: {}", res.intrinsics_refused);
+      if (!res.intrinsics_refused.empty())
+        spdlog::warn("handeye: --refine-intrinsics refused: {}", res.intrinsics_refused);
     }
   }
 
@@ -354,11 +357,13 @@ HandEyeResult calibrateHandEye(const std::vector<HandEyeObservation>& views, con
                           c.lovo_rms_px < res.candidates[pick].check.lovo_rms_px;
       res.candidates[i].lovo_gain_px = gain;
       res.candidates[i].lovo_gain_se_px = se;
-      if (better) pick = i, why = fmt::format("{} improves it by {:.3g} +- {:.2g} px", res.candidates[i].name, gain, se);
+      if (better)
+        pick = i, why = fmt::format("{} improves it by {:.3g} +- {:.2g} px", res.candidates[i].name, gain, se);
     }
-    res.choice_reason = fmt::format("leave-one-view-out reprojection RMS: closed form {:.4g} px, {} (needs >= {:g} % "
-                                    "and > 2 standard errors)",
-                                    base.lovo_rms_px, why, 100 * params.min_lovo_improvement);
+    res.choice_reason = fmt::format(
+        "leave-one-view-out reprojection RMS: closed form {:.4g} px, {} (needs >= {:g} % "
+        "and > 2 standard errors)",
+        base.lovo_rms_px, why, 100 * params.min_lovo_improvement);
   }
   const HandEyeCandidate& chosen = res.candidates[pick];
   res.chosen = chosen.name;
@@ -369,7 +374,8 @@ HandEyeResult calibrateHandEye(const std::vector<HandEyeObservation>& views, con
   res.Y = Y;
 
   // Residuals and consistency of PnP poses (with the chosen intrinsics) with the chain.
-  const std::vector<Transform> pnp_chosen = pick > 0 && chosen.name == "refined_intrinsics" ? detail::pnpPoses(views, res.intrinsics) : pnp;
+  const std::vector<Transform> pnp_chosen =
+      pick > 0 && chosen.name == "refined_intrinsics" ? detail::pnpPoses(views, res.intrinsics) : pnp;
   double s_all = 0, pos = 0, rot = 0;
   size_t n_all = 0;
   for (size_t i = 0; i < views.size(); ++i) {
@@ -437,16 +443,20 @@ nlohmann::json toJson(const HandEyeResult& r) {
     nlohmann::json cj = {
         {"X", poseJson(c.X)},
         {"Y", poseJson(c.Y)},
-        {"intrinsics", {{"fx", c.intrinsics.fx}, {"fy", c.intrinsics.fy}, {"cx", c.intrinsics.cx}, {"cy", c.intrinsics.cy}}},
+        {"intrinsics",
+         {{"fx", c.intrinsics.fx}, {"fy", c.intrinsics.fy}, {"cx", c.intrinsics.cx}, {"cy", c.intrinsics.cy}}},
         {"rms_px", c.rms_px},
         {"ceres_iterations", c.ceres_iterations},
         {"robot_correction_rms_m", c.robot_correction_rms_m},
         {"robot_correction_rms_rad", c.robot_correction_rms_rad},
-        {"target_pose_spread", {{"rotation_deg", c.check.spread_rotation_deg}, {"translation_m", c.check.spread_translation_m}}},
+        {"target_pose_spread",
+         {{"rotation_deg", c.check.spread_rotation_deg}, {"translation_m", c.check.spread_translation_m}}},
         {"X_change_from_closed_form",
-         {{"translation_m", translationDistance(c.X, r.X_initial)}, {"rotation_deg", rotationAngle(c.X, r.X_initial) * kRadToDeg}}}};
+         {{"translation_m", translationDistance(c.X, r.X_initial)},
+          {"rotation_deg", rotationAngle(c.X, r.X_initial) * kRadToDeg}}}};
     if (c.name == "refined_intrinsics") cj["intrinsics_rel_sigma"] = c.intrinsics_rel_sigma;
-    if (c.name != "closed_form") cj["lovo_gain_over_closed_form_px"] = {{"mean", c.lovo_gain_px}, {"standard_error", c.lovo_gain_se_px}};
+    if (c.name != "closed_form")
+      cj["lovo_gain_over_closed_form_px"] = {{"mean", c.lovo_gain_px}, {"standard_error", c.lovo_gain_se_px}};
     if (c.check.n_views > 0)
       cj["leave_one_view_out"] = {{"views", c.check.n_views},
                                   {"rms_px", c.check.lovo_rms_px},

@@ -37,8 +37,8 @@ Eigen::AlignedBox3d autoBounds(const Sequence& seq, const FusionParams& params, 
   // noise models near 85 deg) otherwise set the box (a 20 x 15 x 5 cm bin fused into
   // a 0.70 m tall volume). Samples are every stride-th pixel, so long recordings keep
   // at most kMaxSamples points in memory.
-  constexpr double kQuantile = 0.005;        // of the samples, per side and axis
-  constexpr double kGrowFraction = 0.05;     // of the robust extent, per side
+  constexpr double kQuantile = 0.005;     // of the samples, per side and axis
+  constexpr double kGrowFraction = 0.05;  // of the robust extent, per side
   constexpr size_t kMaxSamples = 4'000'000;
   const size_t pixels = static_cast<size_t>(k.width) * static_cast<size_t>(k.height);
   const size_t total = pixels * (last > first ? last - first : 0);

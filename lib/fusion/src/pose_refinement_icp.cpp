@@ -13,9 +13,9 @@
 #include <pcl/registration/transformation_estimation_point_to_plane_lls.h>
 #include <Eigen/Eigenvalues>
 
+#include "icp_terms.hpp"
 #include "probgrasp/fusion/pose_refinement.hpp"
 #include "probgrasp/fusion/raycast.hpp"
-#include "icp_terms.hpp"
 
 namespace probgrasp::fusion {
 namespace {
@@ -29,7 +29,7 @@ Eigen::Vector3f backProject(const Intrinsics& k, int u, int v, float z) {
 namespace detail {
 
 std::vector<IcpSample> incomingSamples(const DepthImage& depth, const Intrinsics& k, const IcpParams& p, double zmin,
-                                    double zmax) {
+                                       double zmax) {
   std::vector<IcpSample> out;
   const int r = p.normal_radius_px, s = p.pixel_stride;
   auto valid = [&](int u, int v) {
@@ -57,7 +57,7 @@ std::vector<IcpSample> incomingSamples(const DepthImage& depth, const Intrinsics
 }
 
 IcpPairs associate(const std::vector<IcpSample>& samples, const Eigen::Isometry3f& X, const RaycastResult& model,
-                const Intrinsics& k, const IcpParams& p) {
+                   const Intrinsics& k, const IcpParams& p) {
   IcpPairs out;
   const float cos_max = static_cast<float>(std::cos(p.max_normal_angle_rad));
   const float d2_max = static_cast<float>(p.max_distance_m * p.max_distance_m);

@@ -113,8 +113,8 @@ std::optional<Transform> FrameTracker::track(const TsdfVolume& model, const Dept
     last_ = reported, last_reported_ = reported;
     return finish(true);
   }
-  const Transform predicted =
-      orthonormalised(reported_ ? Transform(*last_ * last_reported_->inverse() * reported) : Transform(*last_ * velocity_));
+  const Transform predicted = orthonormalised(reported_ ? Transform(*last_ * last_reported_->inverse() * reported)
+                                                        : Transform(*last_ * velocity_));
 
   // Pyramids of the incoming frame and of the model's ray casts at the prediction.
   const int levels = static_cast<int>(p_.iterations.size());
@@ -144,7 +144,8 @@ std::optional<Transform> FrameTracker::track(const TsdfVolume& model, const Dept
       }
       const double cond = conditioning(pr);
       if (!(cond >= kMinConditioning)) {
-        lost = fmt::format("degenerate geometry at level {}: eigenvalue ratio {:.3g} < {:.0e}", l, cond, kMinConditioning);
+        lost =
+            fmt::format("degenerate geometry at level {}: eigenvalue ratio {:.3g} < {:.0e}", l, cond, kMinConditioning);
         break;
       }
       const Transform step = pointToPlaneStep(pr.src, pr.dst, pr.normals);

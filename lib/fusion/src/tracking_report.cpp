@@ -7,11 +7,10 @@
 namespace probgrasp::fusion {
 
 nlohmann::json TrackedFrame::toJson() const {
-  return {{"frame", frame},       {"timestamp_s", timestamp_s}, {"status", status},
-          {"tracked", tracked},   {"integrated", integrated},   {"samples", samples},
-          {"inliers", inliers},   {"inlier_fraction", inlier_fraction},
-          {"rms_initial_m", rms_initial_m}, {"rms_m", rms_m},   {"iterations", iterations},
-          {"time_ms", time_ms}};
+  return {{"frame", frame},     {"timestamp_s", timestamp_s},         {"status", status},
+          {"tracked", tracked}, {"integrated", integrated},           {"samples", samples},
+          {"inliers", inliers}, {"inlier_fraction", inlier_fraction}, {"rms_initial_m", rms_initial_m},
+          {"rms_m", rms_m},     {"iterations", iterations},           {"time_ms", time_ms}};
 }
 
 std::string tumTrajectory(const std::vector<TrackedFrame>& frames) {

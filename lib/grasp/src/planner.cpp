@@ -516,8 +516,7 @@ GraspResult planGrasps(const fusion::TsdfVolume& vol, const fusion::FusionParams
       // equal score and lower eq 109 sum; the checks do not move the pose): g would be
       // suppressed if feasible and listed after every feasible grasp if not.
       const auto dup = similarFeasible(g);
-      if (dup != found.end() &&
-          (g.score < dup->score || (g.score == dup->score && g.tsdf_sum < dup->tsdf_sum))) {
+      if (dup != found.end() && (g.score < dup->score || (g.score == dup->score && g.tsdf_sum < dup->tsdf_sum))) {
         ++out.suppressed;
         skipped.push_back(std::move(g));
         continue;
@@ -553,9 +552,8 @@ GraspResult planGrasps(const fusion::TsdfVolume& vol, const fusion::FusionParams
     found = std::move(kept);
   };
   suppress();
-  const size_t n_feasible = static_cast<size_t>(std::count_if(found.begin(), found.end(), [](const Grasp& g) {
-    return g.feasible;
-  }));
+  const size_t n_feasible =
+      static_cast<size_t>(std::count_if(found.begin(), found.end(), [](const Grasp& g) { return g.feasible; }));
   if (n_feasible < static_cast<size_t>(p.max_grasps) && !skipped.empty()) {
     // Room for infeasible grasps: the skipped candidates that fail a check are listed as
     // the eager evaluation lists them (a feasible one was suppressed there).

@@ -279,7 +279,8 @@ BinSceneParams binParamsFromSpec(const io::DatasetSpec& spec) {
   p.pose_error_deg = err_deg;
 
   const std::string path = spec.get("path", "sphere");
-  if (path != "sphere" && path != "handheld") throw UsageError(where + ": path: '" + path + "' (expected sphere|handheld)");
+  if (path != "sphere" && path != "handheld")
+    throw UsageError(where + ": path: '" + path + "' (expected sphere|handheld)");
   p.handheld = path == "handheld";
   p.path_speed_mps = spec.getDouble("speed_mps", p.path_speed_mps);
   if (!(p.path_speed_mps > 0 && p.path_speed_mps <= 3))

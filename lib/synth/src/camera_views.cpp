@@ -60,8 +60,8 @@ std::vector<CameraView> makeHandheldCameraPath(const BinSceneParams& p, const Ei
     c.distance_m = p.path_distance_m;
     c.azimuth_rad = std::fmod(azimuth, 2 * kPi);
     const double ce = std::cos(c.elevation_rad), se = std::sin(c.elevation_rad);
-    const Eigen::Vector3d position = look_at + wobble(0, t) +
-                                     c.distance_m * Eigen::Vector3d(ce * std::cos(azimuth), ce * std::sin(azimuth), se);
+    const Eigen::Vector3d position =
+        look_at + wobble(0, t) + c.distance_m * Eigen::Vector3d(ce * std::cos(azimuth), ce * std::sin(azimuth), se);
     // Optical axis at the shaken aim point; image x along increasing azimuth, made
     // orthogonal to it (the shake tilts the axis off the orbit's radial direction).
     const Eigen::Vector3d z = (look_at + wobble(9, t) - position).normalized();

@@ -16,9 +16,9 @@
 namespace probgrasp::fusion {
 
 struct ThresholdEquivalent {
-  std::string rule;           ///< "sigma" (sigma_i < threshold) or "weight" (W_i >= threshold)
-  double threshold = 0;       ///< sigma_threshold [normalized] or weight_threshold [1]
-  double min_weight = 0;      ///< the W the rule needs: 1 / sigma_thr^2 or W_thr
+  std::string rule;       ///< "sigma" (sigma_i < threshold) or "weight" (W_i >= threshold)
+  double threshold = 0;   ///< sigma_threshold [normalized] or weight_threshold [1]
+  double min_weight = 0;  ///< the W the rule needs: 1 / sigma_thr^2 or W_thr
   double reference_depth_m = 0;
   double reference_incidence_rad = 0;
   /// Measurements a voxel on the surface needs (real-valued, and the integer count that

@@ -50,14 +50,14 @@ struct TrackerParams {
 struct TrackedFrame {
   int frame = 0;
   double timestamp_s = 0;
-  std::string status;  ///< "first" | "ok" | "lost: <why>"
+  std::string status;    ///< "first" | "ok" | "lost: <why>"
   bool tracked = false;  ///< first or ok
   bool integrated = false;
   size_t samples = 0, inliers = 0;  ///< finest level
   double inlier_fraction = 0;
-  double rms_initial_m = 0, rms_m = 0;  ///< finest level, before the first / after the last step [m]
-  int iterations = 0;                   ///< steps over all levels
-  double time_ms = 0;                   ///< ray casts + ICP of this frame
+  double rms_initial_m = 0, rms_m = 0;      ///< finest level, before the first / after the last step [m]
+  int iterations = 0;                       ///< steps over all levels
+  double time_ms = 0;                       ///< ray casts + ICP of this frame
   Transform T_W_C = Transform::Identity();  ///< the pose used (tracked, or the prediction when lost)
   nlohmann::json toJson() const;
 };

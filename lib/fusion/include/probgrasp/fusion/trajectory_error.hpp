@@ -14,8 +14,8 @@ namespace probgrasp::fusion {
 struct TrajectoryError {
   size_t n = 0;
   double ate_rmse_m = 0;
-  double rpe_translation_rmse_m = 0;  ///< per `delta` frames [m]
-  double rpe_rotation_rmse_rad = 0;   ///< per `delta` frames [rad]
+  double rpe_translation_rmse_m = 0;            ///< per `delta` frames [m]
+  double rpe_rotation_rmse_rad = 0;             ///< per `delta` frames [rad]
   Transform alignment = Transform::Identity();  ///< S of the ATE (ground truth <- estimate)
 };
 

@@ -47,8 +47,8 @@ struct PhysicsParams {
   /// Coefficient at a finger contact (Pair): tan(25 deg), Table 9's critical ramp angle,
   /// the planner's friction cone [1].
   double finger_pair_friction = 0.46630765815499858;
-  double table_friction = 0.5;   ///< [1]
-  double grip_force_n = 10.0;    ///< Table 9 [N]
+  double table_friction = 0.5;  ///< [1]
+  double grip_force_n = 10.0;   ///< Table 9 [N]
   double finger_mass_kg = 0.05;
   double closing_speed_m_s = 0.05;     ///< finger motor target speed [m/s]
   double close_time_s = 1.0;           ///< time allowed for closing [s]

@@ -53,8 +53,8 @@ struct BinSceneParams {
   /// hand-held sweep (`path=handheld`, makeHandheldCameraPath): frames at path_rate_hz,
   /// the camera centre moving at path_speed_mps around the bin.
   bool handheld = false;
-  double path_speed_mps = 0.5;  ///< camera-centre speed of the hand-held path [m/s]
-  double path_rate_hz = 30.0;   ///< frame rate of the hand-held path [Hz]
+  double path_speed_mps = 0.5;   ///< camera-centre speed of the hand-held path [m/s]
+  double path_rate_hz = 30.0;    ///< frame rate of the hand-held path [Hz]
   double path_distance_m = 0.5;  ///< camera distance from the look-at point [m]
 
   // --- bin and parts ---
@@ -88,9 +88,7 @@ struct BinSceneParams {
   // --- noise application (materials: 0 bin, 1 matte, 2 glossy, 3 chrome) ---
   sensor::DepthNoiseParams noise = defaultNoise();
 
-  int viewCount() const {
-    return views > 0 ? views : handheld ? 90 : (fill == Fill::Full ? views_full : views_low);
-  }
+  int viewCount() const { return views > 0 ? views : handheld ? 90 : (fill == Fill::Full ? views_full : views_low); }
   int partCount() const { return fill == Fill::Full ? parts_full : parts_low; }
   Intrinsics intrinsics() const;
   /// Throws DataError (naming `source` and the field) for impossible values.
