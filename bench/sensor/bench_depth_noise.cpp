@@ -7,6 +7,7 @@
 #include <memory>
 #include <vector>
 
+#include "probgrasp/core/look_at.hpp"
 #include "probgrasp/core/parallel.hpp"
 #include "probgrasp/core/random.hpp"
 #include "probgrasp/geometry/renderer.hpp"
@@ -36,7 +37,7 @@ struct StartViews {
       for (const sim::SimObject& o : s.objects) r.add({o.mesh.get(), o.T_W_O, o.id, 1});
       r.build();
       views.push_back(r.render(k,
-                               sim::lookAt(s.T_W_camera_start.translation(), s.targetObject().worldBounds().center()),
+                               lookAt(s.T_W_camera_start.translation(), s.targetObject().worldBounds().center()),
                                lp.max_render_depth_m));
     }
   }
