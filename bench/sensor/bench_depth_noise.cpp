@@ -36,8 +36,7 @@ struct StartViews {
       r.add({&table, Transform::Identity(), -1, 0});
       for (const sim::SimObject& o : s.objects) r.add({o.mesh.get(), o.T_W_O, o.id, 1});
       r.build();
-      views.push_back(r.render(k,
-                               lookAt(s.T_W_camera_start.translation(), s.targetObject().worldBounds().center()),
+      views.push_back(r.render(k, lookAt(s.T_W_camera_start.translation(), s.targetObject().worldBounds().center()),
                                lp.max_render_depth_m));
     }
   }
