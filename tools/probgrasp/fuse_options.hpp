@@ -49,10 +49,10 @@ inline void addFusionOptions(CLI::App* sub, FusionCliOptions& o, bool with_varia
       ->check(numberAbove(0, 1));
   sub->add_option("--truncation", o.truncation, "Truncation distance xi [m], in (0, 1] (default from config)")
       ->check(numberAbove(0, 1));
-  sub->add_option(
-      "--bounds", o.bounds,
-      "Volume box: auto (from frustums and depth range) or x0,y0,z0,x1,y1,z1 [m] (default: the config's, else "
-      "the dataset's suggested workspace as synth:tabletop's Table 9 cube, else auto)");
+  sub->add_option("--bounds", o.bounds,
+                  "Volume box: auto (0.5-99.5 % quantiles of the depth points) or x0,y0,z0,x1,y1,z1 [m] (default: the "
+                  "config's, else "
+                  "the dataset's suggested workspace as synth:tabletop's Table 9 cube, else auto)");
   sub->add_option(
       "--sensor", o.sensor,
       "Noise model: d435 | ensenso | kinect | constant | FILE.yaml (default: the dataset's sensor, else config)");
