@@ -3,6 +3,7 @@
 // through, far from the hand, must reject the grasp; without it the same grasp is accepted.
 #include <gtest/gtest.h>
 
+#include "panda_reach.hpp"
 #include "planner_test_scenes.hpp"
 #include "probgrasp/grasp/planner.hpp"
 #include "probgrasp/robot/kinematics.hpp"
@@ -40,11 +41,8 @@ FusedScene armScene(const Eigen::Vector3d& obstacle, double obstacle_r) {
 }  // namespace
 
 TEST(ArmEnvironment, ALinkThroughAnObstacleRejectsTheGrasp) {
-  const robot::RobotModel m = robot::loadRobot("panda", std::string(PROBGRASP_SOURCE_DIR) + "/configs");
-  Reachability reach;
-  reach.robot = &m;
-  reach.T_W_base.translation() = Eigen::Vector3d(-0.45, 0, 0);
-  reach.ik.time_budget_s = 0.05;
+  const robot::RobotModel& m = grasp_test::pandaModel();
+  Reachability reach = grasp_test::pandaReach(0.05);
   GraspParams p;
   p.max_grasps = 1;
   p.execution.support_plane_z_m = 0.0;

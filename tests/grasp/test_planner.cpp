@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "panda_reach.hpp"
 #include "planner_test_scenes.hpp"
 #include "pose_test_support.hpp"
 #include "probgrasp/core/error.hpp"
@@ -207,12 +208,9 @@ TEST(Planner, BaselineEvaluatorsRankByTheirScores) {
 }
 
 TEST(Planner, ReachabilityWithThePanda) {
-  const robot::RobotModel m = robot::loadRobot("panda", std::string(PROBGRASP_SOURCE_DIR) + "/configs");
   const GripperModel g = panda();
-  Reachability reach;
-  reach.robot = &m;
-  reach.T_W_base.translation() = Eigen::Vector3d(-0.45, 0, 0);
-  reach.ik.time_budget_s = 0.02;
+  const robot::RobotModel& m = grasp_test::pandaModel();
+  Reachability reach = grasp_test::pandaReach(0.02);
   GraspParams p;
   p.max_grasps = 3;
   const GraspResult r = plan(narrowBox(), p, &reach);

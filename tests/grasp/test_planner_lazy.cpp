@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "panda_reach.hpp"
 #include "planner_test_scenes.hpp"
 #include "probgrasp/core/stage_timer.hpp"
 #include "probgrasp/grasp/planner.hpp"
@@ -104,11 +105,7 @@ TEST(PlannerLazy, SameGraspsWhenInfeasibleOnesFillTheList) {
 }
 
 TEST(PlannerLazy, SameGraspsWithTheRobot) {
-  const robot::RobotModel m = robot::loadRobot("panda", std::string(PROBGRASP_SOURCE_DIR) + "/configs");
-  Reachability reach;
-  reach.robot = &m;
-  reach.T_W_base.translation() = Eigen::Vector3d(-0.45, 0, 0);
-  reach.ik.time_budget_s = 0.05;
+  Reachability reach = grasp_test::pandaReach(0.05);
   GraspParams p;
   p.max_grasps = 10;
   p.execution.support_plane_z_m = 0.0;
