@@ -324,7 +324,7 @@ HandEyeResult calibrateHandEye(const std::vector<HandEyeObservation>& views, con
           res.candidates.push_back(candidate("refined_intrinsics", with_k, refined_fitter(exact, true)));
       }
       if (!res.intrinsics_refused.empty())
-        spdlog::warn("handeye: --refine-intrinsics refused: {}", res.intrinsics_refused);
+        spdlog::warn("handeye: intrinsics refinement refused: {}", res.intrinsics_refused);
     }
   }
 

@@ -52,12 +52,13 @@ void writeFileAtomically(const fs::path& path, const std::string& contents) {
 }
 
 AtomicDirectory::AtomicDirectory(fs::path target, bool overwrite) : target_(std::move(target)), overwrite_(overwrite) {
-  if (target_.empty()) throwUsageError("--out", "empty output folder");
+  if (target_.empty()) throwUsageError("AtomicDirectory::target", "empty output folder");
   if (target_.filename().empty()) target_ = target_.parent_path();
   if (fs::exists(target_) && !fs::is_directory(target_))
     throwDataError(target_.string(), "", "exists and is not a folder");
   if (fs::is_directory(target_) && !fs::is_empty(target_) && !overwrite_)
-    throwUsageError(target_.string(), "output folder exists and is not empty (use --overwrite)");
+    throwUsageError("AtomicDirectory::overwrite",
+                    "'" + target_.string() + "' exists and is not empty, and replacing it was not allowed");
   const fs::path parent = target_.parent_path().empty() ? fs::path(".") : target_.parent_path();
   std::error_code ec;
   fs::create_directories(parent, ec);

@@ -118,13 +118,13 @@ void parseShard(const std::string& text, int& index, int& count) {
     count = std::stoi(b, &u2);
     if (u1 != a.size() || u2 != b.size()) throw std::invalid_argument(text);
   } catch (const std::exception&) {
-    throwUsageError("--shard", "'" + text + "' is not of the form i/n");
+    throwUsageError("shard", "'" + text + "' is not of the form i/n");
   }
-  if (count < 1 || index < 1 || index > count) throwUsageError("--shard", "'" + text + "': need 1 <= i <= n");
+  if (count < 1 || index < 1 || index > count) throwUsageError("shard", "'" + text + "': need 1 <= i <= n");
 }
 
 std::vector<EvalScene> selectShard(const std::vector<EvalScene>& scenes, int index, int count) {
-  if (count < 1 || index < 1 || index > count) throwUsageError("--shard", "need 1 <= i <= n");
+  if (count < 1 || index < 1 || index > count) throwUsageError("shard", "need 1 <= i <= n");
   std::vector<EvalScene> out;
   for (size_t k = 0; k < scenes.size(); ++k)
     if (static_cast<int>(k % static_cast<size_t>(count)) == index - 1) out.push_back(scenes[k]);

@@ -70,13 +70,8 @@ void applyExploreConfig(PlannerParams& p, Intrinsics& sensor, const nlohmann::js
     } else if (key == "step_voxels") {
       p.step_voxels = number(v, source, key);
     } else if (key == "check_all_reachability") {
-      // YAML converted by the CLI keeps booleans as the strings "true" / "false".
-      if (v.is_boolean())
-        p.check_all_reachability = v.get<bool>();
-      else if (v.is_string() && (v == "true" || v == "false"))
-        p.check_all_reachability = v == "true";
-      else
-        throwDataError(source, key, "must be true or false");
+      if (!v.is_boolean()) throwDataError(source, key, "must be true or false");
+      p.check_all_reachability = v.get<bool>();
     } else if (key == "sensor") {
       if (!v.is_object())
         throwDataError(source, key, "must be a map {width_px, height_px, fx_px, fy_px, cx_px, cy_px}");

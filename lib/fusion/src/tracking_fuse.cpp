@@ -13,7 +13,7 @@ FusionResult fuseSequenceTracked(const Sequence& seq, const FusionParams& params
                                  double auto_margin_m) {
   last = std::min(last, seq.size());
   if (first >= last)
-    throwUsageError("--frames",
+    throwUsageError("fuseSequence::frames",
                     "the frame range is empty (the sequence has " + std::to_string(seq.size()) + " frames)");
   FusionParams params = params_in;
   if (!params.bounds) {

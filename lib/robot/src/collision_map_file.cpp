@@ -145,8 +145,7 @@ void requireCollisionMapRobot(const CollisionMap& map, const RobotModel& m, cons
   if (!h.contains("robot") || !h["robot"].is_string())
     throwDataError(path, "robot", "the header names no robot; rebuild the map for " + m.name);
   const std::string built_for = h["robot"].get<std::string>();
-  if (built_for != m.name)
-    throwDataError(path, "robot", "the map was built for " + built_for + ", not for " + m.name + " (--robot)");
+  if (built_for != m.name) throwDataError(path, "robot", "the map was built for " + built_for + ", not for " + m.name);
 }
 
 }  // namespace probgrasp::robot

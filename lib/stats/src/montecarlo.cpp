@@ -284,7 +284,7 @@ size_t monteCarloChunks(const MonteCarloParams& p) { return (p.trials + kChunkTr
 MonteCarloShard simulateMonteCarloShard(const MonteCarloParams& p, const sensor::NoiseModel& model, int index,
                                         int count, StageTimer* timer) {
   p.validate();
-  if (count < 1 || index < 1 || index > count) throwUsageError("--shard", "need 1 <= i <= n");
+  if (count < 1 || index < 1 || index > count) throwUsageError("shard", "need 1 <= i <= n");
   const size_t n_chunks = monteCarloChunks(p);
   MonteCarloShard s;
   s.params = p;

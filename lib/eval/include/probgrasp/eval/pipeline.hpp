@@ -60,7 +60,7 @@ struct EvalParams {
   nlohmann::json toJson() const;
 };
 
-/// Parses "i/n" (1 <= i <= n); throws UsageError naming --shard.
+/// Parses "i/n" (1 <= i <= n); throws UsageError naming the field `shard`.
 void parseShard(const std::string& text, int& index, int& count);
 /// The scenes of shard index/count (deterministic: by position in the list).
 std::vector<EvalScene> selectShard(const std::vector<EvalScene>& scenes, int index, int count);
