@@ -2,7 +2,8 @@
 # object mask, result files, table rendering (target eval_metrics: no fusion / io
 # dependency, so `probgrasp table` and the metric tests stand alone), and the evaluation
 # pipeline over datasets (target eval: fusion + io + synth).
-set(EVAL_PIPELINE_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/src/pipeline.cpp ${CMAKE_CURRENT_SOURCE_DIR}/src/scene_list.cpp)
+set(EVAL_PIPELINE_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/src/pipeline.cpp ${CMAKE_CURRENT_SOURCE_DIR}/src/scene_list.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/holdout.cpp)
 file(GLOB EVAL_METRIC_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 list(REMOVE_ITEM EVAL_METRIC_SOURCES ${EVAL_PIPELINE_SOURCES})
 

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "cli_common.hpp"
+#include "cmd_eval_holdout.hpp"
 #include "probgrasp/core/error.hpp"
 #include "probgrasp/core/output_set.hpp"
 #include "probgrasp/core/progress.hpp"
@@ -35,6 +36,7 @@ struct EvalArgs {
   std::string aggregate = "pooled";
   std::string refine_poses;
   std::string report;
+  int holdout = 0;  ///< --holdout K (0 = not given)
 };
 
 /// `--report DIR`: the results, and of --export-ply the clouds of one scene (the first in
@@ -147,8 +149,23 @@ void registerEval(CLI::App& app, GlobalOptions& g) {
   sub->add_option("--report", a->report,
                   "Also write an HTML report (probgrasp report) into this folder: the results and, with --export-ply, "
                   "the clouds of the first scene for the first two variants");
-  sub->callback([a, &g] {
-    setAction([a, &g] {
+  CLI::Option* holdout_opt =
+      sub->add_option("--holdout", a->holdout,
+                      "Evaluate WITHOUT ground truth: fuse every frame but every K-th (K >= 2, <= frames; frames "
+                      "K-1, 2K-1, ... 0-based are held out), ray-cast the held-out views and score against their "
+                      "measured depth (median / mean |depth error| mm, coverage % of measured pixels, sigma "
+                      "calibration); any dataset kind. Results kind probgrasp-eval-holdout-results; tables: "
+                      "`probgrasp table R.json --kind holdout|holdout-calibration`");
+  sub->callback([a, &g, holdout_opt] {
+    setAction([a, &g, holdout_opt] {
+      const bool holdout = holdout_opt->count() > 0;
+      if (holdout)
+        for (const auto& [flag, given] : {std::pair<const char*, bool>{"--export-ply", !a->export_ply.empty()},
+                                          {"--report", !a->report.empty()},
+                                          {"--inlier-threshold", a->inlier_threshold_m > 0},
+                                          {"--object-distance", a->object_distance_m > 0},
+                                          {"--tt-voxel", a->tt_voxel_m >= 0}})
+          if (given) throwUsageError(flag, "needs ground truth: not available with --holdout");
       eval::EvalParams p;
       p.variants = parseVariants(a->variants);
       p.jobs = a->jobs;
@@ -189,6 +206,10 @@ void registerEval(CLI::App& app, GlobalOptions& g) {
       if (a->tt_voxel_m >= 0) p.tt_voxel_m = a->tt_voxel_m;
       if (!(p.inlier_threshold_m > 0)) throwUsageError("--inlier-threshold", "must be > 0");
       if (!(p.object_distance_m > 0)) throwUsageError("--object-distance", "must be > 0");
+      if (holdout) {
+        runEvalHoldout({a->holdout, scenes, &p, a->out, a->json, a->print_tables}, g);
+        return;
+      }
 
       const size_t units = eval::selectShard(scenes, p.shard_index, p.shard_count).size() * p.variants.size();
       Progress progress("eval", units);

@@ -10,6 +10,7 @@
 #include "cli_common.hpp"
 #include "probgrasp/core/atomic_file.hpp"
 #include "probgrasp/core/error.hpp"
+#include "probgrasp/eval/holdout_table.hpp"
 #include "probgrasp/eval/shard_merge.hpp"
 #include "probgrasp/stats/montecarlo.hpp"
 
@@ -69,7 +70,7 @@ void registerMerge(CLI::App& app, GlobalOptions& g) {
       const auto& first = docs.front();
       const std::string kind = first.is_object() ? first.value("kind", "") : "";
       std::string text;
-      if (kind == "probgrasp-eval-results") {
+      if (kind == "probgrasp-eval-results" || kind == eval::kHoldoutResultsKind) {
         for (size_t i = 0; i < docs.size(); ++i)
           if (docs[i].is_discarded()) throwDataError((*files)[i], "", "not JSON");
         text = eval::mergeEvalShards(docs, *files).dump(2) + "\n";

@@ -1,8 +1,11 @@
 // `probgrasp raycast --volume F.pgv --intrinsics K.yaml|K.json --pose P.txt --out D.png`
-// (CLI.md): render a fused volume's depth (16-bit PNG, mm by default) at a camera pose.
+// or `--spec S --frame K` (intrinsics and pose of frame K of any dataset) (CLI.md): render
+// a fused volume's depth (16-bit PNG, mm by default) at a camera pose.
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+
+#include <spdlog/spdlog.h>
 
 #include "cli_common.hpp"
 #include "output_commit.hpp"
@@ -11,6 +14,7 @@
 #include "probgrasp/core/transform.hpp"
 #include "probgrasp/fusion/raycast.hpp"
 #include "probgrasp/fusion/volume_file.hpp"
+#include "probgrasp/io/dataset_spec.hpp"
 #include "probgrasp/io/depth_png.hpp"
 
 namespace fs = std::filesystem;
@@ -81,6 +85,8 @@ Transform readPose(const std::string& path) {
 
 struct RaycastOptions {
   std::string volume, intrinsics, pose, out, out_json;
+  std::string spec;  ///< --spec: the view of frame `frame` of this dataset
+  long long frame = -1;
   double depth_unit_m = 0.001;
   fusion::RaycastParams params;
 };
@@ -88,9 +94,31 @@ struct RaycastOptions {
 void runRaycast(const RaycastOptions& o, GlobalOptions& g) {
   refuseInvertedRange("--min-depth", o.params.min_depth_m, "--max-depth", o.params.max_depth_m);
   refuseSameOutputs({{"--out", o.out}, {"--out-json", o.out_json}});
+  const bool from_spec = !o.spec.empty();
+  if (from_spec && (!o.intrinsics.empty() || !o.pose.empty()))
+    throwUsageError("--spec", "takes the intrinsics and pose from the dataset: give no --intrinsics / --pose");
+  if (from_spec != (o.frame >= 0)) throwUsageError(from_spec ? "--frame" : "--spec", "--spec and --frame go together");
+  if (!from_spec && (o.intrinsics.empty() || o.pose.empty()))
+    throwUsageError(o.intrinsics.empty() ? "--intrinsics" : "--pose",
+                    "required (or --spec S --frame K for a dataset's view)");
   const auto vol = fusion::loadVolume(o.volume);
-  const Intrinsics k = readIntrinsics(o.intrinsics);
-  const Transform T_W_C = readPose(o.pose);
+  Intrinsics k;
+  Transform T_W_C;
+  if (from_spec) {
+    const auto seq = io::openDataset(o.spec);
+    if (static_cast<size_t>(o.frame) >= seq->size())
+      throwUsageError("--frame", std::to_string(o.frame) + " is not a frame of " + o.spec + " (" +
+                                     std::to_string(seq->size()) + " frames, 0-based)");
+    k = seq->intrinsics();
+    T_W_C = seq->frame(static_cast<size_t>(o.frame)).T_W_C;
+  } else {
+    k = readIntrinsics(o.intrinsics);
+    T_W_C = readPose(o.pose);
+  }
+  // PNG counts coarser than the voxels throw away resolution the volume has.
+  if (o.depth_unit_m > vol->voxelSize())
+    spdlog::warn("raycast: --depth-unit {} m is coarser than the volume's {} m voxels (try --depth-unit 0.0001)",
+                 o.depth_unit_m, vol->voxelSize());
   fusion::RaycastResult r;
   {
     StageTimer::Scope s(&g.timer, "raycast");
@@ -105,6 +133,18 @@ void runRaycast(const RaycastOptions& o, GlobalOptions& g) {
   j["width"] = k.width;
   j["height"] = k.height;
   j["hits"] = r.hits;
+  if (from_spec) {
+    j["spec"] = o.spec;
+    j["frame"] = o.frame;
+  }
+  if (r.hits == 0) {
+    // Nothing of the volume is in view (wrong pose, bounds, depth range or --min-weight).
+    const std::string w =
+        "no ray hit the surface: the depth image is empty (check the pose, --min-depth/--max-depth "
+        "and --min-weight)";
+    spdlog::warn("raycast: {}", w);
+    j["warnings"] = nlohmann::json::array({w});
+  }
   j["hit_fraction"] = double(r.hits) / (double(k.width) * k.height);
   j["depth_unit_m"] = o.depth_unit_m;
   j["clipped_pixels"] = clipped;
@@ -120,10 +160,20 @@ void registerRaycast(CLI::App& app, GlobalOptions& g) {
   auto o = std::make_shared<RaycastOptions>();
   auto* sub = app.add_subcommand("raycast", "Render depth from a fused volume at a camera pose");
   sub->add_option("--volume", o->volume, "Volume file written by fuse --out-volume (.pgv)")->required();
-  sub->add_option("--intrinsics", o->intrinsics, "Intrinsics YAML or JSON: width height fx fy cx cy [px]")->required();
-  sub->add_option("--pose", o->pose, "Camera pose T_W_C: 4x4 row-major or x y z qx qy qz qw [m]")->required();
+  sub->add_option("--intrinsics", o->intrinsics,
+                  "Intrinsics YAML or JSON: width height fx fy cx cy [px] (required unless --spec)");
+  sub->add_option("--pose", o->pose,
+                  "Camera pose T_W_C: 4x4 row-major or x y z qx qy qz qw [m] (required unless --spec)");
+  sub->add_option("--spec", o->spec,
+                  "Dataset spec (any kind): render the view of its frame --frame with its intrinsics and pose "
+                  "(instead of --intrinsics / --pose)");
+  sub->add_option("--frame", o->frame, "Frame index of --spec, 0-based, < the dataset's frames")
+      ->check(CLI::Range(0LL, (1LL << 40)));
   sub->add_option("--out", o->out, "Depth PNG, 16-bit counts of --depth-unit")->required();
-  sub->add_option("--depth-unit", o->depth_unit_m, "Metres per PNG count [m], in (0, 1]")
+  sub->add_option("--depth-unit", o->depth_unit_m,
+                  "Metres per PNG count [m], finite, in (0, 1]; e.g. 0.0001 (0.1 mm, up to 6.5 m) for sub-millimetre "
+                  "volumes (a warning when coarser than the voxels); depths beyond 65535 counts become 0 and are "
+                  "counted in clipped_pixels")
       ->capture_default_str()
       ->check(numberAbove(0, 1));
   sub->add_option("--min-depth", o->params.min_depth_m, "Nearest depth searched [m], >= 0")

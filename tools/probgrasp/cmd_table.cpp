@@ -4,6 +4,7 @@
 #include <iostream>
 
 #include "cli_common.hpp"
+#include "probgrasp/eval/holdout_table.hpp"
 #include "probgrasp/eval/reliability.hpp"
 #include "probgrasp/eval/results.hpp"
 #include "probgrasp/eval/sim_table.hpp"
@@ -36,8 +37,11 @@ void registerTable(CLI::App& app, GlobalOptions& g) {
          "intervals per setup and policy); reliability = is P_fc a probability: the reliability diagram (10 bins of "
          "the forecast, n, mean forecast, observed success rate with Wilson 95 % interval) and the Brier score "
          "with its decomposition per setup and evaluator over the executed grasps of `probgrasp sim` lines "
-         "(heuristic scores rank-normalised, see lib/eval/include/probgrasp/eval/reliability.hpp)")
-      ->check(CLI::IsMember({"reconstruction", "uncertainty", "sim", "reliability"}))
+         "(heuristic scores rank-normalised, see lib/eval/include/probgrasp/eval/reliability.hpp); holdout = the "
+         "held-out "
+         "depth prediction of `eval --holdout K` (median and mean |depth error| mm, coverage % per scene and Total); "
+         "holdout-calibration = its sigma-calibration curve (|error| quantiles per bin of predicted sigma)")
+      ->check(CLI::IsMember({"reconstruction", "uncertainty", "sim", "reliability", "holdout", "holdout-calibration"}))
       ->capture_default_str();
   sub->add_option("--format", args->format, "Output format: md (Markdown), csv, latex")
       ->check(CLI::IsMember({"md", "csv", "latex"}))
@@ -57,6 +61,15 @@ void registerTable(CLI::App& app, GlobalOptions& g) {
         const eval::TableFormat format = eval::parseTableFormat(args->format);
         std::cout << (args->kind == "sim" ? eval::renderSimTable(trials, format)
                                           : eval::renderReliabilityTable(trials, format))
+                  << std::flush;
+        return;
+      }
+      if (args->kind == "holdout" || args->kind == "holdout-calibration") {
+        std::vector<nlohmann::json> docs;
+        for (const auto& f : args->files) docs.push_back(eval::loadHoldoutResults(f));
+        const eval::TableFormat format = eval::parseTableFormat(args->format);
+        std::cout << (args->kind == "holdout" ? eval::renderHoldoutTable(docs, args->files, format)
+                                              : eval::renderHoldoutCalibrationTable(docs, args->files, format))
                   << std::flush;
         return;
       }

@@ -20,6 +20,7 @@
 #include "probgrasp/eval/ply_export.hpp"
 #include "probgrasp/io/dataset_spec.hpp"
 #include "probgrasp/sensor/noise_model.hpp"
+#include "scene_workers.hpp"
 #ifdef PROBGRASP_EVAL_HAS_SYNTH
 #include "probgrasp/synth/synth.hpp"
 #endif
@@ -81,14 +82,7 @@ std::string sanitize(std::string s) {
   return s;
 }
 
-std::string specParam(const std::string& spec, const std::string& key) {
-  try {
-    const io::DatasetSpec s = io::parseDatasetSpec(spec);
-    return s.get(key, "");
-  } catch (const Error&) {
-    return "";
-  }
-}
+using detail::specParam;
 
 }  // namespace
 
@@ -309,30 +303,15 @@ nlohmann::json runEvaluation(const std::vector<EvalScene>& all_scenes, const Eva
   if (all_scenes.empty()) throwUsageError("SPEC", "no scenes to evaluate");
   const std::vector<EvalScene> scenes = selectShard(all_scenes, params.shard_index, params.shard_count);
   std::vector<std::vector<SceneVariantResult>> per_scene(scenes.size());
-  std::vector<std::exception_ptr> errors(scenes.size());
-  std::atomic<size_t> next{0};
   std::mutex timer_mutex;
-  const auto worker = [&] {
-    for (size_t i = next++; i < scenes.size(); i = next++) {
-      try {
-        StageTimer t;
-        per_scene[i] = evaluateScene(scenes[i], params, timer ? &t : nullptr, progress);
-        if (timer) {
-          std::lock_guard<std::mutex> lock(timer_mutex);
-          timer->merge(t);
-        }
-      } catch (...) {
-        errors[i] = std::current_exception();
-      }
+  detail::forEachScene(scenes.size(), params.jobs, [&](size_t i) {
+    StageTimer t;
+    per_scene[i] = evaluateScene(scenes[i], params, timer ? &t : nullptr, progress);
+    if (timer) {
+      std::lock_guard<std::mutex> lock(timer_mutex);
+      timer->merge(t);
     }
-  };
-  const int jobs = std::max(1, std::min<int>(params.jobs, static_cast<int>(scenes.size())));
-  std::vector<std::thread> threads;
-  for (int j = 1; j < jobs; ++j) threads.emplace_back(worker);
-  worker();
-  for (auto& t : threads) t.join();
-  for (auto& e : errors)
-    if (e) std::rethrow_exception(e);  // the first failing scene in list order
+  });
 
   nlohmann::json results = nlohmann::json::array();
   nlohmann::json scene_list = nlohmann::json::array();

@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "probgrasp/core/error.hpp"
+#include "probgrasp/eval/holdout_table.hpp"
 
 namespace probgrasp::eval {
 namespace {
@@ -35,8 +36,10 @@ nlohmann::json mergeEvalShards(const std::vector<nlohmann::json>& shards, const 
   for (size_t f = 0; f < shards.size(); ++f) {
     const auto& j = shards[f];
     const std::string& src = sources.at(f);
-    if (!j.is_object() || j.value("kind", "") != "probgrasp-eval-results")
+    const std::string kind = j.is_object() ? j.value("kind", "") : "";
+    if (kind != "probgrasp-eval-results" && kind != kHoldoutResultsKind)
       throwDataError(src, "kind", "not a `probgrasp eval` results file");
+    requireSame(j, shards[0], "kind", src, sources[0]);  // eval and eval --holdout shards do not mix
     int n = 0;
     parseShardField(j, src, index, n);
     if (f == 0) {
