@@ -149,13 +149,13 @@ void registerEval(CLI::App& app, GlobalOptions& g) {
   sub->add_option("--report", a->report,
                   "Also write an HTML report (probgrasp report) into this folder: the results and, with --export-ply, "
                   "the clouds of the first scene for the first two variants");
-  CLI::Option* holdout_opt =
-      sub->add_option("--holdout", a->holdout,
-                      "Evaluate WITHOUT ground truth: fuse every frame but every K-th (K >= 2, <= frames; frames "
-                      "K-1, 2K-1, ... 0-based are held out), ray-cast the held-out views and score against their "
-                      "measured depth (median / mean |depth error| mm, coverage % of measured pixels, sigma "
-                      "calibration); any dataset kind. Results kind probgrasp-eval-holdout-results; tables: "
-                      "`probgrasp table R.json --kind holdout|holdout-calibration`");
+  CLI::Option* holdout_opt = sub->add_option(
+      "--holdout", a->holdout,
+      "Evaluate WITHOUT ground truth: fuse every frame but every K-th (K >= 2, <= frames; frames "
+      "K-1, 2K-1, ... 0-based are held out), ray-cast the held-out views and score against their "
+      "measured depth (median / mean |depth error| mm, coverage % of measured pixels, sigma "
+      "calibration); any dataset kind. Results kind probgrasp-eval-holdout-results; tables: "
+      "`probgrasp table R.json --kind holdout|holdout-calibration` [frames; default: off, the 3.3.1 evaluation]");
   sub->callback([a, &g, holdout_opt] {
     setAction([a, &g, holdout_opt] {
       const bool holdout = holdout_opt->count() > 0;

@@ -158,7 +158,9 @@ void runRaycast(const RaycastOptions& o, GlobalOptions& g) {
 
 void registerRaycast(CLI::App& app, GlobalOptions& g) {
   auto o = std::make_shared<RaycastOptions>();
-  auto* sub = app.add_subcommand("raycast", "Render depth from a fused volume at a camera pose");
+  auto* sub = app.add_subcommand(
+      "raycast",
+      "Render depth from a fused volume at a camera pose, or at the view of frame K of a dataset (--spec S --frame K)");
   sub->add_option("--volume", o->volume, "Volume file written by fuse --out-volume (.pgv)")->required();
   sub->add_option("--intrinsics", o->intrinsics,
                   "Intrinsics YAML or JSON: width height fx fy cx cy [px] (required unless --spec)");
