@@ -9,9 +9,9 @@ fusion:
   sigma_threshold_normalized: -1  # < 0: "about three measurements" at reference_depth_m (note 5)
   reference_depth_m: 0.5          # depth where the default sigma threshold is evaluated
   reference_incidence_deg: 30     # incidence angle of that evaluation
-  max_incidence_deg: 85           # 3.3.2
-  min_depth_m: 0.1
-  max_depth_m: 2.0
+  # max_incidence_deg, min_depth_m, max_depth_m: from the sensor config (configs/sensors;
+  # Ensenso 85 deg, 0.1-2.0 m), so that a bag (D435) or a TUM recording (Kinect) gets its
+  # sensor's range; set them here or give --depth-range to override.
   sensor: ensenso                 # noise model for proposed / sensor-model
   allocation: sparse              # block-sparse volume (blocks allocated on touch)
   memory_limit_gb: 8

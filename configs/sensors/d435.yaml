@@ -6,4 +6,9 @@ c0_m: 0.001063
 c1: 0.0007278              # dimensionless (m per m)
 c2_per_m: 0.003949         # 1/m
 angular_coeff_per_m_sqrt: 0.022   # 1/sqrt(m)
-max_incidence_deg: 85      # measurements beyond are rejected
+max_incidence_deg: 85      # measurements beyond are rejected (thesis 3.3.2)
+# Working range (Intel RealSense D400 product family data sheet: minimum depth about
+# 0.1 m at 640x480 [0.28 m at 1280x720], ideal range up to about 10 m): the fusion's depth cut unless
+# a fusion config or --depth-range says otherwise.
+min_depth_m: 0.1
+max_depth_m: 10.0

@@ -8,4 +8,8 @@ model: ensenso
 c0_m: 0.0
 c2_per_m: 9.125e-4         # 1/m
 angular_coeff_per_m_sqrt: 0.002079   # 1/sqrt(m)
-max_incidence_deg: 85
+max_incidence_deg: 85      # measurements beyond are rejected (thesis 3.3.2)
+# Depth range: the one the ROBI fusion config used (Table 3 scenes lie well inside it), not a
+# data-sheet value; the fusion's depth cut unless a fusion config or --depth-range says otherwise.
+min_depth_m: 0.1
+max_depth_m: 2.0

@@ -236,3 +236,39 @@ TEST(EvalPipeline, MeanErrorDoesNotDependOnTheExtractionThreshold) {
   EXPECT_DOUBLE_EQ(strict[0].uncertainty.me_m, loose[0].uncertainty.me_m);
   EXPECT_DOUBLE_EQ(strict[0].uncertainty.we_m, loose[0].uncertainty.we_m);
 }
+
+// Issue 18 part 4: with pixel_mask common every variant fuses the same pixels of the noisy
+// recording (and of the GT one); with own the count-weighted ones fuse more (no normal or
+// incidence cut). The results carry the counts, and the reasons add up to the total.
+TEST(EvalPipeline, CommonPixelMaskGivesEveryVariantTheSamePixels) {
+  const fs::path dir = writeFixture("pixel_mask", 0.001, true);
+  EvalParams p = params();
+  p.variants = {fusion::Variant::Proposed, fusion::Variant::SensorModel, fusion::Variant::BylowConst,
+                fusion::Variant::Traditional};
+  for (const char* mask : {"common", "own"}) {
+    SCOPED_TRACE(mask);
+    p.fusion["pixel_mask"] = mask;
+    const auto rs = evaluateScene(sceneAt(dir, "pixel_mask"), p);
+    ASSERT_EQ(rs.size(), 4u);
+    for (const char* which : {"pixel_counts", "pixel_counts_gt"}) {
+      const auto used = [&](size_t i) { return rs[i].fusion_parameters.at(which).at("used").get<std::uint64_t>(); };
+      for (size_t i = 0; i < rs.size(); ++i) {
+        const auto& c = rs[i].fusion_parameters.at(which);
+        std::uint64_t reasons = 0;
+        for (const auto& [reason, n] : c.at("rejected").items()) reasons += n.get<std::uint64_t>();
+        EXPECT_EQ(reasons, c.at("rejected_total").get<std::uint64_t>());
+        EXPECT_EQ(c.at("used").get<std::uint64_t>() + reasons + c.at("no_depth").get<std::uint64_t>(),
+                  c.at("total").get<std::uint64_t>());
+        EXPECT_EQ(rs[i].fusion_parameters.at("pixel_mask"), mask);
+      }
+      EXPECT_EQ(used(0), used(1));  // the sensor variants: the same cuts either way
+      if (std::string(mask) == "common") {
+        EXPECT_EQ(used(2), used(0));
+        EXPECT_EQ(used(3), used(0));
+      } else {
+        EXPECT_GT(used(2), used(0));  // the fixture has depth edges: some pixels have no normal
+        EXPECT_EQ(used(3), used(2));
+      }
+    }
+  }
+}

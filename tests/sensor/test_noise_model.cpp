@@ -80,3 +80,50 @@ TEST(NoiseModel, BadInputs) {
   EXPECT_THROW(loadNoiseModel((tmp / "badnum.yaml").string()), DataError);
   EXPECT_THROW(loadNoiseModel((tmp / "missing.yaml").string()), DataError);
 }
+
+// Issue 18 part 4: a misspelt key must not fall back silently to the default coefficient.
+TEST(NoiseModel, UnknownKeysAreRefusedNamingFileAndKey) {
+  const fs::path tmp = fs::path(PROBGRASP_TEST_TMP) / "sensor";
+  fs::create_directories(tmp);
+  const std::pair<const char*, const char*> cases[] = {
+      {"model: d435\nc2_per_metre: 0.004\n", "c2_per_metre"},
+      {"model: ensenso\nc1: 0.001\n", "c1"},  // a d435 key the Ensenso model does not have
+      {"model: kinect\nmax_incidence: 80\n", "max_incidence"},
+      {"model: constant\nsigma: 0.002\n", "sigma"}};
+  for (const auto& [text, key] : cases) {
+    const fs::path file = tmp / "misspelt.yaml";
+    std::ofstream(file) << text;
+    try {
+      loadNoiseModel(file.string());
+      ADD_FAILURE() << text;
+    } catch (const DataError& e) {
+      EXPECT_NE(std::string(e.what()).find("misspelt.yaml: " + std::string(key)), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("unknown key"), std::string::npos) << e.what();
+    }
+  }
+}
+
+TEST(NoiseModel, LimitsAreReadWithTheirUnits) {
+  const fs::path tmp = fs::path(PROBGRASP_TEST_TMP) / "sensor";
+  fs::create_directories(tmp);
+  std::ofstream(tmp / "limits.yaml") << "model: constant\nsigma_m: 0.002\nmin_depth_m: 0.2\nmax_depth_m: 6\n"
+                                        "max_incidence_deg: 60\n";
+  const auto m = loadNoiseModel((tmp / "limits.yaml").string());
+  ASSERT_TRUE(m->limits().min_depth_m && m->limits().max_depth_m && m->limits().max_incidence_rad);
+  EXPECT_EQ(*m->limits().min_depth_m, 0.2);
+  EXPECT_EQ(*m->limits().max_depth_m, 6.0);
+  EXPECT_DOUBLE_EQ(*m->limits().max_incidence_rad, M_PI / 3);
+  EXPECT_DOUBLE_EQ(m->limits().toJson().at("max_incidence_deg").get<double>(), 60.0);
+  EXPECT_FALSE(makeNoiseModel("d435")->limits().max_depth_m.has_value());  // built-ins state none
+  for (const char* bad :
+       {"max_incidence_deg: 95\n", "max_incidence_deg: 0\n", "min_depth_m: 3\nmax_depth_m: 2\n", "max_depth_m: -1\n"}) {
+    std::ofstream(tmp / "badlimits.yaml") << "model: constant\n" << bad;
+    EXPECT_THROW(loadNoiseModel((tmp / "badlimits.yaml").string()), DataError) << bad;
+  }
+  // The repository's configs state the ranges the fusion takes as defaults.
+  const std::string dir = std::string(PROBGRASP_SOURCE_DIR) + "/configs";
+  EXPECT_EQ(*resolveNoiseModel("d435", dir)->limits().max_depth_m, 10.0);
+  EXPECT_EQ(*resolveNoiseModel("ensenso", dir)->limits().max_depth_m, 2.0);
+  EXPECT_EQ(*resolveNoiseModel("kinect", dir)->limits().max_depth_m, 4.0);
+  EXPECT_DOUBLE_EQ(*resolveNoiseModel("d435", dir)->limits().max_incidence_rad, 85.0 * M_PI / 180.0);
+}

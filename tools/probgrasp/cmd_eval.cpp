@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "cli_common.hpp"
+#include "fuse_options.hpp"
 #include "probgrasp/core/error.hpp"
 #include "probgrasp/core/output_set.hpp"
 #include "probgrasp/core/progress.hpp"
@@ -35,6 +36,7 @@ struct EvalArgs {
   std::string aggregate = "pooled";
   std::string refine_poses;
   std::string report;
+  std::string pixel_mask, depth_range;  // issue 18 parts 4-5
 };
 
 /// `--report DIR`: the results, and of --export-ply the clouds of one scene (the first in
@@ -141,6 +143,15 @@ void registerEval(CLI::App& app, GlobalOptions& g) {
                   "none | icp: ICP pose refinement of the noisy recordings (thesis 2.2.4; the ground truth is never "
                   "refined) (default: config, none)")
       ->check(CLI::IsMember({"none", "icp"}));
+  sub->add_option("--pixel-mask", a->pixel_mask,
+                  "own | common: own (the default: the thesis's protocol) lets each variant cut its own pixels (the "
+                  "sensor-model variants also drop pixels without a normal or beyond the max incidence, and those get "
+                  "no free-space marking); common gives every variant that union, so all fuse the same pixels. The "
+                  "results carry the pixel counts per variant and reason (fusion_parameters.pixel_counts)")
+      ->check(CLI::IsMember({"own", "common"}));
+  sub->add_option("--depth-range", a->depth_range,
+                  "MIN,MAX [m]: the depths fused, 0 <= MIN < MAX (default: the scene list's, else the sensor's range "
+                  "from configs/sensors, else 0.05-3 m)");
   sub->add_option("--aggregate", a->aggregate, "How printed tables combine scenes: pooled | scene-mean")
       ->check(CLI::IsMember({"pooled", "scene-mean"}))
       ->capture_default_str();
@@ -184,6 +195,12 @@ void registerEval(CLI::App& app, GlobalOptions& g) {
       if (a->truncation_m > 0) p.fusion["truncation_m"] = a->truncation_m;
       if (!a->sensor.empty()) p.fusion["sensor"] = a->sensor;
       if (!a->refine_poses.empty()) p.fusion["refine_poses"] = a->refine_poses;
+      if (!a->pixel_mask.empty()) p.fusion["pixel_mask"] = a->pixel_mask;
+      if (!a->depth_range.empty()) {
+        const auto [lo, hi] = parseDepthRange(a->depth_range);
+        p.fusion["min_depth_m"] = lo;
+        p.fusion["max_depth_m"] = hi;
+      }
       if (a->inlier_threshold_m > 0) p.inlier_threshold_m = a->inlier_threshold_m;
       if (a->object_distance_m > 0) p.object_distance_m = a->object_distance_m;
       if (a->tt_voxel_m >= 0) p.tt_voxel_m = a->tt_voxel_m;

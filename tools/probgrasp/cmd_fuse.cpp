@@ -127,6 +127,12 @@ void runFuse(const FuseOptions& o, GlobalOptions& g) {
   j["variant"] = fusion::variantName(p.variant);
   j["parameters"] = r.integrator->params().toJson();
   j["bounds_source"] = bounds_source.empty() ? "auto" : bounds_source;
+  const FusionPreset preset = choosePreset(spec, *seq, o.fusion);
+  j["preset"] = {{"name", preset.name}, {"source", preset.source}, {"file", preset.file}};
+  // The pixels fused and, per reason, those cut (pixel_mask.hpp): the depth range's two
+  // limits, no normal, beyond the max incidence, unusable sigma.
+  j["pixel_counts"] = r.integrator->pixelCounts().toJson();
+  j["sensor_limits"] = noise->limits().toJson();
   j["noise_model"] = {{"name", noise->name()}, {"parameters", noise->parameters()}};
   const size_t lastf = std::min(last, seq->size());
   j["frames"] = {{"first", first}, {"last", lastf}, {"fused", r.frames_fused}, {"sequence_size", seq->size()}};

@@ -77,6 +77,7 @@ void runReplay(const ReplayOptions& o, GlobalOptions& g) {
     throwUsageError("--refine-poses", "replay does not refine poses yet (use fuse --refine-poses icp)");
   std::string bounds_source = applyDatasetWorkspace(fp, *seq, o.fusion);
   const auto noise = sensor::resolveNoiseModel(fp.sensor, configDir());
+  fp = fusion::withSensorLimits(fp, *noise);  // the sensor's depth range for the bounds and the tracker
   const fusion::Tracking track = fusion::parseTracking(o.track, "--track");
   const bool has_poses = fusion::sequenceHasPoses(*seq);
   if (track == fusion::Tracking::None && !has_poses)

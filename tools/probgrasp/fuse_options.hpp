@@ -24,13 +24,47 @@ struct FusionCliOptions {
   std::string variant = "proposed";
   std::optional<double> voxel_size, truncation, memory_limit_gb;
   std::string bounds, sensor, refine_poses;
+  std::string preset, pixel_mask, depth_range;  // issue 18 parts 4-6
 };
 
-/// configs/fusion/<name>.yaml for a dataset: ROBI and synth:bin use Table 3, the
-/// simulation / tabletop scenes Table 9.
-inline std::string fusionConfigNameFor(const io::DatasetSpec& spec) {
-  if (spec.kind == "synth" && spec.path.rfind("tabletop", 0) == 0) return "simulation";
-  return "robi";
+/// A fusion preset: the defaults per sensor and scale, a file configs/fusion/<file>.yaml.
+struct FusionPreset {
+  std::string name;    ///< robi | tabletop | d435-handheld
+  std::string source;  ///< why this one: "--preset" or what of the dataset chose it
+  std::string file;    ///< configs/fusion/... (the file the defaults come from)
+};
+
+/// The preset names and their files: ROBI and synth:bin use Table 3 (0.5 mm voxels), the
+/// simulation / tabletop scenes Table 9 (3.75 mm), a hand-held D435 recording 5 mm voxels.
+inline std::string presetFileName(const std::string& preset) {
+  if (preset == "robi") return "robi";
+  if (preset == "tabletop") return "simulation";
+  if (preset == "d435-handheld") return "d435_handheld";
+  throwUsageError("--preset", "expected robi, tabletop or d435-handheld, got '" + preset + "'");
+}
+
+/// `--preset` when given, else by the dataset: synth:tabletop -> tabletop; a bag (a
+/// RealSense recording: D435 by its depth-units topic, or a bag of unknown sensor) ->
+/// d435-handheld; everything else -> robi (Table 3).
+inline FusionPreset choosePreset(const io::DatasetSpec& spec, const Sequence& seq, const FusionCliOptions& o) {
+  namespace fs = std::filesystem;
+  FusionPreset p;
+  if (!o.preset.empty()) {
+    p.name = o.preset;
+    p.source = "--preset";
+  } else if (spec.kind == "synth" && spec.path.rfind("tabletop", 0) == 0) {
+    p.name = "tabletop";
+    p.source = "dataset synth:tabletop";
+  } else if (spec.kind == "bag" && (seq.metadata().sensor == "d435" || seq.metadata().sensor.empty())) {
+    p.name = "d435-handheld";
+    p.source =
+        "dataset bag, sensor " + (seq.metadata().sensor.empty() ? std::string("unknown") : seq.metadata().sensor);
+  } else {
+    p.name = "robi";
+    p.source = "dataset " + spec.kind + (seq.metadata().sensor.empty() ? "" : ", sensor " + seq.metadata().sensor);
+  }
+  p.file = (fs::path(configDir()) / "fusion" / (presetFileName(p.name) + ".yaml")).string();
+  return p;
 }
 
 inline void applyFusionYamlFile(fusion::FusionParams& p, const std::filesystem::path& file) {
@@ -63,15 +97,47 @@ inline void addFusionOptions(CLI::App* sub, FusionCliOptions& o, bool with_varia
                   "none | icp: frame-to-model point-to-plane ICP of each frame's pose against a ray cast of the "
                   "volume so far (thesis 2.2.4); the per-frame correction is reported (default: config, none)")
       ->check(CLI::IsMember({"none", "icp"}));
+  sub->add_option("--preset", o.preset,
+                  "Fusion defaults per sensor and scale: robi (Table 3: 0.5 mm voxels, 1.5 mm truncation) | tabletop "
+                  "(Table 9: 3.75 mm, 11.25 mm) | d435-handheld (5 mm, 15 mm, D435 model) (default: from the dataset: "
+                  "bag -> d435-handheld, synth:tabletop -> tabletop, else robi; configs/fusion/*.yaml)")
+      ->check(CLI::IsMember({"robi", "tabletop", "d435-handheld"}));
+  sub->add_option("--pixel-mask", o.pixel_mask,
+                  "own | common: own (the default, today's and the thesis's behaviour) lets each variant cut its own "
+                  "pixels (the sensor-model variants also drop pixels without a normal or beyond the max incidence); "
+                  "common gives every variant that union of cuts, for like-for-like comparisons (default: config, own)")
+      ->check(CLI::IsMember({"own", "common"}));
+  sub->add_option("--depth-range", o.depth_range,
+                  "MIN,MAX [m]: the depths fused, 0 <= MIN < MAX, finite (default: the config's, else the sensor's "
+                  "range from configs/sensors, e.g. D435 0.1-10 m, else 0.05-3 m)");
 }
 
-/// FusionParams for `seq` (opened from `spec`). Bounds stay empty for "auto" or when
-/// neither the config nor --bounds give them.
+/// --depth-range MIN,MAX [m] (UsageError naming the flag unless 0 <= MIN < MAX, finite).
+inline std::pair<double, double> parseDepthRange(const std::string& text) {
+  const auto r = parseNumberList(text, "--depth-range", 2);
+  if (!(r[0] >= 0)) throwUsageError("--depth-range", "MIN must be >= 0 metres");
+  if (!(r[1] > r[0])) throwUsageError("--depth-range", "MAX must exceed MIN");
+  return {r[0], r[1]};
+}
+
+/// --depth-range into p (the range and its source).
+inline void applyDepthRangeFlag(fusion::FusionParams& p, const std::string& text) {
+  if (text.empty()) return;
+  const auto r = parseDepthRange(text);
+  p.min_depth_m = r.first;
+  p.max_depth_m = r.second;
+  p.limit_sources.min_depth = p.limit_sources.max_depth = "--depth-range";
+}
+
+/// FusionParams for `seq` (opened from `spec`): the preset's file (choosePreset), the
+/// dataset's sensor, --config, then the flags. The depth range and max incidence stay
+/// unset unless one of them gives it (fusion::withSensorLimits then takes the sensor's).
+/// Bounds stay empty for "auto" or when neither the config nor --bounds give them.
 inline fusion::FusionParams resolveFusionParams(const io::DatasetSpec& spec, const Sequence& seq,
                                                 const FusionCliOptions& o, const GlobalOptions& g) {
   namespace fs = std::filesystem;
   fusion::FusionParams p;
-  const fs::path cfg = fs::path(configDir()) / "fusion" / (fusionConfigNameFor(spec) + ".yaml");
+  const fs::path cfg = choosePreset(spec, seq, o).file;
   if (fs::exists(cfg)) applyFusionYamlFile(p, cfg);
   if (!seq.metadata().sensor.empty()) p.sensor = seq.metadata().sensor;
   if (!g.config_path.empty()) applyFusionYamlFile(p, g.config_path);
@@ -81,6 +147,8 @@ inline fusion::FusionParams resolveFusionParams(const io::DatasetSpec& spec, con
   if (o.memory_limit_gb) p.memory_limit_bytes = *o.memory_limit_gb * double(1ull << 30);
   if (!o.sensor.empty()) p.sensor = o.sensor;
   if (!o.refine_poses.empty()) p.refine_poses = fusion::parsePoseRefinement(o.refine_poses, "--refine-poses");
+  if (!o.pixel_mask.empty()) p.pixel_mask = fusion::parsePixelMask(o.pixel_mask, "--pixel-mask");
+  applyDepthRangeFlag(p, o.depth_range);
   if (!o.bounds.empty() && o.bounds != "auto") {
     const auto b = parseNumberList(o.bounds, "--bounds", 6);
     const Eigen::Vector3d lo(b[0], b[1], b[2]), hi(b[3], b[4], b[5]);

@@ -227,10 +227,12 @@ std::vector<SceneVariantResult> evaluateScene(const EvalScene& scene, const Eval
       rec_all = integ->extractSurface({false, std::nullopt});
       fusion_json = integ->params().toJson();
       fusion_json["extraction_threshold"] = fusion::thresholdEquivalent(integ->params(), *noise).toJson();
+      fusion_json["pixel_counts"] = integ->pixelCounts().toJson();  // noisy recording, per reason
       local.record("extract", msSince(t0));
     }
     t0 = clock::now();
     std::vector<fusion::SurfacePoint> gt_thr, gt_all;
+    nlohmann::json gt_pixels;
     {
       // The ground-truth recording has exact poses: never refined.
       fusion::FusionParams fp_gt = fp;
@@ -240,6 +242,7 @@ std::vector<SceneVariantResult> evaluateScene(const EvalScene& scene, const Eval
       t0 = clock::now();
       gt_thr = integ->extractSurface({true, std::nullopt});
       gt_all = integ->extractSurface({false, std::nullopt});
+      gt_pixels = integ->pixelCounts().toJson();
       local.record("extract", msSince(t0));
     }
     t0 = clock::now();
@@ -297,6 +300,7 @@ std::vector<SceneVariantResult> evaluateScene(const EvalScene& scene, const Eval
     }
     if (params.timing) r.timing = local.toJson();
     r.fusion_parameters = fusion_json;
+    r.fusion_parameters["pixel_counts_gt"] = gt_pixels;
     if (timer) timer->merge(local);
     out.push_back(std::move(r));
     if (progress) progress();

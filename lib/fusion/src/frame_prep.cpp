@@ -1,7 +1,9 @@
 #include "frame_prep.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <vector>
 
@@ -83,6 +85,7 @@ FramePrepParams framePrepParams(const FusionParams& p, const sensor::NoiseModel*
   f.max_incidence_rad = p.max_incidence_rad;
   f.normal.radius_px = p.normal_radius_px;
   f.normal.max_depth_jump_rel = p.normal_max_depth_jump_rel;
+  f.common_mask = p.pixel_mask == PixelMask::Common;
   return f;
 }
 
@@ -114,21 +117,37 @@ void prepareFrame(const DepthFrame& frame, const Intrinsics& k, const FramePrepP
   f.height = k.height;
   f.depth.resize(frame.depth.size());
   const float* src = frame.depth.data();
+  PixelCounts& counts = f.counts;
+  counts = PixelCounts{};
+  counts.total = f.depth.size();
   if (std::isnan(p.min_depth_m) || std::isnan(p.max_depth_m)) {
     std::fill(f.depth.begin(), f.depth.end(), 0.f);  // no depth passes a NaN bound
+    for (size_t i = 0; i < f.depth.size(); ++i) {
+      const bool measured = std::isfinite(src[i]) && src[i] > 0;
+      (measured ? counts.beyond_max_depth : counts.no_depth) += 1;
+    }
   } else {
     const float lo = floatAtLeast(p.min_depth_m), hi = floatAtMost(p.max_depth_m);
     for (size_t i = 0; i < f.depth.size(); ++i) {
       const float z = src[i];
       f.depth[i] = (std::isfinite(z) && z >= lo && z <= hi) ? z : 0.f;
+      if (!(std::isfinite(z) && z > 0))
+        ++counts.no_depth;
+      else if (z < lo)
+        ++counts.below_min_depth;
+      else if (z > hi)
+        ++counts.beyond_max_depth;
     }
   }
-  if (!p.noise) {
+  if (!p.noise && !p.common_mask) {
     f.sigma_sq.clear();
     return;
   }
   const FramePrepKernels kernels = framePrepKernels(simdLevel());
-  f.sigma_sq.resize(f.depth.size());
+  if (p.noise)
+    f.sigma_sq.resize(f.depth.size());
+  else
+    f.sigma_sq.clear();
   const double inv_xi = 1.0 / p.truncation_m;
   const int w = f.width, h = f.height, r = std::max(0, p.normal.radius_px);
   // Depth and back-projected x, y once per frame (the expressions of CheckedWindow), with
@@ -152,28 +171,45 @@ void prepareFrame(const DepthFrame& frame, const Intrinsics& k, const FramePrepP
   }
   const float jump_rel = static_cast<float>(p.normal.max_depth_jump_rel);
   const float nan = std::numeric_limits<float>::quiet_NaN();
+  std::atomic<std::uint64_t> no_normal{0}, beyond_incidence{0}, sigma_unusable{0};
   parallelForChunks(static_cast<size_t>(h), 16, [&](size_t v0, size_t v1) {
     std::vector<float> cos_row(static_cast<size_t>(pw), -1.f);
     RowSigma rs(w);
+    std::uint64_t chunk_no_normal = 0, chunk_beyond = 0, chunk_sigma = 0;
     for (int v = static_cast<int>(v0); v < static_cast<int>(v1); ++v) {
       const size_t prow = static_cast<size_t>(v + r) * pw;
       kernels.cosRow({zs.data() + prow, xs.data() + prow, ys.data() + prow, pw, r, jump_rel}, cos_row.data());
       // theta and sigma of the whole row in batches (vectorized acos and noise model, one
       // virtual call per row), then sigma^2 where the pixel has a depth and a normal
       // (cos >= 0), theta is at most max_incidence (3.3.2: 85 deg) and sigma is usable.
-      const float* z = f.depth.data() + static_cast<size_t>(v) * w;
+      float* z = f.depth.data() + static_cast<size_t>(v) * w;
       const float* c = cos_row.data() + r;
       for (int u = 0; u < w; ++u) rs.z[u] = z[u], rs.cos[u] = c[u];
       kernels.acosUnit(rs.cos.data(), static_cast<size_t>(w), rs.theta.data());
-      p.noise->sigmaBatch(rs.z.data(), rs.theta.data(), static_cast<size_t>(w), rs.sigma.data());
-      float* out = f.sigma_sq.data() + static_cast<size_t>(v) * w;
+      if (p.noise) p.noise->sigmaBatch(rs.z.data(), rs.theta.data(), static_cast<size_t>(w), rs.sigma.data());
+      float* out = p.noise ? f.sigma_sq.data() + static_cast<size_t>(v) * w : nullptr;
       for (int u = 0; u < w; ++u) {
+        // The first failing cut names the reason (pixel_mask.hpp); pixels without depth
+        // were counted by the range cut.
+        bool ok = z[u] > 0;
+        if (ok && !(c[u] >= 0)) ok = false, ++chunk_no_normal;
+        if (ok && rs.theta[u] > p.max_incidence_rad) ok = false, ++chunk_beyond;
+        if (!p.noise) {
+          if (!ok) z[u] = 0.f;  // common mask: the count-weighted variants skip the pixel too
+          continue;
+        }
         const double s = rs.sigma[u] * inv_xi;
-        const bool ok = z[u] > 0 && c[u] >= 0 && !(rs.theta[u] > p.max_incidence_rad) && std::isfinite(s) && s > 0;
+        if (ok && !(std::isfinite(s) && s > 0)) ok = false, ++chunk_sigma;
         out[u] = ok ? static_cast<float>(s * s) : nan;
       }
     }
+    no_normal += chunk_no_normal;
+    beyond_incidence += chunk_beyond;
+    sigma_unusable += chunk_sigma;
   });
+  counts.no_normal = no_normal.load();
+  counts.beyond_max_incidence = beyond_incidence.load();
+  counts.sigma_unusable = sigma_unusable.load();
 }
 
 }  // namespace probgrasp::fusion::detail

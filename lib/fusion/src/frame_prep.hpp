@@ -5,6 +5,7 @@
 #include "perf_huge_pages.hpp"
 #include "probgrasp/core/depth_frame.hpp"
 #include "probgrasp/core/intrinsics.hpp"
+#include "probgrasp/fusion/pixel_mask.hpp"
 
 namespace probgrasp::sensor {
 class NoiseModel;
@@ -20,6 +21,7 @@ struct PreparedFrame {
   int width = 0, height = 0;
   HugeVector<float> depth;     ///< metres; 0 = invalid or outside [min_depth, max_depth]
   HugeVector<float> sigma_sq;  ///< normalized sensor variance; NaN = rejected (empty when unused)
+  PixelCounts counts;          ///< this frame's pixels: fused and cut per reason
   /// Working buffers: depth and back-projected x, y [m] with a border of normal-window
   /// width of zero depth (so that every pixel's window lies inside them).
   HugeVector<float> scratch_z, scratch_x, scratch_y;
@@ -40,6 +42,10 @@ struct FramePrepParams {
   double max_incidence_rad =
       85.0 * 3.14159265358979323846 / 180.0;  ///< pixels seen more obliquely are rejected (85 deg)
   NormalWindow normal;
+  /// Without a noise model too: the pixels without a normal or beyond max_incidence get
+  /// depth 0, so that a count-weighted variant sees the input of the sensor-model ones
+  /// (PixelMask::Common). With a noise model the cuts are the same either way.
+  bool common_mask = false;
 };
 
 /// The FramePrepParams of `p`, with `noise` (nullptr for variants without sigma).
@@ -54,6 +60,8 @@ struct Pixel {
 /// neighbours beyond the depth jump are ignored). Negative when no normal can be estimated.
 double incidenceAngle(const float* depth, const Intrinsics& k, Pixel px, const NormalWindow& window);
 
+/// Depth range cut (and, with a noise model or common_mask, the normal and incidence cuts),
+/// counting each pixel under its first reason in `counts` (pixel_mask.hpp).
 /// Throws DataError (naming frame.source) when the depth image does not match k.
 PreparedFrame prepareFrame(const DepthFrame& frame, const Intrinsics& k, const FramePrepParams& p);
 /// The same into `out`, reusing its buffers (a fresh 5 MB per 640x480 frame costs page

@@ -15,7 +15,8 @@
 
 namespace probgrasp::fusion {
 
-std::unique_ptr<Integrator> makeIntegrator(const FusionParams& params, const sensor::NoiseModel& noise) {
+std::unique_ptr<Integrator> makeIntegrator(const FusionParams& params_in, const sensor::NoiseModel& noise) {
+  const FusionParams params = withSensorLimits(params_in, noise);
   if (!variantAvailable(params.variant))
     throwUsageError("FusionParams::variant",
                     variantName(params.variant) + " is not available in this build (PROBGRASP_WITH_OPEN3D=OFF)");
@@ -83,7 +84,7 @@ FusionResult fuseSequence(const Sequence& seq, const FusionParams& params_in, co
   if (first >= last)
     throwUsageError("fuseSequence::frames",
                     "the frame range is empty (the sequence has " + std::to_string(seq.size()) + " frames)");
-  FusionParams params = params_in;
+  FusionParams params = withSensorLimits(params_in, noise);  // the bounds and the ICP use the sensor's range
   if (!params.bounds) {
     StageTimer::Scope s(timer, "bounds");
     params.bounds = autoBounds(seq, params, first, last);

@@ -69,6 +69,11 @@ nlohmann::json FusionParams::toJson() const {
   j["memory_limit_gb"] = memory_limit_bytes / double(1ull << 30);
   j["min_depth_m"] = min_depth_m;
   j["max_depth_m"] = max_depth_m;
+  const auto src = [](const std::string& s) { return s.empty() ? std::string("default") : s; };
+  j["limit_sources"] = {{"min_depth_m", src(limit_sources.min_depth)},
+                        {"max_depth_m", src(limit_sources.max_depth)},
+                        {"max_incidence_deg", src(limit_sources.max_incidence)}};
+  j["pixel_mask"] = pixelMaskName(pixel_mask);
   j["sensor"] = sensor;
   j["allocation"] = allocation;
   j["reference_depth_m"] = reference_depth_m;
@@ -135,13 +140,25 @@ void applyFusionConfig(FusionParams& p, const nlohmann::json& j, const std::stri
       const double gb = num();
       if (!(gb > 0)) throwDataError(source, key, "must be > 0");
       p.memory_limit_bytes = gb * double(1ull << 30);
-    } else if (key == "min_depth_m")
+    } else if (key == "min_depth_m") {
       p.min_depth_m = nonNegative();
-    else if (key == "max_depth_m")
+      p.limit_sources.min_depth = source;
+    } else if (key == "max_depth_m") {
       p.max_depth_m = num();
-    else if (key == "max_incidence_deg")
-      p.max_incidence_rad = num() * M_PI / 180.0;
-    else if (key == "reference_depth_m")
+      p.limit_sources.max_depth = source;
+    } else if (key == "max_incidence_deg") {
+      const double deg = num();
+      if (!(deg > 0 && deg <= 90)) throwDataError(source, key, "must be in (0, 90] degrees");
+      p.max_incidence_rad = deg * M_PI / 180.0;
+      p.limit_sources.max_incidence = source;
+    } else if (key == "pixel_mask") {
+      if (!value.is_string()) throwDataError(source, key, "expected common or own");
+      try {
+        p.pixel_mask = parsePixelMask(value.get<std::string>(), key);
+      } catch (const UsageError&) {
+        throwDataError(source, key, "expected common or own, got '" + value.get<std::string>() + "'");
+      }
+    } else if (key == "reference_depth_m")
       p.reference_depth_m = num();
     else if (key == "reference_incidence_deg")
       p.reference_incidence_rad = num() * M_PI / 180.0;
@@ -224,8 +241,33 @@ void applyFusionConfig(FusionParams& p, const nlohmann::json& j, const std::stri
   }
   if (!(p.voxel_size_m > 0)) throwDataError(source, "voxel_size_m", "must be > 0");
   if (!(p.truncation_m > 0)) throwDataError(source, "truncation_m", "must be > 0");
-  if (!(p.max_depth_m > p.min_depth_m)) throwDataError(source, "max_depth_m", "must exceed min_depth_m");
+  // Only when both ends were given: the other may still come from the sensor (withSensorLimits checks then).
+  if (!p.limit_sources.min_depth.empty() && !p.limit_sources.max_depth.empty() && !(p.max_depth_m > p.min_depth_m))
+    throwDataError(source, "max_depth_m", "must exceed min_depth_m");
   p.icp.validate(source);
+}
+
+FusionParams withSensorLimits(FusionParams p, const sensor::NoiseModel& noise) {
+  const sensor::SensorLimits& l = noise.limits();
+  const std::string by_sensor = "sensor " + noise.name();
+  const auto take = [&](std::string& source, const std::optional<double>& value, double& field) {
+    if (!source.empty()) return;
+    if (value) {
+      field = *value;
+      source = by_sensor;
+    } else {
+      source = "default";
+    }
+  };
+  take(p.limit_sources.min_depth, l.min_depth_m, p.min_depth_m);
+  take(p.limit_sources.max_depth, l.max_depth_m, p.max_depth_m);
+  take(p.limit_sources.max_incidence, l.max_incidence_rad, p.max_incidence_rad);
+  if (!(p.max_depth_m > p.min_depth_m))
+    throwUsageError("FusionParams::max_depth_m", "the depth range [" + std::to_string(p.min_depth_m) + ", " +
+                                                     std::to_string(p.max_depth_m) + "] m is empty (min from " +
+                                                     p.limit_sources.min_depth + ", max from " +
+                                                     p.limit_sources.max_depth + ")");
+  return p;
 }
 
 double resolveSigmaThreshold(const FusionParams& p, const sensor::NoiseModel& noise) {

@@ -15,7 +15,7 @@ FusionResult fuseSequenceTracked(const Sequence& seq, const FusionParams& params
   if (first >= last)
     throwUsageError("--frames",
                     "the frame range is empty (the sequence has " + std::to_string(seq.size()) + " frames)");
-  FusionParams params = params_in;
+  FusionParams params = withSensorLimits(params_in, noise);  // the bounds and the tracker use the sensor's range
   if (!params.bounds) {
     // The trajectory is what tracking finds out, so the box comes from the first frame
     // (with poses: from all reported frames) plus a margin for where the camera goes.

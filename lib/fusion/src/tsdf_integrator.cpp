@@ -209,6 +209,7 @@ void TsdfIntegrator::integrate(const DepthFrame& frame, const Intrinsics& k) {
   const bool need_sigma = usesSigmaThreshold(params_.variant);
   PreparedFrame& f = prepared_;
   prepareFrame(frame, k, framePrepParams(params_, need_sigma ? noise_ : nullptr), f);
+  counts_ += f.counts;
   const std::vector<int32_t> ids = touchedBlocks(f, k, frame.T_W_C);
   const Transform T_C_W = frame.T_W_C.inverse();
   Camera cam{static_cast<float>(k.fx),

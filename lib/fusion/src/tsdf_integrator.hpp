@@ -18,6 +18,7 @@ class TsdfIntegrator : public Integrator {
   size_t allocatedVoxels() const override { return volume_->allocatedVoxels(); }
   const FusionParams& params() const override { return params_; }
   const TsdfVolume& volume() const override { return *volume_; }
+  const PixelCounts& pixelCounts() const override { return counts_; }
 
  private:
   std::vector<int32_t> touchedBlocks(const PreparedFrame& f, const Intrinsics& k, const Transform& T_W_C);
@@ -29,6 +30,7 @@ class TsdfIntegrator : public Integrator {
   std::vector<std::vector<int64_t>> found_;  ///< touched blocks per row chunk, reused
   uint32_t frame_stamp_ = 0;
   size_t frames_ = 0;
+  PixelCounts counts_;
 };
 
 }  // namespace probgrasp::fusion::detail

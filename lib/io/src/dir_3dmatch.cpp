@@ -62,6 +62,10 @@ std::unique_ptr<Sequence> open3DMatchDirectory(const DatasetSpec& spec) {
   SequenceMetadata meta;
   meta.spec = spec.text;
   meta.kind = "3dmatch";
+  // 3DMatch's RGB-D scenes come from Kinect-type structured-light sensors (7-Scenes, SUN3D,
+  // Analysis-by-Synthesis...): the Kinect noise model and its 0.4-4 m range (configs/sensors),
+  // instead of the ROBI defaults (a 2 m cut kept 5 % of a room-scale frame, issue 18).
+  meta.sensor = "kinect";
   meta.name = fs::absolute(dir).lexically_normal().filename().string();
   meta.extra["flavour"] = "3dmatch";
   meta.extra["intrinsics_source"] = k_source;

@@ -1,7 +1,9 @@
 #include "probgrasp/sensor/noise_model.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <vector>
 
 #if defined(__SSE2__)
 #include <emmintrin.h>
@@ -117,52 +119,103 @@ std::unique_ptr<NoiseModel> makeNoiseModel(const std::string& name) {
   throwUsageError("sensor", "unknown sensor model '" + name + "' (d435, ensenso, kinect, constant, or a YAML file)");
 }
 
+nlohmann::json SensorLimits::toJson() const {
+  const auto opt = [](const std::optional<double>& v, double scale) {
+    return v ? nlohmann::json(*v * scale) : nlohmann::json(nullptr);
+  };
+  return {{"min_depth_m", opt(min_depth_m, 1.0)},
+          {"max_depth_m", opt(max_depth_m, 1.0)},
+          {"max_incidence_deg", opt(max_incidence_rad, 180.0 / M_PI)}};
+}
+
+namespace {
+
+/// The keys each model reads besides `model` and the limits.
+std::vector<std::string> modelKeys(const std::string& model) {
+  if (model == "d435") return {"c0_m", "c1", "c2_per_m", "angular_coeff_per_m_sqrt"};
+  if (model == "ensenso") return {"c0_m", "c2_per_m", "angular_coeff_per_m_sqrt"};
+  if (model == "kinect") return {"c0_m", "c2_per_m", "z0_m", "angular_coeff_m_sqrt"};
+  if (model == "constant") return {"sigma_m"};
+  return {};
+}
+
+}  // namespace
+
 std::unique_ptr<NoiseModel> loadNoiseModel(const std::string& path) {
   const YAML::Node y = loadYamlFile(path);
   if (!y.IsMap() || !y["model"]) throwDataError(path, "model", "missing (d435 | ensenso | kinect | constant)");
   const std::string model = y["model"].as<std::string>();
-  auto number = [&](const char* key, double fallback) {
+  const std::vector<std::string> keys = modelKeys(model);
+  if (keys.empty()) throwDataError(path, "model", "unknown model '" + model + "'");
+  const std::vector<std::string> limit_keys = {"min_depth_m", "max_depth_m", "max_incidence_deg"};
+  for (const auto& kv : y) {
+    const std::string key = kv.first.as<std::string>();
+    if (key == "model" || std::find(keys.begin(), keys.end(), key) != keys.end() ||
+        std::find(limit_keys.begin(), limit_keys.end(), key) != limit_keys.end())
+      continue;
+    std::string expected;
+    for (const auto& k : keys) expected += k + ", ";
+    throwDataError(
+        path, key,
+        "unknown key for model " + model + " (expected " + expected + "min_depth_m, max_depth_m, max_incidence_deg)");
+  }
+  auto number = [&](const std::string& key, double fallback) {
     if (!y[key]) return fallback;
     try {
       const double v = y[key].as<double>();
       if (!std::isfinite(v)) throwDataError(path, key, "must be finite");
       // Every coefficient of the models scales a non-negative term of sigma: a negative one
       // would give a negative (or zero) standard deviation somewhere in the depth range.
+      // (The limits are non-negative too.)
       if (v < 0) throwDataError(path, key, "must be >= 0");
       return v;
     } catch (const YAML::Exception&) {
       throwDataError(path, key, "must be a number");
     }
   };
+  auto optional = [&](const std::string& key) -> std::optional<double> {
+    if (!y[key]) return std::nullopt;
+    return number(key, 0.0);
+  };
+  SensorLimits limits;
+  limits.min_depth_m = optional("min_depth_m");
+  limits.max_depth_m = optional("max_depth_m");
+  if (const auto deg = optional("max_incidence_deg")) {
+    if (!(*deg > 0 && *deg <= 90)) throwDataError(path, "max_incidence_deg", "must be in (0, 90] degrees");
+    limits.max_incidence_rad = *deg * M_PI / 180.0;
+  }
+  if (limits.max_depth_m && !(*limits.max_depth_m > 0)) throwDataError(path, "max_depth_m", "must be > 0");
+  if (limits.min_depth_m && limits.max_depth_m && !(*limits.max_depth_m > *limits.min_depth_m))
+    throwDataError(path, "max_depth_m", "must exceed min_depth_m");
+
+  std::unique_ptr<NoiseModel> out;
   if (model == "d435") {
     AhnD435Model::Params p;
     p.c0_m = number("c0_m", p.c0_m);
     p.c1 = number("c1", p.c1);
     p.c2_per_m = number("c2_per_m", p.c2_per_m);
     p.angular_coeff = number("angular_coeff_per_m_sqrt", p.angular_coeff);
-    return std::make_unique<AhnD435Model>(p);
-  }
-  if (model == "ensenso") {
+    out = std::make_unique<AhnD435Model>(p);
+  } else if (model == "ensenso") {
     EnsensoModel::Params p;
     p.c0_m = number("c0_m", p.c0_m);
     p.c2_per_m = number("c2_per_m", p.c2_per_m);
     p.angular_coeff = number("angular_coeff_per_m_sqrt", p.angular_coeff);
-    return std::make_unique<EnsensoModel>(p);
-  }
-  if (model == "kinect") {
+    out = std::make_unique<EnsensoModel>(p);
+  } else if (model == "kinect") {
     NguyenKinectModel::Params p;
     p.c0_m = number("c0_m", p.c0_m);
     p.c2_per_m = number("c2_per_m", p.c2_per_m);
     p.z0_m = number("z0_m", p.z0_m);
     p.angular_coeff = number("angular_coeff_m_sqrt", p.angular_coeff);
-    return std::make_unique<NguyenKinectModel>(p);
-  }
-  if (model == "constant") {
+    out = std::make_unique<NguyenKinectModel>(p);
+  } else {
     const double s = number("sigma_m", 0.001);
     if (s <= 0) throwDataError(path, "sigma_m", "must be positive");
-    return std::make_unique<ConstantModel>(s);
+    out = std::make_unique<ConstantModel>(s);
   }
-  throwDataError(path, "model", "unknown model '" + model + "'");
+  out->setLimits(limits);
+  return out;
 }
 
 std::unique_ptr<NoiseModel> resolveNoiseModel(const std::string& name_or_path, const std::string& config_dir) {

@@ -9,6 +9,7 @@
 // output does not depend on Open3D's thread scheduling; weights are looked up in the voxel
 // pair the point lies between (sigma = 1/sqrt(W)).
 #include "open3d_peer.hpp"
+#include "frame_prep.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -68,9 +69,11 @@ class Open3DIntegrator : public Integrator {
 #ifdef _OPENMP
     omp_set_num_threads(threadCount());
 #endif
-    std::vector<float> depth(frame.depth.pixels());
-    for (float& z : depth)
-      if (!(z >= params_.min_depth_m && z <= params_.max_depth_m)) z = 0.f;
+    // The cuts of the count-weighted variants (depth range; with PixelMask::Common also no
+    // normal / beyond the max incidence), counted per reason: one body for all variants.
+    prepareFrame(frame, k, framePrepParams(params_, nullptr), prepared_);
+    counts_ += prepared_.counts;
+    std::vector<float> depth(prepared_.depth.begin(), prepared_.depth.end());
     const Eigen::Matrix4d E = frame.T_W_C.inverse().matrix();  // Open3D extrinsic: world -> camera
     if (scalable_) {
       open3d::geometry::Image d, c;
@@ -165,6 +168,7 @@ class Open3DIntegrator : public Integrator {
     return static_cast<size_t>(vbg_->GetHashMap().Size()) * kBlockVoxels;
   }
   const FusionParams& params() const override { return params_; }
+  const PixelCounts& pixelCounts() const override { return counts_; }
 
   const TsdfVolume& volume() const override {
     if (cache_ && !dirty_) return *cache_;
@@ -237,6 +241,8 @@ class Open3DIntegrator : public Integrator {
   }
 
   FusionParams params_;
+  PreparedFrame prepared_;  ///< per-frame buffers, reused
+  PixelCounts counts_;
   bool scalable_;
   double vs_;
   Eigen::Vector3i g0_;

@@ -14,6 +14,7 @@
 #include "probgrasp/core/intrinsics.hpp"
 #include "probgrasp/core/sequence.hpp"
 #include "probgrasp/core/stage_timer.hpp"
+#include "probgrasp/fusion/pixel_mask.hpp"
 #include "probgrasp/fusion/pose_refinement.hpp"
 #include "probgrasp/fusion/volume.hpp"
 
@@ -51,12 +52,19 @@ struct FusionParams {
   std::optional<Eigen::AlignedBox3d> bounds;  ///< world box; empty = auto from frustums and depth range
   double tau0_sq = 0.8;                       ///< normalized units (note 2); Table 3
   double v0 = 0.8;                            ///< normalized units; Table 3
-  double max_incidence_rad = 85.0 * 3.14159265358979323846 / 180.0;
+  double max_incidence_rad = 85.0 * 3.14159265358979323846 / 180.0;  ///< default; the sensor's when it states one
   double sigma_threshold = -1;  ///< extraction: sigma_i = sqrt(1/W_i) < this; < 0 = default (about three measurements)
   double weight_threshold = 3.0;                   ///< extraction W >= W_thr for bylow-*, traditional, open3d (note 6)
   double memory_limit_bytes = 8.0 * (1ull << 30);  ///< refuse volumes larger than this
-  double min_depth_m = 0.05, max_depth_m = 3.0;    ///< depth range used
-  std::string sensor = "ensenso";                  ///< noise model name (proposed, sensor-model)
+  double min_depth_m = 0.05, max_depth_m = 3.0;    ///< depth range used (defaults; the sensor's when it states one)
+  /// Where min_depth_m, max_depth_m and max_incidence_rad were given (a config file, a
+  /// flag); empty = not given, so that withSensorLimits takes the sensor's (or keeps the default).
+  struct LimitSources {
+    std::string min_depth, max_depth, max_incidence;
+  } limit_sources;
+  /// own: each variant its own pixel cuts; common: the union for all (pixel_mask.hpp).
+  PixelMask pixel_mask = PixelMask::Own;
+  std::string sensor = "ensenso";  ///< noise model name (proposed, sensor-model)
   /// Block allocation: "sparse" (blocks allocated where a frame's band touches them),
   /// "dense" (every block up front; free-space marking then covers the whole frustum),
   /// "auto" (dense when the grid has at most dense_auto_max_voxels voxels).
@@ -82,11 +90,18 @@ struct FusionParams {
 
 /// Reads FusionParams keys from a JSON object (the YAML configs in configs/fusion are
 /// converted to JSON): voxel_size_m, truncation_m, tau0_sq, v0, sigma_threshold,
-/// weight_threshold, memory_limit_gb, min_depth_m, max_depth_m, sensor, allocation,
+/// weight_threshold, memory_limit_gb, min_depth_m, max_depth_m, max_incidence_deg (these
+/// three also set limit_sources to `source`), pixel_mask (own|common), sensor, allocation,
 /// reference_depth_m, bounds_m [x0,y0,z0,x1,y1,z1], refine_poses (none|icp), icp_iterations,
 /// icp_max_distance_m, icp_max_normal_angle_deg, icp_min_inliers, icp_pixel_stride [px],
 /// icp_normal_radius_px, icp_max_step_m, icp_max_step_deg. Unknown keys are a DataError naming `source`.
 void applyFusionConfig(FusionParams& p, const nlohmann::json& j, const std::string& source);
+
+/// `p` with the limits `noise` states (SensorLimits: depth range, max incidence) where `p`'s
+/// limit_sources are empty; each limit's source becomes "sensor NAME", or "default" when
+/// neither gives it. Throws UsageError naming FusionParams::max_depth_m when the range is empty.
+/// makeIntegrator and fuseSequence apply it, so every caller gets the sensor's range.
+FusionParams withSensorLimits(FusionParams p, const sensor::NoiseModel& noise);
 
 /// The extraction sigma threshold (normalized units): params.sigma_threshold when >= 0, else
 /// "about three measurements" (note 5) at the reference depth and incidence:
@@ -122,6 +137,8 @@ class Integrator {
   virtual const FusionParams& params() const = 0;
   /// The fused voxels (for the Open3D peer: converted from Open3D's storage on each call).
   virtual const TsdfVolume& volume() const = 0;
+  /// The pixels of the frames integrated so far: fused, and cut per reason (pixel_mask.hpp).
+  virtual const PixelCounts& pixelCounts() const = 0;
 };
 
 /// Eq 53-54 (note 5) on any volume: N6 pairs with a sign change, both measured, the

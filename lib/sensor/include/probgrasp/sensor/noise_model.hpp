@@ -9,6 +9,7 @@
 //  - constant: one sigma everywhere (a baseline, and Bylow-style assumptions)
 #include <cstddef>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include <nlohmann/json_fwd.hpp>
@@ -18,9 +19,22 @@ namespace probgrasp::sensor {
 /// Measurements beyond this incidence angle are rejected (thesis 3.3.2: 85 deg).
 inline constexpr double kMaxIncidenceRad = 85.0 * 3.14159265358979323846 / 180.0;
 
+/// The working range and incidence cut a sensor config states (configs/sensors/*.yaml keys
+/// min_depth_m, max_depth_m, max_incidence_deg); unset = the file does not say. The fusion
+/// takes them as its defaults (fusion::withSensorLimits) unless its own config says otherwise.
+struct SensorLimits {
+  std::optional<double> min_depth_m, max_depth_m;  ///< [m]
+  std::optional<double> max_incidence_rad;         ///< [rad]
+  /// {"min_depth_m", "max_depth_m", "max_incidence_deg"}: the stated ones, null otherwise.
+  nlohmann::json toJson() const;
+};
+
 class NoiseModel {
  public:
   virtual ~NoiseModel() = default;
+  /// The limits of the config the model was loaded from (none for the built-in models).
+  const SensorLimits& limits() const { return limits_; }
+  void setLimits(const SensorLimits& l) { limits_ = l; }
   /// sigma_z [m] at depth z [m] and incidence theta [rad], theta in [0, pi/2).
   virtual double sigma(double z_m, double theta_rad) const = 0;
   /// out[i] = sigma(z_m[i], theta_rad[i]) for i < n, bit for bit: one virtual call per
@@ -30,6 +44,9 @@ class NoiseModel {
   virtual std::string name() const = 0;
   /// Parameters with units, for JSON results.
   virtual nlohmann::json parameters() const = 0;
+
+ private:
+  SensorLimits limits_;
 };
 
 /// sigma = c0 + c1 z + c2 z^2 + k z^{3/2} theta / (pi/2 - theta)^2 (eq 41 / note 4).
@@ -108,8 +125,10 @@ class ConstantModel : public NoiseModel {
 /// Throws UsageError for an unknown name.
 std::unique_ptr<NoiseModel> makeNoiseModel(const std::string& name);
 
-/// Model from a YAML file (configs/sensors/NAME.yaml): `model: d435|ensenso|kinect|constant`
-/// and parameter keys with units (see the files). Throws DataError naming file and key.
+/// Model from a YAML file (configs/sensors/NAME.yaml): `model: d435|ensenso|kinect|constant`,
+/// the model's parameter keys with units (see the files) and the optional limits
+/// min_depth_m, max_depth_m, max_incidence_deg (SensorLimits). Throws DataError naming file
+/// and key, also for a key the model does not know (a misspelt key must not fall back to a default).
 std::unique_ptr<NoiseModel> loadNoiseModel(const std::string& yaml_path);
 
 /// `--sensor` value: a built-in name, a name found as `config_dir/sensors/NAME.yaml`, or a
