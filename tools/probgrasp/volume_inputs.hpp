@@ -28,6 +28,10 @@ inline fusion::FusionParams fusionParamsOf(const fusion::TsdfVolume& vol, const 
       spdlog::debug("{}: metadata.parameters.{} not used by this build", path, key);
     }
   }
+  // The limits' sources last: applying min_depth_m etc. above named this file as their source.
+  if (vol.metadata["parameters"].contains("limit_sources"))
+    fusion::applyFusionConfig(fp, nlohmann::json{{"limit_sources", vol.metadata["parameters"]["limit_sources"]}},
+                              path + ": metadata.parameters");
   return fp;
 }
 

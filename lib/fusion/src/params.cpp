@@ -151,6 +151,15 @@ void applyFusionConfig(FusionParams& p, const nlohmann::json& j, const std::stri
       if (!(deg > 0 && deg <= 90)) throwDataError(source, key, "must be in (0, 90] degrees");
       p.max_incidence_rad = deg * M_PI / 180.0;
       p.limit_sources.max_incidence = source;
+    } else if (key == "limit_sources") {
+      // as toJson writes it (volume files): where each limit came from
+      if (!value.is_object()) throwDataError(source, key, "expected a map of strings");
+      const auto text = [&](const char* k, std::string& out) {
+        if (value.contains(k) && value[k].is_string()) out = value[k].get<std::string>();
+      };
+      text("min_depth_m", p.limit_sources.min_depth);
+      text("max_depth_m", p.limit_sources.max_depth);
+      text("max_incidence_deg", p.limit_sources.max_incidence);
     } else if (key == "pixel_mask") {
       if (!value.is_string()) throwDataError(source, key, "expected common or own");
       try {
