@@ -6,4 +6,5 @@ if(TARGET probgrasp_synth)
   probgrasp_add_bench(NAME bench_tracking
     SOURCES bench_tracking.cpp
     DEPS probgrasp::fusion probgrasp::synth probgrasp::io probgrasp::sensor probgrasp::core)
+  target_compile_definitions(bench_tracking PRIVATE PROBGRASP_BENCH_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 endif()

@@ -1,11 +1,13 @@
-// Tracking a hand-held sweep without poses (issue 18): synth:bin?path=handheld (30 Hz, D435
-// noise, 640x512), fused with `traditional` at 5 mm voxels while FrameTracker estimates
-// each pose from the volume so far (the dataset's exact poses are hidden from it and used
-// as the ground truth). Counters: ATE RMSE [mm] after the Horn/Umeyama alignment, RPE
-// (1 frame) translation [mm] and rotation [deg] (TUM benchmark definitions,
-// fusion/trajectory_error.hpp), lost frames, and the per-frame tracking time (3 ray casts
-// + ICP, one thread): median and 90th percentile [ms]. The time of one benchmark iteration
-// is the whole sequence (load + track + integrate).
+// Tracking a hand-held sweep without poses (issue 18): synth:bin?path=handheld (30 Hz,
+// 640x512, 120 frames = 4 s) with D435 noise and noise-free (gt=1 of bin_noisefree.yaml),
+// fused with `traditional` at 5 mm voxels while FrameTracker estimates each pose from the
+// volume so far (poses=none hides the dataset's poses; they are the ground truth).
+// Counters: ATE RMSE [mm] after the Horn/Umeyama alignment and RPE (1 frame) translation
+// [mm] / rotation [deg] (TUM benchmark definitions, fusion/trajectory_error.hpp); the scene
+// error [mm]: mean over frames of |T_est^-1 x - T_gt^-1 x| at the bin's corners (where the
+// scene lands in each camera, after the same alignment); lost frames; the per-frame
+// tracking cost (3 ray casts + ICP, one thread) as thread CPU time and wall time, median
+// and 90th percentile [ms]. One benchmark iteration is the whole sequence.
 #include <algorithm>
 #include <string>
 #include <vector>
@@ -32,7 +34,8 @@ double percentile(std::vector<double> v, double q) {
 void BM_TrackHandheld(benchmark::State& state, const std::string& spec) {
   setThreadCount(1);
   synth::registerDatasetKind();
-  const auto seq = io::openDataset(spec);
+  const auto seq = io::openDataset(spec + "&poses=none");
+  const auto truth = io::openDataset(spec);
   const auto noise = sensor::makeNoiseModel("d435");
   FusionParams p;
   p.variant = Variant::Traditional;
@@ -47,38 +50,50 @@ void BM_TrackHandheld(benchmark::State& state, const std::string& spec) {
     benchmark::DoNotOptimize(r.frames_fused);
   }
   std::vector<Transform> gt, est;
-  std::vector<double> ms;
+  std::vector<double> cpu, wall;
   size_t lost = 0;
   for (const auto& f : frames) {
     if (!f.tracked) {
       ++lost;
       continue;
     }
-    gt.push_back(seq->frame(static_cast<size_t>(f.frame)).T_W_C);
+    gt.push_back(truth->frame(static_cast<size_t>(f.frame)).T_W_C);
     est.push_back(f.T_W_C);
-    if (f.status == "ok") ms.push_back(f.time_ms);
+    if (f.status == "ok") cpu.push_back(f.cpu_ms), wall.push_back(f.time_ms);
   }
+  state.counters["frames"] = static_cast<double>(frames.size());
   state.counters["lost"] = static_cast<double>(lost);
   if (gt.size() < 3) {
     state.SkipWithError("fewer than 3 tracked frames");
     return;
   }
   const TrajectoryError e = trajectoryError(gt, est);
-  state.counters["frames"] = static_cast<double>(frames.size());
-  state.counters["lost"] = static_cast<double>(lost);
+  const Eigen::AlignedBox3d bin(Eigen::Vector3d(-0.1, -0.075, 0), Eigen::Vector3d(0.1, 0.075, 0.05));
+  double scene = 0;
+  for (size_t i = 0; i < gt.size(); ++i)
+    for (int c = 0; c < 8; ++c) {
+      const Eigen::Vector3d x = bin.corner(static_cast<Eigen::AlignedBox3d::CornerType>(c));
+      scene += ((e.alignment * est[i]).inverse() * x - gt[i].inverse() * x).norm();
+    }
   state.counters["ate_rmse_mm"] = e.ate_rmse_m * 1e3;
   state.counters["rpe_t_mm"] = e.rpe_translation_rmse_m * 1e3;
   state.counters["rpe_r_deg"] = e.rpe_rotation_rmse_rad * 180 / 3.14159265358979323846;
-  state.counters["track_ms_median"] = percentile(ms, 0.5);
-  state.counters["track_ms_p90"] = percentile(ms, 0.9);
+  state.counters["scene_err_mm"] = scene / (8.0 * gt.size()) * 1e3;
+  state.counters["cpu_ms_median"] = percentile(cpu, 0.5);
+  state.counters["cpu_ms_p90"] = percentile(cpu, 0.9);
+  state.counters["wall_ms_median"] = percentile(wall, 0.5);
 }
 
-BENCHMARK_CAPTURE(BM_TrackHandheld, walk_0p5mps,
-                  std::string("synth:bin?fill=low&path=handheld&sensor=d435&speed_mps=0.5"))
+const std::string kNoiseFree = std::string("synth:bin?config=") + PROBGRASP_BENCH_DIR + "/bin_noisefree.yaml";
+const std::string kPath = "fill=low&path=handheld&sensor=d435&views=120";
+
+BENCHMARK_CAPTURE(BM_TrackHandheld, d435_walk_0p5mps, "synth:bin?" + kPath + "&speed_mps=0.5")
     ->Unit(benchmark::kMillisecond)
     ->Iterations(1);
-BENCHMARK_CAPTURE(BM_TrackHandheld, walk_1p0mps,
-                  std::string("synth:bin?fill=low&path=handheld&sensor=d435&speed_mps=1"))
+BENCHMARK_CAPTURE(BM_TrackHandheld, noisefree_walk_0p5mps, kNoiseFree + "&" + kPath + "&speed_mps=0.5&gt=1")
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1);
+BENCHMARK_CAPTURE(BM_TrackHandheld, d435_walk_1p0mps, "synth:bin?" + kPath + "&speed_mps=1")
     ->Unit(benchmark::kMillisecond)
     ->Iterations(1);
 

@@ -2,6 +2,8 @@
 // hand-computed cases; tracking a smooth orbit over the analytic tabletop without poses,
 // lost-tracking on an empty frame, and the refinement of perturbed reported poses.
 #include <cmath>
+#include <functional>
+#include <optional>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -128,27 +130,35 @@ TEST(FrameTracker, FollowsASmoothOrbitWithoutPoses) {
   EXPECT_GT(translationDistance(gt[0], gt[1]), 2e-3);
 }
 
-TEST(FrameTracker, AnEmptyFrameIsLostAndNotIntegrated) {
+/// Tracks `n` frames of the orbit without poses; frame `odd` gets the depth `odd_depth`
+/// instead, and must come back lost (not integrated). The per-frame records.
+std::vector<TrackedFrame> trackWithOddFrame(int n, int odd,
+                                            const std::function<DepthImage(const Intrinsics&)>& odd_depth) {
   const scenes::Tabletop scene;
   const Intrinsics k = scenes::tabletopIntrinsics();
   static const sensor::ConstantModel noise(0.0005);
   const FusionParams p = trackingParams(orbit(0));
   auto integ = makeIntegrator(p, noise);
   FrameTracker tracker(TrackerParams{}, false, p.min_depth_m, p.max_depth_m);
-  for (int i = 0; i < 6; ++i) {
+  for (int i = 0; i < n; ++i) {
     DepthFrame f = scenes::makeFrame(k, orbit(i), scene, i);
-    if (i == 3) f.depth = DepthImage(k.width, k.height, 0.0f);  // sensor dropout
+    if (i == odd) f.depth = odd_depth(k);
     f.T_W_C = Transform::Identity();
     const auto pose = tracker.track(integ->volume(), f, k);
-    if (i == 3) {
+    if (i == odd) {
       EXPECT_FALSE(pose);
-    } else {
-      ASSERT_TRUE(pose) << tracker.frames().back().status;
-      f.T_W_C = *pose;
-      integ->integrate(f, k);
+      continue;
     }
+    EXPECT_TRUE(pose) << i << ": " << tracker.frames().back().status;
+    if (!pose) continue;
+    f.T_W_C = *pose;
+    integ->integrate(f, k);
   }
-  const auto& frames = tracker.frames();
+  return tracker.frames();
+}
+
+TEST(FrameTracker, AnEmptyFrameIsLostAndNotIntegrated) {
+  const auto frames = trackWithOddFrame(6, 3, [](const Intrinsics& k) { return DepthImage(k.width, k.height, 0.0f); });
   ASSERT_EQ(frames.size(), 6u);
   EXPECT_EQ(frames[3].status.rfind("lost: too few pairs", 0), 0u) << frames[3].status;
   EXPECT_FALSE(frames[3].integrated);
@@ -157,6 +167,35 @@ TEST(FrameTracker, AnEmptyFrameIsLostAndNotIntegrated) {
   // TUM output leaves the lost frame out: header + 5 lines.
   const std::string tum = tumTrajectory(frames);
   EXPECT_EQ(std::count(tum.begin(), tum.end(), '\n'), 6);
+}
+
+// Something else in front of the camera: five large balls resting on, or up to 16 mm
+// above, where the tabletop's floor was, away from its balls (a frame of another recording).
+struct OtherScene {
+  std::optional<double> operator()(const Eigen::Vector3d& o, const Eigen::Vector3d& d) const {
+    std::optional<double> best;
+    for (int i = 0; i < 5; ++i) {
+      const double r = 0.03 + 0.004 * i;
+      const Eigen::Vector3d c(-0.08 + 0.04 * i, 0.06 * std::sin(1.3 * i), r + 0.004 * i);
+      const auto s = scenes::sphereHit(c, r)(o, d);
+      if (s && *s > 0 && (!best || *s < *best)) best = s;
+    }
+    return best;
+  }
+};
+
+TEST(FrameTracker, AFrameOfAnotherSceneIsLostAndReported) {
+  const auto frames = trackWithOddFrame(
+      7, 4, [](const Intrinsics& k) { return scenes::makeFrame(k, orbit(4), OtherScene{}, 4).depth; });
+  ASSERT_EQ(frames.size(), 7u);
+  const nlohmann::json lost = frames[4].toJson();
+  EXPECT_EQ(lost["status"].get<std::string>().rfind("lost: ", 0), 0u) << lost.dump();
+  EXPECT_EQ(lost["tracked"], false);
+  EXPECT_EQ(lost["integrated"], false);
+  // The frames around it are tracked with most samples paired; the lost one is not.
+  EXPECT_GT(frames[3].inlier_fraction, 0.5);
+  EXPECT_EQ(frames[5].status, "ok");
+  EXPECT_EQ(frames[6].status, "ok");
 }
 
 TEST(FrameTracker, RefinesPerturbedReportedPoses) {

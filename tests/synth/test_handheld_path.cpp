@@ -4,6 +4,7 @@
 #include "probgrasp/core/error.hpp"
 #include "probgrasp/io/dataset_spec.hpp"
 #include "probgrasp/synth/bin_scene.hpp"
+#include "probgrasp/synth/synth.hpp"
 
 using namespace probgrasp;
 using namespace probgrasp::synth;
@@ -45,4 +46,10 @@ TEST(HandheldPath, SpecKeys) {
   EXPECT_THROW(binParamsFromSpec(io::parseDatasetSpec("synth:bin?path=walk")), UsageError);
   EXPECT_THROW(binParamsFromSpec(io::parseDatasetSpec("synth:bin?speed_mps=1")), UsageError);
   EXPECT_THROW(binParamsFromSpec(io::parseDatasetSpec("synth:bin?path=handheld&speed_mps=0")), UsageError);
+  // poses=none hides the poses at the opener: same scene, same cache entry.
+  EXPECT_EQ(canonicalBinSpec(binParamsFromSpec(io::parseDatasetSpec("synth:bin?path=handheld&poses=none"))),
+            canonicalBinSpec(binParamsFromSpec(io::parseDatasetSpec("synth:bin?path=handheld"))));
+  EXPECT_EQ(cacheEntryName(io::parseDatasetSpec("synth:bin?path=handheld&poses=none")),
+            cacheEntryName(io::parseDatasetSpec("synth:bin?path=handheld")));
+  EXPECT_THROW(binParamsFromSpec(io::parseDatasetSpec("synth:bin?poses=hidden")), UsageError);
 }

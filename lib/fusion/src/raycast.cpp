@@ -155,6 +155,8 @@ RaycastResult raycast(const TsdfVolume& vol, const Intrinsics& k, const Transfor
   const Eigen::AlignedBox3d box = vol.box();
   const double blen = vs * kBlockSide;
   const VoxelReader reader(vol, p.min_weight);
+  const bool skip_free = p.skip_free_space;
+  const double trunc = vol.truncation();
   std::vector<size_t> hits(static_cast<size_t>(k.height), 0);
   parallelForChunks(static_cast<size_t>(k.height), 4, [&](size_t v0, size_t v1) {
     for (int v = static_cast<int>(v0); v < static_cast<int>(v1); ++v)
@@ -231,6 +233,10 @@ RaycastResult raycast(const TsdfVolume& vol, const Intrinsics& k, const Transfor
             have_prev = true;
             prev_s = s;
             prev_mu = mu;
+            if (skip_free && mu > 0) {
+              const long extra = static_cast<long>((mu * trunc - vs) / len / step) - 1;
+              if (extra > 0) kk += extra;
+            }
           } else {
             have_prev = false;
           }

@@ -21,6 +21,14 @@ FusionResult fuseSequenceTracked(const Sequence& seq, const FusionParams& params
     // (with poses: from all reported frames) plus a margin for where the camera goes.
     StageTimer::Scope s(timer, "bounds");
     Eigen::AlignedBox3d box = autoBounds(seq, params, first, reported_poses ? last : first + 1);
+    if (!reported_poses) {
+      // The tracker's world is then the first camera: the box in that frame (a superset).
+      const Transform to_camera = seq.frame(first).T_W_C.inverse();
+      Eigen::AlignedBox3d in_camera;
+      for (int c = 0; c < 8; ++c)
+        in_camera.extend(to_camera * box.corner(static_cast<Eigen::AlignedBox3d::CornerType>(c)));
+      box = in_camera;
+    }
     box.min().array() -= auto_margin_m;
     box.max().array() += auto_margin_m;
     params.bounds = box;

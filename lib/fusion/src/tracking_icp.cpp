@@ -5,6 +5,8 @@
 // frame G) at each level's resolution; the estimate is T0 X, X a rigid motion in G.
 #include <chrono>
 #include <cmath>
+#include <ctime>
+#include <limits>
 
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
@@ -48,6 +50,13 @@ Intrinsics halve(const Intrinsics& k) {
   return h;
 }
 
+/// CPU time of the calling thread [ms] (the per-frame cost on one core, whatever the load).
+double threadCpuMs() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
+}
+
 Transform orthonormalised(const Transform& t) {
   Transform out = t;
   out.linear() = Eigen::Quaterniond(t.linear()).normalized().toRotationMatrix();
@@ -68,7 +77,12 @@ IcpParams TrackerParams::defaultIcp() {
   // A hand-held camera at walking speed moves ~2 cm per 30 Hz frame; constant velocity
   // predicts most of it, the rest must fit the pair distance at the coarsest level.
   p.max_distance_m = 0.03;
-  p.max_normal_angle_rad = 30.0 * M_PI / 180.0;
+  // No normal-compatibility test (as Open3D's point-to-plane RGBD odometry: the pair
+  // distance alone, the model's normals in the residual). Normals of the incoming frame from
+  // +-2 px differences are noise under D435-like pixel noise (sigma 3-7 mm at 0.5 m against
+  // a 3.7 mm baseline): against the model's normals their median angle was 68 deg even at the
+  // exact pose, and a 30 deg test rejected 94 % of the correct pairs (bench/tracking/RESULTS.md).
+  p.max_normal_angle_rad = M_PI;
   p.max_step_m = 0.05;
   p.max_step_rad = 10.0 * M_PI / 180.0;
   p.pixel_stride = 2;
@@ -96,12 +110,14 @@ FrameTracker::FrameTracker(TrackerParams p, bool reported_poses, double min_dept
 std::optional<Transform> FrameTracker::track(const TsdfVolume& model, const DepthFrame& frame, const Intrinsics& k) {
   using namespace detail;
   const auto t_start = std::chrono::steady_clock::now();
+  const double cpu_start = threadCpuMs();
   TrackedFrame rec;
   rec.frame = frame.index;
   rec.timestamp_s = frame.timestamp_s;
   auto finish = [&](bool integrate) {
     rec.integrated = integrate;
     rec.time_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_start).count();
+    rec.cpu_ms = threadCpuMs() - cpu_start;
     frames_.push_back(rec);
     return integrate ? std::optional<Transform>(rec.T_W_C) : std::nullopt;
   };
@@ -121,9 +137,17 @@ std::optional<Transform> FrameTracker::track(const TsdfVolume& model, const Dept
   std::vector<DepthImage> depth = {frame.depth};
   std::vector<Intrinsics> ks = {k};
   for (int l = 1; l < levels; ++l) depth.push_back(halve(depth.back())), ks.push_back(halve(ks.back()));
+  // Rays only need to find the model within reach of the frame's depths (a pair is at most
+  // max_distance_m apart; the crossing needs a positive sample in front of it): casting
+  // [min - margin, max + margin] instead of the whole depth range saves most of the march.
+  float dmin = std::numeric_limits<float>::infinity(), dmax = 0;
+  for (const float z : depth[0].pixels())
+    if (z >= zmin_ && z <= zmax_) dmin = std::min(dmin, z), dmax = std::max(dmax, z);
+  const double margin = p_.icp.max_distance_m + 2 * model.truncation();
   RaycastParams rp;
-  rp.min_depth_m = zmin_;
-  rp.max_depth_m = zmax_;
+  rp.min_depth_m = std::max(zmin_, dmin - margin);
+  rp.max_depth_m = std::min(zmax_, dmax + margin);
+  rp.skip_free_space = true;
 
   std::string lost;
   Eigen::Isometry3d X = Eigen::Isometry3d::Identity();

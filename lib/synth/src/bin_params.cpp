@@ -219,7 +219,7 @@ BinSceneParams loadBinSceneParams(const std::string& path, const BinSceneParams&
 
 BinSceneParams binParamsFromSpec(const io::DatasetSpec& spec) {
   spec.allowOnly({"fill", "material", "seed", "gt", "views", "sensor", "resolution", "settle", "config",
-                  "pose_error_mm", "pose_error_deg", "path", "speed_mps"});
+                  "pose_error_mm", "pose_error_deg", "path", "speed_mps", "poses"});
   const std::string where = "dataset spec '" + spec.text + "'";
   BinSceneParams p;
   if (spec.has("config")) p = loadBinSceneParams(spec.get("config"));
@@ -288,6 +288,9 @@ BinSceneParams binParamsFromSpec(const io::DatasetSpec& spec) {
   if (spec.has("speed_mps") && !p.handheld) throw UsageError(where + ": speed_mps: only with path=handheld");
 
   (void)spec.getBool("gt", false);  // validated here, used by the opener
+  // poses=none: the opener hides the camera poses (a recording without them, for --track).
+  const std::string poses = spec.get("poses", "given");
+  if (poses != "given" && poses != "none") throw UsageError(where + ": poses: '" + poses + "' (expected given|none)");
   p.validate(spec.has("config") ? spec.get("config") : where);
   return p;
 }

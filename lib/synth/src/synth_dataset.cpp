@@ -82,17 +82,26 @@ class FileLock {
 // Delegates to the ROBI reader but reports itself as the synth spec it was opened from.
 class SynthSequence : public Sequence {
  public:
-  SynthSequence(std::unique_ptr<Sequence> inner, SequenceMetadata meta)
-      : inner_(std::move(inner)), meta_(std::move(meta)) {}
+  /// hide_poses: every frame gets the identity pose and the metadata says so (extra
+  /// "poses" = "none ...", as a bag without poses=), for tracking without poses.
+  SynthSequence(std::unique_ptr<Sequence> inner, SequenceMetadata meta, bool hide_poses = false)
+      : inner_(std::move(inner)), meta_(std::move(meta)), hide_poses_(hide_poses) {
+    if (hide_poses_) meta_.extra["poses"] = "none (hidden by the spec's poses=none)";
+  }
   const SequenceMetadata& metadata() const override { return meta_; }
   const Intrinsics& intrinsics() const override { return inner_->intrinsics(); }
   size_t size() const override { return inner_->size(); }
-  DepthFrame frame(size_t i) const override { return inner_->frame(i); }
+  DepthFrame frame(size_t i) const override {
+    DepthFrame f = inner_->frame(i);
+    if (hide_poses_) f.T_W_C = Transform::Identity();
+    return f;
+  }
   const Scene& scene() const override { return inner_->scene(); }
 
  private:
   std::unique_ptr<Sequence> inner_;
   SequenceMetadata meta_;
+  bool hide_poses_ = false;
 };
 
 nlohmann::json sceneSummary(const io::RobiSceneData& d, const BinSceneParams& p, const std::string& canonical,
@@ -311,7 +320,7 @@ std::unique_ptr<Sequence> openSynth(const io::DatasetSpec& spec) {
   // The bin's outer box [m] (x0,y0,z0,x1,y1,z1): fusion bounds that ignore flying pixels.
   const double ox = 0.5 * p.bin_outer_m.x(), oy = 0.5 * p.bin_outer_m.y();
   meta.extra["bin_bounds_m"] = fmt::format("{},{},{},{},{},{}", -ox, -oy, 0.0, ox, oy, p.bin_outer_m.z());
-  return std::make_unique<SynthSequence>(std::move(inner), std::move(meta));
+  return std::make_unique<SynthSequence>(std::move(inner), std::move(meta), spec.get("poses", "given") == "none");
 }
 
 void registerDatasetKind() {

@@ -13,6 +13,10 @@ struct RaycastParams {
   double max_depth_m = 3.0;
   double min_weight = 0.0;   ///< voxels with W <= this count as not measured
   double step_voxels = 0.5;  ///< march step inside allocated blocks [voxels]
+  /// In front of the surface (mu > 0) step on by mu * truncation less one voxel when that is
+  /// longer than step_voxels (KinectFusion's ray skipping: |sdf| >= mu * truncation up to the
+  /// interpolation error). Off by default: the fixed lattice of the plain march.
+  bool skip_free_space = false;
 };
 
 struct RaycastResult {

@@ -57,8 +57,10 @@ struct TrackedFrame {
   double inlier_fraction = 0;
   double rms_initial_m = 0, rms_m = 0;      ///< finest level, before the first / after the last step [m]
   int iterations = 0;                       ///< steps over all levels
-  double time_ms = 0;                       ///< ray casts + ICP of this frame
+  double time_ms = 0;                       ///< ray casts + ICP of this frame, wall clock [ms]
+  double cpu_ms = 0;                        ///< the same, CPU time of the calling thread [ms]
   Transform T_W_C = Transform::Identity();  ///< the pose used (tracked, or the prediction when lost)
+  /// The record with T_W_C as "t_m" [x, y, z] and "q_xyzw" (TUM order).
   nlohmann::json toJson() const;
 };
 
