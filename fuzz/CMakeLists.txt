@@ -12,17 +12,26 @@ set(PROBGRASP_FUZZ_HARNESSES
   collision_map=probgrasp::robot
   fc_lut=probgrasp::stats
   handeye_files=probgrasp::calib
-  montecarlo_yaml=probgrasp::stats)
+  montecarlo_yaml=probgrasp::stats
+  dir_flavours=probgrasp::io
+  config_yaml=probgrasp::robot,probgrasp::sensor)
 foreach(entry IN LISTS PROBGRASP_FUZZ_HARNESSES)
   string(REPLACE "=" ";" parts ${entry})
   list(GET parts 0 name)
-  list(GET parts 1 lib)
-  if(NOT TARGET ${lib})
-    message(STATUS "fuzz_${name}: ${lib} is not built, harness left out")
+  list(GET parts 1 libs)
+  string(REPLACE "," ";" libs ${libs})
+  set(missing "")
+  foreach(lib IN LISTS libs)
+    if(NOT TARGET ${lib})
+      set(missing ${lib})
+    endif()
+  endforeach()
+  if(missing)
+    message(STATUS "fuzz_${name}: ${missing} is not built, harness left out")
     continue()
   endif()
   add_executable(fuzz_${name} ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_${name}.cpp)
-  target_link_libraries(fuzz_${name} PRIVATE ${lib} probgrasp::core yaml-cpp::yaml-cpp)
+  target_link_libraries(fuzz_${name} PRIVATE ${libs} probgrasp::core yaml-cpp::yaml-cpp)
   target_compile_definitions(fuzz_${name} PRIVATE PROBGRASP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer)
   set_target_properties(fuzz_${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/fuzz)

@@ -1,16 +1,22 @@
 #!/usr/bin/env bash
-# Runs every libFuzzer harness (fuzz/) for SECONDS each (default 60) and prints executions
-# and findings per harness. Builds them first in build-fuzz/ with clang-15
+# Runs every libFuzzer harness (fuzz/) for SECONDS each (default 60) and prints executions,
+# time and findings per harness. Builds them first in build-fuzz/ with clang-15
 # (-DPROBGRASP_FUZZ=ON: libraries with ASan + UBSan + fuzzer coverage). Seed corpora come
-# from the repository's fixtures (and, when build/bin/probgrasp exists, from files it
-# writes: a volume, a collision map, an FC LUT); findings go to build-fuzz/findings/.
+# from the repository's fixtures and fuzz/corpus/ (and, when build/bin/probgrasp exists,
+# from files it writes: a volume, a collision map, an FC LUT); findings go to
+# build-fuzz/findings/.
 #   tools/fuzz.sh [SECONDS] [HARNESS...]
-# Exit status 1 when any harness found something.
+# Environment: PROBGRASP_FUZZ_RUNS=N stops each harness after N executions (SECONDS stays
+# the cap), PROBGRASP_FUZZ_JOBS (build jobs, default 2), PROBGRASP_FUZZ_BUILD (build folder),
+# PROBGRASP_FUZZ_NO_BUILD=1 (run the harnesses as built), PROBGRASP_FUZZ_TIMEOUT (seconds of
+# wall time one input may take, default 1: raise it only on a loaded machine, and rerun
+# any timeout reproducer alone to tell a hang from the load).
+# Exit status 1 when any harness found something or did not run.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds="${1:-60}"
 shift || true
-build=build-fuzz
+build="${PROBGRASP_FUZZ_BUILD:-build-fuzz}"
 cc="${PROBGRASP_FUZZ_CC:-clang-15}" cxx="${PROBGRASP_FUZZ_CXX:-clang++-15}"
 command -v "$cxx" >/dev/null || { echo "fuzz.sh: $cxx not found (apt-get install clang-15 libfuzzer-15-dev)" >&2; exit 1; }
 
@@ -25,7 +31,7 @@ mapfile -t all < <(sed -n 's/^ *\([a-z_0-9]*\)=probgrasp::.*/\1/p' fuzz/CMakeLis
 harnesses=("${@:-${all[@]}}")
 targets=()
 for h in "${harnesses[@]}"; do targets+=("fuzz_$h"); done
-cmake --build "$build" --target "${targets[@]}" -j "${PROBGRASP_FUZZ_JOBS:-$(nproc)}"
+[ -n "${PROBGRASP_FUZZ_NO_BUILD:-}" ] || cmake --build "$build" --target "${targets[@]}" -j "${PROBGRASP_FUZZ_JOBS:-2}"
 
 # Seeds: fixture files per harness (first-byte selectors included where a harness has one).
 seed() {  # seed NAME FILE [PREFIX_BYTE]
@@ -34,8 +40,15 @@ seed() {  # seed NAME FILE [PREFIX_BYTE]
   [ -f "$2" ] || return 0
   if [ $# -ge 3 ]; then { printf "\\x$3"; cat "$2"; } >"$dir/seed-$3-$(basename "$2")"; else cp "$2" "$dir/"; fi
 }
+seed_text() {  # seed_text NAME FILE PREFIX_BYTE TEXT
+  mkdir -p "$build/corpus/$1"
+  { printf "\\x$3"; printf '%s' "$4"; } >"$build/corpus/$1/$2"
+}
+for d in fuzz/corpus/*/; do
+  [ -d "$d" ] && for f in "$d"*; do seed "$(basename "$d")" "$f"; done
+done
 fx=datasets/fixtures/robi_tiny
-for f in "$fx"/Tiny/Scene_1/*/Depth/*.png "$fx"/Tiny/Scene_1/GT_Depth_Raw/*.png datasets/handeye/*/images/0.png; do seed depth_png "$f"; done
+for f in "$fx"/Tiny/Scene_1/*/Depth/*.png "$fx"/Tiny/Scene_1/GT_Depth_Raw/*.png; do seed depth_png "$f"; done
 mkdir -p "$build/corpus/dataset_spec"
 printf '%s' "robi:/data/ROBI/Zigzag/Scene_1?gt=1" >"$build/corpus/dataset_spec/robi"
 printf '%s' "synth:bin?fill=low&pose_error_mm=4&pose_error_deg=0.5" >"$build/corpus/dataset_spec/synth"
@@ -48,6 +61,15 @@ mkdir -p "$build/corpus/pose_files"
 printf '\x00# timestamp tx ty tz qx qy qz qw\n0.0 0 0 0.5 0 0 0 1\n0.1 0.01 0 0.5 0 0 0.0998 0.995\n' >"$build/corpus/pose_files/tum"
 printf '\x01t,x,y,z,qx,qy,qz,qw\n0,0,0,0.5,0,0,0,1\n' >"$build/corpus/pose_files/csv"
 printf '\x00# t q1..q7\n0 0 -0.785 0 -2.356 0 1.571 0.785\n' >"$build/corpus/pose_files/joints"
+# dir_flavours: the byte picks 3DMatch pose / intrinsics, TUM groundtruth / depth list, dataset.json.
+seed_text dir_flavours pose 00 $'1 0 0 0\n0 1 0 0\n0 0 1 0.5\n0 0 0 1\n'
+seed_text dir_flavours intrinsics 01 $'5 0 4\n0 5 3\n0 0 1\n'
+seed_text dir_flavours groundtruth 02 $'# timestamp tx ty tz qx qy qz qw\n0.0 0 0 0.5 0 0 0 1\n0.5 0.1 0 0.5 0 0 0.0998 0.995\n'
+seed_text dir_flavours depth_list 03 $'# timestamp filename\n0.0 depth/0.png\n0.49 depth/0.png\n'
+seed_text dir_flavours dataset_json 04 '{"format": "probgrasp-dir", "version": 1, "name": "fuzz", "intrinsics": {"width": 8, "height": 6, "fx": 5, "fy": 5, "cx": 4, "cy": 3, "depth_unit_m": 0.001}, "frames": [{"file": "depth/000000.png", "timestamp_s": 0.0, "T_W_C": [1,0,0,0, 0,1,0,0, 0,0,1,0.5, 0,0,0,1]}]}'
+for f in configs/sensors/*.yaml; do seed config_yaml "$f" 00; done
+for f in configs/robots/*.yaml; do seed config_yaml "$f" 01; done
+seed_text config_yaml noise 02 $'gaussian: true\nmax_sigma_m: 0.05\nmin_depth_m: 0.1\nedge_smearing: {enabled: true, jump_m: 0.02, width_px: 2}\nmaterials:\n  - {name: metal, tau_abs_m: 0.001, dropout_prob: 0.1}\n'
 for f in datasets/handeye/*/poses/0.* ; do seed handeye_files "$f" 00; done
 seed handeye_files datasets/handeye/industrial_calibration_10x10/intrinsics.yaml 01
 seed montecarlo_yaml configs/montecarlo.yaml
@@ -59,14 +81,17 @@ cli=build/bin/probgrasp
 if [ -x "$cli" ]; then
   tmp="$build/seeds"; mkdir -p "$tmp"
   [ -f "$build/corpus/volume_pgv/v.pgv" ] || "$cli" --quiet fuse "synth:tabletop?object=cylinder&views=1&frames_per_view=1" \
-    --voxel-size 0.01 --out-cloud "$tmp/c.ply" --out-volume "$build/corpus/volume_pgv/v.pgv" --out "$tmp/f.json" || true
+    --voxel-size 0.02 --out-cloud "$tmp/c.ply" --out-volume "$build/corpus/volume_pgv/v.pgv" --out "$tmp/f.json" >/dev/null 2>&1 || true
   [ -f "$build/corpus/fc_lut/fc.bin" ] || "$cli" --quiet fc-lut --out "$build/corpus/fc_lut/fc.bin" >/dev/null 2>&1 || true
-  [ -f "$build/corpus/collision_map/m.pgcmap" ] || "$cli" --quiet robot collision-map build --robot jaco6 --step-deg 60 \
+  [ -f "$build/corpus/collision_map/m.pgcmap" ] || "$cli" --quiet robot collision-map build --robot jaco6 --step-deg 90 \
     --map "$build/corpus/collision_map/m.pgcmap" >/dev/null 2>&1 || true
+  rm -f "$build/corpus/collision_map/"*.kdtree
 fi
 
 mkdir -p "$build/findings"
-printf '%-16s %14s %10s %s\n' harness executions findings corpus
+limit=(-max_total_time="$seconds")
+[ -n "${PROBGRASP_FUZZ_RUNS:-}" ] && limit+=(-runs="$PROBGRASP_FUZZ_RUNS")
+printf '%-16s %12s %8s %10s %9s %8s %s\n' harness executions seconds exec/s slowest_s findings corpus
 status=0
 for h in "${harnesses[@]}"; do
   bin="$build/fuzz/fuzz_$h"
@@ -76,13 +101,20 @@ for h in "${harnesses[@]}"; do
   [ -f "fuzz/dict/$h.dict" ] && dict=(-dict="fuzz/dict/$h.dict")
   log="$build/findings/$h.log"
   before=$(find "$build/findings" -name "$h-*" | wc -l)
+  start=$(date +%s)
   # -timeout=1: an input running over 1 s is a hang; -rss_limit_mb: memory over 2 GB a finding.
-  "$bin" "$corpus" -max_total_time="$seconds" -timeout=1 -rss_limit_mb=2048 -print_final_stats=1 \
+  "$bin" "$corpus" "${limit[@]}" -timeout="${PROBGRASP_FUZZ_TIMEOUT:-1}" -rss_limit_mb=2048 -print_final_stats=1 \
     -artifact_prefix="$build/findings/$h-" "${dict[@]}" >"$log" 2>&1 || true
+  took=$(($(date +%s) - start))
   after=$(find "$build/findings" -name "$h-*" | wc -l)
   execs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -n1)
+  rate=$(sed -n 's/^stat::average_exec_per_sec: *//p' "$log" | tail -n1)
+  slowest=$(sed -n 's/^stat::slowest_unit_time_sec: *//p' "$log" | tail -n1)
   found=$((after - before))
-  [ "$found" -gt 0 ] && status=1
-  printf '%-16s %14s %10s %s\n' "$h" "${execs:-?}" "$found" "$(find "$corpus" -type f | wc -l) files"
+  # No statistics and no artifact: the harness did not run (see the log).
+  [ -z "$execs" ] && [ "$found" = 0 ] && found="no-run"
+  [ "$found" != 0 ] && status=1
+  printf '%-16s %12s %8s %10s %9s %8s %s\n' "$h" "${execs:-?}" "$took" "${rate:-?}" "${slowest:-?}" "$found" \
+    "$(find "$corpus" -type f | wc -l) files"
 done
 exit "$status"

@@ -2,7 +2,8 @@
 # The README's two set-up commands:
 #   bash tools/setup.sh run    installs, builds, and runs the main job on the embedded data
 #   bash tools/setup.sh test   installs, builds, and runs the whole test suite
-# Options after the verb: --sanitize (ASan+UBSan build in build-asan/), --no-install.
+# Options after the verb: --sanitize (ASan+UBSan build in build-asan/), --no-install,
+# --no-fuzz (test: skip the fuzz smoke that follows the test suite).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -10,14 +11,16 @@ verb="${1:-}"
 shift || true
 sanitize=0
 install=1
+fuzz=1
 for arg in "$@"; do
   case "$arg" in
     --sanitize) sanitize=1 ;;
     --no-install) install=0 ;;
+    --no-fuzz) fuzz=0 ;;
     *) echo "setup.sh: unknown option $arg" >&2; exit 2 ;;
   esac
 done
-case "$verb" in run|test) ;; *) echo "usage: bash tools/setup.sh run|test [--sanitize] [--no-install]" >&2; exit 2 ;; esac
+case "$verb" in run|test) ;; *) echo "usage: bash tools/setup.sh run|test [--sanitize] [--no-install] [--no-fuzz]" >&2; exit 2 ;; esac
 
 if [ "$install" = 1 ]; then bash tools/install-deps.sh; fi
 
@@ -34,6 +37,9 @@ cmake --build "$build" -j "$jobs"
 
 if [ "$verb" = test ]; then
   ctest --test-dir "$build" --output-on-failure -j "$jobs" --timeout 600
+  # Fuzz smoke (issue 19, fuzz/README.md): every libFuzzer harness 10 s on its seed corpus,
+  # built with clang in build-fuzz/; a crash, hang or sanitizer report fails the run.
+  if [ "$fuzz" = 1 ] && [ "$sanitize" = 0 ]; then PROBGRASP_FUZZ_JOBS="$jobs" bash tools/fuzz.sh 10; fi
 else
   "$build/bin/probgrasp" eval --jobs "$jobs"
 fi

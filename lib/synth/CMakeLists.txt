@@ -17,3 +17,7 @@ target_link_libraries(probgrasp_synth PRIVATE ${urdfdom_LIBRARIES})
 target_compile_definitions(probgrasp_synth PRIVATE
   PROBGRASP_SOURCE_DATASETS_DIR="${PROJECT_SOURCE_DIR}/datasets"
   PROBGRASP_INSTALL_DATASETS_DIR="${CMAKE_INSTALL_PREFIX}/${PROBGRASP_INSTALL_DATASETS}")
+# ycb_model.cpp reads the mesh scales of model.urdf with TinyXML, urdfdom's own XML parser
+# (urdf_parser.h includes tinyxml.h; liburdfdom-dev depends on libtinyxml-dev).
+find_library(PROBGRASP_TINYXML_LIBRARY tinyxml REQUIRED)
+target_link_libraries(probgrasp_synth PRIVATE ${PROBGRASP_TINYXML_LIBRARY})

@@ -3,6 +3,7 @@
 #include "probgrasp/calib/calib_data.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -175,8 +176,15 @@ CameraCalibration readCameraIntrinsics(const std::string& path) {
   c.k.fy = number(n, "fy", path);
   c.k.cx = number(n, "cx", path);
   c.k.cy = number(n, "cy", path);
-  if (n["width"]) c.k.width = static_cast<int>(number(n, "width", path));
-  if (n["height"]) c.k.height = static_cast<int>(number(n, "height", path));
+  // Whole pixels, checked before the cast (a double beyond int's range is undefined).
+  const auto pixels = [&](const char* key) {
+    const double v = number(n, key, path);
+    if (!(v >= 1 && v <= 1e6) || v != std::floor(v))
+      throwDataError(path, key, "must be a whole number of pixels in [1, 1000000], got " + n[key].as<std::string>());
+    return static_cast<int>(v);
+  };
+  if (n["width"]) c.k.width = pixels("width");
+  if (n["height"]) c.k.height = pixels("height");
   for (const char* key : {"fx", "fy"})
     if (number(n, key, path) <= 0) throwDataError(path, key, "must be positive [px]");
   if (n["distortion"]) {

@@ -8,6 +8,7 @@
 
 #include "probgrasp/core/atomic_file.hpp"
 #include "probgrasp/core/error.hpp"
+#include "probgrasp/core/json_integer.hpp"
 
 namespace probgrasp::fusion {
 namespace {
@@ -102,12 +103,19 @@ std::unique_ptr<TsdfVolume> loadVolume(const std::filesystem::path& path, double
   try {
     const auto b = h.at("box_m").get<std::vector<double>>();
     if (b.size() != 6) throwDataError(src, "box_m", "expected 6 numbers");
-    const auto initial = h.at("initial").get<std::vector<float>>();
-    const int channels = h.at("channels").get<int>();
+    // Read as doubles: nlohmann's get<float> of 1e300 is an out-of-range cast (undefined).
+    const auto initial_d = h.at("initial").get<std::vector<double>>();
+    std::vector<float> initial;
+    for (const double v : initial_d) {
+      if (!std::isfinite(v) || std::abs(v) > 3.0e38) throwDataError(src, "initial", "values must be finite floats");
+      initial.push_back(static_cast<float>(v));
+    }
+    const int channels = jsonInteger<int>(h.at("channels"), src, "channels", 2, 4);
     if (channels != static_cast<int>(initial.size()) || channels < 2 || channels > 4)
       throwDataError(src, "channels", "inconsistent channel count");
-    if (h.at("block_side").get<int>() != kBlockSide) throwDataError(src, "block_side", "unsupported block side");
-    blocks = h.at("blocks").get<size_t>();
+    if (jsonInteger<int>(h.at("block_side"), src, "block_side") != kBlockSide)
+      throwDataError(src, "block_side", "unsupported block side");
+    blocks = jsonInteger<size_t>(h.at("blocks"), src, "blocks");
     const Eigen::AlignedBox3d box(Eigen::Vector3d(b[0], b[1], b[2]), Eigen::Vector3d(b[3], b[4], b[5]));
     const double vs = h.at("voxel_size_m").get<double>();
     const double trunc = h.at("truncation_m").get<double>();
@@ -119,17 +127,26 @@ std::unique_ptr<TsdfVolume> loadVolume(const std::filesystem::path& path, double
       throwDataError(src, "box_m", "the box is empty or inverted (each max must exceed its min)");
     try {
       vol = std::make_unique<TsdfVolume>(box, vs, trunc, initial, memory_limit_bytes, false);
-    } catch (const UsageError& e) {
+    } catch (const Error& e) {  // a bad box / size (UsageError) or over the memory limit (DataError)
       throwDataError(src, "header", e.what());
     }
-    const auto dims = h.at("block_dims").get<std::vector<int>>();
-    if (dims.size() != 3 || Eigen::Vector3i(dims[0], dims[1], dims[2]) != vol->blockDims())
-      throwDataError(src, "block_dims", "do not match the box and voxel size");
+    const nlohmann::json& jd = h.at("block_dims");
+    if (!jd.is_array() || jd.size() != 3) throwDataError(src, "block_dims", "expected 3 integers");
+    const Eigen::Vector3i dims(jsonInteger<int>(jd[0], src, "block_dims[0]"),
+                               jsonInteger<int>(jd[1], src, "block_dims[1]"),
+                               jsonInteger<int>(jd[2], src, "block_dims[2]"));
+    if (dims != vol->blockDims()) throwDataError(src, "block_dims", "do not match the box and voxel size");
     vol->metadata = h.value("metadata", nlohmann::json::object());
   } catch (const nlohmann::json::exception& e) {
     throwDataError(src, "header", std::string("missing or invalid field: ") + e.what());
   }
   const size_t block_bytes = vol->bytesPerBlock();
+  // Compared by division first: a declared block count near 2^64 would wrap the product.
+  const std::uint64_t room = file_size >= 32ull + n ? file_size - 32ull - n : 0;
+  if (blocks > room / (12ull + block_bytes))
+    throwDataError(src, "blocks",
+                   "the header declares " + std::to_string(blocks) + " blocks of " + std::to_string(12 + block_bytes) +
+                       " bytes, more than the file of " + std::to_string(file_size) + " bytes holds");
   const std::uint64_t expected = 16ull + n + blocks * (12ull + block_bytes) + 16ull;
   if (file_size < expected)
     throwDataError(

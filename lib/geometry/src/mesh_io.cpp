@@ -19,6 +19,7 @@
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
+#include "ply_declared_size.hpp"
 #include "probgrasp/core/atomic_file.hpp"
 #include "probgrasp/core/error.hpp"
 
@@ -119,6 +120,7 @@ TriangleMesh loadMesh(const std::string& path, double scale_to_m) {
     throwDataError(path, "", "not a regular file");
   }
 
+  detail::refusePlyCountsBeyondFile(path);
   Assimp::Importer importer;
   // Keep only positions so that JoinIdenticalVertices merges by position; drop points and
   // lines; keep the file's own axes (no COLLADA up-axis rotation; its <unit> is applied).

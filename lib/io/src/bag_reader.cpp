@@ -16,6 +16,7 @@
 #include <spdlog/spdlog.h>
 #include <std_msgs/Float32.h>
 
+#include "bag_records.hpp"
 #include "probgrasp/core/error.hpp"
 #include "probgrasp/io/bag.hpp"
 
@@ -26,6 +27,7 @@ void openBag(rosbag::Bag& bag, const std::string& path) {
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) throwDataError(path, "", "bag file does not exist");
   if (std::filesystem::is_directory(path, ec)) throwDataError(path, "", "is a folder, not a bag file");
+  detail::checkBagRecords(path);  // every declared length, before rosbag trusts them
   try {
     bag.open(path, rosbag::bagmode::Read);
   } catch (const rosbag::BagException& e) {

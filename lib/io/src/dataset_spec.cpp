@@ -100,7 +100,8 @@ bool DatasetSpec::getBool(const std::string& key, bool fallback) const {
 }
 
 void DatasetSpec::allowOnly(std::initializer_list<const char*> allowed) const {
-  for (const auto& [key, value] : params) {
+  for (const auto& kv : params) {
+    const std::string& key = kv.first;  // not a structured binding: clang 15 cannot capture those
     const bool ok = std::any_of(allowed.begin(), allowed.end(), [&](const char* a) { return key == a; });
     if (!ok) {
       std::string list;

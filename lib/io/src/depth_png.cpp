@@ -2,7 +2,9 @@
 #include "probgrasp/io/depth_png.hpp"
 
 #include <cmath>
+#include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -29,13 +31,63 @@ const char* depthName(int depth) {
       return "unsupported";
   }
 }
+
+std::uint32_t bigEndian32(const unsigned char* b) {
+  return (std::uint32_t(b[0]) << 24) | (std::uint32_t(b[1]) << 16) | (std::uint32_t(b[2]) << 8) | std::uint32_t(b[3]);
+}
+
+// The sizes the PNG header (IHDR) declares, checked before OpenCV allocates the image: the
+// decoded bytes may exceed neither `memory_limit_bytes` nor what the file's compressed data
+// can hold (deflate expands at most 1032:1, and the raw rows with their filter bytes are
+// larger than the decoded image).
+void checkDeclaredSize(const std::string& path, double memory_limit_bytes) {
+  unsigned char head[26] = {};
+  std::ifstream in(path, std::ios::binary);
+  in.read(reinterpret_cast<char*>(head), sizeof head);
+  static const unsigned char kSignature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+  if (in.gcount() < static_cast<std::streamsize>(sizeof head) || std::memcmp(head, kSignature, 8) != 0)
+    throwDataError(path, "", "cannot decode image (not a PNG: no PNG signature)");
+  if (std::memcmp(head + 12, "IHDR", 4) != 0) throwDataError(path, "IHDR", "cannot decode image (no IHDR chunk first)");
+  const std::uint32_t width = bigEndian32(head + 16), height = bigEndian32(head + 20);
+  const int bit_depth = head[24], colour = head[25];
+  if (width == 0 || height == 0 || width > 0x7fffffffu || height > 0x7fffffffu)
+    throwDataError(path, "IHDR",
+                   "declared size " + std::to_string(width) + "x" + std::to_string(height) +
+                       " pixels is invalid (1 .. 2^31-1 each)");
+  // Only 16-bit grey is depth: anything else is refused before it is decoded (a colour
+  // image could take long to decode only to be refused afterwards).
+  if (colour != 0) {
+    const int channels = colour == 2 ? 3 : colour == 4 ? 2 : colour == 6 ? 4 : 0;
+    throwDataError(path, "channels",
+                   channels > 0 ? "expected a single-channel depth image, got " + std::to_string(channels) + " channels"
+                                : "expected a single-channel depth image, got a palette (colour type " +
+                                      std::to_string(colour) + ") image");
+  }
+  if (bit_depth != 16)
+    throwDataError(path, "bit depth",
+                   "expected 16-bit unsigned depth counts, got " + std::to_string(bit_depth) + "-bit unsigned");
+  const double bytes = double(width) * double(height) * 2;
+  const double file_bytes = static_cast<double>(std::filesystem::file_size(path));
+  if (bytes > memory_limit_bytes)
+    throwDataError(path, "IHDR",
+                   "declared size " + std::to_string(width) + "x" + std::to_string(height) + " pixels needs " +
+                       std::to_string(static_cast<long long>(bytes / (1 << 20))) + " MB, over the memory limit of " +
+                       std::to_string(static_cast<long long>(memory_limit_bytes / (1 << 20))) + " MB");
+  if (bytes > 1032.0 * file_bytes)
+    throwDataError(path, "IHDR",
+                   "declared size " + std::to_string(width) + "x" + std::to_string(height) +
+                       " pixels cannot come from a file of " + std::to_string(static_cast<long long>(file_bytes)) +
+                       " bytes (truncated or corrupt)");
+}
 }  // namespace
 
-DepthImage readDepthPng(const std::string& path, double depth_unit_m, int expected_width, int expected_height) {
+DepthImage readDepthPng(const std::string& path, double depth_unit_m, int expected_width, int expected_height,
+                        double memory_limit_bytes) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec)) throwDataError(path, "", "depth image not found");
   if (!(depth_unit_m > 0) || !std::isfinite(depth_unit_m))
     throwDataError(path, "depth_unit_m", "must be positive, got " + std::to_string(depth_unit_m));
+  checkDeclaredSize(path, memory_limit_bytes);
   cv::Mat m;
   try {
     m = cv::imread(path, cv::IMREAD_UNCHANGED);

@@ -13,6 +13,7 @@
 #include "collision_map_index_impl.hpp"
 #include "probgrasp/core/atomic_file.hpp"
 #include "probgrasp/core/error.hpp"
+#include "probgrasp/core/json_integer.hpp"
 #include "probgrasp/robot/collision_map_robot.hpp"
 
 namespace probgrasp::robot {
@@ -117,26 +118,39 @@ CollisionMap loadCollisionMap(const std::string& path, int leaf_size) {
     h = nlohmann::json::parse(std::string(c, hlen));
     if (h.at("format") != kMagic) throwDataError(path, "format", "not a probgrasp collision map");
     map.grid_.lower = h.at("lower_rad").get<std::array<double, kMapDims>>();
-    map.grid_.counts = h.at("counts").get<std::array<int, kMapDims>>();
+    const nlohmann::json& counts = h.at("counts");
+    if (!counts.is_array() || counts.size() != kMapDims) throwDataError(path, "counts", "expected 6 integers");
+    for (int a = 0; a < kMapDims; ++a)
+      map.grid_.counts[a] = jsonInteger<int>(counts[a], path, "counts[" + std::to_string(a) + "]", 1, 127);
     map.grid_.step = h.at("step_rad").get<double>();
-    map.count_ = h.at("cells").get<size_t>();
+    map.count_ = jsonInteger<size_t>(h.at("cells"), path, "cells");
   } catch (const nlohmann::json::exception& e) {
     throwDataError(path, "header", e.what());
   }
-  if (hlen + map.count_ * kMapDims != static_cast<size_t>(bytes))
-    throwDataError(path, "cells", "file size does not match the header");
+  // Compared by division: a declared count near 2^64 / kMapDims would wrap the product.
+  const size_t body = static_cast<size_t>(bytes) - hlen;
+  if (map.count_ > body / kMapDims || map.count_ * kMapDims != body)
+    throwDataError(path, "cells",
+                   fmt::format("the header declares {} cells ({} bytes), the file holds {} bytes after it", map.count_,
+                               map.count_ > body / kMapDims ? std::string("more than the file")
+                                                            : std::to_string(map.count_ * kMapDims),
+                               body));
   map.points_ = reinterpret_cast<const std::int8_t*>(c + hlen);
   for (size_t i = 0; i < map.count_ * kMapDims; ++i)
     if (map.points_[i] < 0 || map.points_[i] >= map.grid_.counts[i % kMapDims])
       throwDataError(path, "cells", fmt::format("cell {} out of grid", i / kMapDims));
   map.meta_ = h;
-  const int want = leaf_size > 0 ? leaf_size : h.value("leaf_size", 100);
+  // The header's index settings, range-checked (a leaf of 0 cells would never split).
+  const int want = leaf_size > 0             ? leaf_size
+                   : h.contains("leaf_size") ? jsonInteger<int>(h["leaf_size"], path, "leaf_size", 1, 1 << 20)
+                                             : 100;
+  const int parts = h.contains("index_parts") ? jsonInteger<int>(h["index_parts"], path, "index_parts", 0, 64) : 0;
   map.index_ = loadIndexSidecar(path + ".kdtree", map.points_, map.count_, want);
   if (map.index_) {
     map.orderCellsAsIndex();  // a map saved before cells were stored in tree order
     return map;
   }
-  map.buildIndex(want, h.value("index_parts", 0));
+  map.buildIndex(want, parts);
   return map;
 }
 

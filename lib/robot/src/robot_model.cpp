@@ -143,6 +143,13 @@ void RobotModel::checkConfiguration(const Eigen::VectorXd& q, const std::string&
 RobotModel loadRobotModel(const std::string& path) {
   YAML::Node root;
   root = loadYamlFile(path);
+  if (!root.IsMap()) throwDataError(path, "", "expected a map of robot parameters");
+  // pose_repeatability_*: read by `handeye --robot` from the same file.
+  refuseUnknownYamlKeys(
+      root,
+      {"name", "dh_convention", "joints", "flange", "frames", "gripper", "ready_rad", "capsule_padding_m", "capsules",
+       "collision_pairs", "auto_capsules", "pose_repeatability_m", "pose_repeatability_rad"},
+      path, "");
   RobotModel m;
   m.source = path;
   m.name = root["name"] ? root["name"].as<std::string>() : std::filesystem::path(path).stem().string();
@@ -157,6 +164,11 @@ RobotModel loadRobotModel(const std::string& path) {
   if (!js || !js.IsSequence() || js.size() == 0) throwDataError(path, "joints", "need a non-empty list");
   for (size_t i = 0; i < js.size(); ++i) {
     const std::string f = fmt::format("joints[{}]", i);
+    if (!js[i].IsMap()) throwDataError(path, f, "expected a map of DH parameters");
+    refuseUnknownYamlKeys(js[i],
+                          {"a_m", "d_m", "alpha_rad", "theta_offset_rad", "theta_sign", "lower_rad", "upper_rad",
+                           "max_velocity_rad_s", "max_acceleration_rad_s2"},
+                          path, f);
     Joint j;
     j.a_m = num(js[i], "a_m", path, f);
     j.d_m = num(js[i], "d_m", path, f);
@@ -179,15 +191,20 @@ RobotModel loadRobotModel(const std::string& path) {
     m.joints.push_back(j);
   }
   if (const YAML::Node fl = root["flange"]) {
+    if (!fl.IsMap()) throwDataError(path, "flange", "expected a map {a_m, d_m, alpha_rad}");
+    refuseUnknownYamlKeys(fl, {"a_m", "d_m", "alpha_rad"}, path, "flange");
     m.flange_a_m = num(fl, "a_m", path, "flange");
     m.flange_d_m = num(fl, "d_m", path, "flange");
     m.flange_alpha_rad = num(fl, "alpha_rad", path, "flange");
     m.T_last_flange = rotX(m.flange_alpha_rad) * trans(m.flange_a_m, 0, 0) * trans(0, 0, m.flange_d_m);
   }
   if (const YAML::Node fr = root["frames"]) {
+    if (!fr.IsMap()) throwDataError(path, "frames", "expected a map NAME: {parent, xyz_m, rpy_rad}");
     for (const auto& kv : fr) {
       const std::string nm = kv.first.as<std::string>();
       const std::string f = "frames." + nm;
+      if (!kv.second.IsMap()) throwDataError(path, f, "expected a map {parent, xyz_m, rpy_rad}");
+      refuseUnknownYamlKeys(kv.second, {"parent", "xyz_m", "rpy_rad"}, path, f);
       if (kv.second["parent"] && kv.second["parent"].as<std::string>() != "flange")
         throwDataError(path, f + ".parent", "only 'flange' is supported");
       m.frames.push_back({nm, rpyTransform(vec3(kv.second, "xyz_m", path, f), vec3(kv.second, "rpy_rad", path, f))});
@@ -208,6 +225,8 @@ RobotModel loadRobotModel(const std::string& path) {
   if (const YAML::Node cs = root["capsules"]) {
     for (size_t i = 0; i < cs.size(); ++i) {
       const std::string f = fmt::format("capsules[{}]", i);
+      if (!cs[i].IsMap()) throwDataError(path, f, "expected a map {name, frame, p0_m, p1_m, radius_m}");
+      refuseUnknownYamlKeys(cs[i], {"name", "frame", "p0_m", "p1_m", "radius_m"}, path, f);
       Capsule c;
       c.name = cs[i]["name"] ? cs[i]["name"].as<std::string>() : f;
       if (!cs[i]["frame"]) throwDataError(path, f + ".frame", "missing");
@@ -239,6 +258,8 @@ RobotModel loadRobotModel(const std::string& path) {
       }
     }
   } else if (const YAML::Node ac = root["auto_capsules"]) {
+    if (!ac.IsMap()) throwDataError(path, "auto_capsules", "expected a map {radius_m, min_index_gap}");
+    refuseUnknownYamlKeys(ac, {"radius_m", "min_index_gap"}, path, "auto_capsules");
     const double radius = num(ac, "radius_m", path, "auto_capsules");
     if (radius < 0) throwDataError(path, "auto_capsules.radius_m", "must be >= 0");
     autoCapsules(m, radius + pad, ac["min_index_gap"] ? ac["min_index_gap"].as<int>() : 3);

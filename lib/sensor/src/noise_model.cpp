@@ -121,6 +121,12 @@ std::unique_ptr<NoiseModel> loadNoiseModel(const std::string& path) {
   const YAML::Node y = loadYamlFile(path);
   if (!y.IsMap() || !y["model"]) throwDataError(path, "model", "missing (d435 | ensenso | kinect | constant)");
   const std::string model = y["model"].as<std::string>();
+  // Each model's coefficients; max_incidence_deg is the fusion gate read from the same file.
+  const auto keys = [&](std::initializer_list<const char*> allowed) { refuseUnknownYamlKeys(y, allowed, path, ""); };
+  if (model == "d435") keys({"model", "max_incidence_deg", "c0_m", "c1", "c2_per_m", "angular_coeff_per_m_sqrt"});
+  if (model == "ensenso") keys({"model", "max_incidence_deg", "c0_m", "c2_per_m", "angular_coeff_per_m_sqrt"});
+  if (model == "kinect") keys({"model", "max_incidence_deg", "c0_m", "c2_per_m", "z0_m", "angular_coeff_m_sqrt"});
+  if (model == "constant") keys({"model", "max_incidence_deg", "sigma_m"});
   auto number = [&](const char* key, double fallback) {
     if (!y[key]) return fallback;
     try {

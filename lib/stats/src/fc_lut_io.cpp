@@ -12,6 +12,7 @@
 
 #include "probgrasp/core/atomic_file.hpp"
 #include "probgrasp/core/error.hpp"
+#include "probgrasp/core/json_integer.hpp"
 #include "probgrasp/stats/fc_lut.hpp"
 
 namespace probgrasp::stats {
@@ -114,13 +115,13 @@ FcLut FcLut::load(const std::filesystem::path& path) {
   FcLutParams p;
   std::string checksum;
   try {
-    p.n_angle = h.at("angle_axis").at("n").get<int>();
+    p.n_angle = jsonInteger<int>(h.at("angle_axis").at("n"), src, "angle_axis.n");
     p.angle_max_rad = h.at("angle_axis").at("max_rad").get<double>();
-    p.n_ratio = h.at("ratio_axis").at("n").get<int>();
+    p.n_ratio = jsonInteger<int>(h.at("ratio_axis").at("n"), src, "ratio_axis.n");
     p.ratio_max = h.at("ratio_axis").at("max").get<double>();
-    p.trials = h.at("trials").get<std::uint64_t>();
+    p.trials = jsonInteger<std::uint64_t>(h.at("trials"), src, "trials");
     p.friction_angle_deg = h.at("friction_angle_deg").get<double>();
-    p.seed = h.at("seed").get<std::uint64_t>();
+    p.seed = jsonInteger<std::uint64_t>(h.at("seed"), src, "seed");
     checksum = h.at("data_fnv1a64").get<std::string>();
     if (h.at("value_type").get<std::string>() != "float32") throwDataError(src, "header.value_type", "must be float32");
   } catch (const nlohmann::json::exception& e) {

@@ -4,7 +4,10 @@
 #include "probgrasp/synth/ycb_model.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdlib>
+#include <sstream>
+#include <vector>
 
 #include <urdf_parser/urdf_parser.h>
 
@@ -56,24 +59,60 @@ urdf::ModelInterfaceSharedPtr parseUrdf(const fs::path& urdf_path) {
   return model;
 }
 
-/// Every mesh element's scale must be finite and > 0 (a NaN scale would make every vertex
-/// NaN, a negative one would mirror the faces inwards).
+/// Every mesh element's scale must be three finite numbers > 0 (a NaN scale would make every
+/// vertex NaN, a negative one would mirror the faces inwards). Read from the XML itself:
+/// urdfdom cannot parse "nan" and then drops the whole visual and collision of the link
+/// without an error, so its model would show no mesh (and loadYcbModel would fall back to
+/// scale 1). TinyXML is urdfdom's own XML reader.
 void checkMeshScales(const urdf::ModelInterface& model, const fs::path& urdf_path) {
-  const auto check = [&](const auto& e) {
-    if (!e || !e->geometry || e->geometry->type != urdf::Geometry::MESH) return;
-    const auto mesh = std::dynamic_pointer_cast<urdf::Mesh>(e->geometry);
-    if (!mesh) return;
-    const Eigen::Vector3d s(mesh->scale.x, mesh->scale.y, mesh->scale.z);
-    if (!s.allFinite() || !(s.array() > 0).all())
-      throwDataError(urdf_path.string(), "mesh.scale",
-                     "must be three finite numbers > 0 (" + mesh->filename + ": " + std::to_string(s.x()) + " " +
-                         std::to_string(s.y()) + " " + std::to_string(s.z()) + ")");
-  };
-  const auto root = model.getRoot();
-  for (const auto& v : root->visual_array) check(v);
-  for (const auto& c : root->collision_array) check(c);
-  check(root->visual);
-  check(root->collision);
+  const std::string src = urdf_path.string();
+  TiXmlDocument doc;
+  if (!doc.LoadFile(src)) throwDataError(src, "", std::string("cannot parse URDF XML: ") + doc.ErrorDesc());
+  const TiXmlElement* robot = doc.RootElement();
+  size_t xml_meshes = 0;
+  for (const TiXmlElement* link = robot ? robot->FirstChildElement("link") : nullptr; link;
+       link = link->NextSiblingElement("link")) {
+    const char* link_name = link->Attribute("name");
+    for (const char* kind : {"visual", "collision"}) {
+      int index = 0;
+      for (const TiXmlElement* e = link->FirstChildElement(kind); e; e = e->NextSiblingElement(kind), ++index) {
+        const TiXmlElement* geometry = e->FirstChildElement("geometry");
+        const TiXmlElement* mesh = geometry ? geometry->FirstChildElement("mesh") : nullptr;
+        if (!mesh) continue;
+        ++xml_meshes;
+        const char* scale = mesh->Attribute("scale");
+        if (!scale) continue;  // URDF default: 1 1 1
+        const std::string field = std::string("link ") + (link_name ? link_name : "?") + " " + kind + "[" +
+                                  std::to_string(index) + "].geometry.mesh.scale";
+        std::istringstream words(scale);
+        std::vector<double> s;
+        for (std::string w; words >> w;) {
+          char* end = nullptr;
+          const double v = std::strtod(w.c_str(), &end);
+          if (end == w.c_str() || *end != '\0') throwDataError(src, field, "'" + w + "' is not a number");
+          s.push_back(v);
+        }
+        if (s.size() != 3) throwDataError(src, field, "need three numbers, got '" + std::string(scale) + "'");
+        for (const double v : s)
+          if (!std::isfinite(v) || !(v > 0))
+            throwDataError(src, field, "must be three finite numbers > 0, got '" + std::string(scale) + "'");
+      }
+    }
+  }
+  // Whatever else urdfdom refused in a mesh element, it dropped silently: compare counts.
+  size_t parsed = 0;
+  std::vector<urdf::LinkSharedPtr> links;
+  model.getLinks(links);
+  for (const auto& l : links) {
+    for (const auto& v : l->visual_array)
+      parsed += v && v->geometry && v->geometry->type == urdf::Geometry::MESH ? 1 : 0;
+    for (const auto& c : l->collision_array)
+      parsed += c && c->geometry && c->geometry->type == urdf::Geometry::MESH ? 1 : 0;
+  }
+  if (parsed != xml_meshes)
+    throwDataError(src, "mesh",
+                   std::to_string(xml_meshes) + " mesh elements in the XML, urdfdom parsed " + std::to_string(parsed) +
+                       " (see its log above for the element it refused)");
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 // naming the file and the line. yaml-cpp keeps both entries of a duplicated key and its
 // look-up returns the first one, so `voxel_size_m: 0.001` written twice would silently use
 // the first value. Header-only: included only by modules that link yaml-cpp (core does not).
+#include <initializer_list>
 #include <set>
 #include <string>
 
@@ -35,6 +36,23 @@ inline void refuseDuplicateYamlKeys(const YAML::Node& node, const std::string& s
   } else if (node.IsSequence()) {
     for (size_t i = 0; i < node.size(); ++i)
       refuseDuplicateYamlKeys(node[i], source, path + "[" + std::to_string(i) + "]");
+  }
+}
+
+/// Throws DataError("source: field.key: unknown key (expected a, b, ...)") for the first key
+/// of the map `node` not in `allowed`: a misspelt key would otherwise keep its default
+/// silently. `field` is the dotted path of `node` ("" at the top level).
+inline void refuseUnknownYamlKeys(const YAML::Node& node, std::initializer_list<const char*> allowed,
+                                  const std::string& source, const std::string& field) {
+  if (!node.IsMap()) return;
+  for (const auto& kv : node) {
+    const std::string key = kv.first.IsScalar() ? kv.first.Scalar() : std::string("?");
+    bool known = false;
+    for (const char* a : allowed) known = known || key == a;
+    if (known) continue;
+    std::string expected;
+    for (const char* a : allowed) expected += (expected.empty() ? "" : ", ") + std::string(a);
+    throwDataError(source, field.empty() ? key : field + "." + key, "unknown key (expected " + expected + ")");
   }
 }
 

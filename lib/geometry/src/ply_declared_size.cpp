@@ -1,0 +1,89 @@
+#include "ply_declared_size.hpp"
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <vector>
+
+#include "probgrasp/core/error.hpp"
+
+namespace probgrasp::geometry::detail {
+namespace {
+
+// Bytes of a PLY scalar type (both the 1.0 names and the sized aliases); 0 = unknown.
+int typeBytes(const std::string& t) {
+  if (t == "char" || t == "uchar" || t == "int8" || t == "uint8") return 1;
+  if (t == "short" || t == "ushort" || t == "int16" || t == "uint16") return 2;
+  if (t == "int" || t == "uint" || t == "float" || t == "int32" || t == "uint32" || t == "float32") return 4;
+  if (t == "double" || t == "float64") return 8;
+  return 0;
+}
+
+struct Element {
+  std::string name;
+  double count = 0;
+  double min_bytes = 0;  ///< per element
+  int properties = 0;
+};
+
+}  // namespace
+
+void refusePlyCountsBeyondFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::string line;
+  if (!std::getline(in, line) || line.rfind("ply", 0) != 0) return;
+  bool ascii = false;
+  std::vector<Element> elements;
+  bool ended = false;
+  // The header is text; 64 kB of it is already far more than any real file has.
+  while (std::getline(in, line) && in.tellg() < (1 << 16)) {
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    std::istringstream words(line);
+    std::string key;
+    words >> key;
+    if (key == "end_header") {
+      ended = true;
+      break;
+    }
+    if (key == "format") {
+      std::string f;
+      words >> f;
+      ascii = f == "ascii";
+    } else if (key == "element") {
+      Element e;
+      std::string count;
+      words >> e.name >> count;
+      try {
+        size_t used = 0;
+        e.count = std::stod(count, &used);
+        if (used != count.size() || !(e.count >= 0)) throw std::invalid_argument(count);
+      } catch (const std::exception&) {
+        throwDataError(path, "element " + e.name, "count '" + count + "' is not a non-negative number");
+      }
+      elements.push_back(e);
+    } else if (key == "property" && !elements.empty()) {
+      Element& e = elements.back();
+      ++e.properties;
+      std::string type;
+      words >> type;
+      if (type == "list") words >> type;  // the count's type: a list holds at least its count
+      e.min_bytes += ascii ? 2 : typeBytes(type);
+    }
+  }
+  // assimp 5.2's PLY reader never returns on a header without end_header (fuzz_mesh).
+  if (!ended) throwDataError(path, "header", "no end_header line in the first 64 kB: not a complete PLY header");
+  const double body = static_cast<double>(std::filesystem::file_size(path)) - static_cast<double>(in.tellg());
+  double need = 0;
+  for (const Element& e : elements) {
+    // An element without properties still costs the reader one step per declared entry.
+    need += e.count * std::max(e.min_bytes, 1.0);
+    if (need > body + 1)
+      throwDataError(path, "element " + e.name,
+                     "the header declares " + std::to_string(static_cast<unsigned long long>(e.count)) +
+                         " entries, more than the " + std::to_string(static_cast<long long>(body)) +
+                         " bytes after the header can hold (truncated or corrupt file)");
+  }
+}
+
+}  // namespace probgrasp::geometry::detail
