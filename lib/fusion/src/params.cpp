@@ -91,7 +91,10 @@ nlohmann::json FusionParams::toJson() const {
 
 void applyFusionConfig(FusionParams& p, const nlohmann::json& j, const std::string& source) {
   if (!j.is_object()) throwDataError(source, "", "expected a map of fusion parameters");
-  for (const auto& [key, value] : j.items()) {
+  for (const auto& item : j.items()) {
+    // Not a structured binding: clang 15 (the fuzz build) cannot capture those in lambdas.
+    const std::string& key = item.key();
+    const nlohmann::json& value = item.value();
     auto num = [&]() -> double {
       if (!value.is_number()) throwDataError(source, key, "expected a number");
       const double v = value.get<double>();

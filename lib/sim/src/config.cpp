@@ -6,6 +6,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "probgrasp/core/error.hpp"
+#include "probgrasp/core/yaml_file.hpp"
 
 namespace probgrasp::sim {
 namespace {
@@ -44,14 +45,9 @@ void readSection(const YAML::Node& root, const std::string& name, const std::map
 
 SimConfig loadSimConfig(const std::string& path, const SimConfig& defaults) {
   SimConfig c = defaults;
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::BadFile&) {
-    throwDataError(path, "", "cannot read the file");
-  } catch (const YAML::Exception& e) {
-    throwDataError(path, "line " + std::to_string(e.mark.line + 1), "invalid YAML: " + e.msg);
-  }
+  // loadYamlFile: a parse error or a duplicated key names the file and line.
+  const YAML::Node root = loadYamlFile(path);
+  if (root && !root.IsNull() && !root.IsMap()) throwDataError(path, "", "expected a map of sections");
   for (const auto& kv : root) {
     const std::string s = kv.first.as<std::string>();
     if (s != "loop" && s != "physics" && s != "scene" && s != "start_view" && s != "fusion")
