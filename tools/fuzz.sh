@@ -89,6 +89,11 @@ if [ -x "$cli" ]; then
 fi
 
 mkdir -p "$build/findings"
+# Leaks inside third-party libraries we cannot fix (fuzz/lsan.supp names each).
+export LSAN_OPTIONS="suppressions=$PWD/fuzz/lsan.supp${LSAN_OPTIONS:+:$LSAN_OPTIONS}"
+# No llvm-symbolizer in the Debian set: without symbolize=0 ASan forks one (and fails) for
+# every new function libFuzzer reports, which slows runs down (-print_funcs=0 as well).
+export ASAN_OPTIONS="symbolize=0${ASAN_OPTIONS:+:$ASAN_OPTIONS}"
 limit=(-max_total_time="$seconds")
 [ -n "${PROBGRASP_FUZZ_RUNS:-}" ] && limit+=(-runs="$PROBGRASP_FUZZ_RUNS")
 printf '%-16s %12s %8s %10s %9s %8s %s\n' harness executions seconds exec/s slowest_s findings corpus
@@ -103,7 +108,7 @@ for h in "${harnesses[@]}"; do
   before=$(find "$build/findings" -name "$h-*" | wc -l)
   start=$(date +%s)
   # -timeout=1: an input running over 1 s is a hang; -rss_limit_mb: memory over 2 GB a finding.
-  "$bin" "$corpus" "${limit[@]}" -timeout="${PROBGRASP_FUZZ_TIMEOUT:-1}" -rss_limit_mb=2048 -print_final_stats=1 \
+  "$bin" "$corpus" "${limit[@]}" -timeout="${PROBGRASP_FUZZ_TIMEOUT:-1}" -rss_limit_mb=2048 -print_final_stats=1 -print_funcs=0 \
     -artifact_prefix="$build/findings/$h-" "${dict[@]}" >"$log" 2>&1 || true
   took=$(($(date +%s) - start))
   after=$(find "$build/findings" -name "$h-*" | wc -l)

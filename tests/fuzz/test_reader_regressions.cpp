@@ -82,4 +82,20 @@ TEST(ReaderRegressions, PlyWithoutEndHeaderIsRefusedNotHung) {
   expectDataError([&] { probgrasp::geometry::loadMesh(p.string()); }, {p.string(), "header", "end_header"});
 }
 
+// fuzz_mesh, leak: an ASCII PLY with a mangled property name and a bad number; assimp's
+// PLY importer leaks its partial mesh on it (suppressed in fuzz/lsan.supp, third party).
+// The contract on our side: a DataError naming the file.
+TEST(ReaderRegressions, MalformedAsciiPlyIsADataError) {
+  const auto p = writeBytes("leak.ply", probgrasp::fuzz_test::repoBytes("tests/fuzz/reproducers/mesh-ply-leak.ply"));
+  expectDataError([&] { probgrasp::geometry::loadMesh(p.string()); }, {p.string(), "mesh"});
+}
+
+// fuzz_mesh, crash (SIGBUS read inside assimp 5.2's PLY importer): a header line that is
+// no PLY keyword ("prop\x9frty float z"). Refused by the header check.
+TEST(ReaderRegressions, PlyHeaderWithUnknownLineIsRefusedNotCrashed) {
+  const auto p = writeBytes("bad_line.ply",
+                            probgrasp::fuzz_test::repoBytes("tests/fuzz/reproducers/mesh-ply-bad-header-line.ply"));
+  expectDataError([&] { probgrasp::geometry::loadMesh(p.string()); }, {p.string(), "header", "unknown header line"});
+}
+
 }  // namespace

@@ -25,6 +25,7 @@ struct Element {
   double count = 0;
   double min_bytes = 0;  ///< per element
   int properties = 0;
+  std::vector<std::string> names;  ///< of the properties
 };
 
 }  // namespace
@@ -65,14 +66,26 @@ void refusePlyCountsBeyondFile(const std::string& path) {
     } else if (key == "property" && !elements.empty()) {
       Element& e = elements.back();
       ++e.properties;
-      std::string type;
+      std::string type, name;
       words >> type;
-      if (type == "list") words >> type;  // the count's type: a list holds at least its count
+      std::string index_type;
+      if (type == "list") words >> type >> index_type;  // the count's type: a list holds at least its count
+      words >> name;
+      e.names.push_back(name);
       e.min_bytes += ascii ? 2 : typeBytes(type);
+    } else if (!key.empty() && key != "comment" && key != "obj_info") {
+      // assimp 5.2 reads past its buffers on some such headers (fuzz_mesh): only the PLY
+      // keywords are accepted.
+      throwDataError(path, "header", "unknown header line '" + line.substr(0, 40) + "'");
     }
   }
   // assimp 5.2's PLY reader never returns on a header without end_header (fuzz_mesh).
   if (!ended) throwDataError(path, "header", "no end_header line in the first 64 kB: not a complete PLY header");
+  for (const Element& e : elements)
+    if (e.name == "vertex")
+      for (const char* axis : {"x", "y", "z"})
+        if (std::find(e.names.begin(), e.names.end(), axis) == e.names.end())
+          throwDataError(path, "element vertex", std::string("no property ") + axis);
   const double body = static_cast<double>(std::filesystem::file_size(path)) - static_cast<double>(in.tellg());
   double need = 0;
   for (const Element& e : elements) {
