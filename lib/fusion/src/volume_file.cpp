@@ -145,8 +145,9 @@ std::unique_ptr<TsdfVolume> loadVolume(const std::filesystem::path& path, double
   const std::uint64_t room = file_size >= 32ull + n ? file_size - 32ull - n : 0;
   if (blocks > room / (12ull + block_bytes))
     throwDataError(src, "blocks",
-                   "the header declares " + std::to_string(blocks) + " blocks of " + std::to_string(12 + block_bytes) +
-                       " bytes, more than the file of " + std::to_string(file_size) + " bytes holds");
+                   "truncated file: the header declares " + std::to_string(blocks) + " blocks of " +
+                       std::to_string(12 + block_bytes) + " bytes, more than the file of " + std::to_string(file_size) +
+                       " bytes holds");
   const std::uint64_t expected = 16ull + n + blocks * (12ull + block_bytes) + 16ull;
   if (file_size < expected)
     throwDataError(
