@@ -98,4 +98,12 @@ TEST(ReaderRegressions, PlyHeaderWithUnknownLineIsRefusedNotCrashed) {
   expectDataError([&] { probgrasp::geometry::loadMesh(p.string()); }, {p.string(), "header", "unknown header line"});
 }
 
+// fuzz_mesh, crash (the same SIGBUS in assimp): binary bytes (a NUL) in the data of an
+// ASCII PLY. Refused by the header check, which requires ASCII data to be text.
+TEST(ReaderRegressions, PlyAsciiDataWithBinaryBytesIsRefusedNotCrashed) {
+  const auto p = writeBytes(
+      "binary.ply", probgrasp::fuzz_test::repoBytes("tests/fuzz/reproducers/mesh-ply-binary-in-ascii-data.ply"));
+  expectDataError([&] { probgrasp::geometry::loadMesh(p.string()); }, {p.string(), "data", "not text"});
+}
+
 }  // namespace

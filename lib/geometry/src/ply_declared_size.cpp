@@ -86,6 +86,20 @@ void refusePlyCountsBeyondFile(const std::string& path) {
       for (const char* axis : {"x", "y", "z"})
         if (std::find(e.names.begin(), e.names.end(), axis) == e.names.end())
           throwDataError(path, "element vertex", std::string("no property ") + axis);
+  if (ascii) {
+    // assimp 5.2's ASCII PLY parser reads past its buffer on a NUL or other binary byte in
+    // the data (SIGBUS, fuzz_mesh): ASCII data must be text.
+    const std::streamoff start = in.tellg();
+    char c;
+    for (std::streamoff at = start; in.get(c); ++at) {
+      const auto u = static_cast<unsigned char>(c);
+      if (!(u == '\t' || u == '\n' || u == '\r' || (u >= 0x20 && u < 0x7f)))
+        throwDataError(path, "data",
+                       "byte " + std::to_string(at) + " (" + std::to_string(u) + ") is not text in an ASCII PLY");
+    }
+    in.clear();
+    in.seekg(start);
+  }
   const double body = static_cast<double>(std::filesystem::file_size(path)) - static_cast<double>(in.tellg());
   double need = 0;
   for (const Element& e : elements) {
