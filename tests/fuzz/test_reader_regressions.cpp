@@ -106,4 +106,12 @@ TEST(ReaderRegressions, PlyAsciiDataWithBinaryBytesIsRefusedNotCrashed) {
   expectDataError([&] { probgrasp::geometry::loadMesh(p.string()); }, {p.string(), "data", "not text"});
 }
 
+// fuzz_mesh, crash (the same SIGBUS in assimp): an ASCII face line whose list count (32)
+// exceeds the values on it. Refused: every data line must hold exactly its values.
+TEST(ReaderRegressions, PlyListCountBeyondItsLineIsRefusedNotCrashed) {
+  const auto p = writeBytes(
+      "list.ply", probgrasp::fuzz_test::repoBytes("tests/fuzz/reproducers/mesh-ply-list-count-beyond-line.ply"));
+  expectDataError([&] { probgrasp::geometry::loadMesh(p.string()); }, {p.string(), "element", "does not hold"});
+}
+
 }  // namespace

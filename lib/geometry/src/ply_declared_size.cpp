@@ -1,6 +1,7 @@
 #include "ply_declared_size.hpp"
 
 #include <algorithm>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -26,6 +27,7 @@ struct Element {
   double min_bytes = 0;  ///< per element
   int properties = 0;
   std::vector<std::string> names;  ///< of the properties
+  std::vector<bool> lists;         ///< per property: a list (count, then that many values)
 };
 
 }  // namespace
@@ -72,6 +74,7 @@ void refusePlyCountsBeyondFile(const std::string& path) {
       if (type == "list") words >> type >> index_type;  // the count's type: a list holds at least its count
       words >> name;
       e.names.push_back(name);
+      e.lists.push_back(!index_type.empty());
       e.min_bytes += ascii ? 2 : typeBytes(type);
     } else if (!key.empty() && key != "comment" && key != "obj_info") {
       // assimp 5.2 reads past its buffers on some such headers (fuzz_mesh): only the PLY
@@ -86,6 +89,17 @@ void refusePlyCountsBeyondFile(const std::string& path) {
       for (const char* axis : {"x", "y", "z"})
         if (std::find(e.names.begin(), e.names.end(), axis) == e.names.end())
           throwDataError(path, "element vertex", std::string("no property ") + axis);
+  const double body = static_cast<double>(std::filesystem::file_size(path)) - static_cast<double>(in.tellg());
+  double need = 0;
+  for (const Element& e : elements) {
+    // An element without properties still costs the reader one step per declared entry.
+    need += e.count * std::max(e.min_bytes, 1.0);
+    if (need > body + 1)
+      throwDataError(path, "element " + e.name,
+                     "the header declares " + std::to_string(static_cast<unsigned long long>(e.count)) +
+                         " entries, more than the " + std::to_string(static_cast<long long>(body)) +
+                         " bytes after the header can hold (truncated or corrupt file)");
+  }
   if (ascii) {
     // assimp 5.2's ASCII PLY parser reads past its buffer on a NUL or other binary byte in
     // the data (SIGBUS, fuzz_mesh): ASCII data must be text.
@@ -99,17 +113,33 @@ void refusePlyCountsBeyondFile(const std::string& path) {
     }
     in.clear();
     in.seekg(start);
-  }
-  const double body = static_cast<double>(std::filesystem::file_size(path)) - static_cast<double>(in.tellg());
-  double need = 0;
-  for (const Element& e : elements) {
-    // An element without properties still costs the reader one step per declared entry.
-    need += e.count * std::max(e.min_bytes, 1.0);
-    if (need > body + 1)
-      throwDataError(path, "element " + e.name,
-                     "the header declares " + std::to_string(static_cast<unsigned long long>(e.count)) +
-                         " entries, more than the " + std::to_string(static_cast<long long>(body)) +
-                         " bytes after the header can hold (truncated or corrupt file)");
+    // One line per entry with exactly its values: assimp 5.2 reads past its buffer when a
+    // list's count exceeds the values on the line (SIGBUS, fuzz_mesh).
+    std::string row;
+    size_t line_no = 0;
+    for (const Element& e : elements) {
+      for (double i = 0; i < e.count; ++i) {
+        ++line_no;
+        if (!std::getline(in, row)) return;  // fewer lines: assimp reports the short file
+        std::istringstream values(row);
+        std::string v;
+        bool ok = true;
+        for (size_t k = 0; k < e.lists.size() && ok; ++k) {
+          ok = static_cast<bool>(values >> v);
+          if (ok && e.lists[k]) {
+            char* end = nullptr;
+            const long n = std::strtol(v.c_str(), &end, 10);
+            ok = *end == '\0' && n >= 0 && n <= 1000000;
+            for (long j = 0; j < n && ok; ++j) ok = static_cast<bool>(values >> v);
+          }
+        }
+        if (!ok || (values >> v))
+          throwDataError(path, "element " + e.name,
+                         "data line " + std::to_string(line_no) + " does not hold its " + e.name + "'s values");
+      }
+    }
+    in.clear();
+    in.seekg(start);
   }
 }
 
