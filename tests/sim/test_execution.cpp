@@ -35,21 +35,6 @@ TEST(Execution, AlignedTopGraspOnABoxHolds) {
 // 0.1 kg. Squeezed at mid-height by vertical pads, both contact normals are the
 // inclination off the closing axis, and the wedge cannot turn into the grip (it stands on
 // its base). Lifted, each contact needs f cos a - N sin a > 0: it slips when tan a > mu.
-SimScene wedgeScene(double inclination_deg) {
-  const double h = 0.04, top = 0.02;
-  const double bottom = top + 2 * h * std::tan(inclination_deg * M_PI / 180.0);
-  SimScene s = test::boxScene(Eigen::Vector3d(bottom, 0.06, h), 0.1);
-  SimObject& o = s.objects[0];
-  o.kind = "wedge";
-  auto mesh = std::make_shared<TriangleMesh>(*o.mesh);
-  for (auto& v : mesh->vertices)
-    if (v.z() > 0) v.x() *= static_cast<float>(top / bottom);
-  o.mesh = mesh;
-  const MassProperties mp = meshMassProperties(*o.mesh, 0.1, "wedge");
-  o.com_O_m = mp.centroid_m;
-  o.inertia_kg_m2 = mp.inertia_kg_m2;
-  return s;
-}
 const Transform kMidHeightGrasp = test::topGrasp(Eigen::Vector3d(0.5, 0, 0.02), 0.0);
 
 TEST(Execution, GraspMisalignedBy30DegreesSlipsAtFriction02) {
@@ -59,7 +44,7 @@ TEST(Execution, GraspMisalignedBy30DegreesSlipsAtFriction02) {
   PhysicsParams p;
   p.friction_combine = FrictionCombine::Pair;
   p.finger_pair_friction = 0.2;
-  const SimScene aligned = wedgeScene(0.0), skewed = wedgeScene(30.0);
+  const SimScene aligned = test::wedgeScene(0.0), skewed = test::wedgeScene(30.0);
   const ExecutionResult ra = executeGrasp(aligned, g, kMidHeightGrasp, 0.08, p);
   const ExecutionResult rs = executeGrasp(skewed, g, kMidHeightGrasp, 0.08, p);
   EXPECT_TRUE(ra.success) << toJson(ra).dump();

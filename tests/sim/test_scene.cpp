@@ -40,6 +40,34 @@ TEST(Scene, EveryListedYcbObjectLoads) {
   }
 }
 
+TEST(Scene, YcbCollisionShapeIsTheVhacdDecomposition) {
+  // The mustard bottle's collision_vhacd.obj has 4 convex parts ('o' lines, 57 vertices):
+  // the Bullet body is their compound, not the hull of the whole (concave) visual mesh.
+  // Each part lies on the visual mesh's bounds (the decomposition approximates it within a
+  // few mm), and together they span it.
+  SceneParams p;
+  p.ycb_objects = {"YcbMustardBottle"};
+  const SimObject o = makeSimScene(Setup::Single, 1, p).objects[0];
+  ASSERT_EQ(o.collision_parts_O.size(), 4u);
+  size_t n = 0;
+  Eigen::AlignedBox3d parts;
+  Eigen::AlignedBox3d mesh = o.mesh->bounds();
+  mesh.extend(mesh.min() - Eigen::Vector3d::Constant(0.005));
+  mesh.extend(mesh.max() + Eigen::Vector3d::Constant(0.005));
+  for (const auto& part : o.collision_parts_O) {
+    EXPECT_GE(part.size(), 4u);
+    for (const Eigen::Vector3d& v : part) {
+      EXPECT_TRUE(mesh.contains(v)) << v.transpose();
+      parts.extend(v);
+    }
+    n += part.size();
+  }
+  EXPECT_EQ(n, 57u);
+  EXPECT_LT((parts.sizes() - o.mesh->bounds().sizes()).cwiseAbs().maxCoeff(), 0.01);
+  // Procedural objects are convex: no parts.
+  EXPECT_TRUE(makeSimScene(Setup::Clutter, 1, SceneParams{}).objects[0].collision_parts_O.empty());
+}
+
 TEST(Scene, ClutterHasFourSeparatedObjectsAndTheLeastVisibleTarget) {
   for (std::uint64_t seed : {1u, 2u, 3u}) {
     const SimScene s = makeSimScene(Setup::Clutter, seed, SceneParams{});

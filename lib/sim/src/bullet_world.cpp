@@ -108,18 +108,37 @@ btRigidBody* BulletWorld::addObject(const SimObject& o, double friction) {
   T_O_B.translation() = o.com_O_m;
   const Transform T_B_O = T_O_B.inverse();
 
-  std::vector<double> pts;
-  pts.reserve(o.mesh->vertices.size() * 3);
-  for (const auto& v : o.mesh->vertices) {
-    const Eigen::Vector3d p = T_B_O * v.cast<double>();
-    for (int k = 0; k < 3; ++k) pts.push_back(p[k] * kScale);
+  // One convex hull per collision part (the VHACD decomposition), or of the whole mesh.
+  auto hullOf = [&](const std::vector<Eigen::Vector3d>& vertices_O) {
+    std::vector<double> pts;
+    pts.reserve(vertices_O.size() * 3);
+    for (const Eigen::Vector3d& v : vertices_O) {
+      const Eigen::Vector3d q = T_B_O * v;
+      for (int k = 0; k < 3; ++k) pts.push_back(q[k] * kScale);
+    }
+    btConvexHullComputer hull;
+    hull.compute(pts.data(), 3 * sizeof(double), static_cast<int>(vertices_O.size()), 0, 0);
+    auto shape = std::make_unique<btConvexHullShape>();
+    for (int i = 0; i < hull.vertices.size(); ++i) shape->addPoint(hull.vertices[i], false);
+    shape->recalcLocalAabb();
+    shape->setMargin(static_cast<btScalar>(kMarginM * kScale));
+    return shape;
+  };
+  std::unique_ptr<btCollisionShape> shape;
+  if (o.collision_parts_O.empty()) {
+    std::vector<Eigen::Vector3d> all;
+    all.reserve(o.mesh->vertices.size());
+    for (const auto& v : o.mesh->vertices) all.push_back(v.cast<double>());
+    shape = hullOf(all);
+  } else {
+    auto compound = std::make_unique<btCompoundShape>();
+    for (const auto& part : o.collision_parts_O) {
+      std::unique_ptr<btConvexHullShape> h = hullOf(part);
+      compound->addChildShape(btTransform::getIdentity(), h.get());
+      shapes_.push_back(std::move(h));
+    }
+    shape = std::move(compound);
   }
-  btConvexHullComputer hull;
-  hull.compute(pts.data(), 3 * sizeof(double), static_cast<int>(o.mesh->vertices.size()), 0, 0);
-  auto shape = std::make_unique<btConvexHullShape>();
-  for (int i = 0; i < hull.vertices.size(); ++i) shape->addPoint(hull.vertices[i], false);
-  shape->recalcLocalAabb();
-  shape->setMargin(static_cast<btScalar>(kMarginM * kScale));
   const Eigen::Vector3d inertia = eig.eigenvalues() * kScale * kScale;
   btRigidBody* b = addBody(std::move(shape), o.mass_kg,
                            btVector3(static_cast<btScalar>(inertia.x()), static_cast<btScalar>(inertia.y()),

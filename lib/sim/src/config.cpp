@@ -76,7 +76,12 @@ SimConfig loadSimConfig(const std::string& path, const SimConfig& defaults) {
                {"bbox_margin_m", set(l.bbox_margin_m)},
                {"sensor_noise", set(l.sensor_noise)},
                {"nbv_theta_deg", set(l.nbv_theta_deg)},
-               {"open_to_max", set(l.open_to_max)}},
+               {"open_to_max", set(l.open_to_max)},
+               {"explain_abort", set(l.explain_abort)},
+               {"outside_is_occupied", set(l.outside_is_occupied)},
+               {"table_plane", set(l.table_plane)},
+               {"table_clearance_m", set(l.table_clearance_m)},
+               {"standoffs_m", set(l.standoffs_m)}},
               path);
   if (!resolution.empty()) {
     if (resolution == "640x480")

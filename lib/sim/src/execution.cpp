@@ -82,6 +82,7 @@ nlohmann::json toJson(const ExecutionResult& r) {
           {"contact_right", r.contact_right},
           {"target_rise_m", r.target_rise_m},
           {"final_opening_m", r.final_opening_m},
+          {"approach_push_m", r.approach_push_m},
           {"simulated_s", r.simulated_s}};
 }
 
@@ -154,6 +155,7 @@ ExecutionResult executeGrasp(const SimScene& scene, const grasp::GripperModel& g
     r.simulated_s = clock;
   }
 
+  const Eigen::Vector3d c_pre = detail::fromBt(target->getCenterOfMassPosition());
   // Approach: straight along the approach axis.
   const int n_approach = static_cast<int>(std::ceil(p.pre_grasp_distance_m / (p.approach_speed_m_s * dt)));
   for (int i = 1; i <= n_approach && !blocked; ++i) {
@@ -161,6 +163,7 @@ ExecutionResult executeGrasp(const SimScene& scene, const grasp::GripperModel& g
     w.step(dt);
     clock += dt;
   }
+  r.approach_push_m = (detail::fromBt(target->getCenterOfMassPosition()) - c_pre).head<2>().norm();
   // Close with the grip force.
   for (auto& c : sliders) {
     c->setTargetLinMotorVelocity(static_cast<btScalar>(-p.closing_speed_m_s * kScale));

@@ -7,6 +7,7 @@
 #include "probgrasp/core/error.hpp"
 #include "probgrasp/core/look_at.hpp"
 #include "probgrasp/geometry/renderer.hpp"
+#include "probgrasp/sim/blockers.hpp"
 
 namespace probgrasp::sim {
 namespace {
@@ -64,6 +65,9 @@ void LoopParams::validate(const std::string& source) const {
   positive(linear_speed_m_s, "linear_speed_m_s");
   positive(workspace_size_m, "workspace_size_m");
   positive(focal_vga_px, "focal_vga_px");
+  if (!(table_clearance_m >= 0)) throwUsageError("table_clearance_m", source + ": must be >= 0");
+  for (const double d : standoffs_m)
+    if (!std::isfinite(d) || std::abs(d) > 0.05) throwUsageError("standoffs_m", source + ": every depth must be in [-0.05, 0.05] m");
   if (policy_rate_hz > sensor_rate_hz) throwUsageError("policy_rate_hz", source + ": must not exceed sensor_rate_hz");
   if (view_candidates < 3) throwUsageError("view_candidates", source + ": must be >= 3");
   if (max_views < 1) throwUsageError("max_views", source + ": must be >= 1");
@@ -162,6 +166,12 @@ TrialResult runTrial(const SimScene& scene, const Policy& policy, const TrialInp
   gp.evaluator = policy.evaluator;
   gp.pairs.p_threshold = lp.p_threshold;
   gp.poses.open_to_max = lp.open_to_max;
+  gp.poses.outside_is_occupied = lp.outside_is_occupied;
+  if (lp.table_plane) {
+    gp.execution.support_plane_z_m = scene.params.table_top_z_m;
+    gp.execution.plane_clearance_m = lp.table_clearance_m;
+  }
+  if (!lp.standoffs_m.empty()) gp.execution.standoffs_m = lp.standoffs_m;
 
   sensor::DepthNoiseParams noise = in.noise;
   if (!lp.sensor_noise) {
@@ -227,7 +237,17 @@ TrialResult runTrial(const SimScene& scene, const Policy& policy, const TrialInp
       r.grasp = g.grasps.front();
       break;
     }
-    if (policy.motion == Motion::InitialView || r.views >= lp.max_views) break;
+    if (policy.motion == Motion::InitialView || r.views >= lp.max_views) {
+      if (lp.explain_abort && g.pairs > 0) {
+        GraspContext ctx = in.grasp;
+        ctx.params.poses.open_to_max = lp.open_to_max;
+        r.last_plan["blockers"] =
+            explainBlockers(integrator->volume(), integrator->params(), box, *in.grasp.gripper, *in.grasp.lut, gp,
+                            g.pose_min_weight, ctx.openingFor(in.grasp.gripper->max_opening_m),
+                            scene.params.table_top_z_m);
+      }
+      break;
+    }
     if (nbv) {
       // Next best view (eq 70), re-planned every policy step; the camera heads for it on
       // the candidates' sphere.

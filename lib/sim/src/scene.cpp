@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <fstream>
+#include <sstream>
 
 #include <urdf_parser/urdf_parser.h>
 #include <nlohmann/json.hpp>
@@ -52,6 +54,48 @@ void restOnTable(SimObject& o, double top) {
   o.T_W_O.pretranslate(Eigen::Vector3d(0, 0, top - zmin + 1e-4));
 }
 
+// The convex parts of a YCB collision_vhacd.obj ('o'/'g' starts a part, 'v' adds a vertex),
+// mapped into the link frame by the URDF collision element's scale and origin.
+std::vector<std::vector<Eigen::Vector3d>> vhacdParts(const std::filesystem::path& dir) {
+  const std::filesystem::path urdf_path = dir / "model.urdf", obj = dir / "collision_vhacd.obj";
+  std::vector<std::vector<Eigen::Vector3d>> parts;
+  std::ifstream in(obj);
+  if (!in) return parts;  // no decomposition: the hull of the visual mesh
+  urdf::ModelInterfaceSharedPtr model = urdf::parseURDFFile(urdf_path.string());
+  if (!model || !model->getRoot() || !model->getRoot()->collision)
+    throwDataError(urdf_path.string(), "link.collision", "missing (collision_vhacd.obj needs its origin)");
+  const urdf::Collision& c = *model->getRoot()->collision;
+  Eigen::Vector3d scale(1, 1, 1);
+  if (c.geometry && c.geometry->type == urdf::Geometry::MESH) {
+    const auto& m = static_cast<const urdf::Mesh&>(*c.geometry);
+    scale = Eigen::Vector3d(m.scale.x, m.scale.y, m.scale.z);
+  }
+  double qx, qy, qz, qw;
+  c.origin.rotation.getQuaternion(qx, qy, qz, qw);
+  Transform T = Transform::Identity();
+  T.linear() = Eigen::Quaterniond(qw, qx, qy, qz).normalized().toRotationMatrix();
+  T.translation() = Eigen::Vector3d(c.origin.position.x, c.origin.position.y, c.origin.position.z);
+  std::string line;
+  int line_no = 0;
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (line.rfind("o ", 0) == 0 || line.rfind("g ", 0) == 0) {
+      if (parts.empty() || !parts.back().empty()) parts.emplace_back();
+    } else if (line.rfind("v ", 0) == 0) {
+      std::istringstream ss(line.substr(2));
+      Eigen::Vector3d v;
+      if (!(ss >> v.x() >> v.y() >> v.z()) || !v.allFinite())
+        throwDataError(obj.string(), "line " + std::to_string(line_no), "bad vertex");
+      if (parts.empty()) parts.emplace_back();
+      parts.back().push_back(T * scale.cwiseProduct(v));
+    }
+  }
+  if (!parts.empty() && parts.back().empty()) parts.pop_back();
+  for (const auto& part : parts)
+    if (part.size() < 4) throwDataError(obj.string(), "", "a convex part has fewer than 4 vertices");
+  return parts;
+}
+
 SimObject ycbObject(const std::string& name, const SceneParams& p) {
   const auto dir = synth::findYcbObject(name, p.ycb_root);
   synth::YcbModel m = synth::loadYcbModel(dir);
@@ -63,6 +107,7 @@ SimObject ycbObject(const std::string& name, const SceneParams& p) {
   const MassProperties mp = meshMassProperties(m.mesh, mass, m.mesh_path.string(), &com);
   o.inertia_kg_m2 = mp.inertia_kg_m2;
   o.mesh = std::make_shared<TriangleMesh>(std::move(m.mesh));
+  if (m.mesh_path.filename() != "collision_vhacd.obj") o.collision_parts_O = vhacdParts(dir);
   return o;
 }
 

@@ -74,6 +74,9 @@ struct ExecutionResult {
   bool contact_left = false, contact_right = false;  ///< target touches the finger after the hold
   double target_rise_m = 0;                          ///< centre-of-mass height gain after lift and hold
   double final_opening_m = 0;                        ///< finger separation after the hold
+  /// Horizontal displacement of the target's centre of mass while the hand approached
+  /// (pre-grasp to grasp, before closing): a push by the hand shows here.
+  double approach_push_m = 0;
   double simulated_s = 0;
   std::string reason;  ///< "held" | "dropped" | "slipped" | "collision-at-pre-grasp"
 };

@@ -77,6 +77,19 @@ struct LoopParams {
   /// The pre-grasp opening: the gripper's maximum (true, grasp::PoseParams' default) or
   /// the grasp width + 2 x opening margin (false): less of the hand sweeps unknown space.
   bool open_to_max = true;
+  /// On an abort with pairs above P_thr: the census of the gripper points that block the
+  /// best pairs' poses (blockers.hpp) in the trial line's `last_plan.blockers`.
+  bool explain_abort = false;
+  /// The planner's reading of the gripper points outside the fusion cube
+  /// (grasp::PoseParams::outside_is_occupied): true is eq 108 with the outside as unknown.
+  bool outside_is_occupied = true;
+  /// The table top as the planner's support plane (grasp::ExecutionParams::
+  /// support_plane_z_m): the hand must stay `table_clearance_m` above it.
+  bool table_plane = false;
+  double table_clearance_m = 0.0;
+  /// Finger depths along the approach [m] (grasp::ExecutionParams::standoffs_m; empty: the
+  /// planner's default {0}).
+  std::vector<double> standoffs_m;
   Intrinsics intrinsics() const;
   void validate(const std::string& source) const;
 };

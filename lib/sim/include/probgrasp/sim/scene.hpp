@@ -36,6 +36,12 @@ struct SimObject {
   Eigen::Vector3d com_O_m = Eigen::Vector3d::Zero();            ///< centre of mass, object frame
   Eigen::Matrix3d inertia_kg_m2 = Eigen::Matrix3d::Identity();  ///< about com_O_m, object axes
   Eigen::Vector3d size_m = Eigen::Vector3d::Zero();             ///< procedural size (box edges; cylinder d, d, h)
+  /// Bullet's collision shape: the convex parts (vertices, object frame [m]) of the YCB
+  /// model's collision_vhacd.obj, as PyBullet builds a compound of their hulls; empty: the
+  /// convex hull of `mesh` (the procedural boxes and cylinders are convex). The hull of a
+  /// whole concave mesh fills necks and handles: the fingers start inside it and close
+  /// through it without a contact (bench/sim/RESULTS.md, "Collision shapes").
+  std::vector<std::vector<Eigen::Vector3d>> collision_parts_O;
   Eigen::AlignedBox3d worldBounds() const;
 };
 
