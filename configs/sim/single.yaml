@@ -15,8 +15,14 @@ loop:
   workspace_below_table_m: 0.03
   bbox_margin_m: 0.01          # the simulator's target bbox grown by this
   sensor_noise: true           # false: exact depth (the noise-free control)
-  # nbv_theta_deg: [45, 70]    # NBV candidates' polar angles [deg]; unset: explore's [15, 30]
-                               # (lower views see the side walls: bench/sim/RESULTS.md)
+  nbv_theta_deg: [45, 70]      # NBV candidates' polar angles [deg]; unset: explore's [15, 30],
+                               # from which the side walls (the contacts) are seen at 60-75 deg
+                               # incidence and no pair passes P_thr (bench/sim/RESULTS.md)
+  explain_abort: true          # an abort with pairs above P_thr: last_plan.blockers (eq 108 census)
+  outside_is_occupied: false   # gripper points outside the 0.3 m cube read free (the cube cannot hold
+                               # the 0.21 m palm around a long object; the table is the plane below)
+  table_plane: true            # the table top as the planner's support plane
+  table_clearance_m: 0.0
   open_to_max: true            # pre-grasp opening: max (true) or width + 2 cm (false)
 physics:
   object_friction: 0.2         # thesis 5.4
