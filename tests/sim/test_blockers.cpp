@@ -22,11 +22,12 @@ struct FlatBox {
       : vol(tv::makeVolume(world, 0.00375, 0.01125)), fp(tv::handParams(vol)) {
     // Table top z = 0 below a 6 x 6 x 1.2 cm box; everything deeper than the truncation
     // under the surfaces stays unknown, as fusion leaves it.
-    tv::fill(vol,
-             [](const Eigen::Vector3d& p) {
-               return std::min(p.z(), grasp_test::boxSdf(p, {0, 0, 0.006}, {0.03, 0.03, 0.006}));
-             },
-             tv::constantWeight(100.f));
+    tv::fill(
+        vol,
+        [](const Eigen::Vector3d& p) {
+          return std::min(p.z(), grasp_test::boxSdf(p, {0, 0, 0.006}, {0.03, 0.03, 0.006}));
+        },
+        tv::constantWeight(100.f));
     gp.pairs.p_threshold = 0.5;
   }
   nlohmann::json census(double table_z) const {

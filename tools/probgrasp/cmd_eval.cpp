@@ -37,7 +37,7 @@ struct EvalArgs {
   std::string aggregate = "pooled";
   std::string refine_poses;
   std::string report;
-  int holdout = 0;  ///< --holdout K (0 = not given)
+  int holdout = 0;                      ///< --holdout K (0 = not given)
   std::string pixel_mask, depth_range;  // issue 18 parts 4-5
 };
 

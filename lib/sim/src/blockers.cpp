@@ -13,9 +13,22 @@
 namespace probgrasp::sim {
 namespace {
 
-enum Class { kOutside, kUnobservedBelow, kUnobservedAbove, kMeasuredBelow, kMeasuredTarget, kMeasuredOther, kLowWeight, kClasses };
-constexpr std::array<const char*, kClasses> kNames = {"outside",        "unobserved_below_table", "unobserved_above_table",
-                                                      "measured_below_table", "measured_target", "measured_other",
+enum Class {
+  kOutside,
+  kUnobservedBelow,
+  kUnobservedAbove,
+  kMeasuredBelow,
+  kMeasuredTarget,
+  kMeasuredOther,
+  kLowWeight,
+  kClasses
+};
+constexpr std::array<const char*, kClasses> kNames = {"outside",
+                                                      "unobserved_below_table",
+                                                      "unobserved_above_table",
+                                                      "measured_below_table",
+                                                      "measured_target",
+                                                      "measured_other",
                                                       "low_weight"};
 
 }  // namespace

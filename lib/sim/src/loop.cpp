@@ -67,7 +67,8 @@ void LoopParams::validate(const std::string& source) const {
   positive(focal_vga_px, "focal_vga_px");
   if (!(table_clearance_m >= 0)) throwUsageError("table_clearance_m", source + ": must be >= 0");
   for (const double d : standoffs_m)
-    if (!std::isfinite(d) || std::abs(d) > 0.05) throwUsageError("standoffs_m", source + ": every depth must be in [-0.05, 0.05] m");
+    if (!std::isfinite(d) || std::abs(d) > 0.05)
+      throwUsageError("standoffs_m", source + ": every depth must be in [-0.05, 0.05] m");
   if (policy_rate_hz > sensor_rate_hz) throwUsageError("policy_rate_hz", source + ": must not exceed sensor_rate_hz");
   if (view_candidates < 3) throwUsageError("view_candidates", source + ": must be >= 3");
   if (max_views < 1) throwUsageError("max_views", source + ": must be >= 1");
@@ -241,10 +242,9 @@ TrialResult runTrial(const SimScene& scene, const Policy& policy, const TrialInp
       if (lp.explain_abort && g.pairs > 0) {
         GraspContext ctx = in.grasp;
         ctx.params.poses.open_to_max = lp.open_to_max;
-        r.last_plan["blockers"] =
-            explainBlockers(integrator->volume(), integrator->params(), box, *in.grasp.gripper, *in.grasp.lut, gp,
-                            g.pose_min_weight, ctx.openingFor(in.grasp.gripper->max_opening_m),
-                            scene.params.table_top_z_m);
+        r.last_plan["blockers"] = explainBlockers(
+            integrator->volume(), integrator->params(), box, *in.grasp.gripper, *in.grasp.lut, gp, g.pose_min_weight,
+            ctx.openingFor(in.grasp.gripper->max_opening_m), scene.params.table_top_z_m);
       }
       break;
     }
