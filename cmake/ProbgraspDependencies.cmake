@@ -24,7 +24,7 @@ find_package(OpenMP)
 # so a module that does not need PCL/VTK does not pay for it at configure time twice.
 macro(probgrasp_find_pcl)
   if(NOT PCL_FOUND)
-    find_package(PCL 1.12 REQUIRED COMPONENTS common kdtree search registration io)
+    find_package(PCL 1.12 REQUIRED COMPONENTS common kdtree search registration io sample_consensus segmentation)
   endif()
 endmacro()
 macro(probgrasp_find_cgal)

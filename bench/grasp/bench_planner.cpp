@@ -199,7 +199,7 @@ void BM_Census(benchmark::State& state, BenchScene* s) {
       {"low_weight_probability", false, [](grasp::GraspParams& p) { p.poses.low_weight = Rule::Probability; }},
       {"low_weight_mean_sign", false, [](grasp::GraspParams& p) { p.poses.low_weight = Rule::MeanSign; }},
       {"approach", false, [](grasp::GraspParams& p) { p.execution.check_approach = true; }},
-      {"plane", false, [](grasp::GraspParams& p) { p.execution.support_plane_z_m = 0.0; }},
+      {"plane", false, [](grasp::GraspParams& p) { p.execution.support_plane = grasp::SupportPlane{Eigen::Vector3d::UnitZ(), 0.0}; }},
       {"lift", false, [](grasp::GraspParams& p) { p.execution.check_lift = true; }},
       {"nms", false,
        [](grasp::GraspParams& p) {
@@ -210,7 +210,7 @@ void BM_Census(benchmark::State& state, BenchScene* s) {
       {"all", true,
        [](grasp::GraspParams& p) {
          p = grasp::GraspParams{};
-         p.execution.support_plane_z_m = 0.0;
+         p.execution.support_plane = grasp::SupportPlane{Eigen::Vector3d::UnitZ(), 0.0};
        }},
   };
   auto key = [](const grasp::Grasp& g) { return std::minmax(g.contact_index[0], g.contact_index[1]); };

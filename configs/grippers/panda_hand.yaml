@@ -27,11 +27,15 @@ T_flange_tcp:
 #    z_tcp -0.1294 .. -0.0375. The xacro's first self-collision capsule (radius 0.04 m along
 #    the hand's y at z_hand = 0.04, i.e. z_tcp -0.1034 .. -0.0234, x +-0.04) is covered too.
 #    Box: x +-0.04, y +-0.106, z_tcp -0.131 .. -0.0234.
-# The wrist (link7.stl: in the TCP frame x +-0.044, y -0.054 .. +0.088, z_tcp -0.159 ..
-# -0.104) is NOT in the eq 108 volume: a box there reaches 0.16 m behind the TCP, beyond the
-# 0.3 m fused workspace cube of the simulation (Table 9) for every side approach, and eq 108
-# reads outside the volume as occupied, so every grasp of the synth:tabletop replays failed
-# (bench/grasp/RESULTS.md). With --robot the arm check covers links 2 .. 6 (not link 7).
+# The wrist (link7.stl, link7 = flange - 0.107 m along z (robots_fer_kinematics.yaml joint8):
+# in the TCP frame x +-0.0439, y -0.0539 .. +0.0880, z_tcp -0.1585 .. -0.1035; every vertex
+# lies within 0.1 m of the flange) is NOT in the eq 108 volume: a box there reaches 0.16 m
+# behind the TCP, beyond the 0.3 m fused workspace cube of the simulation (Table 9) for
+# every side approach, and eq 108 reads outside the volume as occupied, so every grasp of
+# the synth:tabletop replays failed. It is the `wrist` box below, checked like the arm's
+# capsules (against the support plane and the known occupied voxels; test
+# Gripper.PandaHandAndWristBoxesCoverTheMeshesNearTheFlange). With --robot the arm check
+# covers links 2 .. 6.
 # The second hand capsule (z_hand 0.08 .. 0.12) is the coarse envelope of the two
 # fingertips: it contains the TCP and the gap between the pads, where the object goes, so
 # as a palm box it would make every grasp collide; the finger boxes below are the detailed
@@ -50,3 +54,6 @@ fingers:
   # y = -0.02 mm at opening 0, i.e. at +-opening/2 (the pads touch when closed); its z
   # range -0.009 .. +0.0095 m straddles the TCP.
   - {name: rubber_tip,      centre_m: [0.0, 0.00758, 0.00025],  rpy_rad: [0.0, 0.0, 0.0],                size_m: [0.0175, 0.0152, 0.0185]}
+# The wrist near the hand, TCP frame (see above): link7.stl's bounds plus 1 mm.
+wrist:
+  - {name: link7,           centre_m: [0.0, 0.01705, -0.1310],  rpy_rad: [0.0, 0.0, 0.0],                size_m: [0.0898, 0.1439, 0.0570]}

@@ -267,3 +267,42 @@ TEST(CliGrasp, FramesAndControllerFields) {
   EXPECT_EQ(run(base() + " --frame camera", true).code, 2);  // needs --camera-pose
   EXPECT_EQ(run(base() + " --frame base", true).code, 2);    // needs --robot
 }
+
+TEST(CliGrasp, SupportPlaneAutoFitsTheTableGivenIsRecordedNoneChecksNoPlane) {
+  // auto (the default): the RANSAC fit of the surface outside --bbox finds the table z = 0.
+  const CliRun a = run(base() + " --top 4");
+  ASSERT_EQ(a.code, 0) << a.out;
+  const auto ja = nlohmann::json::parse(a.out);
+  const auto& rec = ja.at("parameters").at("support_plane");
+  EXPECT_EQ(rec.at("mode"), "auto");
+  EXPECT_EQ(rec.at("source"), "ransac");
+  ASSERT_FALSE(rec.at("plane").is_null()) << rec.dump();
+  const auto n = rec.at("plane").at("normal");
+  EXPECT_NEAR(n[2].get<double>(), 1.0, 1e-4) << rec.dump();
+  EXPECT_NEAR(rec.at("plane").at("offset_m").get<double>(), 0.0, 0.002) << rec.dump();
+  ASSERT_FALSE(ja.at("grasps").empty());
+  for (const auto& g : ja.at("grasps")) EXPECT_TRUE(g.at("checks").at("support_plane").get<bool>());
+  // none: no plane, no plane check; the same grasps as with the plane check switched off.
+  const CliRun none = run(base() + " --top 4 --support-plane none");
+  ASSERT_EQ(none.code, 0) << none.out;
+  const auto jn = nlohmann::json::parse(none.out);
+  EXPECT_EQ(jn.at("parameters").at("support_plane").at("mode"), "none");
+  EXPECT_TRUE(jn.at("parameters").at("support_plane").at("plane").is_null());
+  for (const auto& g : jn.at("grasps")) EXPECT_TRUE(g.at("checks").at("support_plane").is_null());
+  const CliRun off = run(base() + " --top 4 --no-plane-check");
+  ASSERT_EQ(off.code, 0) << off.out;
+  EXPECT_EQ(jn.at("grasps").dump(), nlohmann::json::parse(off.out).at("grasps").dump());
+  // A,B,C,D: normalized and recorded.
+  const CliRun given = run(base() + " --top 2 --support-plane 0,0,2,-0.01");
+  ASSERT_EQ(given.code, 0) << given.out;
+  const auto jg = nlohmann::json::parse(given.out).at("parameters").at("support_plane");
+  EXPECT_EQ(jg.at("mode"), "given");
+  EXPECT_DOUBLE_EQ(jg.at("plane").at("offset_m").get<double>(), -0.005);
+  EXPECT_DOUBLE_EQ(jg.at("plane").at("normal")[2].get<double>(), 1.0);
+  // Bad planes are usage errors naming the flag.
+  for (const char* bad : {"0,0,0,1", "1,2", "0,0,1,nan", "table"}) {
+    const CliRun r = run(base() + " --support-plane " + bad, true);
+    EXPECT_EQ(r.code, 2) << bad << "\n" << r.out;
+    EXPECT_NE(r.out.find("--support-plane"), std::string::npos) << r.out;
+  }
+}

@@ -45,7 +45,7 @@ TEST(ArmEnvironment, ALinkThroughAnObstacleRejectsTheGrasp) {
   Reachability reach = grasp_test::pandaReach(0.05);
   GraspParams p;
   p.max_grasps = 1;
-  p.execution.support_plane_z_m = 0.0;
+  p.execution.support_plane = grasp::SupportPlane{Eigen::Vector3d::UnitZ(), 0.0};
   const GripperModel hand = panda();
   auto plan = [&](const FusedScene& s, const GraspParams& q) {
     return planGrasps(s.volume(), s.params, kTarget, hand, grasp_test::coarseLut(), q, &reach);

@@ -122,6 +122,43 @@ TEST(Gripper, PandaPalmBoxCoversTheHandMesh) {
   EXPECT_GT(y_max, 0.1);  // the mesh reaches y +-0.104 (the old box stopped at 0.09)
 }
 
+TEST(Gripper, PandaHandAndWristBoxesCoverTheMeshesNearTheFlange) {
+  // Every vertex of the hand's and link 7's collision meshes within 0.1 m of the flange lies
+  // in the checked volume: the palm boxes (eq 108) or the wrist boxes (plane and occupied
+  // voxels).
+  const GripperModel g = panda();
+  ASSERT_FALSE(g.wrist.empty());
+  const std::string dir = std::string(PROBGRASP_SOURCE_DIR) + "/datasets/robots/panda/meshes/collision/";
+  const Eigen::Isometry3d T_tcp_flange = g.T_flange_tcp.inverse();
+  // hand.stl is in the hand frame (the TCP 0.1034 m back along z); link7.stl in link 7's
+  // frame, 0.107 m before the flange along z (robots_fer_kinematics.yaml joint8).
+  const Eigen::Isometry3d T_tcp_hand(Eigen::Translation3d(0, 0, -0.1034));
+  const Eigen::Isometry3d T_tcp_link7 = T_tcp_flange * Eigen::Translation3d(0, 0, -0.107);
+  auto inside = [&](const Eigen::Vector3d& p) {
+    for (const std::vector<GripperBox>* set : {&g.boxes, &g.wrist})
+      for (const GripperBox& b : *set) {
+        if (b.finger != 0) continue;
+        const Eigen::Vector3d l = b.T_tcp_box.inverse() * p;
+        if ((l.cwiseAbs().array() <= 0.5 * b.size_m.array() + 1e-9).all()) return true;
+      }
+    return false;
+  };
+  for (const auto& [name, T] : {std::make_pair(std::string("hand.stl"), T_tcp_hand),
+                                std::make_pair(std::string("link7.stl"), T_tcp_link7)}) {
+    const probgrasp::TriangleMesh m = probgrasp::geometry::loadMesh(dir + name);
+    ASSERT_GE(m.vertexCount(), 100u) << name;
+    size_t near = 0, outside = 0;
+    for (const Eigen::Vector3f& v : m.vertices) {
+      const Eigen::Vector3d p = T * v.cast<double>();
+      if ((T_tcp_flange.inverse() * p).norm() > 0.1) continue;
+      ++near;
+      if (!inside(p)) ++outside;
+    }
+    EXPECT_GT(near, 40u) << name;
+    EXPECT_EQ(outside, 0u) << name;
+  }
+}
+
 TEST(Gripper, FingersMoveByHalfTheOpening) {
   const GripperModel g = panda();
   for (double w : {0.0, 0.03, 0.08}) {

@@ -143,7 +143,7 @@ TEST(PlannerExecution, SupportPlaneKeepsTheHandAboveThePlane) {
   ASSERT_LT(lo + 2 * h, hi);
   const double plane = 0.5 * (lo + hi);
   GraspParams on = off;
-  on.execution.support_plane_z_m = plane;
+  on.execution.support_plane = grasp::SupportPlane{Eigen::Vector3d::UnitZ(), plane};
   const GraspResult with = plan(boxWithoutTable(), on);
   ASSERT_FALSE(with.grasps.empty());
   EXPECT_GT(with.removed.count("support_plane"), 0u);
@@ -159,6 +159,60 @@ TEST(PlannerExecution, SupportPlaneKeepsTheHandAboveThePlane) {
   // Switched off: the plane is ignored again.
   on.execution.check_support_plane = false;
   EXPECT_EQ(toJson(plan(boxWithoutTable(), on)).at("grasps").dump(), toJson(without).at("grasps").dump());
+}
+
+namespace {
+// Lowest world z of the corners of `boxes` under T (the boxes' lowest points).
+double lowestCorner(const std::vector<GripperBox>& boxes, const Eigen::Isometry3d& T) {
+  double lo = 1e9;
+  for (const GripperBox& b : boxes)
+    for (int k = 0; k < 8; ++k) {
+      const Eigen::Vector3d c((k & 1 ? 0.5 : -0.5) * b.size_m.x(), (k & 2 ? 0.5 : -0.5) * b.size_m.y(),
+                              (k & 4 ? 0.5 : -0.5) * b.size_m.z());
+      lo = std::min(lo, (T * (b.T_tcp_box * c)).z());
+    }
+  return lo;
+}
+// The wrist's lowest point over the pre-grasp pose (0.1 m back along the approach) and the
+// grasp (the lift only raises it).
+double wristLowest(const Grasp& g) {
+  const GripperModel m = panda();
+  return std::min(lowestCorner(m.wrist, g.T_W_tcp),
+                  lowestCorner(m.wrist, g.T_W_tcp * Eigen::Translation3d(0, 0, -0.10)));
+}
+}  // namespace
+
+TEST(PlannerExecution, WristBoxesClearTheSupportPlane) {
+  // A near-horizontal approach: the wrist box (x +-0.045 m) reaches 5 mm lower than the
+  // hand (x +-0.04 m). A plane 1 mm below such a grasp's hand lets the hand pass and the
+  // wrist not.
+  GraspParams off;
+  off.max_grasps = 20;
+  off.execution.check_wrist = false;
+  const GraspResult without = plan(boxWithoutTable(), off);
+  const GripperModel m = panda();
+  const Grasp* low = nullptr;
+  for (const Grasp& g : without.grasps)
+    if (g.feasible && wristLowest(g) < lowestCorner(m.boxesAt(g.opening_m), g.T_W_tcp) - 0.003) low = &g;
+  ASSERT_NE(low, nullptr) << "no grasp whose wrist reaches below its hand";
+  const double plane = lowestCorner(m.boxesAt(low->opening_m), low->T_W_tcp) - 0.001;
+  GraspParams on = off;
+  on.execution.check_wrist = true;
+  on.execution.support_plane = grasp::SupportPlane{Eigen::Vector3d::UnitZ(), plane};
+  const GraspResult with = plan(boxWithoutTable(), on);
+  EXPECT_GT(with.removed.count("wrist"), 0u);
+  for (const Grasp& g : with.grasps) {
+    if (!g.feasible) continue;
+    ASSERT_TRUE(g.checks.wrist);
+    EXPECT_TRUE(*g.checks.wrist);
+    EXPECT_GE(wristLowest(g), plane - 1e-9);
+    EXPECT_FALSE(g.T_W_tcp.isApprox(low->T_W_tcp, 1e-12)) << "the grasp whose wrist crosses the plane was kept";
+  }
+  // Switched off: nothing is removed for the wrist, and no grasp reports the check.
+  on.execution.check_wrist = false;
+  const GraspResult again = plan(boxWithoutTable(), on);
+  EXPECT_EQ(again.removed.count("wrist"), 0u);
+  for (const Grasp& g : again.grasps) EXPECT_FALSE(g.checks.wrist);
 }
 
 TEST(PlannerExecution, NonMaximumSuppressionReturnsDistinctGrasps) {

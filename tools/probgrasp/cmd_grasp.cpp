@@ -15,6 +15,7 @@
 #include "probgrasp/fusion/volume_file.hpp"
 #include "probgrasp/geometry/mesh_io.hpp"
 #include "probgrasp/grasp/planner.hpp"
+#include "probgrasp/grasp/support_plane.hpp"
 #include "probgrasp/robot/collision_map.hpp"
 #include "volume_inputs.hpp"
 
@@ -24,7 +25,7 @@ namespace probgrasp::cli {
 namespace {
 
 struct GraspOptions {
-  std::string volume, bbox, out, out_mesh, frame = "world", camera_pose;
+  std::string volume, bbox, out, out_mesh, frame = "world", camera_pose, support_plane = "auto";
   GraspCliOptions grasp;
 };
 
@@ -49,6 +50,42 @@ Eigen::Isometry3d outputFrame(const GraspOptions& o, const GraspSetup& setup) {
   return Eigen::Isometry3d::Identity();
 }
 
+// `--support-plane auto|none|A,B,C,D` into setup.params.execution.support_plane; returns
+// the JSON record of the choice. auto: the volume's file records no workspace plane, so the
+// plane is fitted to the fused surface outside the target box (RANSAC, lib/grasp
+// support_plane.hpp); a fit that is not accepted leaves no plane, with a warning.
+nlohmann::json resolveSupportPlane(const GraspOptions& o, const fusion::TsdfVolume& vol,
+                                   const fusion::FusionParams& fp, const Eigen::AlignedBox3d& box, GraspSetup& setup) {
+  grasp::ExecutionParams& ex = setup.params.execution;
+  nlohmann::json j = {{"mode", o.support_plane}, {"source", nullptr}};
+  if (ex.support_plane) {  // --support-plane-z
+    if (o.support_plane != "auto" && o.support_plane != "none")
+      throwUsageError("--support-plane", "give either --support-plane or --support-plane-z");
+    j["mode"] = "given";
+    j["source"] = "--support-plane-z";
+  } else if (o.support_plane == "auto") {
+    grasp::PlaneFitParams fit;
+    fit.up = setup.params.poses.up;
+    const grasp::PlaneFit f = grasp::fitSupportPlane(vol, fp, box, fit);
+    j["source"] = "ransac";
+    j["fit"] = {{"surface_points", f.points},
+                {"inliers", f.inliers},
+                {"distance_threshold_m", fit.distance_threshold_m},
+                {"rejected", f.rejected.empty() ? nlohmann::json(nullptr) : nlohmann::json(f.rejected)}};
+    if (f.plane)
+      ex.support_plane = f.plane;
+    else
+      spdlog::warn("{}: no support plane found ({}); the grasps are not checked against one", o.volume, f.rejected);
+  } else if (o.support_plane != "none") {
+    const auto v = parseNumberList(o.support_plane, "--support-plane", 4);
+    ex.support_plane = grasp::planeFromCoefficients(Eigen::Vector4d(v[0], v[1], v[2], v[3]), "--support-plane");
+    j["mode"] = "given";
+    j["source"] = "--support-plane";
+  }
+  j["plane"] = ex.support_plane ? ex.support_plane->toJson() : nlohmann::json(nullptr);
+  return j;
+}
+
 void runGrasp(const GraspOptions& o, GlobalOptions& g) {
   if (!o.volume.empty() && !fs::exists(o.volume)) throwDataError(o.volume, "", "volume file not found");
   std::unique_ptr<fusion::TsdfVolume> vol;
@@ -60,6 +97,11 @@ void runGrasp(const GraspOptions& o, GlobalOptions& g) {
   const Eigen::AlignedBox3d box = parseTargetBoxIn(o.bbox, *vol);
   GraspSetup setup;
   resolveGraspSetup(o.grasp, g, setup);
+  nlohmann::json plane_record;
+  {
+    StageTimer::Scope s(&g.timer, "support_plane");
+    plane_record = resolveSupportPlane(o, *vol, fp, box, setup);
+  }
   const grasp::GripperModel& gripper = setup.gripper;
   const Eigen::Isometry3d T_F_W = outputFrame(o, setup);
 
@@ -90,6 +132,7 @@ void runGrasp(const GraspOptions& o, GlobalOptions& g) {
   j["robot"] = setup.robot ? nlohmann::json(setup.robot->name) : nlohmann::json(nullptr);
   nlohmann::json params = graspParametersJson(o.grasp, setup);
   params["fusion"] = fp.toJson();
+  params["support_plane"] = plane_record;
   j["parameters"] = params;
   j["mesh"] = !o.out_mesh.empty() && !r.grasps.empty() ? nlohmann::json(o.out_mesh) : nlohmann::json(nullptr);
   emitResult(j, o.out, g);
@@ -102,6 +145,13 @@ void registerGrasp(CLI::App& app, GlobalOptions& g) {
   sub->add_option("--bbox", o->bbox, "Target box x0,y0,z0,x1,y1,z1 in world [m]")->required();
   sub->add_option("--out", o->out, "Write the JSON result here (default: stdout)");
   addGraspOptions(sub, o->grasp);
+  sub->add_option("--support-plane", o->support_plane,
+                  "Support plane (table top) that blocks the hand, the wrist and the arm: auto (RANSAC plane fit of "
+                  "the fused surface outside --bbox, normal within 30 deg of world +z; none when no plane holds 20 % "
+                  "of those points), none (no plane check), or A,B,C,D for the plane A x + B y + C z = D in world "
+                  "(n.x = d after normalizing; x in metres, D in metres for a unit normal; the free side is where "
+                  "(A,B,C) points). Recorded in the JSON under parameters.support_plane")
+      ->capture_default_str();
   sub->add_option("--out-mesh", o->out_mesh,
                   "Write the gripper meshes at the reported grasps as one PLY, in world (not written when no grasp "
                   "passed)");

@@ -47,7 +47,10 @@ inline const FieldFlags& libraryFieldFlags() {
                                    {"Aggregate", "--aggregate"},
                                    {"trials", "--trials"},
                                    {"trace_trials", "--trace-trials"},
-                                   {"trace_cells", "--trace"}};
+                                   {"trace_cells", "--trace"},
+                                   {"planGrasps::box", "--bbox"},
+                                   {"GraspParams::max_grasps", "--top"},
+                                   {"Reachability::robot", "--robot"}};
   return flags;
 }
 

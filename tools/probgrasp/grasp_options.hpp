@@ -42,6 +42,7 @@ struct GraspCliOptions {
   bool no_arm_check = false;
   double lift_distance_m = 0.10;
   bool no_lift_check = false;
+  bool wrist_check = false;
   int alternative_poses = 0;
   double nms_distance_m = 0.01;
   double nms_angle_deg = 15.0;
@@ -88,8 +89,8 @@ inline void addGraspOptions(CLI::App* sub, GraspCliOptions& o, const std::string
       ->check(CLI::Range(0.0, 1.0))
       ->capture_default_str();
   sub->add_option("--support-plane-z", o.support_plane_z_m,
-                  "Support plane (table top) height in world [m]: every point of the hand must stay above it "
-                  "(default: no plane check)");
+                  "Support plane (table top) z = Z in world [m]: every point of the hand, the wrist and the arm must "
+                  "stay above it (default: no plane check)");
   sub->add_option("--plane-clearance", o.plane_clearance_m, "Margin above the support plane [m]")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
@@ -111,6 +112,9 @@ inline void addGraspOptions(CLI::App* sub, GraspCliOptions& o, const std::string
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   sub->add_flag("--no-lift-check", o.no_lift_check, "Do not check the lift after closing");
+  sub->add_flag("--wrist-check", o.wrist_check,
+                "Also check the gripper's wrist boxes (the last link and the flange) against the support plane and "
+                "the known occupied voxels at the pre-grasp pose, along the approach and the lift (default: off)");
   sub->add_flag("--no-arm-check", o.no_arm_check,
                 "With --robot: do not check the arm's capsules at the IK solution against the support plane and the "
                 "fused occupied voxels");
@@ -213,7 +217,7 @@ inline void resolveGraspSetup(const GraspCliOptions& o, GlobalOptions& g, GraspS
   grasp::ExecutionParams& ex = p.execution;
   if (o.support_plane_z_m) {
     if (!std::isfinite(*o.support_plane_z_m)) throwUsageError("--support-plane-z", "must be finite");
-    ex.support_plane_z_m = *o.support_plane_z_m;
+    ex.support_plane = grasp::SupportPlane{Eigen::Vector3d::UnitZ(), *o.support_plane_z_m};
   }
   ex.plane_clearance_m = o.plane_clearance_m;
   ex.check_support_plane = !o.no_plane_check;
@@ -222,6 +226,7 @@ inline void resolveGraspSetup(const GraspCliOptions& o, GlobalOptions& g, GraspS
   ex.check_arm = !o.no_arm_check;
   ex.lift_distance_m = o.lift_distance_m;
   ex.check_lift = !o.no_lift_check;
+  ex.check_wrist = o.wrist_check;
   ex.alternative_poses = o.alternative_poses;
   ex.nms_distance_m = o.nms_distance_m;
   ex.nms_angle_rad = o.nms_angle_deg * M_PI / 180.0;

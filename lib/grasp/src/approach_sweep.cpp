@@ -8,11 +8,16 @@ namespace probgrasp::grasp::detail {
 BrickedSweep::BrickedSweep(const GripperSamples& s) : all_(s.points_tcp) {
   bricks_.reserve(s.bricks.size());
   for (const GripperSamples::Brick& b : s.bricks) {
-    Brick out{b.centre, b.half, {}};
+    Brick out{b.centre, b.half, {}, {}};
     out.points.reserve(b.end - b.begin);
     for (std::uint32_t k = b.begin; k < b.end; ++k) out.points.push_back(s.points_tcp[s.brick_points[k]]);
+    out.probe.push_back(out.points[out.points.size() / 2]);
     bricks_.push_back(std::move(out));
   }
+  for (const GripperSamples::BrickGroup& g : s.groups) groups_.push_back({g.centre, g.half, g.begin, g.end});
+  if (groups_.empty() && !bricks_.empty())
+    groups_.push_back({Eigen::Vector3d::Zero(), Eigen::Vector3d::Constant(INFINITY), 0,
+                       static_cast<std::uint32_t>(bricks_.size())});
 }
 
 bool BrickedSweep::free(const PoseValueGrid& grid, const Eigen::Isometry3d& T_W_tcp, bool unknown_free,
@@ -27,13 +32,25 @@ bool BrickedSweep::free(const PoseValueGrid& grid, const Eigen::Isometry3d& T_W_
   const Eigen::Vector3d b = (T_W_tcp.translation() - vol.origin()) * inv_h;
   const Eigen::Matrix3d absA = A.cwiseAbs();
   constexpr double kMargin = 1e-6;
-  for (const Brick& br : bricks_) {
-    const Eigen::Vector3d c = A * br.centre + b;
-    const Eigen::Vector3d e = (absA * br.half).array() + kMargin;
-    const Eigen::Vector3i lo = (c - e).array().floor().cast<int>(), hi = (c + e).array().floor().cast<int>();
-    if (grid.allOne(lo, hi)) continue;
-    if (!(minValueOf(grid, br.points, T_W_tcp, unknown_free) > 0.0)) return false;
+  auto allOne = [&](const Eigen::Vector3d& centre, const Eigen::Vector3d& half) {
+    if (!half.allFinite()) return false;
+    const Eigen::Vector3d c = A * centre + b;
+    const Eigen::Vector3d e = (absA * half).array() + kMargin;
+    return grid.allOne((c - e).array().floor().cast<int>(), (c + e).array().floor().cast<int>());
+  };
+  // A group of bricks whose box reads all 1 is not looked into. The other bricks are probed
+  // at one point each first (any point that blocks decides), then read in full.
+  thread_local std::vector<const Brick*> busy;
+  busy.clear();
+  for (const Group& gr : groups_) {
+    if (allOne(gr.centre, gr.half)) continue;
+    for (std::uint32_t k = gr.begin; k < gr.end; ++k)
+      if (!allOne(bricks_[k].centre, bricks_[k].half)) busy.push_back(&bricks_[k]);
   }
+  for (const Brick* br : busy)
+    if (!(minValueOf(grid, br->probe, T_W_tcp, unknown_free) > 0.0)) return false;
+  for (const Brick* br : busy)
+    if (!(minValueOf(grid, br->points, T_W_tcp, unknown_free) > 0.0)) return false;
   return true;
 }
 

@@ -30,8 +30,14 @@ class BrickedSweep {
   struct Brick {
     Eigen::Vector3d centre, half;
     std::vector<Eigen::Vector3d> points;
+    std::vector<Eigen::Vector3d> probe;  ///< one of the points (the middle one)
+  };
+  struct Group {
+    Eigen::Vector3d centre, half;  ///< half = inf: no bounds (never skipped)
+    std::uint32_t begin, end;      ///< range in bricks_
   };
   std::vector<Brick> bricks_;
+  std::vector<Group> groups_;
   std::vector<Eigen::Vector3d> all_;
 };
 

@@ -58,7 +58,7 @@ ArmEnvironment::ArmEnvironment(const fusion::TsdfVolume& vol, double min_weight,
 }
 
 bool ArmEnvironment::clear(const robot::RobotModel& m, const Eigen::Isometry3d& T_W_base, const Eigen::VectorXd& q,
-                           double plane_z_m) const {
+                           const SupportPlane* plane, double clearance_m) const {
   const robot::ChainPoses poses = robot::forwardKinematics(m, q);
   const robot::SelfCollisionChecker checker(m);
   for (int c = 0; c < static_cast<int>(m.capsules.size()); ++c) {
@@ -69,7 +69,8 @@ bool ArmEnvironment::clear(const robot::RobotModel& m, const Eigen::Isometry3d& 
     p0 = T_W_base * p0;
     p1 = T_W_base * p1;
     const double r = cap.radius_m;
-    if (std::isfinite(plane_z_m) && std::min(p0.z(), p1.z()) - r < plane_z_m) return false;
+    // A capsule's lowest point lies on one of its end spheres.
+    if (plane && std::min(plane->height(p0), plane->height(p1)) - r < clearance_m) return false;
     for (const Block& b : blocks_) {
       if (robot::segmentSegmentDistance(p0, p1, b.centre, b.centre) > r + b.radius) continue;
       for (const Eigen::Vector3d& x : b.points)

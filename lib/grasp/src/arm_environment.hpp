@@ -13,6 +13,7 @@
 #include <Eigen/Geometry>
 
 #include "probgrasp/fusion/volume.hpp"
+#include "probgrasp/grasp/support_plane.hpp"
 #include "probgrasp/robot/robot_model.hpp"
 
 namespace probgrasp::grasp::detail {
@@ -32,9 +33,10 @@ class ArmEnvironment {
   /// Collects the occupied voxel centres (world) per block, once per planning call; only
   /// the blocks meeting `region` when given.
   ArmEnvironment(const fusion::TsdfVolume& vol, double min_weight, const Eigen::AlignedBox3d* region = nullptr);
-  /// True when every checked capsule at q clears the plane (NaN: none) and the voxels.
+  /// True when every checked capsule at q clears the plane (null: none) by `clearance_m`
+  /// and the voxels.
   bool clear(const robot::RobotModel& m, const Eigen::Isometry3d& T_W_base, const Eigen::VectorXd& q,
-             double plane_z_m) const;
+             const SupportPlane* plane, double clearance_m) const;
   /// True when no voxel centre outside `ignore` lies in a box swept along d over length.
   bool sweepClear(const std::vector<WorldBox>& boxes, const Eigen::Vector3d& d, double length,
                   const Eigen::AlignedBox3d& ignore) const;

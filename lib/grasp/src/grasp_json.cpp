@@ -73,6 +73,7 @@ nlohmann::json toJson(const Grasp& g, const Eigen::Isometry3d& T_F_W, const std:
   j["feasible"] = g.feasible;
   j["checks"] = {{"hand_free", g.checks.hand_free},
                  {"support_plane", optionalBool(g.checks.support_plane)},
+                 {"wrist", optionalBool(g.checks.wrist)},
                  {"approach", optionalBool(g.checks.approach)},
                  {"lift", optionalBool(g.checks.lift)},
                  {"ik", optionalBool(g.checks.ik)},
@@ -142,8 +143,7 @@ nlohmann::json GraspParams::toJson() const {
                                                                                          : "probability"},
                 {"max_occupied_probability", poses.max_occupied_probability}};
   j["execution"] = {
-      {"support_plane_z_m", std::isfinite(execution.support_plane_z_m) ? nlohmann::json(execution.support_plane_z_m)
-                                                                       : nlohmann::json(nullptr)},
+      {"support_plane", execution.support_plane ? execution.support_plane->toJson() : nlohmann::json(nullptr)},
       {"plane_clearance_m", execution.plane_clearance_m},
       {"check_support_plane", execution.check_support_plane},
       {"approach_distance_m", execution.approach_distance_m},
@@ -152,6 +152,7 @@ nlohmann::json GraspParams::toJson() const {
       {"alternative_poses", execution.alternative_poses},
       {"lift_distance_m", execution.lift_distance_m},
       {"check_lift", execution.check_lift},
+      {"check_wrist", execution.check_wrist},
       {"check_arm", execution.check_arm},
       {"nms_distance_m", execution.nms_distance_m},
       {"nms_angle_rad", execution.nms_angle_rad},

@@ -85,15 +85,19 @@ nlohmann::json GripperModel::toJson() const {
     return p;
   };
   j["T_flange_tcp"] = pose(T_flange_tcp);
-  nlohmann::json bs = nlohmann::json::array();
-  for (const GripperBox& b : boxes) {
-    nlohmann::json e = pose(b.T_tcp_box);
-    e["name"] = b.name;
-    e["size_m"] = {b.size_m.x(), b.size_m.y(), b.size_m.z()};
-    e["finger"] = b.finger;
-    bs.push_back(e);
-  }
-  j["boxes"] = bs;
+  auto list = [&](const std::vector<GripperBox>& from) {
+    nlohmann::json bs = nlohmann::json::array();
+    for (const GripperBox& b : from) {
+      nlohmann::json e = pose(b.T_tcp_box);
+      e["name"] = b.name;
+      e["size_m"] = {b.size_m.x(), b.size_m.y(), b.size_m.z()};
+      e["finger"] = b.finger;
+      bs.push_back(e);
+    }
+    return bs;
+  };
+  j["boxes"] = list(boxes);
+  j["wrist"] = list(wrist);
   return j;
 }
 

@@ -84,7 +84,7 @@ GripperModel loadGripper(const std::string& yaml_path) {
   const Reader r{yaml_path};
   r.onlyKeys(root,
              {"name", "max_opening_m", "finger_contact_length_m", "finger_pad_width_m", "finger_thickness_m",
-              "T_flange_tcp", "palm", "fingers"},
+              "T_flange_tcp", "palm", "fingers", "wrist"},
              "");
   GripperModel g;
   g.source = yaml_path;
@@ -106,6 +106,11 @@ GripperModel loadGripper(const std::string& yaml_path) {
     left.push_back(r.box(root["fingers"][i], "fingers[" + std::to_string(i) + "]", +1));
   for (const GripperBox& b : left) g.boxes.push_back(b);
   for (const GripperBox& b : left) g.boxes.push_back(mirrored(b));
+  if (root["wrist"]) {
+    if (!root["wrist"].IsSequence()) throwDataError(yaml_path, "wrist", "expected a list of boxes");
+    for (size_t i = 0; i < root["wrist"].size(); ++i)
+      g.wrist.push_back(r.box(root["wrist"][i], "wrist[" + std::to_string(i) + "]", 0));
+  }
   return g;
 }
 

@@ -11,49 +11,82 @@ namespace probgrasp::grasp {
 namespace {
 
 // Bricks of sample points: each box's lattice (GripperModel::volumePoints) cut into cubes
-// of kBrickSpacings^3 points, each brick with its points' bounding box. Bricks of the boxes
-// from `first_point` on, in box order, or (palm) front face first.
+// of kBrickSpacings^3 points, each brick with its points' bounding box; the bricks in
+// groups of kGroupBricks^3 neighbours with the group's bounding box. Groups of the boxes
+// from `first_point` on, in box order, or (palm) front face first; bricks within a group
+// in the same order.
 constexpr int kBrickSpacings = 4;
+constexpr int kGroupBricks = 2;
+
+GripperSamples::Brick boundsOf(const std::vector<Eigen::Vector3d>& pts, const std::vector<std::uint32_t>& m) {
+  Eigen::Vector3d lo = pts[m[0]], hi = lo;
+  for (const std::uint32_t i : m) {
+    lo = lo.cwiseMin(pts[i]);
+    hi = hi.cwiseMax(pts[i]);
+  }
+  GripperSamples::Brick b;
+  b.centre = 0.5 * (lo + hi);
+  b.half = 0.5 * (hi - lo);
+  return b;
+}
 
 void appendBricks(const std::vector<Eigen::Vector3d>& pts, size_t first_point,
                   const std::vector<Eigen::Vector3i>& lattice, bool front_first, GripperSamples& s) {
-  const int B = kBrickSpacings;
-  std::vector<GripperSamples::Brick> boxes;         // begin/end filled when appended
-  std::vector<std::vector<std::uint32_t>> members;  // each ascending
+  const int B = kBrickSpacings, G = kGroupBricks;
+  struct Group {
+    GripperSamples::Brick box;                     // the group's bounds
+    std::vector<GripperSamples::Brick> bricks;     // begin/end filled when appended
+    std::vector<std::vector<std::uint32_t>> members;  // each ascending
+  };
+  std::vector<Group> groups;
   size_t base = first_point;
   for (const Eigen::Vector3i& n : lattice) {
-    for (int k0 = 0; k0 < n.z(); k0 += B)
-      for (int j0 = 0; j0 < n.y(); j0 += B)
-        for (int i0 = 0; i0 < n.x(); i0 += B) {
-          std::vector<std::uint32_t> m;
-          for (int k = k0; k < std::min(n.z(), k0 + B); ++k)
-            for (int j = j0; j < std::min(n.y(), j0 + B); ++j)
-              for (int i = i0; i < std::min(n.x(), i0 + B); ++i)
-                m.push_back(static_cast<std::uint32_t>(base + i + size_t(n.x()) * (j + size_t(n.y()) * k)));
-          Eigen::Vector3d lo = pts[m[0]], hi = lo;
-          for (const std::uint32_t i : m) {
-            lo = lo.cwiseMin(pts[i]);
-            hi = hi.cwiseMax(pts[i]);
-          }
-          GripperSamples::Brick b;
-          b.centre = 0.5 * (lo + hi);
-          b.half = 0.5 * (hi - lo);
-          boxes.push_back(b);
-          members.push_back(std::move(m));
+    for (int k1 = 0; k1 < n.z(); k1 += B * G)
+      for (int j1 = 0; j1 < n.y(); j1 += B * G)
+        for (int i1 = 0; i1 < n.x(); i1 += B * G) {
+          Group grp;
+          std::vector<std::uint32_t> all;
+          for (int k0 = k1; k0 < std::min(n.z(), k1 + B * G); k0 += B)
+            for (int j0 = j1; j0 < std::min(n.y(), j1 + B * G); j0 += B)
+              for (int i0 = i1; i0 < std::min(n.x(), i1 + B * G); i0 += B) {
+                std::vector<std::uint32_t> m;
+                for (int k = k0; k < std::min(n.z(), k0 + B); ++k)
+                  for (int j = j0; j < std::min(n.y(), j0 + B); ++j)
+                    for (int i = i0; i < std::min(n.x(), i0 + B); ++i)
+                      m.push_back(static_cast<std::uint32_t>(base + i + size_t(n.x()) * (j + size_t(n.y()) * k)));
+                grp.bricks.push_back(boundsOf(pts, m));
+                all.insert(all.end(), m.begin(), m.end());
+                grp.members.push_back(std::move(m));
+              }
+          grp.box = boundsOf(pts, all);
+          groups.push_back(std::move(grp));
         }
     base += size_t(n.x()) * n.y() * n.z();
   }
-  std::vector<size_t> order(boxes.size());
-  for (size_t j = 0; j < order.size(); ++j) order[j] = j;
-  if (front_first)
-    std::stable_sort(order.begin(), order.end(),
-                     [&](size_t a, size_t b) { return boxes[a].centre.z() > boxes[b].centre.z(); });
-  for (const size_t j : order) {
-    GripperSamples::Brick b = boxes[j];
-    b.begin = static_cast<std::uint32_t>(s.brick_points.size());
-    s.brick_points.insert(s.brick_points.end(), members[j].begin(), members[j].end());
-    b.end = static_cast<std::uint32_t>(s.brick_points.size());
-    s.bricks.push_back(b);
+  auto frontFirst = [&](std::vector<size_t>& order, auto centreOf) {
+    for (size_t j = 0; j < order.size(); ++j) order[j] = j;
+    if (front_first)
+      std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return centreOf(a) > centreOf(b); });
+  };
+  std::vector<size_t> gorder(groups.size());
+  frontFirst(gorder, [&](size_t j) { return groups[j].box.centre.z(); });
+  for (const size_t gj : gorder) {
+    Group& grp = groups[gj];
+    GripperSamples::BrickGroup out;
+    out.centre = grp.box.centre;
+    out.half = grp.box.half;
+    out.begin = static_cast<std::uint32_t>(s.bricks.size());
+    std::vector<size_t> border(grp.bricks.size());
+    frontFirst(border, [&](size_t j) { return grp.bricks[j].centre.z(); });
+    for (const size_t j : border) {
+      GripperSamples::Brick b = grp.bricks[j];
+      b.begin = static_cast<std::uint32_t>(s.brick_points.size());
+      s.brick_points.insert(s.brick_points.end(), grp.members[j].begin(), grp.members[j].end());
+      b.end = static_cast<std::uint32_t>(s.brick_points.size());
+      s.bricks.push_back(b);
+    }
+    out.end = static_cast<std::uint32_t>(s.bricks.size());
+    s.groups.push_back(out);
   }
 }
 

@@ -160,19 +160,21 @@ GripperSamples shifted(const GripperSamples& s, double dz) {
   GripperSamples out = s;
   for (Eigen::Vector3d& q : out.points_tcp) q.z() += dz;
   for (GripperSamples::Brick& b : out.bricks) b.centre.z() += dz;
+  for (GripperSamples::BrickGroup& b : out.groups) b.centre.z() += dz;
   out.near_axis.clear();
   return out;
 }
 
-// Lowest world z of the gripper's boxes at `opening_m` under T_W_tcp (their corners).
+// Lowest height above the plane of the gripper's boxes at `opening_m` under T_W_tcp (a
+// box's lowest point is one of its corners).
 double lowestPoint(const GripperModel& g, double opening_m, const Eigen::Isometry3d& T_W_tcp,
-                   const Eigen::Vector3d& up) {
+                   const SupportPlane& plane) {
   double lo = std::numeric_limits<double>::infinity();
   for (const GripperBox& b : g.boxesAt(opening_m))
     for (int k = 0; k < 8; ++k) {
       const Eigen::Vector3d c((k & 1 ? 0.5 : -0.5) * b.size_m.x(), (k & 2 ? 0.5 : -0.5) * b.size_m.y(),
                               (k & 4 ? 0.5 : -0.5) * b.size_m.z());
-      lo = std::min(lo, up.dot(T_W_tcp * (b.T_tcp_box * c)));
+      lo = std::min(lo, plane.height(T_W_tcp * (b.T_tcp_box * c)));
     }
   return lo;
 }
@@ -223,10 +225,10 @@ bool solutionAccepted(const Reachability& reach, const Eigen::VectorXd& q) {
 GraspResult planGrasps(const fusion::TsdfVolume& vol, const fusion::FusionParams& fp, const Eigen::AlignedBox3d& box,
                        const GripperModel& gripper, const stats::FcLut& lut, const GraspParams& p,
                        const Reachability* reach, StageTimer* timer) {
-  if (box.isEmpty() || (box.sizes().array() <= 0).any()) throwUsageError("--bbox", "the target box is empty");
-  if (p.max_grasps < 1) throwUsageError("--top", "must be >= 1");
-  if (p.max_pairs_resolved < 1) throwUsageError("max_pairs_resolved", "must be >= 1");
-  if (reach && !reach->robot) throwUsageError("--robot", "reachability without a robot model");
+  if (box.isEmpty() || (box.sizes().array() <= 0).any()) throwUsageError("planGrasps::box", "the target box is empty");
+  if (p.max_grasps < 1) throwUsageError("GraspParams::max_grasps", "must be >= 1");
+  if (p.max_pairs_resolved < 1) throwUsageError("GraspParams::max_pairs_resolved", "must be >= 1");
+  if (reach && !reach->robot) throwUsageError("Reachability::robot", "reachability without a robot model");
   GraspResult out;
 
   ContactSet cs;
@@ -306,7 +308,7 @@ GraspResult planGrasps(const fusion::TsdfVolume& vol, const fusion::FusionParams
   out.evaluator = p.evaluator;
   out.p_threshold = p.pairs.p_threshold;
   out.reachability_checked = reach != nullptr;
-  const bool plane = ex.check_support_plane && std::isfinite(ex.support_plane_z_m);
+  const SupportPlane* plane = ex.check_support_plane && ex.support_plane ? &*ex.support_plane : nullptr;
   const bool approach = ex.check_approach && ex.approach_distance_m > 0;
   const bool lift = ex.check_lift && ex.lift_distance_m > 0;
   // The swept hand of the approach check (fingers at the maximum opening), sampled and
@@ -327,17 +329,51 @@ GraspResult planGrasps(const fusion::TsdfVolume& vol, const fusion::FusionParams
     if (best_candidate && out.first_removal.empty()) out.first_removal = reason;
   };
   const Eigen::Vector3d up = p.poses.up.normalized();
-  // The lift: the occupied voxels near the target (its box grown by the hand's reach and
-  // the lift), built on the first candidate that gets there.
+  // The lift and the wrist: the occupied voxels near the target (its box grown by the
+  // hand's and the wrist's reach and the longer of the lift and the approach), built on the
+  // first candidate that gets there.
+  double wrist_reach_m = 0;
+  for (const GripperBox& b : gripper.wrist)
+    wrist_reach_m = std::max(wrist_reach_m, b.T_tcp_box.translation().norm() + 0.5 * b.size_m.norm());
   std::optional<detail::ArmEnvironment> lift_env;
-  auto liftFree = [&](const Eigen::Isometry3d& T, double width) {
+  auto environmentNear = [&]() -> const detail::ArmEnvironment& {
     if (!lift_env) {
+      const double grow =
+          std::max(reach_m, wrist_reach_m) + std::max(ex.lift_distance_m, ex.approach_distance_m) + h;
       Eigen::AlignedBox3d near = box;
-      near.min() -= Eigen::Vector3d::Constant(reach_m + ex.lift_distance_m + h);
-      near.max() += Eigen::Vector3d::Constant(reach_m + ex.lift_distance_m + h);
+      near.min() -= Eigen::Vector3d::Constant(grow);
+      near.max() += Eigen::Vector3d::Constant(grow);
       lift_env.emplace(vol, poses.min_weight, &near);
     }
-    return lift_env->sweepClear(worldBoxes(gripper, width, T), up, ex.lift_distance_m, box);
+    return *lift_env;
+  };
+  auto liftFree = [&](const Eigen::Isometry3d& T, double width) {
+    return environmentNear().sweepClear(worldBoxes(gripper, width, T), up, ex.lift_distance_m, box);
+  };
+  // The wrist boxes (GripperModel::wrist), like the arm's capsules: above the plane and
+  // clear of the known occupied voxels at the pre-grasp pose, along the approach to the
+  // grasp (the object stands still: nothing ignored) and along the lift (the object inside
+  // the target box moves with the hand). Heights are linear along each motion: its ends
+  // decide the plane.
+  const bool wrist = ex.check_wrist && !gripper.wrist.empty();
+  auto wristClear = [&](const Eigen::Isometry3d& T) {
+    const Eigen::Isometry3d pre = T * Eigen::Translation3d(0, 0, -ex.approach_distance_m);
+    const Eigen::Isometry3d lifted = Eigen::Translation3d(ex.lift_distance_m * up) * T;
+    std::vector<detail::WorldBox> at_pre, at_grasp;
+    for (const GripperBox& b : gripper.wrist) {
+      at_pre.push_back({pre * b.T_tcp_box, 0.5 * b.size_m});
+      at_grasp.push_back({T * b.T_tcp_box, 0.5 * b.size_m});
+    }
+    if (plane) {
+      GripperModel w;
+      w.boxes = gripper.wrist;
+      for (const Eigen::Isometry3d& at : {pre, T, lifted})
+        if (lowestPoint(w, 0.0, at, *plane) < ex.plane_clearance_m) return false;
+    }
+    const detail::ArmEnvironment& env = environmentNear();
+    const Eigen::AlignedBox3d nothing;  // empty
+    return env.sweepClear(at_pre, T.linear().col(2), ex.approach_distance_m, nothing) &&
+           env.sweepClear(at_grasp, up, ex.lift_distance_m, box);
   };
   const bool nms = ex.nms_distance_m > 0 && ex.nms_angle_rad > 0;
   // Candidates that a better accepted grasp already covers are not checked further (lazy):
@@ -351,15 +387,18 @@ GraspResult planGrasps(const fusion::TsdfVolume& vol, const fusion::FusionParams
       StageTimer::Scope s(timer, "execution");
       auto environment = [&](const Eigen::Isometry3d& T, GraspChecks& ch) {
         if (plane)
-          ch.support_plane = lowestPoint(gripper, g.opening_m, T, up) >= ex.support_plane_z_m + ex.plane_clearance_m;
+          ch.support_plane = lowestPoint(gripper, g.opening_m, T, *plane) >= ex.plane_clearance_m;
         if (approach && ch.all()) ch.approach = sweepFree(T);
         if (lift && ch.all()) {
           // Closed on the object: the hand and the fingers at the expected width, moved up
-          // by lift_distance_m, above the plane (the start is the lowest point) and clear
-          // of the occupied voxels outside the target box.
-          bool ok = !plane || lowestPoint(gripper, g.width_m, T, up) >= ex.support_plane_z_m + ex.plane_clearance_m;
+          // by lift_distance_m, above the plane (the height is linear along the lift: its
+          // ends decide) and clear of the occupied voxels outside the target box.
+          const Eigen::Isometry3d lifted = Eigen::Translation3d(ex.lift_distance_m * up) * T;
+          bool ok = !plane || std::min(lowestPoint(gripper, g.width_m, T, *plane),
+                                       lowestPoint(gripper, g.width_m, lifted, *plane)) >= ex.plane_clearance_m;
           ch.lift = ok && liftFree(T, g.width_m);
         }
+        if (wrist && ch.all()) ch.wrist = wristClear(T);
       };
       environment(g.T_W_tcp, g.checks);
       if (!g.checks.all() && ex.alternative_poses > 0) {
@@ -395,6 +434,8 @@ GraspResult planGrasps(const fusion::TsdfVolume& vol, const fusion::FusionParams
         remove("approach", best_candidate);
       else if (g.checks.lift && !*g.checks.lift)
         remove("lift", best_candidate);
+      else if (g.checks.wrist && !*g.checks.wrist)
+        remove("wrist", best_candidate);
     }
     if (p.evaluator == Evaluator::Cluster) g.score = clusterQuality(c, pairs, g.T_W_tcp, p.cluster);
     g.collision_free = g.checks.all();
@@ -408,7 +449,7 @@ GraspResult planGrasps(const fusion::TsdfVolume& vol, const fusion::FusionParams
       if (g.ik_ok && g.configuration_valid) ++out.reachable;
       if (g.ik_ok && g.configuration_valid && ex.check_arm) {
         if (!arm) arm.emplace(vol, poses.min_weight);
-        g.checks.arm_environment = arm->clear(*reach->robot, reach->T_W_base, g.q, plane ? ex.support_plane_z_m : NAN);
+        g.checks.arm_environment = arm->clear(*reach->robot, reach->T_W_base, g.q, plane, ex.plane_clearance_m);
         if (!*g.checks.arm_environment) remove("arm_environment", best_candidate);
       }
     }
@@ -556,12 +597,33 @@ GraspResult planGrasps(const fusion::TsdfVolume& vol, const fusion::FusionParams
       static_cast<size_t>(std::count_if(found.begin(), found.end(), [](const Grasp& g) { return g.feasible; }));
   if (n_feasible < static_cast<size_t>(p.max_grasps) && !skipped.empty()) {
     // Room for infeasible grasps: the skipped candidates that fail a check are listed as
-    // the eager evaluation lists them (a feasible one was suppressed there).
+    // the eager evaluation lists them (a feasible one was suppressed there). They compete
+    // with the infeasible grasps already found for the room left, in rank order, so they
+    // are checked best first until the room is full and the next candidate ranks strictly
+    // below the last one listed (by score and eq 109 sum: the checks may swap the
+    // fingers, which changes only the contact-index tie-break); the rest would be cut.
+    const size_t room = static_cast<size_t>(p.max_grasps) - n_feasible;
+    std::sort(skipped.begin(), skipped.end(), rankedBefore);
+    const size_t n_found = found.size();
+    found.reserve(n_found + skipped.size());  // `last` points into it
+    size_t listed = 0, f = n_feasible;
+    const Grasp* last = nullptr;  // the last infeasible grasp listed
+    auto strictlyBelow = [](const Grasp& x, const Grasp& y) {
+      return x.score != y.score ? x.score < y.score : x.tsdf_sum < y.tsdf_sum;
+    };
     for (Grasp& g : skipped) {
+      // The infeasible grasps found that rank before g take their places first.
+      for (; f < n_found && rankedBefore(found[f], g); ++f) {
+        ++listed;
+        last = &found[f];
+      }
+      if (listed >= room && last && strictlyBelow(g, *last)) break;
       check(g, nullptr, false);
       if (!g.feasible) {
         --out.suppressed;
         found.push_back(std::move(g));
+        ++listed;
+        last = &found.back();
       }
     }
     std::sort(found.begin(), found.end(), rankedBefore);

@@ -97,21 +97,50 @@ void scanPoints(const Reader& reader, const GripperSamples& s, const GridPose& g
 }
 
 // The same brick by brick against a PoseValueGrid: a brick whose box maps into voxels that
-// all read 1 is not read (each of its points would add nothing and lower no minimum below 1).
+// all read 1 is not read (each of its points would add nothing and lower no minimum below 1),
+// nor a group of bricks whose box does. The other bricks are probed first at one point each
+// (a value <= 0 is an eq 108 collision wherever it is found: the pose is rejected without
+// reading the surface bricks in front of it), then read in full.
 void scanBricks(const PoseValueGrid& grid, const GripperSamples& s, const GridPose& g, PoseScan& scan) {
   const Eigen::Matrix3d absA = g.A.cwiseAbs();
-  // A point's grid coordinate A p + b lies within |A| half of the brick centre's; the
-  // margin covers the rounding of either computation (far below a voxel).
+  // A point's grid coordinate A p + b lies within |A| half of the box centre's; the margin
+  // covers the rounding of either computation (far below a voxel).
   constexpr double kMargin = 1e-6;
+  auto allOne = [&](const Eigen::Vector3d& centre, const Eigen::Vector3d& half) {
+    const Eigen::Vector3d c = g(centre);
+    const Eigen::Vector3d e = (absA * half).array() + kMargin;
+    return grid.allOne((c - e).array().floor().cast<int>(), (c + e).array().floor().cast<int>());
+  };
+  thread_local std::vector<std::uint32_t> busy;  // bricks to read, in probe order
+  busy.clear();
   bool skipped = false;
-  for (const GripperSamples::Brick& br : s.bricks) {
-    const Eigen::Vector3d c = g(br.centre);
-    const Eigen::Vector3d e = (absA * br.half).array() + kMargin;
-    const Eigen::Vector3i lo = (c - e).array().floor().cast<int>(), hi = (c + e).array().floor().cast<int>();
-    if (grid.allOne(lo, hi)) {
+  auto visit = [&](std::uint32_t b) {
+    if (allOne(s.bricks[b].centre, s.bricks[b].half))
+      skipped = true;
+    else
+      busy.push_back(b);
+  };
+  if (s.groups.empty()) {
+    for (std::uint32_t b = 0; b < s.bricks.size(); ++b) visit(b);
+  }
+  for (const GripperSamples::BrickGroup& gr : s.groups) {
+    if (allOne(gr.centre, gr.half)) {
       skipped = true;
       continue;
     }
+    for (std::uint32_t b = gr.begin; b < gr.end; ++b) visit(b);
+  }
+  for (const std::uint32_t b : busy) {
+    const GripperSamples::Brick& br = s.bricks[b];
+    const std::uint32_t i = s.brick_points[br.begin + (br.end - br.begin) / 2];
+    const float v = grid.value(g(s.points_tcp[i]));
+    if (v <= 0.0f) {
+      scan.take(v, i);
+      return;
+    }
+  }
+  for (const std::uint32_t b : busy) {
+    const GripperSamples::Brick& br = s.bricks[b];
     for (std::uint32_t k = br.begin; k < br.end; ++k) {
       const std::uint32_t i = s.brick_points[k];
       if (scan.take(grid.value(g(s.points_tcp[i])), i)) return;

@@ -35,6 +35,11 @@ struct GripperModel {
   double finger_thickness_m = 0.0152;       ///< pad thickness along y (outside the contact surface)
   Eigen::Isometry3d T_flange_tcp = Eigen::Isometry3d::Identity();  ///< mount on the robot flange
   std::vector<GripperBox> boxes;
+  /// The wrist near the hand (the arm's last link and the flange), fixed in the TCP frame:
+  /// not part of the eq 108 volume (it reaches beyond the fused workspace, where eq 108
+  /// reads unknown as occupied); the planner checks it like the arm's capsules, against the
+  /// support plane and the known occupied voxels (ExecutionParams::check_wrist).
+  std::vector<GripperBox> wrist;
 
   /// The boxes at the given opening, in the TCP frame (fingers moved by +-opening/2).
   std::vector<GripperBox> boxesAt(double opening_m) const;

@@ -26,6 +26,7 @@
 #include "probgrasp/grasp/gripper.hpp"
 #include "probgrasp/grasp/pairs.hpp"
 #include "probgrasp/grasp/pose_resolution.hpp"
+#include "probgrasp/grasp/support_plane.hpp"
 #include "probgrasp/robot/collision_map.hpp"
 #include "probgrasp/robot/ik.hpp"
 #include "probgrasp/robot/robot_model.hpp"
@@ -40,9 +41,10 @@ std::string evaluatorName(Evaluator e);
 /// The checks beyond eq 108 at the grasp pose (issue 14 "the environment in the check"),
 /// each switchable. The fused volume is read by the eq 18 rule of PoseParams.
 struct ExecutionParams {
-  /// Support plane z [m] in world (the table top; NaN: none). Every point of the hand at the
-  /// pre-grasp opening must lie at least `plane_clearance_m` above it.
-  double support_plane_z_m = NAN;
+  /// Support plane in world (the table top, support_plane.hpp; none: no plane check). Every
+  /// point of the hand at the pre-grasp opening, of the wrist boxes and of the arm's
+  /// capsules must lie at least `plane_clearance_m` above it (on the normal's side).
+  std::optional<SupportPlane> support_plane;
   double plane_clearance_m = 0.0;
   bool check_support_plane = true;
   /// The approach from the pre-grasp pose (the TCP `approach_distance_m` back along its z)
@@ -67,6 +69,13 @@ struct ExecutionParams {
   /// the hand, unknown space does not block (lib/grasp arm_environment.hpp).
   double lift_distance_m = 0.10;
   bool check_lift = true;
+  /// The wrist boxes (GripperModel::wrist: the last link and the flange) at the pre-grasp
+  /// pose, along the approach and along the lift must clear the support plane and the
+  /// known occupied voxels (outside the target box during the lift); unknown space does not
+  /// block them (as for the arm). Not yet on by default: on the tests' tabletop scenes it
+  /// removes side grasps whose wrist reaches into the table's occupied voxels, which
+  /// changes grasps that other tests rely on (to be reviewed; `--wrist-check`).
+  bool check_wrist = false;
   /// With a robot: the arm's capsules (links 2 .. n-1) at the IK solution must clear the
   /// support plane and the fused occupied voxels (beyond the thesis; lib/grasp
   /// arm_environment.hpp). Unknown space does not block the arm.
@@ -127,11 +136,12 @@ struct GraspChecks {
   std::optional<bool> support_plane;    ///< ExecutionParams::check_support_plane
   std::optional<bool> approach;         ///< ExecutionParams::check_approach
   std::optional<bool> lift;             ///< ExecutionParams::check_lift
+  std::optional<bool> wrist;            ///< ExecutionParams::check_wrist
   std::optional<bool> ik;               ///< an IK solution of the flange pose
   std::optional<bool> joint_valid;      ///< solutionAccepted (limits, self-collision, ...)
   std::optional<bool> arm_environment;  ///< ExecutionParams::check_arm
   bool all() const {
-    for (const std::optional<bool>& c : {support_plane, approach, lift, ik, joint_valid, arm_environment})
+    for (const std::optional<bool>& c : {support_plane, approach, lift, wrist, ik, joint_valid, arm_environment})
       if (c && !*c) return false;
     return hand_free;
   }
@@ -174,7 +184,7 @@ struct GraspResult {
   /// Candidates dropped by the non-maximum suppression: feasible grasps next to a better one,
   /// and candidates next to a better accepted grasp that were not checked further.
   size_t suppressed = 0;
-  /// Candidates removed per reason ("eq108", "support_plane", "approach", "lift", "ik",
+  /// Candidates removed per reason ("eq108", "support_plane", "approach", "lift", "wrist", "ik",
   /// "joint_valid", "arm_environment"), and the first reason that removed the best-ranked candidate (empty
   /// when it passed or when no pair was resolved).
   std::map<std::string, size_t> removed;

@@ -100,6 +100,14 @@ struct GripperSamples {
   };
   std::vector<Brick> bricks;
   std::vector<std::uint32_t> brick_points;
+  /// The bricks in groups of up to 2 x 2 x 2 neighbours (consecutive in `bricks`, groups in
+  /// the bricks' probe order) with each group's bounding box: a group whose box reads all 1
+  /// is skipped without testing its bricks. Covers every brick (or is empty: no groups).
+  struct BrickGroup {
+    Eigen::Vector3d centre = Eigen::Vector3d::Zero(), half = Eigen::Vector3d::Zero();
+    std::uint32_t begin = 0, end = 0;  ///< range in bricks
+  };
+  std::vector<BrickGroup> groups;
 };
 GripperSamples sampleGripper(const GripperModel& g, double opening_m, double spacing_m);
 
