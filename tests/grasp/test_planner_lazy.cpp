@@ -81,7 +81,7 @@ void expectSameAsEager(const FusedScene& s, const GraspParams& p, const Reachabi
 TEST(PlannerLazy, SameGraspsAsEveryCheckOnEveryCandidate) {
   GraspParams p;
   p.max_grasps = 10;
-  p.execution.support_plane_z_m = 0.0;
+  p.execution.support_plane = grasp::SupportPlane{Eigen::Vector3d::UnitZ(), 0.0};
   expectSameAsEager(twoObjectsUnderARoof(), p);
   expectSameAsEager(twoObjects(), p);
   // Without the plane, and with two finger depths.
@@ -96,7 +96,7 @@ TEST(PlannerLazy, SameGraspsWhenInfeasibleOnesFillTheList) {
   GraspParams p;
   p.max_grasps = 400;
   p.max_pairs_resolved = 300;
-  p.execution.support_plane_z_m = 0.0;
+  p.execution.support_plane = grasp::SupportPlane{Eigen::Vector3d::UnitZ(), 0.0};
   const PlanRun eager = plan(twoObjectsUnderARoof(), p, true);
   size_t infeasible = 0;
   for (const Grasp& g : eager.r.grasps) infeasible += g.feasible ? 0 : 1;
@@ -108,6 +108,24 @@ TEST(PlannerLazy, SameGraspsWithTheRobot) {
   Reachability reach = grasp_test::pandaReach(0.05);
   GraspParams p;
   p.max_grasps = 10;
-  p.execution.support_plane_z_m = 0.0;
+  p.execution.support_plane = grasp::SupportPlane{Eigen::Vector3d::UnitZ(), 0.0};
   expectSameAsEager(twoObjects(), p, &reach);
+}
+
+TEST(PlannerLazy, SameGraspsWithAPlaneThroughTheHandsAndLittleRoom) {
+  // A plane through the hands' lowest points and the wrist check, with room for infeasible
+  // grasps in the list (400) and with less room than candidates (25): the end-of-list check
+  // of the skipped candidates (best first, stopping once the room is full) must list what
+  // the eager reference lists. (These scenes do not yet contain a skipped candidate that
+  // fails a check, so the branch's listing itself is not exercised: issue 14, open.)
+  for (const double z : {0.0, 0.02, 0.04})
+    for (const int top : {400, 25}) {
+      GraspParams p;
+      p.max_grasps = top;
+      p.max_pairs_resolved = 300;
+      p.execution.check_wrist = true;
+      p.execution.support_plane = grasp::SupportPlane{Eigen::Vector3d::UnitZ(), z};
+      SCOPED_TRACE("plane z " + std::to_string(z) + ", top " + std::to_string(top));
+      expectSameAsEager(twoObjects(), p, nullptr, false);
+    }
 }
