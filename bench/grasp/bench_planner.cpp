@@ -199,7 +199,10 @@ void BM_Census(benchmark::State& state, BenchScene* s) {
       {"low_weight_probability", false, [](grasp::GraspParams& p) { p.poses.low_weight = Rule::Probability; }},
       {"low_weight_mean_sign", false, [](grasp::GraspParams& p) { p.poses.low_weight = Rule::MeanSign; }},
       {"approach", false, [](grasp::GraspParams& p) { p.execution.check_approach = true; }},
-      {"plane", false, [](grasp::GraspParams& p) { p.execution.support_plane = grasp::SupportPlane{Eigen::Vector3d::UnitZ(), 0.0}; }},
+      {"plane", false,
+       [](grasp::GraspParams& p) {
+         p.execution.support_plane = grasp::SupportPlane{Eigen::Vector3d::UnitZ(), 0.0};
+       }},
       {"lift", false, [](grasp::GraspParams& p) { p.execution.check_lift = true; }},
       {"nms", false,
        [](grasp::GraspParams& p) {

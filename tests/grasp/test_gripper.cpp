@@ -143,8 +143,8 @@ TEST(Gripper, PandaHandAndWristBoxesCoverTheMeshesNearTheFlange) {
       }
     return false;
   };
-  for (const auto& [name, T] : {std::make_pair(std::string("hand.stl"), T_tcp_hand),
-                                std::make_pair(std::string("link7.stl"), T_tcp_link7)}) {
+  for (const auto& [name, T] :
+       {std::make_pair(std::string("hand.stl"), T_tcp_hand), std::make_pair(std::string("link7.stl"), T_tcp_link7)}) {
     const probgrasp::TriangleMesh m = probgrasp::geometry::loadMesh(dir + name);
     ASSERT_GE(m.vertexCount(), 100u) << name;
     size_t near = 0, outside = 0;

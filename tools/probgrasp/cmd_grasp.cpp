@@ -54,8 +54,8 @@ Eigen::Isometry3d outputFrame(const GraspOptions& o, const GraspSetup& setup) {
 // the JSON record of the choice. auto: the volume's file records no workspace plane, so the
 // plane is fitted to the fused surface outside the target box (RANSAC, lib/grasp
 // support_plane.hpp); a fit that is not accepted leaves no plane, with a warning.
-nlohmann::json resolveSupportPlane(const GraspOptions& o, const fusion::TsdfVolume& vol,
-                                   const fusion::FusionParams& fp, const Eigen::AlignedBox3d& box, GraspSetup& setup) {
+nlohmann::json resolveSupportPlane(const GraspOptions& o, const fusion::TsdfVolume& vol, const fusion::FusionParams& fp,
+                                   const Eigen::AlignedBox3d& box, GraspSetup& setup) {
   grasp::ExecutionParams& ex = setup.params.execution;
   nlohmann::json j = {{"mode", o.support_plane}, {"source", nullptr}};
   if (ex.support_plane) {  // --support-plane-z

@@ -16,8 +16,8 @@ BrickedSweep::BrickedSweep(const GripperSamples& s) : all_(s.points_tcp) {
   }
   for (const GripperSamples::BrickGroup& g : s.groups) groups_.push_back({g.centre, g.half, g.begin, g.end});
   if (groups_.empty() && !bricks_.empty())
-    groups_.push_back({Eigen::Vector3d::Zero(), Eigen::Vector3d::Constant(INFINITY), 0,
-                       static_cast<std::uint32_t>(bricks_.size())});
+    groups_.push_back(
+        {Eigen::Vector3d::Zero(), Eigen::Vector3d::Constant(INFINITY), 0, static_cast<std::uint32_t>(bricks_.size())});
 }
 
 bool BrickedSweep::free(const PoseValueGrid& grid, const Eigen::Isometry3d& T_W_tcp, bool unknown_free,

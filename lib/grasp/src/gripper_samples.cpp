@@ -34,8 +34,8 @@ void appendBricks(const std::vector<Eigen::Vector3d>& pts, size_t first_point,
                   const std::vector<Eigen::Vector3i>& lattice, bool front_first, GripperSamples& s) {
   const int B = kBrickSpacings, G = kGroupBricks;
   struct Group {
-    GripperSamples::Brick box;                     // the group's bounds
-    std::vector<GripperSamples::Brick> bricks;     // begin/end filled when appended
+    GripperSamples::Brick box;                        // the group's bounds
+    std::vector<GripperSamples::Brick> bricks;        // begin/end filled when appended
     std::vector<std::vector<std::uint32_t>> members;  // each ascending
   };
   std::vector<Group> groups;

@@ -338,8 +338,7 @@ GraspResult planGrasps(const fusion::TsdfVolume& vol, const fusion::FusionParams
   std::optional<detail::ArmEnvironment> lift_env;
   auto environmentNear = [&]() -> const detail::ArmEnvironment& {
     if (!lift_env) {
-      const double grow =
-          std::max(reach_m, wrist_reach_m) + std::max(ex.lift_distance_m, ex.approach_distance_m) + h;
+      const double grow = std::max(reach_m, wrist_reach_m) + std::max(ex.lift_distance_m, ex.approach_distance_m) + h;
       Eigen::AlignedBox3d near = box;
       near.min() -= Eigen::Vector3d::Constant(grow);
       near.max() += Eigen::Vector3d::Constant(grow);
@@ -386,8 +385,7 @@ GraspResult planGrasps(const fusion::TsdfVolume& vol, const fusion::FusionParams
     {
       StageTimer::Scope s(timer, "execution");
       auto environment = [&](const Eigen::Isometry3d& T, GraspChecks& ch) {
-        if (plane)
-          ch.support_plane = lowestPoint(gripper, g.opening_m, T, *plane) >= ex.plane_clearance_m;
+        if (plane) ch.support_plane = lowestPoint(gripper, g.opening_m, T, *plane) >= ex.plane_clearance_m;
         if (approach && ch.all()) ch.approach = sweepFree(T);
         if (lift && ch.all()) {
           // Closed on the object: the hand and the fingers at the expected width, moved up

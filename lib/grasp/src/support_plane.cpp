@@ -5,7 +5,6 @@
 #include <cmath>
 #include <cstdio>
 
-#include <nlohmann/json.hpp>
 #include <pcl/ModelCoefficients.h>
 #include <pcl/PointIndices.h>
 #include <pcl/point_cloud.h>
@@ -13,6 +12,7 @@
 #include <pcl/sample_consensus/method_types.h>
 #include <pcl/sample_consensus/model_types.h>
 #include <pcl/segmentation/sac_segmentation.h>
+#include <nlohmann/json.hpp>
 
 #include "probgrasp/core/error.hpp"
 
@@ -79,8 +79,10 @@ PlaneFit fitSupportPlane(const std::vector<Eigen::Vector3d>& points, const Plane
     return out;
   }
   if (out.inliers < p.min_inliers || static_cast<double>(out.inliers) < p.min_inlier_fraction * points.size()) {
-    std::snprintf(buf, sizeof buf, "the largest plane holds %zu of %zu surface points (PlaneFitParams::min_inliers, "
-                  "min_inlier_fraction)", out.inliers, points.size());
+    std::snprintf(buf, sizeof buf,
+                  "the largest plane holds %zu of %zu surface points (PlaneFitParams::min_inliers, "
+                  "min_inlier_fraction)",
+                  out.inliers, points.size());
     out.rejected = buf;
     return out;
   }
