@@ -7,7 +7,8 @@
 # build-fuzz/findings/.
 #   tools/fuzz.sh [SECONDS] [HARNESS...]
 # Environment: PROBGRASP_FUZZ_RUNS=N stops each harness after N executions (SECONDS stays
-# the cap), PROBGRASP_FUZZ_JOBS (build jobs, default 2), PROBGRASP_FUZZ_BUILD (build folder),
+# the cap), PROBGRASP_FUZZ_SEED (libFuzzer's -seed, default 1: with a fixed seed and run count
+# a run repeats the same inputs, and a shorter run tries a prefix of a longer one's), PROBGRASP_FUZZ_JOBS (build jobs, default 2), PROBGRASP_FUZZ_BUILD (build folder),
 # PROBGRASP_FUZZ_NO_BUILD=1 (run the harnesses as built), PROBGRASP_FUZZ_TIMEOUT (seconds of
 # wall time one input may take, default 1: raise it only on a loaded machine, and rerun
 # any timeout reproducer alone to tell a hang from the load).
@@ -94,7 +95,7 @@ export LSAN_OPTIONS="suppressions=$PWD/fuzz/lsan.supp${LSAN_OPTIONS:+:$LSAN_OPTI
 # No llvm-symbolizer in the Debian set: without symbolize=0 ASan forks one (and fails) for
 # every new function libFuzzer reports, which slows runs down (-print_funcs=0 as well).
 export ASAN_OPTIONS="symbolize=0${ASAN_OPTIONS:+:$ASAN_OPTIONS}"
-limit=(-max_total_time="$seconds")
+limit=(-max_total_time="$seconds" -seed="${PROBGRASP_FUZZ_SEED:-1}")
 [ -n "${PROBGRASP_FUZZ_RUNS:-}" ] && limit+=(-runs="$PROBGRASP_FUZZ_RUNS")
 printf '%-16s %12s %8s %10s %9s %8s %s\n' harness executions seconds exec/s slowest_s findings corpus
 status=0

@@ -37,9 +37,14 @@ cmake --build "$build" -j "$jobs"
 
 if [ "$verb" = test ]; then
   ctest --test-dir "$build" --output-on-failure -j "$jobs" --timeout 600
-  # Fuzz smoke (issue 19, fuzz/README.md): every libFuzzer harness 10 s on its seed corpus,
-  # built with clang in build-fuzz/; a crash, hang or sanitizer report fails the run.
-  if [ "$fuzz" = 1 ] && [ "$sanitize" = 0 ]; then PROBGRASP_FUZZ_JOBS="$jobs" bash tools/fuzz.sh 10; fi
+  # Fuzz smoke (issue 19, fuzz/README.md): every libFuzzer harness on its seed corpus, built
+  # with clang in build-fuzz/; a crash, hang or sanitizer report fails the run. Fixed seed and
+  # run count (capped at 20 s per harness), so the smoke tries the same inputs on every
+  # machine (a slower one a prefix of them): the long runs are documented, not part of CI.
+  if [ "$fuzz" = 1 ] && [ "$sanitize" = 0 ]; then
+    PROBGRASP_FUZZ_RUNS="${PROBGRASP_FUZZ_RUNS:-3000}" PROBGRASP_FUZZ_SEED=1 PROBGRASP_FUZZ_JOBS="$jobs" \
+      bash tools/fuzz.sh 20
+  fi
 else
   "$build/bin/probgrasp" eval --jobs "$jobs"
 fi

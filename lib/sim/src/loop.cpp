@@ -169,7 +169,7 @@ TrialResult runTrial(const SimScene& scene, const Policy& policy, const TrialInp
   gp.poses.open_to_max = lp.open_to_max;
   gp.poses.outside_is_occupied = lp.outside_is_occupied;
   if (lp.table_plane) {
-    gp.execution.support_plane_z_m = scene.params.table_top_z_m;
+    gp.execution.support_plane = grasp::SupportPlane{Eigen::Vector3d::UnitZ(), scene.params.table_top_z_m};
     gp.execution.plane_clearance_m = lp.table_clearance_m;
   }
   if (!lp.standoffs_m.empty()) gp.execution.standoffs_m = lp.standoffs_m;

@@ -84,7 +84,7 @@ struct LoopParams {
   /// (grasp::PoseParams::outside_is_occupied): true is eq 108 with the outside as unknown.
   bool outside_is_occupied = true;
   /// The table top as the planner's support plane (grasp::ExecutionParams::
-  /// support_plane_z_m): the hand must stay `table_clearance_m` above it.
+  /// support_plane at z = table top): the hand must stay `table_clearance_m` above it.
   bool table_plane = false;
   double table_clearance_m = 0.0;
   /// Finger depths along the approach [m] (grasp::ExecutionParams::standoffs_m; empty: the
