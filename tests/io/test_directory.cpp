@@ -138,7 +138,7 @@ TEST(PlainDirectory, NoPartialOutputAndNoSilentOverwrite) {
   EXPECT_FALSE(fs::exists(out));
   for (const auto& e : fs::directory_iterator(out.parent_path())) ADD_FAILURE() << "left behind: " << e.path();
   writeDirectoryDataset(good, out);
-  expectError<UsageError>([&] { writeDirectoryDataset(good, out); }, {"--overwrite"});
+  expectError<UsageError>([&] { writeDirectoryDataset(good, out); }, {"AtomicDirectory::overwrite", "not empty"});
   const InMemorySequence other = makeSequence(2, 2);
   writeDirectoryDataset(other, out, true);
   EXPECT_EQ(openDataset("dir:" + out.string())->size(), 2u);

@@ -27,8 +27,11 @@ def test_grasps_are_the_clis(loaded, fc_table, cli_grasps):
     assert len(grasps) > 0
     # The whole result: stats and parameters as the CLI's.
     full = probgrasp.plan_grasps(loaded, BOX, fc_lut=str(fc_table), top=4, full_result=True)
+    # The CLI records its --support-plane choice (here none); the binding takes no plane.
+    cli_parameters = dict(cli_grasps["parameters"])
+    assert cli_parameters.pop("support_plane")["plane"] is None
     for key, value in full.items():
-        assert cli_grasps[key] == value, key
+        assert (cli_parameters if key == "parameters" else cli_grasps[key]) == value, key
 
 
 def test_grasps_on_the_fused_volume_equal_the_loaded(volume, fused, fc_table, cli):
