@@ -76,13 +76,8 @@ void runFuse(const FuseOptions& o, GlobalOptions& g) {
   if (first >= std::min(last, seq->size()))
     throwUsageError("--frames", "'" + o.frames + "' selects no frame (the sequence has " + std::to_string(seq->size()) +
                                     " frames)");
-  const fusion::Tracking track = fusion::parseTracking(o.track, "--track");
+  const fusion::Tracking track = parseTrackFlag(o.track, *seq, spec);
   const bool has_poses = fusion::sequenceHasPoses(*seq);
-  if (track == fusion::Tracking::None && !has_poses)
-    spdlog::warn(
-        "{}: the recording has no camera poses, every frame is fused at the identity pose; use --track icp "
-        "to estimate them",
-        spec.canonical());
   if (track != fusion::Tracking::None && p.refine_poses != fusion::PoseRefinement::None)
     throwUsageError("--track", "--track icp already refines given poses: drop --refine-poses");
   if (!o.out_poses.empty() && track == fusion::Tracking::None)

@@ -78,13 +78,8 @@ void runReplay(const ReplayOptions& o, GlobalOptions& g) {
   std::string bounds_source = applyDatasetWorkspace(fp, *seq, o.fusion);
   const auto noise = sensor::resolveNoiseModel(fp.sensor, configDir());
   fp = fusion::withSensorLimits(fp, *noise);  // the sensor's depth range for the bounds and the tracker
-  const fusion::Tracking track = fusion::parseTracking(o.track, "--track");
+  const fusion::Tracking track = parseTrackFlag(o.track, *seq, spec);
   const bool has_poses = fusion::sequenceHasPoses(*seq);
-  if (track == fusion::Tracking::None && !has_poses)
-    spdlog::warn(
-        "{}: the recording has no camera poses, every frame is fused at the identity pose; use --track icp "
-        "to estimate them",
-        spec.canonical());
   if (!o.out_poses.empty() && track == fusion::Tracking::None)
     throwUsageError("--out-poses", "needs --track icp (without tracking the poses are the dataset's)");
   std::optional<fusion::FrameTracker> tracker;

@@ -8,6 +8,7 @@
 #include <optional>
 #include <string>
 
+#include <spdlog/spdlog.h>
 #include <yaml-cpp/yaml.h>
 #include <CLI/CLI.hpp>
 
@@ -16,6 +17,7 @@
 #include "probgrasp/core/sequence.hpp"
 #include "probgrasp/core/yaml_file.hpp"
 #include "probgrasp/fusion/fusion.hpp"
+#include "probgrasp/fusion/tracking.hpp"
 #include "probgrasp/io/dataset_spec.hpp"
 
 namespace probgrasp::cli {
@@ -175,6 +177,19 @@ inline std::string applyDatasetWorkspace(fusion::FusionParams& p, const Sequence
   const auto b = parseNumberList(it->second, "workspace_bounds_m", 6);
   p.bounds = Eigen::AlignedBox3d(Eigen::Vector3d(b[0], b[1], b[2]), Eigen::Vector3d(b[3], b[4], b[5]));
   return "dataset workspace_bounds_m";
+}
+
+/// `--track` of fuse and replay: the parsed mode; a recording without poses fused without
+/// tracking gets a warning that points to --track icp (every frame would sit at the identity).
+inline fusion::Tracking parseTrackFlag(const std::string& track_flag, const Sequence& seq,
+                                       const io::DatasetSpec& spec) {
+  const fusion::Tracking track = fusion::parseTracking(track_flag, "--track");
+  if (track == fusion::Tracking::None && !fusion::sequenceHasPoses(seq))
+    spdlog::warn(
+        "{}: the recording has no camera poses, every frame is fused at the identity pose; use --track icp "
+        "to estimate them",
+        spec.canonical());
+  return track;
 }
 
 }  // namespace probgrasp::cli

@@ -8,6 +8,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include "frame_range.hpp"
 #include "open3d/open3d_peer.hpp"
 #include "probgrasp/core/error.hpp"
 #include "probgrasp/core/progress.hpp"
@@ -80,10 +81,7 @@ Eigen::AlignedBox3d autoBounds(const Sequence& seq, const FusionParams& params, 
 FusionResult fuseSequence(const Sequence& seq, const FusionParams& params_in, const sensor::NoiseModel& noise,
                           StageTimer* timer, size_t first, size_t last) {
   if (seq.size() == 0) throwDataError(seq.metadata().spec, "frames", "the sequence has no frames (nothing to fuse)");
-  last = std::min(last, seq.size());
-  if (first >= last)
-    throwUsageError("fuseSequence::frames",
-                    "the frame range is empty (the sequence has " + std::to_string(seq.size()) + " frames)");
+  last = clampFrameRange(seq, first, last);
   FusionParams params = withSensorLimits(params_in, noise);  // the bounds and the ICP use the sensor's range
   if (!params.bounds) {
     StageTimer::Scope s(timer, "bounds");

@@ -1,6 +1,7 @@
 // fuseSequenceTracked: the fusion loop with frame-to-model tracking before each integration.
 #include <spdlog/spdlog.h>
 
+#include "frame_range.hpp"
 #include "probgrasp/core/error.hpp"
 #include "probgrasp/core/progress.hpp"
 #include "probgrasp/fusion/tracking.hpp"
@@ -11,10 +12,7 @@ FusionResult fuseSequenceTracked(const Sequence& seq, const FusionParams& params
                                  const TrackerParams& tracker_params, bool reported_poses,
                                  std::vector<TrackedFrame>& frames, StageTimer* timer, size_t first, size_t last,
                                  double auto_margin_m) {
-  last = std::min(last, seq.size());
-  if (first >= last)
-    throwUsageError("fuseSequence::frames",
-                    "the frame range is empty (the sequence has " + std::to_string(seq.size()) + " frames)");
+  last = clampFrameRange(seq, first, last);
   FusionParams params = withSensorLimits(params_in, noise);  // the bounds and the tracker use the sensor's range
   if (!params.bounds) {
     // The trajectory is what tracking finds out, so the box comes from the first frame
