@@ -36,3 +36,9 @@ foreach(entry IN LISTS PROBGRASP_FUZZ_HARNESSES)
   target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer)
   set_target_properties(fuzz_${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/fuzz)
 endforeach()
+
+# The bag harness keeps one rosbag::Bag alive (fuzz_bag.cpp says why), so it sees rosbag itself.
+if(TARGET fuzz_bag)
+  target_include_directories(fuzz_bag SYSTEM PRIVATE ${rosbag_storage_INCLUDE_DIRS})
+  target_link_libraries(fuzz_bag PRIVATE ${rosbag_storage_LIBRARIES})
+endif()
