@@ -18,8 +18,8 @@ noisy_views: all                   # all | gt_subset (fuse only noisy views that
 fusion:                  # Table 3 (units in the key names; normalized = units of xi, note 2)
   voxel_size_m: 0.0005   # 0.5 mm
   truncation_m: 0.0015   # xi = 1.5 mm
-  tau0_sq: 0.8           # initial tau^2 estimate (normalized)
-  v0: 0.8                # initial v (normalized)
+  tau0_sq_normalized: 0.8  # initial tau^2 estimate (units of truncation_m)
+  v0_normalized: 0.8       # initial v (units of truncation_m)
   weight_threshold: 3    # W_thr for bylow-*, traditional, open3d (J. Yang et al. 2021)
   sensor: ensenso        # NOT Halmetschlager-Funek's fitted N35 model: the theoretical stereo error of eq 37 (sigma_d = 0.1 px, ROBI camera file) plus a rescaled Ahn angular term (configs/sensors/ensenso.yaml)
   allocation: sparse

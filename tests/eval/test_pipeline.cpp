@@ -11,9 +11,14 @@
 #include "probgrasp/core/look_at.hpp"
 #include "probgrasp/eval/pipeline.hpp"
 #include "probgrasp/eval/table.hpp"
+#include "probgrasp/fusion/fusion.hpp"
 #include "probgrasp/geometry/procedural.hpp"
 #include "probgrasp/geometry/renderer.hpp"
 #include "probgrasp/io/robi.hpp"
+#include "probgrasp/io/yaml_json.hpp"
+
+#include <spdlog/sinks/ostream_sink.h>
+#include <spdlog/spdlog.h>
 
 using namespace probgrasp;
 using namespace probgrasp::eval;
@@ -197,6 +202,32 @@ TEST(EvalPipeline, SceneListBuildsRobiSpecs) {
   const SceneList robi = loadSceneList(std::string(PROBGRASP_SOURCE_DIR) + "/eval/robi.yaml");
   EXPECT_FALSE(robi.scenes.empty());
   EXPECT_DOUBLE_EQ(robi.fusion["voxel_size_m"].get<double>(), 0.0005);
+}
+
+// Every fusion section the repository ships (the main job's configs/eval/synth_bin.yaml,
+// eval/robi.yaml, configs/fusion/*.yaml) loads without a warning: a user running the main job
+// must not be told to rename keys in our own files.
+TEST(EvalPipeline, ShippedFusionConfigsUseCurrentKeys) {
+  std::vector<fs::path> files = {fs::path(PROBGRASP_SOURCE_DIR) / "configs/eval/synth_bin.yaml",
+                                 fs::path(PROBGRASP_SOURCE_DIR) / "eval/robi.yaml"};
+  for (const auto& e : fs::directory_iterator(fs::path(PROBGRASP_SOURCE_DIR) / "configs/fusion"))
+    if (e.path().extension() == ".yaml") files.push_back(e.path());
+  std::ostringstream log;
+  auto previous = spdlog::default_logger();
+  auto capture = std::make_shared<spdlog::logger>("capture", std::make_shared<spdlog::sinks::ostream_sink_mt>(log));
+  capture->set_level(spdlog::level::warn);
+  spdlog::set_default_logger(capture);
+  int sections = 0;
+  for (const auto& f : files) {
+    const nlohmann::json j = io::yamlFileToJson(f.string());
+    if (!j.contains("fusion")) continue;
+    fusion::FusionParams p;
+    fusion::applyFusionConfig(p, j["fusion"], f.string());
+    ++sections;
+  }
+  spdlog::set_default_logger(previous);
+  EXPECT_GE(sections, 3);
+  EXPECT_EQ(log.str(), "");
 }
 
 TEST(EvalPipeline, ShardSyntax) {
