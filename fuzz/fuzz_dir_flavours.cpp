@@ -22,7 +22,7 @@ constexpr Target kTargets[] = {{"3dmatch", "frame-000000.pose.txt", ""},
                                {"tum", "depth.txt", "?freiburg=1"},
                                {"plain", "dataset.json", ""}};
 
-void write(const fs::path& p, const std::string& text) { std::ofstream(p, std::ios::binary | std::ios::trunc) << text; }
+std::string originals[sizeof kTargets / sizeof kTargets[0]];
 
 const fs::path& root() {
   static const fs::path r = [] {
@@ -31,12 +31,14 @@ const fs::path& root() {
     const fs::path png =
         fs::path(PROBGRASP_SOURCE_DIR) / "datasets/fixtures/robi_tiny/Tiny/Scene_1/Ensenso/Depth/DEPTH_view_71.png";
     fs::create_directories(dst / "3dmatch");
-    fs::copy_file(png, dst / "3dmatch/frame-000000.depth.png");
+    const std::string png_bytes = probgrasp::fuzz::readBytes(png);
+    probgrasp::fuzz::writeBytes(dst / "3dmatch/frame-000000.depth.png", png_bytes);
     fs::create_directories(dst / "tum/depth");
-    fs::copy_file(png, dst / "tum/depth/0.png");
+    probgrasp::fuzz::writeBytes(dst / "tum/depth/0.png", png_bytes);
     fs::create_directories(dst / "plain/depth");
-    fs::copy_file(png, dst / "plain/depth/000000.png");
-    for (const Target& t : kTargets) {
+    probgrasp::fuzz::writeBytes(dst / "plain/depth/000000.png", png_bytes);
+    for (size_t k = 0; k < sizeof kTargets / sizeof kTargets[0]; ++k) {
+      const Target& t = kTargets[k];
       std::string text;
       const std::string f = t.file;
       if (f == "frame-000000.pose.txt") text = "1 0 0 0\n0 1 0 0\n0 0 1 0.5\n0 0 0 1\n";
@@ -47,8 +49,8 @@ const fs::path& root() {
         text = R"({"format": "probgrasp-dir", "version": 1, "name": "fuzz", "intrinsics": {"width": 8, "height": 6,)"
                R"( "fx": 5, "fy": 5, "cx": 4, "cy": 3, "depth_unit_m": 0.001}, "frames": [{"file": "depth/000000.png",)"
                R"( "timestamp_s": 0.0, "T_W_C": [1,0,0,0, 0,1,0,0, 0,0,1,0.5, 0,0,0,1]}]})";
-      write(dst / t.folder / t.file, text);
-      fs::copy_file(dst / t.folder / t.file, dst / t.folder / (f + ".orig"));
+      probgrasp::fuzz::writeBytes(dst / t.folder / t.file, text);
+      originals[k] = text;
     }
     return dst;
   }();
@@ -56,15 +58,22 @@ const fs::path& root() {
 }
 }  // namespace
 
+// The fixture copy is made before libFuzzer arms its -timeout alarm, which would interrupt it.
+extern "C" int LLVMFuzzerInitialize(int*, char***) {
+  root();
+  return 0;
+}
+
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, size_t size) {
   if (size < 1) return 0;
-  const Target& t = kTargets[data[0] % (sizeof kTargets / sizeof kTargets[0])];
+  const size_t which = data[0] % (sizeof kTargets / sizeof kTargets[0]);
+  const Target& t = kTargets[which];
   const fs::path target = root() / t.folder / t.file;
-  write(target, probgrasp::fuzz::asText(data + 1, size - 1));
+  probgrasp::fuzz::writeBytes(target, probgrasp::fuzz::asText(data + 1, size - 1));
   probgrasp::fuzz::rejectOrRead([&] {
     auto seq = probgrasp::io::openDataset("dir:" + (root() / t.folder).string() + t.query);
     if (seq->size() > 0) (void)seq->frame(0);
   });
-  fs::copy_file(target.string() + ".orig", target, fs::copy_options::overwrite_existing);
+  probgrasp::fuzz::writeBytes(target, originals[which]);
   return 0;
 }

@@ -21,22 +21,26 @@ const fs::path& root() {
 }
 }  // namespace
 
+// The fixture copy is made before libFuzzer arms its -timeout alarm, which would interrupt it.
+extern "C" int LLVMFuzzerInitialize(int*, char***) {
+  root();
+  return 0;
+}
+
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, size_t size) {
   if (size < 1) return 0;
   static const char* const kFiles[] = {"cam/Ensenso_DEPTH.yml", "Tiny/Scene_1/Ensenso/Depth/DEPTH_view_71.json",
                                        "Tiny/Scene_1/GT_world2obj.json"};
-  const fs::path target = root() / kFiles[data[0] % 3];
-  const fs::path original = target.string() + ".orig";
-  if (!fs::exists(original)) fs::copy_file(target, original);
-  {
-    std::ofstream out(target, std::ios::binary | std::ios::trunc);
-    out.write(reinterpret_cast<const char*>(data + 1), static_cast<std::streamsize>(size - 1));
-  }
+  static std::string originals[3];
+  const int which = data[0] % 3;
+  const fs::path target = root() / kFiles[which];
+  if (originals[which].empty()) originals[which] = probgrasp::fuzz::readBytes(target);
+  probgrasp::fuzz::writeBytes(target, probgrasp::fuzz::asText(data + 1, size - 1));
   for (const char* query : {"", "?gt=1"})
     probgrasp::fuzz::rejectOrRead([&] {
       auto seq = probgrasp::io::openDataset("robi:" + (root() / "Tiny" / "Scene_1").string() + query);
       if (seq->size() > 0) (void)seq->frame(0);
     });
-  fs::copy_file(original, target, fs::copy_options::overwrite_existing);
+  probgrasp::fuzz::writeBytes(target, originals[which]);
   return 0;
 }

@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <iterator>
 #include <string>
 
 #include <unistd.h>
@@ -23,6 +24,20 @@ inline std::string asFile(const std::uint8_t* data, size_t size, const std::stri
   std::ofstream out(p, std::ios::binary | std::ios::trunc);
   out.write(reinterpret_cast<const char*>(data), static_cast<std::streamsize>(size));
   return p.string();
+}
+
+/// The whole file's bytes. Harnesses restore fixture files from these rather than with
+/// std::filesystem::copy_file: libFuzzer's -timeout alarm (SIGALRM every second) interrupts
+/// its sendfile, and libstdc++ then throws EINTR instead of retrying; stream reads and
+/// writes retry.
+inline std::string readBytes(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
+inline void writeBytes(const std::filesystem::path& p, const std::string& bytes) {
+  std::ofstream out(p, std::ios::binary | std::ios::trunc);
+  out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
 }
 
 inline std::string asText(const std::uint8_t* data, size_t size) {

@@ -34,8 +34,8 @@ std::string record(std::initializer_list<std::pair<std::string, std::string>> fi
          le32(static_cast<std::uint32_t>(data_len >= 0 ? data_len : static_cast<std::int64_t>(data.size()))) + data;
 }
 
-std::string bagHeader() {
-  return record({{"op", "\x03"}, {"index_pos", le64(0)}, {"conn_count", le32(0)}, {"chunk_count", le32(1)}},
+std::string bagHeader(std::uint64_t index_pos = 0) {
+  return record({{"op", "\x03"}, {"index_pos", le64(index_pos)}, {"conn_count", le32(0)}, {"chunk_count", le32(1)}},
                 std::string(16, ' '));
 }
 
@@ -82,6 +82,33 @@ TEST(BagDeclaredSize, IndexWithMoreEntriesThanData) {
   const std::string index =
       record({{"op", "\x04"}, {"ver", le32(1)}, {"conn", le32(0)}, {"count", le32(1000000)}}, std::string(24, '\0'));
   expectRefused(write("index.bag", kMagic + bagHeader() + index), {"1000000 index entries", "holds 2"});
+}
+
+// rosbag seeks to index_pos and to each chunk info's chunk_pos and reads a record header
+// there; an offset into a record's data would make it read data bytes as a length.
+TEST(BagDeclaredSize, IndexPosInsideARecord) {
+  const std::string chunk =
+      record({{"op", "\x05"}, {"compression", "lz4"}, {"size", le32(64)}}, std::string(40, '\xff'));
+  const std::uint64_t header_size = bagHeader().size();
+  const std::uint64_t chunk_at = kMagic.size() + header_size;
+  // Into the chunk's data: a valid record starts at chunk_at, not 20 bytes later.
+  expectRefused(write("index_pos.bag", kMagic + bagHeader(chunk_at + 20) + chunk),
+                {"index_pos " + std::to_string(chunk_at + 20), "not the start of a record"});
+}
+
+TEST(BagDeclaredSize, ChunkPosNotAChunk) {
+  const std::uint64_t header_size = bagHeader().size();
+  const std::uint64_t info_at = kMagic.size() + header_size;
+  // A chunk info whose chunk_pos names the bag header (a record, but not a chunk).
+  const std::string info = record({{"op", "\x06"},
+                                   {"ver", le32(1)},
+                                   {"chunk_pos", le64(kMagic.size())},
+                                   {"start_time", le64(0)},
+                                   {"end_time", le64(0)},
+                                   {"count", le32(0)}},
+                                  "");
+  expectRefused(write("chunk_pos.bag", kMagic + bagHeader(info_at) + info),
+                {"chunk_pos " + std::to_string(kMagic.size()), "not the start of a chunk record"});
 }
 
 }  // namespace

@@ -6,6 +6,7 @@
 #include "probgrasp/calib/calib_data.hpp"
 #include "probgrasp/fusion/volume_file.hpp"
 #include "probgrasp/geometry/mesh_io.hpp"
+#include "probgrasp/io/bag.hpp"
 #include "probgrasp/robot/collision_map.hpp"
 #include "probgrasp/stats/fc_lut.hpp"
 
@@ -76,6 +77,15 @@ TEST(ReaderRegressions, FcLutHeaderIntegersAreChecked) {
 
 // fuzz_mesh, timeout: an ASCII PLY whose header has no end_header line; assimp 5.2 never
 // returned from it (over 60 s). Refused by the header check before assimp reads it.
+// fuzz_bag, out-of-memory (malloc of 4 GB inside rosbag::Bag::open): the bag header's
+// index_pos pointed into the middle of a record, so rosbag read data bytes as the header
+// length of a connection record. Every record length was valid; the offset was not.
+TEST(ReaderRegressions, BagIndexPosInsideARecordIsRefusedBeforeRosbag) {
+  const auto p = writeBytes("index_pos.bag",
+                            probgrasp::fuzz_test::repoBytes("tests/fuzz/reproducers/bag-index-pos-inside-record.bag"));
+  expectDataError([&] { probgrasp::io::listBagTopics(p.string()); }, {p.string(), "record at byte", "index_pos"});
+}
+
 TEST(ReaderRegressions, PlyWithoutEndHeaderIsRefusedNotHung) {
   const auto p = writeBytes("no_end_header.ply",
                             probgrasp::fuzz_test::repoBytes("tests/fuzz/reproducers/mesh-ply-without-end-header.ply"));

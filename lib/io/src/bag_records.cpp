@@ -9,6 +9,8 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <optional>
+#include <set>
 #include <vector>
 
 #include "probgrasp/core/error.hpp"
@@ -52,9 +54,25 @@ class RecordWalker {
         throwDataError(path_, where,
                        "declared data length " + std::to_string(data_len) + " bytes is over the limit of " +
                            std::to_string(static_cast<long long>(limit_)) + " bytes");
-      checkRecord(fields, data_at + 4, data_len, where, in_chunk);
+      if (!in_chunk) record_starts_.insert(pos);
+      checkRecord(fields, pos, data_at + 4, data_len, where, in_chunk);
       pos = data_at + 4 + data_len;
     }
+  }
+
+  /// rosbag seeks to the bag header's index_pos (connection and chunk info records) and to
+  /// every chunk info's chunk_pos (a chunk) and reads a record header there: an offset into
+  /// the middle of a record would make it read data bytes as a header length. Each must be
+  /// the start of a top-level record the walk checked (a chunk for chunk_pos).
+  void checkOffsets() const {
+    if (index_pos_ && index_pos_->second != 0 && index_pos_->second != fileSize() &&
+        !record_starts_.count(index_pos_->second))
+      throwDataError(path_, "record at byte " + std::to_string(index_pos_->first),
+                     "index_pos " + std::to_string(index_pos_->second) + " is not the start of a record");
+    for (const auto& [record, chunk_pos] : chunk_positions_)
+      if (!chunk_starts_.count(chunk_pos))
+        throwDataError(path_, "record at byte " + std::to_string(record),
+                       "chunk_pos " + std::to_string(chunk_pos) + " is not the start of a chunk record");
   }
 
  private:
@@ -98,8 +116,8 @@ class RecordWalker {
     return u32(it->second.data());
   }
 
-  void checkRecord(const std::map<std::string, std::string>& f, std::uint64_t data_at, std::uint32_t data_len,
-                   const std::string& where, bool in_chunk) {
+  void checkRecord(const std::map<std::string, std::string>& f, std::uint64_t record_at, std::uint64_t data_at,
+                   std::uint32_t data_len, const std::string& where, bool in_chunk) {
     const auto op_it = f.find("op");
     if (op_it == f.end() || op_it->second.size() != 1) throwDataError(path_, where, "no 1-byte 'op' field");
     const int op = static_cast<unsigned char>(op_it->second[0]);
@@ -112,6 +130,7 @@ class RecordWalker {
         throwDataError(path_, where,
                        "chunk declares " + std::to_string(size) + " uncompressed bytes, over the limit of " +
                            std::to_string(static_cast<long long>(limit_)) + " bytes");
+      chunk_starts_.insert(record_at);
       if (c->second == "none") {
         if (size != data_len)
           throwDataError(
@@ -127,6 +146,14 @@ class RecordWalker {
         throwDataError(
             path_, where,
             "declares " + std::to_string(count) + " index entries, its data holds " + std::to_string(data_len / entry));
+      if (op == 0x06) {
+        const auto it = f.find("chunk_pos");
+        if (it == f.end() || it->second.size() != 8)
+          throwDataError(path_, where, "chunk info without 8-byte chunk_pos");
+        std::uint64_t chunk_pos;
+        std::memcpy(&chunk_pos, it->second.data(), 8);
+        chunk_positions_.emplace_back(record_at, chunk_pos);
+      }
     } else if (op == 0x03) {
       const auto it = f.find("index_pos");
       if (it == f.end() || it->second.size() != 8) throwDataError(path_, where, "bag header without 8-byte index_pos");
@@ -134,12 +161,17 @@ class RecordWalker {
       std::memcpy(&index_pos, it->second.data(), 8);
       if (index_pos > fileSize())
         throwDataError(path_, where, "index_pos " + std::to_string(index_pos) + " is past the end of the file");
+      index_pos_ = std::make_pair(record_at, index_pos);
     }
   }
 
   std::string path_;
   double limit_;
   std::ifstream in_;
+  std::set<std::uint64_t> record_starts_;  // top-level records
+  std::set<std::uint64_t> chunk_starts_;
+  std::optional<std::pair<std::uint64_t, std::uint64_t>> index_pos_;      // (bag header at, index_pos)
+  std::vector<std::pair<std::uint64_t, std::uint64_t>> chunk_positions_;  // (chunk info at, chunk_pos)
 };
 
 }  // namespace
@@ -152,6 +184,7 @@ void checkBagRecords(const std::string& path, double memory_limit_bytes) {
   if (!in || std::memcmp(magic, kMagic, sizeof magic) != 0)
     throwDataError(path, "version", "not a ROS bag v2 file (no '#ROSBAG V2.0' line)");
   w.walk(sizeof magic, w.fileSize(), false);
+  w.checkOffsets();
 }
 
 }  // namespace probgrasp::io::detail
