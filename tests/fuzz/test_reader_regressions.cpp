@@ -100,6 +100,14 @@ TEST(ReaderRegressions, MalformedAsciiPlyIsADataError) {
   expectDataError([&] { probgrasp::geometry::loadMesh(p.string()); }, {p.string(), "mesh"});
 }
 
+// fuzz_mesh, hang (assimp 5.2 seeks forever): a PLY whose magic is "pLy". assimp takes the
+// magic in any case, the header check took only "ply" and let the file through unchecked.
+TEST(ReaderRegressions, PlyWithMixedCaseMagicIsCheckedNotHung) {
+  const auto p = writeBytes("mixed_case.ply",
+                            probgrasp::fuzz_test::repoBytes("tests/fuzz/reproducers/mesh-ply-mixed-case-magic.ply"));
+  expectDataError([&] { probgrasp::geometry::loadMesh(p.string()); }, {p.string(), "element"});
+}
+
 // fuzz_mesh, crash (SIGBUS read inside assimp 5.2's PLY importer): a header line that is
 // no PLY keyword ("prop\x9frty float z"). Refused by the header check.
 TEST(ReaderRegressions, PlyHeaderWithUnknownLineIsRefusedNotCrashed) {

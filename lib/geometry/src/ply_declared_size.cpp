@@ -1,5 +1,7 @@
 #include "ply_declared_size.hpp"
 
+#include <cctype>
+
 #include <algorithm>
 #include <cstdlib>
 #include <filesystem>
@@ -35,7 +37,10 @@ struct Element {
 void refusePlyCountsBeyondFile(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   std::string line;
-  if (!std::getline(in, line) || line.rfind("ply", 0) != 0) return;
+  // assimp's PLY loader takes the magic in any case ("pLy" too), so this check must as well.
+  if (!std::getline(in, line) || line.size() < 3) return;
+  for (int k = 0; k < 3; ++k)
+    if (std::tolower(static_cast<unsigned char>(line[k])) != "ply"[k]) return;
   bool ascii = false;
   std::vector<Element> elements;
   bool ended = false;
