@@ -77,7 +77,8 @@ SimConfig loadSimConfig(const std::string& path, const SimConfig& defaults) {
                {"outside_is_occupied", set(l.outside_is_occupied)},
                {"table_plane", set(l.table_plane)},
                {"table_clearance_m", set(l.table_clearance_m)},
-               {"standoffs_m", set(l.standoffs_m)}},
+               {"standoffs_m", set(l.standoffs_m)},
+               {"approach_check", set(l.approach_check)}},
               path);
   if (!resolution.empty()) {
     if (resolution == "640x480")

@@ -173,6 +173,7 @@ TrialResult runTrial(const SimScene& scene, const Policy& policy, const TrialInp
     gp.execution.plane_clearance_m = lp.table_clearance_m;
   }
   if (!lp.standoffs_m.empty()) gp.execution.standoffs_m = lp.standoffs_m;
+  gp.execution.check_approach = lp.approach_check;
 
   sensor::DepthNoiseParams noise = in.noise;
   if (!lp.sensor_noise) {

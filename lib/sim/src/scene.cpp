@@ -141,30 +141,6 @@ double footprintRadius(const SimObject& o) {
   return r;
 }
 
-// Renders the objects from the start camera at a coarse resolution and counts each
-// object's pixels.
-std::vector<int> visiblePixels(const SimScene& s) {
-  geometry::Renderer renderer;
-  const TriangleMesh table = s.tableMesh();
-  renderer.add({&table, Transform::Identity(), -1, 0});
-  for (const SimObject& o : s.objects) renderer.add({o.mesh.get(), o.T_W_O, o.id, 1});
-  renderer.build();
-  Intrinsics k;
-  k.width = 160;
-  k.height = 120;
-  k.fx = k.fy = 615.0 / 4;
-  k.cx = 79.5;
-  k.cy = 59.5;
-  const RenderedView v = renderer.render(k, s.T_W_camera_start, 3.0);
-  std::vector<int> count(s.objects.size(), 0);
-  for (int y = 0; y < k.height; ++y)
-    for (int x = 0; x < k.width; ++x) {
-      const int id = v.object_id(x, y);
-      if (id >= 1 && id <= static_cast<int>(count.size())) ++count[static_cast<size_t>(id - 1)];
-    }
-  return count;
-}
-
 }  // namespace
 
 Setup parseSetup(const std::string& name, const std::string& field) {
@@ -276,7 +252,7 @@ SimScene makeSimScene(Setup setup, std::uint64_t seed, const SceneParams& p, con
   const Eigen::Vector3d pos =
       c + r * Eigen::Vector3d(std::sin(th) * std::cos(ph), std::sin(th) * std::sin(ph), std::cos(th));
   s.T_W_camera_start = lookAt(pos, c);
-  s.start_visible_px = visiblePixels(s);
+  s.start_visible_px = visiblePixels(s, s.T_W_camera_start);
   if (setup == Setup::Clutter) {
     // The least visible object (ties: the first).
     s.target = static_cast<int>(std::min_element(s.start_visible_px.begin(), s.start_visible_px.end()) -
@@ -284,5 +260,28 @@ SimScene makeSimScene(Setup setup, std::uint64_t seed, const SceneParams& p, con
   }
   return s;
 }
+
+std::vector<int> visiblePixels(const SimScene& s, const Transform& T_W_C) {
+  geometry::Renderer renderer;
+  const TriangleMesh table = s.tableMesh();
+  renderer.add({&table, Transform::Identity(), -1, 0});
+  for (const SimObject& o : s.objects) renderer.add({o.mesh.get(), o.T_W_O, o.id, 1});
+  renderer.build();
+  Intrinsics k;
+  k.width = 160;
+  k.height = 120;
+  k.fx = k.fy = 615.0 / 4;
+  k.cx = 79.5;
+  k.cy = 59.5;
+  const RenderedView v = renderer.render(k, T_W_C, 3.0);
+  std::vector<int> count(s.objects.size(), 0);
+  for (int y = 0; y < k.height; ++y)
+    for (int x = 0; x < k.width; ++x) {
+      const int id = v.object_id(x, y);
+      if (id >= 1 && id <= static_cast<int>(count.size())) ++count[static_cast<size_t>(id - 1)];
+    }
+  return count;
+}
+
 
 }  // namespace probgrasp::sim

@@ -90,6 +90,10 @@ struct LoopParams {
   /// Finger depths along the approach [m] (grasp::ExecutionParams::standoffs_m; empty: the
   /// planner's default {0}).
   std::vector<double> standoffs_m;
+  /// The planner's approach sweep (grasp::ExecutionParams::check_approach): false leaves
+  /// the hand's path from the pre-grasp to Bullet, as the thesis's loop (eq 108 at the
+  /// grasp pose only) does.
+  bool approach_check = true;
   Intrinsics intrinsics() const;
   void validate(const std::string& source) const;
 };

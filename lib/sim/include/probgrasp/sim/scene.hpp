@@ -103,4 +103,8 @@ nlohmann::json toJson(const SimScene& s);
 /// impossible parameters.
 SimScene makeSimScene(Setup setup, std::uint64_t seed, const SceneParams& p, const StartView& start = {});
 
+/// Each object's pixels (index = object) in a coarse 160x120 rendering (focal 615/4 px)
+/// from camera pose T_W_C: the table and the other objects occlude.
+std::vector<int> visiblePixels(const SimScene& s, const Transform& T_W_C);
+
 }  // namespace probgrasp::sim
