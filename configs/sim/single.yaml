@@ -24,6 +24,10 @@ loop:
   table_plane: true            # the table top as the planner's support plane
   table_clearance_m: 0.0
   open_to_max: true            # pre-grasp opening: max (true) or width + 2 cm (false)
+  approach_check: false        # lib/grasp's approach sweep off: eq 108 at the grasp pose only, as the
+                               # thesis's loop; Bullet judges the approach. The sweep reads the TSDF's
+                               # band behind the target's own rim as occupied (chips can, exact depth,
+                               # seeds 1-2: 0/4 stops with it, 4/4 held without; bench/sim/RESULTS.md)
 physics:
   object_friction: 0.2         # thesis 5.4
   finger_friction: 0.5         # thesis 5.4; used by friction_combine: product (0.2 x 0.5 = 0.1)

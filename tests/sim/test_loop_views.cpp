@@ -92,5 +92,19 @@ TEST(LoopViews, AnOccludedTargetMakesTheViewsMoveAroundTheOccluder) {
   EXPECT_EQ(once.last_plan["pairs"], 0);
 }
 
+TEST(LoopViews, ATargetTallerThanTheWorkspaceIsEvaluatedInsideIt) {
+  // 0.29 m tall: its box + 1 cm margin reaches 4 cm above the 0.3 m cube (table - 3 cm
+  // .. + 27 cm); the planner refused that box and the whole run stopped (seed 2, single).
+  SimScene s = test::boxScene(Eigen::Vector3d(0.05, 0.06, 0.29), 0.1);
+  test::placeStartCamera(s, 50, 180, 0.45);
+  test::LoopFixture fx;
+  fx.in.loop.max_views = 1;
+  ASSERT_GT(s.targetObject().worldBounds().max().z() + fx.in.loop.bbox_margin_m,
+            trialWorkspace(s, fx.in.loop).max().z() + 0.01);
+  const TrialResult r = runTrial(s, parsePolicy("initial-view"), fx.in, 1);
+  EXPECT_EQ(r.views, 1);
+  EXPECT_EQ(r.outcome, "abort");
+}
+
 }  // namespace
 }  // namespace probgrasp::sim

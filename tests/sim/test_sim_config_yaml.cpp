@@ -37,4 +37,20 @@ TEST(SimConfigYaml, MisspeltKeysBelowTheTopLevelAreRefused) {
   expectRefused("scalar.yaml", "just a string\n", {"expected a map of sections"});
 }
 
+TEST(SimConfigYaml, ShippedConfigsLeaveTheApproachToBullet) {
+  // bench/sim/RESULTS.md "Approach sweep": the planner's sweep removed every collision-free
+  // chips-can grasp (the TSDF band behind the can's rim), Bullet held 4 of 4 without it.
+  for (const char* setup : {"single", "clutter"}) {
+    const auto c = probgrasp::sim::loadSimConfig(std::string(PROBGRASP_SOURCE_DIR) + "/configs/sim/" + setup + ".yaml");
+    EXPECT_FALSE(c.loop.approach_check) << setup;
+  }
+  probgrasp::sim::SimConfig d;
+  EXPECT_TRUE(d.loop.approach_check);  // the library default keeps lib/grasp's sweep
+  const fs::path tmp = fs::path(PROBGRASP_TEST_TMP) / "sim_config_yaml";
+  fs::create_directories(tmp);
+  std::ofstream((tmp / "app.yaml").string()) << "loop:\n  approach_check: true\n";
+  EXPECT_TRUE(probgrasp::sim::loadSimConfig((tmp / "app.yaml").string()).loop.approach_check);
+  expectRefused("app_bad.yaml", "loop:\n  approach_check: 3\n", {"loop.approach_check"});
+}
+
 }  // namespace

@@ -141,6 +141,9 @@ TrialResult runTrial(const SimScene& scene, const Policy& policy, const TrialInp
   Eigen::AlignedBox3d box = scene.targetObject().worldBounds();
   box.min().array() -= lp.bbox_margin_m;
   box.max().array() += lp.bbox_margin_m;
+  // The planner refuses a box beyond the volume; a target taller than the cube (its top
+  // above table + 0.27 m) is evaluated inside the cube, as the thesis's fixed workspace does.
+  box = box.intersection(*fp.bounds);  // set above (trialWorkspace)
   Camera cam;
   cam.centre = scene.targetObject().worldBounds().center();
   cam.T = lookAt(scene.T_W_camera_start.translation(), cam.centre);
