@@ -7,7 +7,9 @@
 // error [mm]: mean over frames of |T_est^-1 x - T_gt^-1 x| at the bin's corners (where the
 // scene lands in each camera, after the same alignment); lost frames; the per-frame
 // tracking cost (3 ray casts + ICP, one thread) as thread CPU time and wall time, median
-// and 90th percentile [ms]. One benchmark iteration is the whole sequence.
+// and 95th percentile [ms], and the ray cast's share of the CPU time (median). One
+// benchmark iteration is the whole sequence. Rows: D435 noise and noise-free at 0.5 and
+// 1 m/s, seeds 1 and 2 (the scene and the hand shake).
 #include <algorithm>
 #include <string>
 #include <vector>
@@ -50,7 +52,7 @@ void BM_TrackHandheld(benchmark::State& state, const std::string& spec) {
     benchmark::DoNotOptimize(r.frames_fused);
   }
   std::vector<Transform> gt, est;
-  std::vector<double> cpu, wall;
+  std::vector<double> cpu, cast, wall;
   size_t lost = 0;
   for (const auto& f : frames) {
     if (!f.tracked) {
@@ -59,7 +61,7 @@ void BM_TrackHandheld(benchmark::State& state, const std::string& spec) {
     }
     gt.push_back(truth->frame(static_cast<size_t>(f.frame)).T_W_C);
     est.push_back(f.T_W_C);
-    if (f.status == "ok") cpu.push_back(f.cpu_ms), wall.push_back(f.time_ms);
+    if (f.status == "ok") cpu.push_back(f.cpu_ms), cast.push_back(f.cast_cpu_ms), wall.push_back(f.time_ms);
   }
   state.counters["frames"] = static_cast<double>(frames.size());
   state.counters["lost"] = static_cast<double>(lost);
@@ -80,20 +82,36 @@ void BM_TrackHandheld(benchmark::State& state, const std::string& spec) {
   state.counters["rpe_r_deg"] = e.rpe_rotation_rmse_rad * 180 / 3.14159265358979323846;
   state.counters["scene_err_mm"] = scene / (8.0 * gt.size()) * 1e3;
   state.counters["cpu_ms_median"] = percentile(cpu, 0.5);
-  state.counters["cpu_ms_p90"] = percentile(cpu, 0.9);
+  state.counters["cpu_ms_p95"] = percentile(cpu, 0.95);
+  state.counters["cast_cpu_ms_median"] = percentile(cast, 0.5);
   state.counters["wall_ms_median"] = percentile(wall, 0.5);
 }
 
 const std::string kNoiseFree = std::string("synth:bin?config=") + PROBGRASP_BENCH_DIR + "/bin_noisefree.yaml";
 const std::string kPath = "fill=low&path=handheld&sensor=d435&views=120";
 
-BENCHMARK_CAPTURE(BM_TrackHandheld, d435_walk_0p5mps, "synth:bin?" + kPath + "&speed_mps=0.5")
+BENCHMARK_CAPTURE(BM_TrackHandheld, d435_walk_0p5mps_seed1, "synth:bin?" + kPath + "&speed_mps=0.5")
     ->Unit(benchmark::kMillisecond)
     ->Iterations(1);
-BENCHMARK_CAPTURE(BM_TrackHandheld, noisefree_walk_0p5mps, kNoiseFree + "&" + kPath + "&speed_mps=0.5&gt=1")
+BENCHMARK_CAPTURE(BM_TrackHandheld, noisefree_walk_0p5mps_seed1, kNoiseFree + "&" + kPath + "&speed_mps=0.5&gt=1")
     ->Unit(benchmark::kMillisecond)
     ->Iterations(1);
-BENCHMARK_CAPTURE(BM_TrackHandheld, d435_walk_1p0mps, "synth:bin?" + kPath + "&speed_mps=1")
+BENCHMARK_CAPTURE(BM_TrackHandheld, d435_walk_1p0mps_seed1, "synth:bin?" + kPath + "&speed_mps=1")
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1);
+BENCHMARK_CAPTURE(BM_TrackHandheld, noisefree_walk_1p0mps_seed1, kNoiseFree + "&" + kPath + "&speed_mps=1&gt=1")
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1);
+BENCHMARK_CAPTURE(BM_TrackHandheld, d435_walk_0p5mps_seed2, "synth:bin?" + kPath + "&speed_mps=0.5&seed=2")
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1);
+BENCHMARK_CAPTURE(BM_TrackHandheld, noisefree_walk_0p5mps_seed2, kNoiseFree + "&" + kPath + "&speed_mps=0.5&seed=2&gt=1")
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1);
+BENCHMARK_CAPTURE(BM_TrackHandheld, d435_walk_1p0mps_seed2, "synth:bin?" + kPath + "&speed_mps=1&seed=2")
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1);
+BENCHMARK_CAPTURE(BM_TrackHandheld, noisefree_walk_1p0mps_seed2, kNoiseFree + "&" + kPath + "&speed_mps=1&seed=2&gt=1")
     ->Unit(benchmark::kMillisecond)
     ->Iterations(1);
 

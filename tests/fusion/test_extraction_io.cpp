@@ -248,6 +248,61 @@ TEST(Raycast, DepthOfAFusedSphereMatchesTheAnalyticDepth) {
   EXPECT_GT(ndot / both, 0.9) << "normals: outward TSDF gradient in the camera frame";
 }
 
+// RaycastParams::near_image / far_image: a window spanning the whole range is the plain
+// cast bit for bit; a window around the plain hit finds it again within a sampling step
+// (the lattice starts at the window: on this thin band, 3 voxels of truncation, its phase
+// misses a few crossings); far <= 0 casts nothing; a window that ends in front of the
+// surface finds nothing; an image of the wrong size is refused.
+TEST(Raycast, PerPixelWindowsKeepThePlainHits) {
+  auto integ = fusedSphere(Variant::Traditional);
+  const Intrinsics k = scenes::smallIntrinsics(48, 36, 80);
+  const Eigen::Vector3d c(0, 0, 0.3);
+  const Transform T = scenes::lookAt(c + 0.22 * Eigen::Vector3d(std::cos(2.0), 0.5, std::sin(2.0)).normalized(), c);
+  RaycastParams plain;
+  const RaycastResult r0 = raycast(integ->volume(), k, T, plain);
+  ASSERT_GT(r0.hits, 100u);
+
+  DepthImage near(k.width, k.height, static_cast<float>(plain.min_depth_m));
+  DepthImage far(k.width, k.height, static_cast<float>(plain.max_depth_m));
+  RaycastParams whole = plain;
+  whole.near_image = &near, whole.far_image = &far;
+  const RaycastResult r1 = raycast(integ->volume(), k, T, whole);
+  EXPECT_EQ(r1.depth, r0.depth);
+  EXPECT_EQ(r1.normals, r0.normals);
+
+  // Columns u % 3: 0 a 2 cm window around the plain hit, 1 not cast, 2 ending 1 cm in front.
+  for (int v = 0; v < k.height; ++v)
+    for (int u = 0; u < k.width; ++u) {
+      const float z = r0.depth(u, v);
+      if (!(z > 0)) continue;
+      near(u, v) = u % 3 == 0 ? z - 0.01f : 0.05f;
+      far(u, v) = u % 3 == 0 ? z + 0.01f : (u % 3 == 1 ? 0.0f : z - 0.01f);
+    }
+  const RaycastResult r2 = raycast(integ->volume(), k, T, whole);
+  const double step = plain.step_voxels * integ->volume().voxelSize();
+  size_t windowed = 0, kept = 0;
+  for (int v = 0; v < k.height; ++v)
+    for (int u = 0; u < k.width; ++u) {
+      const float z = r0.depth(u, v);
+      if (!(z > 0)) continue;
+      if (u % 3 == 0) {
+        ++windowed;
+        if (!(r2.depth(u, v) > 0)) continue;
+        EXPECT_NEAR(r2.depth(u, v), z, step) << u << "," << v;
+        ++kept;
+      } else {
+        EXPECT_EQ(r2.depth(u, v), 0.f) << u << "," << v;
+      }
+    }
+  EXPECT_GT(windowed, 30u);
+  EXPECT_GE(kept, windowed * 9 / 10);
+
+  DepthImage small(k.width - 1, k.height, 1.0f);
+  RaycastParams bad = plain;
+  bad.far_image = &small;
+  EXPECT_THROW(raycast(integ->volume(), k, T, bad), UsageError);
+}
+
 TEST(Mesh, MarchingCubesOfAFusedSphereLiesOnTheSphere) {
   auto integ = fusedSphere(Variant::Traditional);
   ExtractionParams all;

@@ -130,22 +130,24 @@ TEST(FrameTracker, FollowsASmoothOrbitWithoutPoses) {
   EXPECT_GT(translationDistance(gt[0], gt[1]), 2e-3);
 }
 
-/// Tracks `n` frames of the orbit without poses; frame `odd` gets the depth `odd_depth`
-/// instead, and must come back lost (not integrated). The per-frame records.
+/// Tracks `n` frames of the orbit without poses; frames odd .. odd + odd_count - 1 get the
+/// depth `odd_depth` instead, and must come back lost (not integrated). The per-frame records.
 std::vector<TrackedFrame> trackWithOddFrame(int n, int odd,
-                                            const std::function<DepthImage(const Intrinsics&)>& odd_depth) {
+                                            const std::function<DepthImage(const Intrinsics&)>& odd_depth,
+                                            const TrackerParams& tp = {}, int odd_count = 1) {
   const scenes::Tabletop scene;
   const Intrinsics k = scenes::tabletopIntrinsics();
   static const sensor::ConstantModel noise(0.0005);
   const FusionParams p = trackingParams(orbit(0));
   auto integ = makeIntegrator(p, noise);
-  FrameTracker tracker(TrackerParams{}, false, p.min_depth_m, p.max_depth_m);
+  FrameTracker tracker(tp, false, p.min_depth_m, p.max_depth_m);
   for (int i = 0; i < n; ++i) {
     DepthFrame f = scenes::makeFrame(k, orbit(i), scene, i);
-    if (i == odd) f.depth = odd_depth(k);
+    const bool is_odd = i >= odd && i < odd + odd_count;
+    if (is_odd) f.depth = odd_depth(k);
     f.T_W_C = Transform::Identity();
     const auto pose = tracker.track(integ->volume(), f, k);
-    if (i == odd) {
+    if (is_odd) {
       EXPECT_FALSE(pose);
       continue;
     }
@@ -167,6 +169,28 @@ TEST(FrameTracker, AnEmptyFrameIsLostAndNotIntegrated) {
   // TUM output leaves the lost frame out: header + 5 lines.
   const std::string tum = tumTrajectory(frames);
   EXPECT_EQ(std::count(tum.begin(), tum.end(), '\n'), 6);
+}
+
+// While lost, the camera keeps moving: two empty frames in a row, and each lost frame's
+// pose (the prediction it was tracked from) is the constant-velocity one, 2.5 mm per frame
+// on from the last. Against the orbit's true poses (the world is the first camera): with
+// coasting both predictions lie within 0.5 mm; without it (max_coast_frames = 0) the second
+// is predicted from the last tracked pose at rest, a frame and more behind.
+TEST(FrameTracker, LostFramesAreBridgedByConstantVelocity) {
+  const auto empty = [](const Intrinsics& k) { return DepthImage(k.width, k.height, 0.0f); };
+  TrackerParams rest;
+  rest.max_coast_frames = 0;
+  const auto coast = trackWithOddFrame(7, 3, empty, {}, 2), still = trackWithOddFrame(7, 3, empty, rest, 2);
+  ASSERT_EQ(coast.size(), 7u);
+  ASSERT_EQ(still.size(), 7u);
+  const auto truth = [](int i) { return Transform(orbit(0).inverse() * orbit(i)); };
+  EXPECT_LT(translationDistance(coast[3].T_W_C, truth(3)), 0.5e-3);
+  EXPECT_LT(translationDistance(coast[4].T_W_C, truth(4)), 0.5e-3);
+  EXPECT_GT(translationDistance(still[4].T_W_C, truth(4)), 4e-3);
+  for (const auto* run : {&coast, &still}) {
+    EXPECT_EQ((*run)[5].status, "ok");
+    EXPECT_EQ((*run)[6].status, "ok");
+  }
 }
 
 // Something else in front of the camera: five large balls resting on, or up to 16 mm

@@ -9,13 +9,17 @@
 // empty 4^3 / 16^3-block cell - at a time (jumping along the same lattice, so the samples
 // that are evaluated are exactly those of the plain march), and a sample first looks at
 // its containing voxel before it reads the other seven. Voxels are read straight from the block table.
+// A per-pixel window (near_image / far_image) starts the lattice at its near end.
 #include "probgrasp/fusion/raycast.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <string>
+#include <utility>
 #include <vector>
 
+#include "probgrasp/core/error.hpp"
 #include "probgrasp/core/parallel.hpp"
 
 namespace probgrasp::fusion {
@@ -145,6 +149,11 @@ class VoxelReader {
 }  // namespace
 
 RaycastResult raycast(const TsdfVolume& vol, const Intrinsics& k, const Transform& T_W_C, const RaycastParams& p) {
+  for (const auto& [img, name] : {std::pair{p.near_image, "near_image"}, std::pair{p.far_image, "far_image"}})
+    if (img && (img->width() != k.width || img->height() != k.height))
+      throwUsageError(std::string("RaycastParams::") + name,
+                      "is " + std::to_string(img->width()) + "x" + std::to_string(img->height()) + ", the cast " +
+                          std::to_string(k.width) + "x" + std::to_string(k.height));
   RaycastResult r;
   r.depth = DepthImage(k.width, k.height, 0.f);
   r.normals = NormalImage(k.width, k.height, Eigen::Vector3f::Zero());
@@ -165,6 +174,12 @@ RaycastResult raycast(const TsdfVolume& vol, const Intrinsics& k, const Transfor
         const Eigen::Vector3d d_C((u - k.cx) / k.fx, (v - k.cy) / k.fy, 1.0);
         const Eigen::Vector3d d = R * d_C;
         double s0 = p.min_depth_m, s1 = p.max_depth_m;
+        if (p.far_image) {
+          const float far = (*p.far_image)(u, v);
+          if (!(far > 0)) continue;
+          s1 = std::min(s1, static_cast<double>(far));
+        }
+        if (p.near_image) s0 = std::max(s0, static_cast<double>((*p.near_image)(u, v)));
         for (int a = 0; a < 3; ++a) {  // slab clip against the volume box
           if (std::abs(d[a]) < 1e-12) {
             if (o_W[a] < box.min()[a] || o_W[a] > box.max()[a]) s1 = -1;

@@ -50,6 +50,46 @@ Intrinsics halve(const Intrinsics& k) {
   return h;
 }
 
+/// The window of the tracking cast (RaycastParams::near_image / far_image) at intrinsics k:
+/// from the nearest incoming sample that projects within `reach` pixels less `front` to the
+/// deepest plus `back` (tiles of reach x reach, each pixel taking its tile and the 8 around
+/// it, so at least `reach` pixels in every direction); far = 0 where no sample projects
+/// within reach. Samples, not raw depths: they passed the depth-jump test, so a flying
+/// pixel does not stretch its neighbours' windows.
+struct CastWindow {
+  DepthImage near, far;
+};
+CastWindow castWindow(const std::vector<std::vector<detail::IcpSample>>& samples, const Intrinsics& k, int reach,
+                      double front, double back) {
+  const int tw = (k.width + reach - 1) / reach, th = (k.height + reach - 1) / reach;
+  const float inf = std::numeric_limits<float>::infinity();
+  Image<float> lo(tw, th, inf), hi(tw, th, 0.0f);
+  for (const auto& level : samples)
+    for (const detail::IcpSample& s : level) {
+      const int u = static_cast<int>(std::lround(k.fx * s.p.x() / s.p.z() + k.cx));
+      const int v = static_cast<int>(std::lround(k.fy * s.p.y() / s.p.z() + k.cy));
+      if (u < 0 || v < 0 || u >= k.width || v >= k.height) continue;
+      float &l = lo(u / reach, v / reach), &h = hi(u / reach, v / reach);
+      l = std::min(l, s.p.z()), h = std::max(h, s.p.z());
+    }
+  Image<float> near_t(tw, th, 0.0f), far_t(tw, th, 0.0f);
+  for (int ty = 0; ty < th; ++ty)
+    for (int tx = 0; tx < tw; ++tx) {
+      float l = inf, h = 0;
+      for (int y = std::max(ty - 1, 0); y <= std::min(ty + 1, th - 1); ++y)
+        for (int x = std::max(tx - 1, 0); x <= std::min(tx + 1, tw - 1); ++x)
+          l = std::min(l, lo(x, y)), h = std::max(h, hi(x, y));
+      if (!(h > 0)) continue;
+      near_t(tx, ty) = static_cast<float>(l - front);
+      far_t(tx, ty) = static_cast<float>(h + back);
+    }
+  CastWindow w{DepthImage(k.width, k.height, 0.0f), DepthImage(k.width, k.height, 0.0f)};
+  for (int v = 0; v < k.height; ++v)
+    for (int u = 0; u < k.width; ++u)
+      w.near(u, v) = near_t(u / reach, v / reach), w.far(u, v) = far_t(u / reach, v / reach);
+  return w;
+}
+
 /// CPU time of the calling thread [ms] (the per-frame cost on one core, whatever the load).
 double threadCpuMs() {
   timespec ts{};
@@ -97,6 +137,10 @@ void TrackerParams::validate(const std::string& source) const {
   if (!(min_inlier_fraction >= 0 && min_inlier_fraction <= 1))
     throwDataError(source, "track_min_inlier_fraction", "must lie in [0, 1]");
   if (!(max_rms_m > 0)) throwDataError(source, "track_max_rms_m", "must be > 0");
+  if (cast_level < 0 || cast_level >= static_cast<int>(iterations.size()))
+    throwDataError(source, "track_cast_level", "must name a pyramid level (0 to levels - 1)");
+  if (max_coast_frames < 0 || max_coast_frames > 30) throwDataError(source, "track_max_coast_frames", "0 to 30");
+  if (cast_reach_px < 1 || cast_reach_px > 64) throwDataError(source, "track_cast_reach_px", "1 to 64 px");
   IcpParams check = icp;
   check.iterations = 1;  // the tracker has its own per-level counts
   check.validate(source);
@@ -132,38 +176,49 @@ std::optional<Transform> FrameTracker::track(const TsdfVolume& model, const Dept
   const Transform predicted = orthonormalised(reported_ ? Transform(*last_ * last_reported_->inverse() * reported)
                                                         : Transform(*last_ * velocity_));
 
-  // Pyramids of the incoming frame and of the model's ray casts at the prediction.
+  // The incoming frame's pyramid (depth and intrinsics per level).
   const int levels = static_cast<int>(p_.iterations.size());
   std::vector<DepthImage> depth = {frame.depth};
   std::vector<Intrinsics> ks = {k};
   for (int l = 1; l < levels; ++l) depth.push_back(halve(depth.back())), ks.push_back(halve(ks.back()));
-  // Rays only need to find the model within reach of the frame's depths (a pair is at most
-  // max_distance_m apart; the crossing needs a positive sample in front of it): casting
-  // [min - margin, max + margin] instead of the whole depth range saves most of the march.
-  float dmin = std::numeric_limits<float>::infinity(), dmax = 0;
-  for (const float z : depth[0].pixels())
-    if (z >= zmin_ && z <= zmax_) dmin = std::min(dmin, z), dmax = std::max(dmax, z);
-  const double margin = p_.icp.max_distance_m + 2 * model.truncation();
+  // One cast per frame, at the cast level's resolution (a 5 mm voxel spans ~5 px at 0.5 m
+  // in the full image, so the half-resolution cast still samples the model fully); every
+  // level's samples are associated with it through its intrinsics. Each ray marches only
+  // where its pixel can pair (castWindow): a pair is at most max_distance_m apart, the
+  // crossing needs a positive sample up to a truncation in front of the surface and a
+  // negative one behind it, and the correction moves a point by a few pixels. Model surface
+  // in front of that window (on this noise: blobs of flying pixels in free space) would only
+  // make pairs the distance test rejects.
+  const auto levelParams = [&](int l) {
+    IcpParams ip = p_.icp;
+    if (l > 0) ip.pixel_stride = 1;  // coarse levels: every pixel (already 1/4, 1/16 of them)
+    return ip;
+  };
+  std::vector<std::vector<IcpSample>> samples(levels);
+  for (int l = 0; l < levels; ++l) samples[l] = incomingSamples(depth[l], ks[l], levelParams(l), zmin_, zmax_);
+  const int cl = p_.cast_level;
+  const double trunc = model.truncation(), reach_m = p_.icp.max_distance_m;
+  const CastWindow window = castWindow(samples, ks[cl], p_.cast_reach_px, reach_m + trunc, reach_m + 2 * trunc);
   RaycastParams rp;
-  rp.min_depth_m = std::max(zmin_, dmin - margin);
-  rp.max_depth_m = std::min(zmax_, dmax + margin);
+  rp.min_depth_m = zmin_;
+  rp.max_depth_m = zmax_;
   rp.skip_free_space = true;
+  rp.near_image = &window.near;
+  rp.far_image = &window.far;
+  const double cast_start = threadCpuMs();
+  const RaycastResult cast = raycast(model, ks[cl], predicted, rp);
+  rec.cast_cpu_ms = threadCpuMs() - cast_start;
 
   std::string lost;
   Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
-  std::vector<IcpSample> fine_samples;
-  RaycastResult fine_cast;
   for (int l = levels - 1; l >= 0 && lost.empty(); --l) {
-    IcpParams ip = p_.icp;
-    if (l > 0) ip.pixel_stride = 1;  // coarse levels: every pixel (already 1/4, 1/16 of them)
-    RaycastResult cast = raycast(model, ks[l], predicted, rp);
-    std::vector<IcpSample> samples = incomingSamples(depth[l], ks[l], ip, zmin_, zmax_);
+    const IcpParams ip = levelParams(l);
     for (int it = 0; it < p_.iterations[l]; ++it) {
-      const IcpPairs pr = associate(samples, X.cast<float>(), cast, ks[l], ip);
+      const IcpPairs pr = associate(samples[l], X.cast<float>(), cast, ks[cl], ip);
       if (l == 0 && it == 0) rec.rms_initial_m = pr.rms_m;
       if (pr.src.size() < static_cast<size_t>(ip.min_inliers)) {
         lost = fmt::format("too few pairs at level {}: {} < {} (model pixels {}, samples {})", l, pr.src.size(),
-                           ip.min_inliers, cast.hits, samples.size());
+                           ip.min_inliers, cast.hits, samples[l].size());
         break;
       }
       const double cond = conditioning(pr);
@@ -182,11 +237,10 @@ std::optional<Transform> FrameTracker::track(const TsdfVolume& model, const Dept
       ++rec.iterations;
       if (step_t < 1e-6 && step_r < 1e-6) break;  // converged
     }
-    if (l == 0) fine_samples = std::move(samples), fine_cast = std::move(cast);
   }
   if (lost.empty()) {
-    const IcpPairs last = associate(fine_samples, X.cast<float>(), fine_cast, k, p_.icp);
-    rec.samples = fine_samples.size();
+    const IcpPairs last = associate(samples[0], X.cast<float>(), cast, ks[cl], p_.icp);
+    rec.samples = samples[0].size();
     rec.inliers = last.src.size();
     rec.rms_m = last.rms_m;
     rec.inlier_fraction = rec.samples ? static_cast<double>(rec.inliers) / rec.samples : 0.0;
@@ -199,12 +253,20 @@ std::optional<Transform> FrameTracker::track(const TsdfVolume& model, const Dept
     rec.status = "lost: " + lost;
     rec.T_W_C = predicted;
     spdlog::warn("tracking, frame {}: {}", frame.index, rec.status);
-    // Next frame: from the last tracked pose, no velocity (with poses: the reported motion
-    // continues from it, and this frame is integrated at the prediction).
-    velocity_ = Transform::Identity();
     if (reported_) {
+      // The reported motion continues from the prediction, at which this frame is integrated.
+      velocity_ = Transform::Identity();
       last_ = predicted, last_reported_ = reported;
       return finish(true);
+    }
+    // Without poses: the camera keeps moving while it is lost, so the next frame is predicted
+    // by coasting on the last velocity (from this frame's prediction) for up to
+    // max_coast_frames lost frames in a row; after that from the last coasted pose at rest.
+    if (coasted_ < p_.max_coast_frames) {
+      last_ = predicted;
+      ++coasted_;
+    } else {
+      velocity_ = Transform::Identity();
     }
     return finish(false);
   }
@@ -213,6 +275,7 @@ std::optional<Transform> FrameTracker::track(const TsdfVolume& model, const Dept
   rec.T_W_C = orthonormalised(Transform(predicted * X));
   velocity_ = orthonormalised(Transform(last_->inverse() * rec.T_W_C));
   last_ = rec.T_W_C, last_reported_ = reported;
+  coasted_ = 0;
   return finish(true);
 }
 

@@ -13,7 +13,8 @@ nlohmann::json TrackedFrame::toJson() const {
           {"tracked", tracked}, {"integrated", integrated},           {"samples", samples},
           {"inliers", inliers}, {"inlier_fraction", inlier_fraction}, {"rms_initial_m", rms_initial_m},
           {"rms_m", rms_m},     {"iterations", iterations},           {"time_ms", time_ms},
-          {"cpu_ms", cpu_ms},   {"t_m", {t.x(), t.y(), t.z()}},       {"q_xyzw", {q.x(), q.y(), q.z(), q.w()}}};
+          {"cpu_ms", cpu_ms},   {"cast_cpu_ms", cast_cpu_ms},         {"t_m", {t.x(), t.y(), t.z()}},
+          {"q_xyzw", {q.x(), q.y(), q.z(), q.w()}}};
 }
 
 std::string tumTrajectory(const std::vector<TrackedFrame>& frames) {

@@ -17,6 +17,15 @@ struct RaycastParams {
   /// longer than step_voxels (KinectFusion's ray skipping: |sdf| >= mu * truncation up to the
   /// interpolation error). Off by default: the fixed lattice of the plain march.
   bool skip_free_space = false;
+  /// Optional per-pixel window of the march [m], two images of the cast's size: the ray of
+  /// (u, v) marches [max(min_depth_m, near(u, v)), min(max_depth_m, far(u, v))], its lattice
+  /// starting at the near end, and its hit is the first + to - crossing of consecutive valid
+  /// samples there (the plain hit up to the sampling, unless the lattice's phase misses a
+  /// thin band); a pixel with far <= 0 is not cast.
+  /// Frame-to-model tracking casts only where, and as deep as, the incoming frame can pair
+  /// (a surface in front of the window would pair with nothing). Null: the whole range.
+  const DepthImage* near_image = nullptr;
+  const DepthImage* far_image = nullptr;
 };
 
 struct RaycastResult {

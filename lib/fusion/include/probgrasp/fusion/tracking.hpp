@@ -10,9 +10,14 @@
 // degenerate geometry, implausible step) or, after the finest level, the inlier fraction
 // (accepted pairs / finest-level samples) is below min_inlier_fraction or the
 // point-to-plane RMS above max_rms_m. A lost frame is not integrated (without poses; with
-// poses it is integrated at the prediction, the reported motion); the next frame is
-// predicted from the last tracked pose with zero velocity. There is no relocalisation: a
-// camera that moves far while lost stays lost.
+// poses it is integrated at the prediction, the reported motion). Without poses the next
+// frame is predicted by coasting: the last velocity applied from the lost frame's
+// prediction, for up to max_coast_frames lost frames in a row, then at rest from the last
+// coasted pose. There is no relocalisation: a camera that moves far while lost stays lost.
+//
+// Cost: one ray cast per frame at the cast level's resolution (half by default), marched
+// only where and as deep as the incoming samples can pair (RaycastParams::near_image /
+// far_image); every pyramid level pairs with that cast.
 #include <optional>
 #include <string>
 #include <vector>
@@ -42,6 +47,13 @@ struct TrackerParams {
   IcpParams icp = defaultIcp();
   double min_inlier_fraction = 0.3;  ///< accepted pairs / finest samples below: lost [1]
   double max_rms_m = 0.01;           ///< finest-level point-to-plane RMS above: lost [m]
+  /// The pyramid level whose resolution the model is ray cast at, once per frame; every
+  /// level pairs with that cast [level, 0 = full resolution].
+  int cast_level = 1;
+  /// Lost frames in a row predicted by coasting on the last velocity (no poses) [frames].
+  int max_coast_frames = 3;
+  /// Pixels cast: those within this many pixels (at the cast level) of a valid depth [px].
+  int cast_reach_px = 8;
   void validate(const std::string& source) const;
   static IcpParams defaultIcp();
 };
@@ -57,8 +69,9 @@ struct TrackedFrame {
   double inlier_fraction = 0;
   double rms_initial_m = 0, rms_m = 0;      ///< finest level, before the first / after the last step [m]
   int iterations = 0;                       ///< steps over all levels
-  double time_ms = 0;                       ///< ray casts + ICP of this frame, wall clock [ms]
+  double time_ms = 0;                       ///< ray cast + ICP of this frame, wall clock [ms]
   double cpu_ms = 0;                        ///< the same, CPU time of the calling thread [ms]
+  double cast_cpu_ms = 0;                   ///< of cpu_ms, the ray cast [ms]
   Transform T_W_C = Transform::Identity();  ///< the pose used (tracked, or the prediction when lost)
   /// The record with T_W_C as "t_m" [x, y, z] and "q_xyzw" (TUM order).
   nlohmann::json toJson() const;
@@ -79,6 +92,7 @@ class FrameTracker {
   double zmin_, zmax_;
   std::optional<Transform> last_, last_reported_;
   Transform velocity_ = Transform::Identity();  ///< last_^-1-side motion of the last step
+  int coasted_ = 0;                             ///< lost frames in a row predicted by coasting
   std::vector<TrackedFrame> frames_;
 };
 
