@@ -78,6 +78,60 @@ TEST(PoseBricks, AllOneNeverCoversAVoxelThatReadsOtherwise) {
   EXPECT_FALSE(grid.allOne(Eigen::Vector3i(-1, 40, 40), Eigen::Vector3i(2, 42, 42)));
 }
 
+// The approach sweep's skipping (BrickedSweep with never observed space free): a box that
+// noneBlocking claims holds no observed voxel (W > 0) reading <= 0, checked voxel by voxel
+// against the volume's weights; parts outside the volume are never observed; it claims
+// never observed voxels that read 0 (which allOne cannot).
+TEST(PoseBricks, NoneBlockingNeverCoversAnObservedVoxelReadingAtMostZero) {
+  auto vol = analyticVolume(kWorld, kH, 0.01125, sceneSdf);
+  for (int z = 0; z < 8; ++z)  // never observed voxels beside the box
+    for (int y = 0; y < 8; ++y)
+      for (int x = 0; x < 8; ++x) {
+        const Eigen::Vector3i ijk(48 + x, 40 + y, 10 + z);
+        const int32_t id = vol->blockId(Eigen::Vector3i(ijk.x() >> 3, ijk.y() >> 3, ijk.z() >> 3));
+        if (id < 0) continue;
+        const int off = fusion::voxelOffset(ijk.x() & 7, ijk.y() & 7, ijk.z() & 7);
+        vol->channel(id, 0)[off] = 0.f;
+        vol->channel(id, 1)[off] = 0.f;
+      }
+  const Eigen::AlignedBox3d region(Eigen::Vector3d(-0.1, -0.1, 0.0), Eigen::Vector3d(0.1, 0.12, 0.2));
+  const PoseValueGrid grid(*vol, region, PoseParams{});
+  const Eigen::Vector3i dims = vol->voxelDims();
+  auto observed = [&](int x, int y, int z) {
+    const Eigen::Vector3i ijk(x, y, z);
+    if ((ijk.array() < 0).any() || (ijk.array() >= dims.array()).any()) return false;
+    const int32_t id = vol->blockId(Eigen::Vector3i(x >> 3, y >> 3, z >> 3));
+    return id >= 0 && vol->channel(id, 1)[fusion::voxelOffset(x & 7, y & 7, z & 7)] > 0.f;
+  };
+  std::mt19937 rng(6);
+  std::uniform_int_distribution<int> u(-4, 83), len(0, 6);
+  int claimed = 0, claimed_unknown_zero = 0;
+  for (int t = 0; t < 20000; ++t) {
+    const Eigen::Vector3i lo(u(rng), u(rng), u(rng));
+    const Eigen::Vector3i hi = lo + Eigen::Vector3i(len(rng), len(rng), len(rng));
+    if (!grid.noneBlocking(lo, hi)) continue;
+    ++claimed;
+    bool unknown_zero = false;
+    for (int z = lo.z(); z <= hi.z(); ++z)
+      for (int y = lo.y(); y <= hi.y(); ++y)
+        for (int x = lo.x(); x <= hi.x(); ++x) {
+          const float v = grid.value(Eigen::Vector3d(x + 0.5, y + 0.5, z + 0.5));
+          if (observed(x, y, z)) {
+            ASSERT_GT(v, 0.0f) << x << " " << y << " " << z;
+          } else if (v <= 0.0f) {
+            unknown_zero = true;
+          }
+        }
+    claimed_unknown_zero += unknown_zero;
+  }
+  EXPECT_GT(claimed, 1000);
+  EXPECT_GT(claimed_unknown_zero, 10);
+  // Wholly outside the volume: never observed; straddling the copied region's edge inside
+  // the volume: not claimed.
+  EXPECT_TRUE(grid.noneBlocking(Eigen::Vector3i(-9, -9, -9), Eigen::Vector3i(-1, 5, 5)));
+  EXPECT_FALSE(grid.noneBlocking(Eigen::Vector3i(0, 0, 70), Eigen::Vector3i(2, 2, 79)));
+}
+
 TEST(PoseBricks, SkippingGivesTheExhaustiveWinner) {
   // Three scenes: narrow and wide truncation, and the table scene with a block of never
   // observed voxels beside the box (unknown reads 0 and must not be skipped).

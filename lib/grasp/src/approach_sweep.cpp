@@ -32,20 +32,23 @@ bool BrickedSweep::free(const PoseValueGrid& grid, const Eigen::Isometry3d& T_W_
   const Eigen::Vector3d b = (T_W_tcp.translation() - vol.origin()) * inv_h;
   const Eigen::Matrix3d absA = A.cwiseAbs();
   constexpr double kMargin = 1e-6;
-  auto allOne = [&](const Eigen::Vector3d& centre, const Eigen::Vector3d& half) {
+  // A box whose points cannot block: with unknown_free, no observed voxel reading <= 0
+  // under it (never observed space does not block the sweep); else every voxel reads 1.
+  auto cannotBlock = [&](const Eigen::Vector3d& centre, const Eigen::Vector3d& half) {
     if (!half.allFinite()) return false;
     const Eigen::Vector3d c = A * centre + b;
     const Eigen::Vector3d e = (absA * half).array() + kMargin;
-    return grid.allOne((c - e).array().floor().cast<int>(), (c + e).array().floor().cast<int>());
+    const Eigen::Vector3i lo = (c - e).array().floor().cast<int>(), hi = (c + e).array().floor().cast<int>();
+    return unknown_free ? grid.noneBlocking(lo, hi) : grid.allOne(lo, hi);
   };
-  // A group of bricks whose box reads all 1 is not looked into. The other bricks are probed
-  // at one point each first (any point that blocks decides), then read in full.
+  // A group of bricks that cannot block is not looked into. The other bricks are probed at
+  // one point each first (any point that blocks decides), then read in full.
   thread_local std::vector<const Brick*> busy;
   busy.clear();
   for (const Group& gr : groups_) {
-    if (allOne(gr.centre, gr.half)) continue;
+    if (cannotBlock(gr.centre, gr.half)) continue;
     for (std::uint32_t k = gr.begin; k < gr.end; ++k)
-      if (!allOne(bricks_[k].centre, bricks_[k].half)) busy.push_back(&bricks_[k]);
+      if (!cannotBlock(bricks_[k].centre, bricks_[k].half)) busy.push_back(&bricks_[k]);
   }
   for (const Brick* br : busy)
     if (!(minValueOf(grid, br->probe, T_W_tcp, unknown_free) > 0.0)) return false;

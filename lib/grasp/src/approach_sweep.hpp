@@ -1,10 +1,12 @@
 #pragma once
 // Private to planner.cpp: the approach sweep's eq 108 reading over a swept hand's samples,
 // brick by brick (issue 14, speed): a brick of sample points whose box maps into grid
-// tiles that read exactly 1 (free space beyond the truncation, PoseValueGrid::allOne) is
-// not read, the others are read by minValueOf (pose_resolution.hpp) with its rule for
-// never-observed space. The decision "every read value > 0" is the one of minValueOf over
-// all points: a skipped brick's points would each read 1.
+// tiles that cannot block is not read: with never observed space free (the default), tiles
+// without an observed voxel reading <= 0 (PoseValueGrid::noneBlocking), else tiles that
+// read exactly 1 (PoseValueGrid::allOne). The others are read by minValueOf
+// (pose_resolution.hpp) with its rule for never-observed space. The decision "every read
+// value > 0" is the one of minValueOf over all points: a skipped brick's points would each
+// read > 0 or lie in never observed space.
 #include <vector>
 
 #include <Eigen/Geometry>
@@ -18,7 +20,7 @@ class BrickedSweep {
   /// `samples` with bricks (sampleGripper); their points are copied brick by brick.
   explicit BrickedSweep(const GripperSamples& samples);
   /// True when the samples under T_W_tcp read > 0 wherever minValueOf(.., unknown_free)
-  /// reads them (the grid: bricks skipped where allOne unless `every_point`, the reference
+  /// reads them (the grid: bricks skipped where they cannot block unless `every_point`, the reference
   /// the tests compare with; the volume: every point).
   bool free(const PoseValueGrid& grid, const Eigen::Isometry3d& T_W_tcp, bool unknown_free,
             bool every_point = false) const;

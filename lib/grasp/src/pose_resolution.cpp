@@ -96,12 +96,28 @@ void scanPoints(const Reader& reader, const GripperSamples& s, const GridPose& g
   }
 }
 
-// The same brick by brick against a PoseValueGrid: a brick whose box maps into voxels that
-// all read 1 is not read (each of its points would add nothing and lower no minimum below 1),
-// nor a group of bricks whose box does. The other bricks are probed first at one point each
-// (a value <= 0 is an eq 108 collision wherever it is found: the pose is rejected without
-// reading the surface bricks in front of it), then read in full.
+// The same brick by brick against a PoseValueGrid. Every brick is probed first at one point
+// (a value <= 0 is an eq 108 collision wherever it is found: most poses of a pair collide,
+// and are rejected so without reading the surface bricks in front of the probe or testing
+// any brick's box); a brick whose voxels all read 1 probes 1, so the first probe <= 0 is
+// the one among the bricks read below. Then a brick whose box maps into voxels that all
+// read 1 is not read (each of its points would add nothing and lower no minimum below 1),
+// nor a group of bricks whose box does; the others are read in full.
 void scanBricks(const PoseValueGrid& grid, const GripperSamples& s, const GridPose& g, PoseScan& scan) {
+  auto probe = [&](std::uint32_t b) {
+    const GripperSamples::Brick& br = s.bricks[b];
+    const std::uint32_t i = s.brick_points[br.begin + (br.end - br.begin) / 2];
+    const float v = grid.value(g(s.points_tcp[i]));
+    if (v <= 0.0f) scan.take(v, i);
+    return v <= 0.0f;
+  };
+  if (s.groups.empty()) {
+    for (std::uint32_t b = 0; b < s.bricks.size(); ++b)
+      if (probe(b)) return;
+  }
+  for (const GripperSamples::BrickGroup& gr : s.groups)
+    for (std::uint32_t b = gr.begin; b < gr.end; ++b)
+      if (probe(b)) return;
   const Eigen::Matrix3d absA = g.A.cwiseAbs();
   // A point's grid coordinate A p + b lies within |A| half of the box centre's; the margin
   // covers the rounding of either computation (far below a voxel).
@@ -111,40 +127,30 @@ void scanBricks(const PoseValueGrid& grid, const GripperSamples& s, const GridPo
     const Eigen::Vector3d e = (absA * half).array() + kMargin;
     return grid.allOne((c - e).array().floor().cast<int>(), (c + e).array().floor().cast<int>());
   };
-  thread_local std::vector<std::uint32_t> busy;  // bricks to read, in probe order
-  busy.clear();
   bool skipped = false;
-  auto visit = [&](std::uint32_t b) {
-    if (allOne(s.bricks[b].centre, s.bricks[b].half))
+  auto read = [&](std::uint32_t b) {  // true: the scan stops
+    if (allOne(s.bricks[b].centre, s.bricks[b].half)) {
       skipped = true;
-    else
-      busy.push_back(b);
+      return false;
+    }
+    const GripperSamples::Brick& br = s.bricks[b];
+    for (std::uint32_t k = br.begin; k < br.end; ++k) {
+      const std::uint32_t i = s.brick_points[k];
+      if (scan.take(grid.value(g(s.points_tcp[i])), i)) return true;
+    }
+    return false;
   };
   if (s.groups.empty()) {
-    for (std::uint32_t b = 0; b < s.bricks.size(); ++b) visit(b);
+    for (std::uint32_t b = 0; b < s.bricks.size(); ++b)
+      if (read(b)) return;
   }
   for (const GripperSamples::BrickGroup& gr : s.groups) {
     if (allOne(gr.centre, gr.half)) {
       skipped = true;
       continue;
     }
-    for (std::uint32_t b = gr.begin; b < gr.end; ++b) visit(b);
-  }
-  for (const std::uint32_t b : busy) {
-    const GripperSamples::Brick& br = s.bricks[b];
-    const std::uint32_t i = s.brick_points[br.begin + (br.end - br.begin) / 2];
-    const float v = grid.value(g(s.points_tcp[i]));
-    if (v <= 0.0f) {
-      scan.take(v, i);
-      return;
-    }
-  }
-  for (const std::uint32_t b : busy) {
-    const GripperSamples::Brick& br = s.bricks[b];
-    for (std::uint32_t k = br.begin; k < br.end; ++k) {
-      const std::uint32_t i = s.brick_points[k];
-      if (scan.take(grid.value(g(s.points_tcp[i])), i)) return;
-    }
+    for (std::uint32_t b = gr.begin; b < gr.end; ++b)
+      if (read(b)) return;
   }
   if (skipped) scan.mn = std::min(scan.mn, 1.0f);
 }

@@ -134,15 +134,18 @@ class PoseValueGrid {
   bool allOne(const Eigen::Vector3i& lo, const Eigen::Vector3i& hi) const {
     const Eigen::Vector3i l = lo - lo_, h = hi - lo_;
     if ((l.array() < 0).any() || (h.array() >= dims_.array()).any() || tiles_.x() == 0) return false;
-    const int x0 = l.x() / kTile, y0 = l.y() / kTile, z0 = l.z() / kTile;
-    const int x1 = h.x() / kTile + 1, y1 = h.y() / kTile + 1, z1 = h.z() / kTile + 1;
-    auto at = [&](int x, int y, int z) {
-      return sat_[static_cast<size_t>(x) + static_cast<size_t>(tiles_.x() + 1) *
-                                               (static_cast<size_t>(y) + static_cast<size_t>(tiles_.y() + 1) * z)];
-    };
-    const std::int64_t n = std::int64_t(at(x1, y1, z1)) - at(x0, y1, z1) - at(x1, y0, z1) - at(x1, y1, z0) +
-                           at(x0, y0, z1) + at(x0, y1, z0) + at(x1, y0, z0) - at(x0, y0, z0);
-    return n == 0;
+    return noneMarked(not_one_, l, h);
+  }
+  /// True when no voxel of [lo, hi] (inclusive) is a blocking voxel of the approach sweep:
+  /// observed (W > 0) and reading <= 0; never observed space (outside the volume, an
+  /// unallocated block, W = 0) does not block it (minValueOf with unknown_free). The part
+  /// of [lo, hi] outside the volume is never observed; false when the rest leaves the
+  /// copied region (conservative at the tiles' granularity, like allOne).
+  bool noneBlocking(const Eigen::Vector3i& lo, const Eigen::Vector3i& hi) const {
+    const Eigen::Vector3i l = lo.cwiseMax(0) - lo_, h = hi.cwiseMin(volume_dims_ - Eigen::Vector3i::Ones()) - lo_;
+    if ((l.array() > h.array()).any()) return true;  // wholly outside the volume
+    if ((l.array() < 0).any() || (h.array() >= dims_.array()).any() || tiles_.x() == 0) return false;
+    return noneMarked(blocking_, l, h);
   }
   static constexpr int kTile = 2;
 
@@ -161,12 +164,28 @@ class PoseValueGrid {
 
  private:
   float valueOutside(const Eigen::Vector3d& g) const;  ///< outside the copied region: the volume itself
+  /// (tiles + 1)^3 prefix sums of a per-tile mark.
+  using TileSums = std::vector<std::int32_t>;
+  /// No tile meeting grid-local voxels [l, h] (inside the region) is marked.
+  bool noneMarked(const TileSums& sat, const Eigen::Vector3i& l, const Eigen::Vector3i& h) const {
+    const int x0 = l.x() / kTile, y0 = l.y() / kTile, z0 = l.z() / kTile;
+    const int x1 = h.x() / kTile + 1, y1 = h.y() / kTile + 1, z1 = h.z() / kTile + 1;
+    auto at = [&](int x, int y, int z) {
+      return sat[static_cast<size_t>(x) + static_cast<size_t>(tiles_.x() + 1) *
+                                              (static_cast<size_t>(y) + static_cast<size_t>(tiles_.y() + 1) * z)];
+    };
+    const std::int64_t n = std::int64_t(at(x1, y1, z1)) - at(x0, y1, z1) - at(x1, y0, z1) - at(x1, y1, z0) +
+                           at(x0, y0, z1) + at(x0, y1, z0) + at(x1, y0, z0) - at(x0, y0, z0);
+    return n == 0;
+  }
+  TileSums summed(const std::vector<std::uint8_t>& marks) const;
   const fusion::TsdfVolume* vol_;
   PoseParams params_;
-  Eigen::Vector3i lo_, dims_;
+  Eigen::Vector3i lo_, dims_, volume_dims_;
   std::vector<float> values_;
   Eigen::Vector3i tiles_ = Eigen::Vector3i::Zero();
-  std::vector<std::int32_t> sat_;  ///< (tiles + 1)^3 prefix sums of "tile holds a value != 1"
+  TileSums not_one_;   ///< tiles holding a value != 1 (allOne)
+  TileSums blocking_;  ///< tiles holding an observed voxel that reads <= 0 (noneBlocking)
 };
 
 /// Eq 108-109 for one gripper sample set over one volume (read directly, or through a
