@@ -153,7 +153,7 @@ void BM_Plan(benchmark::State& state, BenchScene* s) {
 
 // Issue 14's census: how many of "today's" top-10 grasps (the planner before issue 14: the
 // hand box of y +-0.09 m, low-weight voxels free, no approach sweep, no support
-// plane, no non-maximum suppression) each new check removes. A grasp is identified by its
+// plane, no wrist, no non-maximum suppression) each new check removes. A grasp is identified by its
 // contact pair; a baseline grasp missing from a variant's result was removed by what the
 // variant adds (only removals change the order before it). Counters: <variant>_removed,
 // <variant>_ms (one planGrasps call), and per variant the planner's `removed` reasons on
@@ -181,6 +181,7 @@ grasp::GraspParams todaysParams() {
   p.poses.low_weight = grasp::PoseParams::LowWeightRule::Free;
   p.execution.check_approach = false;
   p.execution.check_lift = false;
+  p.execution.check_wrist = false;
   p.execution.nms_distance_m = 0;
   return p;
 }
@@ -204,11 +205,18 @@ void BM_Census(benchmark::State& state, BenchScene* s) {
          p.execution.support_plane = grasp::SupportPlane{Eigen::Vector3d::UnitZ(), 0.0};
        }},
       {"lift", false, [](grasp::GraspParams& p) { p.execution.check_lift = true; }},
+      // The wrist (link7 + flange box) against the fused occupied voxels and the table plane.
+      {"wrist", false,
+       [](grasp::GraspParams& p) {
+         p.execution.check_wrist = true;
+         p.execution.support_plane = grasp::SupportPlane{Eigen::Vector3d::UnitZ(), 0.0};
+       }},
       {"nms", false,
        [](grasp::GraspParams& p) {
          p.execution = grasp::GraspParams{}.execution;
          p.execution.check_approach = false;
          p.execution.check_lift = false;
+         p.execution.check_wrist = false;
        }},
       {"all", true,
        [](grasp::GraspParams& p) {

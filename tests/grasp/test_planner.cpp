@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "gripper_heights.hpp"
 #include "panda_reach.hpp"
 #include "planner_test_scenes.hpp"
 #include "pose_test_support.hpp"
@@ -93,8 +94,21 @@ TEST(Planner, NarrowBoxGetsParallelFaceGraspsWithHighPfc) {
   ASSERT_GE(r.grasps.size(), 5u) << toJson(r).dump();
   EXPECT_GT(r.pairs, 0u);
   const double h = narrowBox().params.voxel_size_m;
+  size_t feasible = 0;
   for (const Grasp& g : r.grasps) {
-    EXPECT_TRUE(g.feasible);
+    if (!g.feasible) {
+      // Only the wrist removes grasps here, and rightly: a side grasp whose hand (x +-0.04 m
+      // about the approach axis) passes just above the table has its wrist (link7, x
+      // +-0.045 m) below the table's first occupied voxel centres (z = -h/2), computed from
+      // the wrist box's corners at the grasp.
+      ASSERT_TRUE(g.checks.wrist) << toJson(g).dump();
+      EXPECT_FALSE(*g.checks.wrist);
+      EXPECT_TRUE(g.checks.hand_free && g.checks.approach.value_or(false) && g.checks.lift.value_or(false));
+      EXPECT_LT(grasp_test::lowestCorner(panda().wrist, g.T_W_tcp), -0.5 * narrowBox().params.voxel_size_m)
+          << toJson(g).dump();
+      continue;
+    }
+    ++feasible;
     ASSERT_TRUE(g.p_fc);
     EXPECT_GT(*g.p_fc, 0.85);
     // Across one of the two face pairs (x: 4 cm, y: 6 cm), never corner to corner.
@@ -105,8 +119,11 @@ TEST(Planner, NarrowBoxGetsParallelFaceGraspsWithHighPfc) {
     EXPECT_NEAR(g.width_m, face, 2 * h);
     EXPECT_GT(g.clearance_m, 0.0);
   }
-  // Ranked by P_fc, then by the eq 109 sum.
+  EXPECT_GE(feasible, 5u);
+  // Ranked feasible first, then by P_fc, then by the eq 109 sum.
   for (size_t i = 1; i < r.grasps.size(); ++i) {
+    EXPECT_GE(r.grasps[i - 1].feasible, r.grasps[i].feasible);
+    if (r.grasps[i - 1].feasible != r.grasps[i].feasible) continue;
     EXPECT_GE(r.grasps[i - 1].score, r.grasps[i].score);
     if (r.grasps[i - 1].score == r.grasps[i].score) {
       EXPECT_GE(r.grasps[i - 1].tsdf_sum, r.grasps[i].tsdf_sum);
@@ -194,8 +211,11 @@ TEST(Planner, BaselineEvaluatorsRankByTheirScores) {
       EXPECT_FALSE(g.p_fc);  // deterministic antipodal pairs have no P_fc
       EXPECT_TRUE(toJson(g).at("p_fc").is_null());
       EXPECT_TRUE(toJson(g).contains(e == Evaluator::AntipodalEnergy ? "energy" : "cluster_score"));
+      // Feasible first (the wrist removes low side grasps, see NarrowBoxGetsParallelFace...),
+      // each part ranked by the evaluator's score.
       if (i > 0) {
-        EXPECT_GE(r.grasps[i - 1].score, g.score);
+        EXPECT_GE(r.grasps[i - 1].feasible, g.feasible);
+        if (r.grasps[i - 1].feasible == g.feasible) EXPECT_GE(r.grasps[i - 1].score, g.score);
       }
       if (e == Evaluator::AntipodalEnergy) {
         EXPECT_NEAR(g.score, 2.0 / (p.energy.kappa_n_per_m * g.width_m), 1e-6 * g.score);  // eq 13-14, w = 0

@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "gripper_heights.hpp"
 #include "planner_test_scenes.hpp"
 #include "probgrasp/core/error.hpp"
 #include "probgrasp/grasp/planner.hpp"
@@ -14,6 +15,7 @@
 
 using namespace probgrasp;
 using namespace probgrasp::grasp;
+using grasp_test::lowestCorner;
 using grasp_test::FusedScene;
 
 namespace {
@@ -84,6 +86,9 @@ TEST(PlannerExecution, ApproachSweepRejectsPreGraspsThroughTheRoof) {
   on.max_grasps = 10;
   on.execution.alternative_poses = 19;  // every other pose of the half circle
   on.execution.check_lift = false;      // the roof would block the lift of steep grasps too
+  // The wrist at the pre-grasp pose is in the roof as well (it sits 0.10-0.16 m behind
+  // the TCP): switched off so that the sweep alone is tested.
+  on.execution.check_wrist = false;
   GraspParams off = on;
   off.execution.check_approach = false;
   const double h = boxUnderRoof().params.voxel_size_m;
@@ -162,17 +167,6 @@ TEST(PlannerExecution, SupportPlaneKeepsTheHandAboveThePlane) {
 }
 
 namespace {
-// Lowest world z of the corners of `boxes` under T (the boxes' lowest points).
-double lowestCorner(const std::vector<GripperBox>& boxes, const Eigen::Isometry3d& T) {
-  double lo = 1e9;
-  for (const GripperBox& b : boxes)
-    for (int k = 0; k < 8; ++k) {
-      const Eigen::Vector3d c((k & 1 ? 0.5 : -0.5) * b.size_m.x(), (k & 2 ? 0.5 : -0.5) * b.size_m.y(),
-                              (k & 4 ? 0.5 : -0.5) * b.size_m.z());
-      lo = std::min(lo, (T * (b.T_tcp_box * c)).z());
-    }
-  return lo;
-}
 // The wrist's lowest point over the pre-grasp pose (0.1 m back along the approach) and the
 // grasp (the lift only raises it).
 double wristLowest(const Grasp& g) {
@@ -340,6 +334,9 @@ TEST(PlannerExecution, LiftIsBlockedByAnOverhang) {
   GraspParams off;
   off.max_grasps = 10;
   off.execution.check_lift = false;
+  // The wrist's lift sweep also runs into the slab (a side grasp's wrist is at the hand's
+  // height): switched off so that the hand's lift alone is tested.
+  off.execution.check_wrist = false;
   const double h = boxUnderOverhang().params.voxel_size_m;
   auto planLow = [&](const FusedScene& s, const GraspParams& p) {
     return planGrasps(s.volume(), s.params, kLowTarget, panda(), lut(), p);

@@ -7,9 +7,11 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "gripper_heights.hpp"
 #include "panda_reach.hpp"
 #include "planner_test_scenes.hpp"
 #include "probgrasp/core/stage_timer.hpp"
+#include "probgrasp/geometry/procedural.hpp"
 #include "probgrasp/grasp/planner.hpp"
 
 using namespace probgrasp;
@@ -39,6 +41,17 @@ const FusedScene& twoObjects() {
     return std::min({p.z(), grasp_test::boxSdf(p, {0, 0, 0.04}, {0.02, 0.03, 0.04}),
                      grasp_test::cylinderSdf(p, {0.075, 0.0, 0.0}, 0.02, 0.12)});
   });
+  return s;
+}
+
+// The narrow box rendered from two rings of 12 views and fused noise-free: P_fc varies
+// from pair to pair (the analytic scenes' voxels all have W = 1000, their P_fc tie).
+const FusedScene& fusedNarrowBox() {
+  static const FusedScene s = [] {
+    Transform T = Transform::Identity();
+    T.translation() = Eigen::Vector3d(0, 0, 0.04);
+    return grasp_test::fuseObject(geometry::makeBox({0.04, 0.06, 0.08}), T);
+  }();
   return s;
 }
 
@@ -116,8 +129,8 @@ TEST(PlannerLazy, SameGraspsWithAPlaneThroughTheHandsAndLittleRoom) {
   // A plane through the hands' lowest points and the wrist check, with room for infeasible
   // grasps in the list (400) and with less room than candidates (25): the end-of-list check
   // of the skipped candidates (best first, stopping once the room is full) must list what
-  // the eager reference lists. (These scenes do not yet contain a skipped candidate that
-  // fails a check, so the branch's listing itself is not exercised: issue 14, open.)
+  // the eager reference lists. (Whether a skipped candidate fails a check here depends on
+  // the scene; SkippedCandidateThatFailsAPlaneIsListed builds one that does.)
   for (const double z : {0.0, 0.02, 0.04})
     for (const int top : {400, 25}) {
       GraspParams p;
@@ -128,4 +141,62 @@ TEST(PlannerLazy, SameGraspsWithAPlaneThroughTheHandsAndLittleRoom) {
       SCOPED_TRACE("plane z " + std::to_string(z) + ", top " + std::to_string(top));
       expectSameAsEager(twoObjects(), p, nullptr, false);
     }
+}
+
+TEST(PlannerLazy, SkippedCandidateThatFailsAPlaneIsListed) {
+  // The end-of-list re-check must list a lazily skipped candidate that fails a check. Built
+  // from the planner's own candidates: without non-maximum suppression and without a plane,
+  // and without the wrist, take a feasible grasp f and a lower-ranked feasible g within the
+  // NMS thresholds of f whose hand reaches lower than everything f checks against the plane
+  // (its hand at the opening and at the width; the lift only raises them); a plane
+  // between the two lets f pass and makes g fail. With NMS on, the lazy planner skips g
+  // (covered by f, which it cannot outrank) and must check it at the end to list it as the
+  // eager reference does; without that branch g is missing and the JSON differs.
+  const GripperModel m = panda();
+  GraspParams all;
+  all.max_grasps = 400;
+  all.max_pairs_resolved = 400;
+  all.pairs.p_threshold = 0.0;  // every pair (the noise-free fusion's P_fc is below 0.85)
+  all.execution.nms_distance_m = 0;  // every candidate listed
+  all.execution.check_wrist = false;  // the plane then decides by the hands alone
+  const PlanRun every = plan(fusedNarrowBox(), all, true);
+  GraspParams nms = all;
+  nms.execution.nms_distance_m = GraspParams{}.execution.nms_distance_m;
+  auto similar = [&](const Grasp& a, const Grasp& b) {
+    if ((a.T_W_tcp.translation() - b.T_W_tcp.translation()).norm() >= nms.execution.nms_distance_m) return false;
+    const Eigen::Matrix3d R = a.T_W_tcp.linear().transpose() * b.T_W_tcp.linear();
+    const Eigen::Matrix3d Rs = R * Eigen::Vector3d(-1, -1, 1).asDiagonal();
+    return std::min(Eigen::AngleAxisd(R).angle(), Eigen::AngleAxisd(Rs).angle()) < nms.execution.nms_angle_rad;
+  };
+  auto fLowest = [&](const Grasp& f) {
+    return std::min(grasp_test::lowestCorner(m.boxesAt(f.opening_m), f.T_W_tcp),
+                    grasp_test::lowestCorner(m.boxesAt(f.width_m), f.T_W_tcp));
+  };
+  // g ranks strictly below f by score, so f is resolved and accepted before g (the loop
+  // goes by score; equal scores go by pair index, not by the eq 109 sum).
+  auto below = [](const Grasp& g, const Grasp& f) { return g.score < f.score; };
+  const std::vector<Grasp>& c = every.r.grasps;
+  int tried = 0;
+  bool listed = false;
+  for (size_t i = 0; i < c.size() && !listed && tried < 12; ++i)
+    for (size_t j = i + 1; j < c.size() && !listed && tried < 12; ++j) {
+      const Grasp &f = c[i], &g = c[j];
+      if (!f.feasible || !g.feasible || !below(g, f) || !similar(f, g)) continue;
+      const double g_hand = grasp_test::lowestCorner(m.boxesAt(g.opening_m), g.T_W_tcp);
+      if (!(g_hand < fLowest(f) - 0.001)) continue;
+      ++tried;
+      GraspParams p = nms;
+      p.execution.support_plane = grasp::SupportPlane{Eigen::Vector3d::UnitZ(), 0.5 * (g_hand + fLowest(f))};
+      const PlanRun lazy = plan(fusedNarrowBox(), p, false), eager = plan(fusedNarrowBox(), p, true);
+      ASSERT_EQ(grasps(lazy.r), grasps(eager.r));
+      // The scene is built when the eager list holds an infeasible grasp (removed by the
+      // plane) that a listed feasible grasp it cannot outrank covers: the lazy planner
+      // skipped it.
+      for (const Grasp& x : eager.r.grasps) {
+        if (x.feasible || !x.checks.support_plane || *x.checks.support_plane) continue;
+        for (const Grasp& y : eager.r.grasps)
+          if (y.feasible && below(x, y) && similar(y, x)) listed = true;
+      }
+    }
+  EXPECT_TRUE(listed) << "no skipped candidate that fails the plane among " << tried << " tries";
 }

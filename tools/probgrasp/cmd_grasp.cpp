@@ -15,7 +15,6 @@
 #include "probgrasp/fusion/volume_file.hpp"
 #include "probgrasp/geometry/mesh_io.hpp"
 #include "probgrasp/grasp/planner.hpp"
-#include "probgrasp/grasp/support_plane.hpp"
 #include "probgrasp/robot/collision_map.hpp"
 #include "volume_inputs.hpp"
 
@@ -50,42 +49,6 @@ Eigen::Isometry3d outputFrame(const GraspOptions& o, const GraspSetup& setup) {
   return Eigen::Isometry3d::Identity();
 }
 
-// `--support-plane auto|none|A,B,C,D` into setup.params.execution.support_plane; returns
-// the JSON record of the choice. auto: the volume's file records no workspace plane, so the
-// plane is fitted to the fused surface outside the target box (RANSAC, lib/grasp
-// support_plane.hpp); a fit that is not accepted leaves no plane, with a warning.
-nlohmann::json resolveSupportPlane(const GraspOptions& o, const fusion::TsdfVolume& vol, const fusion::FusionParams& fp,
-                                   const Eigen::AlignedBox3d& box, GraspSetup& setup) {
-  grasp::ExecutionParams& ex = setup.params.execution;
-  nlohmann::json j = {{"mode", o.support_plane}, {"source", nullptr}};
-  if (ex.support_plane) {  // --support-plane-z
-    if (o.support_plane != "auto" && o.support_plane != "none")
-      throwUsageError("--support-plane", "give either --support-plane or --support-plane-z");
-    j["mode"] = "given";
-    j["source"] = "--support-plane-z";
-  } else if (o.support_plane == "auto") {
-    grasp::PlaneFitParams fit;
-    fit.up = setup.params.poses.up;
-    const grasp::PlaneFit f = grasp::fitSupportPlane(vol, fp, box, fit);
-    j["source"] = "ransac";
-    j["fit"] = {{"surface_points", f.points},
-                {"inliers", f.inliers},
-                {"distance_threshold_m", fit.distance_threshold_m},
-                {"rejected", f.rejected.empty() ? nlohmann::json(nullptr) : nlohmann::json(f.rejected)}};
-    if (f.plane)
-      ex.support_plane = f.plane;
-    else
-      spdlog::warn("{}: no support plane found ({}); the grasps are not checked against one", o.volume, f.rejected);
-  } else if (o.support_plane != "none") {
-    const auto v = parseNumberList(o.support_plane, "--support-plane", 4);
-    ex.support_plane = grasp::planeFromCoefficients(Eigen::Vector4d(v[0], v[1], v[2], v[3]), "--support-plane");
-    j["mode"] = "given";
-    j["source"] = "--support-plane";
-  }
-  j["plane"] = ex.support_plane ? ex.support_plane->toJson() : nlohmann::json(nullptr);
-  return j;
-}
-
 void runGrasp(const GraspOptions& o, GlobalOptions& g) {
   if (!o.volume.empty() && !fs::exists(o.volume)) throwDataError(o.volume, "", "volume file not found");
   std::unique_ptr<fusion::TsdfVolume> vol;
@@ -100,7 +63,7 @@ void runGrasp(const GraspOptions& o, GlobalOptions& g) {
   nlohmann::json plane_record;
   {
     StageTimer::Scope s(&g.timer, "support_plane");
-    plane_record = resolveSupportPlane(o, *vol, fp, box, setup);
+    plane_record = resolveSupportPlane(o.support_plane, o.volume, *vol, fp, box, setup);
   }
   const grasp::GripperModel& gripper = setup.gripper;
   const Eigen::Isometry3d T_F_W = outputFrame(o, setup);

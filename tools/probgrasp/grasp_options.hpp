@@ -9,12 +9,14 @@
 #include <string>
 
 #include <CLI/CLI.hpp>
+#include <spdlog/spdlog.h>
 
 #include "cli_common.hpp"
 #include "flag_alias.hpp"
 #include "probgrasp/core/error.hpp"
 #include "probgrasp/core/transform.hpp"
 #include "probgrasp/grasp/planner.hpp"
+#include "probgrasp/grasp/support_plane.hpp"
 #include "probgrasp/robot/collision_map.hpp"
 #include "probgrasp/robot/collision_map_robot.hpp"
 
@@ -42,7 +44,7 @@ struct GraspCliOptions {
   bool no_arm_check = false;
   double lift_distance_m = 0.10;
   bool no_lift_check = false;
-  bool wrist_check = false;
+  bool no_wrist_check = false;
   int alternative_poses = 0;
   double nms_distance_m = 0.01;
   double nms_angle_deg = 15.0;
@@ -112,9 +114,9 @@ inline void addGraspOptions(CLI::App* sub, GraspCliOptions& o, const std::string
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   sub->add_flag("--no-lift-check", o.no_lift_check, "Do not check the lift after closing");
-  sub->add_flag("--wrist-check", o.wrist_check,
-                "Also check the gripper's wrist boxes (the last link and the flange) against the support plane and "
-                "the known occupied voxels at the pre-grasp pose, along the approach and the lift (default: off)");
+  sub->add_flag("--no-wrist-check", o.no_wrist_check,
+                "Do not check the gripper's wrist boxes (the last link and the flange) against the support plane and "
+                "the known occupied voxels at the pre-grasp pose, along the approach and the lift");
   sub->add_flag("--no-arm-check", o.no_arm_check,
                 "With --robot: do not check the arm's capsules at the IK solution against the support plane and the "
                 "fused occupied voxels");
@@ -226,7 +228,7 @@ inline void resolveGraspSetup(const GraspCliOptions& o, GlobalOptions& g, GraspS
   ex.check_arm = !o.no_arm_check;
   ex.lift_distance_m = o.lift_distance_m;
   ex.check_lift = !o.no_lift_check;
-  ex.check_wrist = o.wrist_check;
+  ex.check_wrist = !o.no_wrist_check;
   ex.alternative_poses = o.alternative_poses;
   ex.nms_distance_m = o.nms_distance_m;
   ex.nms_angle_rad = o.nms_angle_deg * M_PI / 180.0;
@@ -281,6 +283,45 @@ inline nlohmann::json graspParametersJson(const GraspCliOptions& o, const GraspS
     params["map_min_distance_rad"] = o.map_min_distance_rad;
   }
   return params;
+}
+
+/// `--support-plane auto|none|A,B,C,D` (`mode`) into setup.params.execution.support_plane;
+/// returns the JSON record of the choice (the result's parameters.support_plane). auto: the
+/// volume's file records no workspace plane, so the plane is fitted to the fused surface
+/// outside the target box (RANSAC, lib/grasp support_plane.hpp); a fit that is not
+/// accepted leaves no plane, with a warning naming `volume_name`. Shared by `grasp` and the
+/// Python binding's plan_grasps(support_plane=).
+inline nlohmann::json resolveSupportPlane(const std::string& mode, const std::string& volume_name,
+                                          const fusion::TsdfVolume& vol, const fusion::FusionParams& fp,
+                                          const Eigen::AlignedBox3d& box, GraspSetup& setup) {
+  grasp::ExecutionParams& ex = setup.params.execution;
+  nlohmann::json j = {{"mode", mode}, {"source", nullptr}};
+  if (ex.support_plane) {  // --support-plane-z
+    if (mode != "auto" && mode != "none")
+      throwUsageError("--support-plane", "give either --support-plane or --support-plane-z");
+    j["mode"] = "given";
+    j["source"] = "--support-plane-z";
+  } else if (mode == "auto") {
+    grasp::PlaneFitParams fit;
+    fit.up = setup.params.poses.up;
+    const grasp::PlaneFit f = grasp::fitSupportPlane(vol, fp, box, fit);
+    j["source"] = "ransac";
+    j["fit"] = {{"surface_points", f.points},
+                {"inliers", f.inliers},
+                {"distance_threshold_m", fit.distance_threshold_m},
+                {"rejected", f.rejected.empty() ? nlohmann::json(nullptr) : nlohmann::json(f.rejected)}};
+    if (f.plane)
+      ex.support_plane = f.plane;
+    else
+      spdlog::warn("{}: no support plane found ({}); the grasps are not checked against one", volume_name, f.rejected);
+  } else if (mode != "none") {
+    const auto v = parseNumberList(mode, "--support-plane", 4);
+    ex.support_plane = grasp::planeFromCoefficients(Eigen::Vector4d(v[0], v[1], v[2], v[3]), "--support-plane");
+    j["mode"] = "given";
+    j["source"] = "--support-plane";
+  }
+  j["plane"] = ex.support_plane ? ex.support_plane->toJson() : nlohmann::json(nullptr);
+  return j;
 }
 
 }  // namespace probgrasp::cli

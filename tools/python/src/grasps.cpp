@@ -30,7 +30,8 @@ py::object planGrasps(const PyVolume& v, const py::object& bbox, const std::stri
                       double angle_step_deg, bool open_to_width, double opening_margin_m,
                       std::optional<double> pose_min_weight, const std::string& robot, const py::object& robot_base,
                       const std::string& collision_map, double map_min_distance_rad, double ik_budget_s,
-                      const std::string& fc_lut, std::uint64_t seed, bool full_result) {
+                      const std::string& fc_lut, std::uint64_t seed, const py::object& support_plane,
+                      bool full_result) {
   cli::GraspCliOptions o;
   o.evaluator = evaluator;
   o.top = top;
@@ -58,6 +59,14 @@ py::object planGrasps(const PyVolume& v, const py::object& bbox, const std::stri
   if (!(angle_step_deg >= 0.1 && angle_step_deg <= 180)) throwUsageError("--angle-step", "must be in [0.1, 180] deg");
   if (!(ik_budget_s > 0)) throwUsageError("--ik-budget", "must be > 0 s");
   const Eigen::AlignedBox3d box = cli::parseTargetBoxIn(boxText(bbox), v.vol());
+  // --support-plane: "auto" | "none" | "A,B,C,D", or the four coefficients as numbers.
+  std::string plane_mode;
+  if (py::isinstance<py::str>(support_plane)) {
+    plane_mode = support_plane.cast<std::string>();
+  } else {
+    const Eigen::VectorXd c = numpyToVector(support_plane, "--support-plane", 4);
+    plane_mode = joinNumbers(std::vector<double>(c.data(), c.data() + 4));
+  }
   cli::GlobalOptions g;  // as the CLI's --seed
   g.seed = seed;
   nlohmann::json j;
@@ -65,6 +74,8 @@ py::object planGrasps(const PyVolume& v, const py::object& bbox, const std::stri
     py::gil_scoped_release release;
     cli::GraspSetup setup;
     cli::resolveGraspSetup(o, g, setup);
+    const nlohmann::json plane_record =
+        cli::resolveSupportPlane(plane_mode, "plan_grasps", v.vol(), v.params, box, setup);
     const grasp::GraspResult r = grasp::planGrasps(v.vol(), v.params, box, setup.gripper, *setup.lut, setup.params,
                                                    setup.reachability(), nullptr);
     j = grasp::toJson(r);
@@ -74,6 +85,7 @@ py::object planGrasps(const PyVolume& v, const py::object& bbox, const std::stri
       j["robot"] = setup.robot ? nlohmann::json(setup.robot->name) : nlohmann::json(nullptr);
       nlohmann::json params = cli::graspParametersJson(o, setup);
       params["fusion"] = v.params.toJson();
+      params["support_plane"] = plane_record;
       j["parameters"] = params;
     }
   }
@@ -89,10 +101,13 @@ void bindGrasps(py::module_& m) {
         py::arg("angle_step_deg") = 10.0, py::arg("open_to_width") = false, py::arg("opening_margin_m") = 0.01,
         py::arg("pose_min_weight") = py::none(), py::arg("robot") = "", py::arg("robot_base") = py::none(),
         py::arg("collision_map") = "", py::arg("map_min_distance_rad") = 0.0, py::arg("ik_budget_s") = 0.005,
-        py::arg("fc_lut") = "", py::arg("seed") = 1, py::arg("full_result") = false,
+        py::arg("fc_lut") = "", py::arg("seed") = 1, py::arg("support_plane") = "auto",
+        py::arg("full_result") = false,
         "Plans parallel-jaw grasps on the volume for the object in bbox (x0,y0,z0,x1,y1,z1 [m]) as `probgrasp "
         "grasp`, the keywords being its flags (--top, --p-threshold, --robot ...). Returns the list of grasp dicts "
-        "(the CLI JSON's `grasps`), or with full_result=True the whole result (grasps, stats, parameters).");
+        "(the CLI JSON's `grasps`), or with full_result=True the whole result (grasps, stats, parameters). "
+        "support_plane: 'auto' (RANSAC fit, the CLI's default), 'none', or (A, B, C, D) for the plane "
+        "A x + B y + C z = D in world (--support-plane).");
 
   py::class_<PyFcLut>(m, "FcLut", "The force-closure probability table (thesis 5.2, eq 98-106)")
       .def(

@@ -17,7 +17,8 @@ def loaded(box_volume):
 
 @pytest.fixture(scope="module")
 def cli_grasps(box_volume, fc_table, cli):
-    return cli("grasp", "--support-plane", "none", "--volume", box_volume, "--bbox", BOX, "--fc-lut", fc_table, "--top", 4)
+    # The CLI's defaults (--support-plane auto: the RANSAC fit of the table).
+    return cli("grasp", "--volume", box_volume, "--bbox", BOX, "--fc-lut", fc_table, "--top", 4)
 
 
 def test_grasps_are_the_clis(loaded, fc_table, cli_grasps):
@@ -27,11 +28,24 @@ def test_grasps_are_the_clis(loaded, fc_table, cli_grasps):
     assert len(grasps) > 0
     # The whole result: stats and parameters as the CLI's.
     full = probgrasp.plan_grasps(loaded, BOX, fc_lut=str(fc_table), top=4, full_result=True)
-    # The CLI records its --support-plane choice (here none); the binding takes no plane.
-    cli_parameters = dict(cli_grasps["parameters"])
-    assert cli_parameters.pop("support_plane")["plane"] is None
+    # Both fit the same support plane (--support-plane auto) and record it alike.
+    assert full["parameters"]["support_plane"]["mode"] == "auto"
     for key, value in full.items():
-        assert (cli_parameters if key == "parameters" else cli_grasps[key]) == value, key
+        assert cli_grasps[key] == value, key
+
+
+def test_support_plane_keyword_is_the_flag(loaded, box_volume, fc_table, cli):
+    # none, and a plane given by its coefficients (z = 0.001: A x + B y + C z = D), as the
+    # CLI's --support-plane none | A,B,C,D.
+    for keyword, flag in [("none", "none"), ((0.0, 0.0, 1.0, 0.001), "0,0,1,0.001")]:
+        j = cli("grasp", "--support-plane", flag, "--volume", box_volume, "--bbox", BOX, "--fc-lut", fc_table,
+                "--top", 4)
+        full = probgrasp.plan_grasps(loaded, BOX, fc_lut=str(fc_table), top=4, support_plane=keyword,
+                                     full_result=True)
+        assert full["grasps"] == j["grasps"]
+        assert full["parameters"]["support_plane"] == j["parameters"]["support_plane"]
+    with pytest.raises(probgrasp.UsageError, match="--support-plane"):
+        probgrasp.plan_grasps(loaded, BOX, fc_lut=str(fc_table), support_plane=(0.0, 0.0, 1.0))
 
 
 def test_grasps_on_the_fused_volume_equal_the_loaded(volume, fused, fc_table, cli):

@@ -72,10 +72,8 @@ struct ExecutionParams {
   /// The wrist boxes (GripperModel::wrist: the last link and the flange) at the pre-grasp
   /// pose, along the approach and along the lift must clear the support plane and the
   /// known occupied voxels (outside the target box during the lift); unknown space does not
-  /// block them (as for the arm). Not yet on by default: on the tests' tabletop scenes it
-  /// removes side grasps whose wrist reaches into the table's occupied voxels, which
-  /// changes grasps that other tests rely on (to be reviewed; `--wrist-check`).
-  bool check_wrist = false;
+  /// block them (as for the arm). On by default (`--no-wrist-check` switches it off).
+  bool check_wrist = true;
   /// With a robot: the arm's capsules (links 2 .. n-1) at the IK solution must clear the
   /// support plane and the fused occupied voxels (beyond the thesis; lib/grasp
   /// arm_environment.hpp). Unknown space does not block the arm.
