@@ -54,12 +54,12 @@ def test_grasps_on_the_fused_volume_equal_the_loaded(volume, fused, fc_table, cl
     b = probgrasp.plan_grasps(probgrasp.load_volume(str(fused["pgv"])), BBOX, fc_lut=str(fc_table), top=3,
                               full_result=True)
     assert a == b
-    j = cli("grasp", "--support-plane", "none", "--volume", fused["pgv"], "--bbox", ",".join(map(str, BBOX)), "--fc-lut", fc_table, "--top", 3)
+    j = cli("grasp", "--volume", fused["pgv"], "--bbox", ",".join(map(str, BBOX)), "--fc-lut", fc_table, "--top", 3)
     assert a["stats"] == j["stats"] and a["stats"]["contacts"]["crossings"] > 0
 
 
 def test_grasp_keywords_map_to_flags(loaded, box_volume, fc_table, cli):
-    j = cli("grasp", "--support-plane", "none", "--volume", box_volume, "--bbox", BOX, "--fc-lut", fc_table, "--top", 2,
+    j = cli("grasp", "--volume", box_volume, "--bbox", BOX, "--fc-lut", fc_table, "--top", 2,
             "--evaluator", "antipodal-energy", "--angle-step", 20, "--open-to-width")
     g = probgrasp.plan_grasps(loaded, BOX_BBOX, fc_lut=str(fc_table), top=2, evaluator="antipodal-energy",
                               angle_step_deg=20, open_to_width=True)
