@@ -49,3 +49,22 @@ start_view:
   theta_jitter_deg: 5.0
   phi_jitter_deg: 10.0
   distance_jitter_m: 0.03
+arm:                           # the simulated Panda (used with `probgrasp sim --robot panda`)
+  alpha: 0.1                   # repulsive weight (eq 89)
+  beta: 10.0                   # null-space weight (eq 89)
+  d_thr_rad: 0.3               # activation threshold of eq 88
+  knn_k: 500                   # collision-map neighbours per query (eq 87)
+  goal_tolerance_m: 0.005      # a view counts as reached within this distance
+  start_rolls: 8               # rolls about the optical axis tried for the start IK
+  start_ik_budget_s: 0.01      # per roll, thread CPU time
+  start_max_retreat_m: 0.2     # an unreachable start view moves out along its ray by up to this (5 cm steps)
+  start_max_tilt_deg: 20.0     # ... and tilts on the view sphere by up to this (10 deg steps)
+  collision_map_step_deg: 7.5  # the cached joint-space collision map (thesis 4.5.1)
+  path_time_budget_s: 2.0      # thesis 5.4: 2 s for the path to the pre-grasp
+  path_max_iterations: 20000   # RRT-Connect iterations (the deterministic budget)
+  path_check_step_rad: 0.01    # joint-space spacing of the checked states on a motion
+  path_clearance_m: 0.01       # arm and hand capsules keep this from the table and objects
+  path_limit_margin_rad: 0.02  # joint-limit margin of a valid configuration
+  path_range_rad: 0.0          # RRT-Connect extension length (0: OMPL's default)
+  path_goal_ik_attempts: 16    # IK seeds tried for a valid pre-grasp configuration
+  path_goal_ik_budget_s: 0.02  # per IK attempt, thread CPU time

@@ -21,6 +21,8 @@
 #include "probgrasp/core/random.hpp"
 #include "probgrasp/core/sequence.hpp"
 #include "probgrasp/io/directory_format.hpp"
+#include "probgrasp/robot/collision_map_cache.hpp"
+#include "probgrasp/robot/collision_map_robot.hpp"
 #include "probgrasp/sensor/noise_model.hpp"
 #include "probgrasp/sim/config.hpp"
 #include "probgrasp/sim/loop.hpp"
@@ -33,7 +35,7 @@ namespace probgrasp::cli {
 namespace {
 
 struct SimOptions {
-  std::string setup, policy, out, shard = "0/1", sim_config, record, out_figure;
+  std::string setup, policy, out, shard = "0/1", sim_config, record, out_figure, arm_map = "cached";
   int trials = 0;
   bool no_wall_times = false;
   GraspCliOptions grasp;
@@ -84,6 +86,23 @@ void runSim(const SimOptions& o, GlobalOptions& g) {
   in.grasp.params = gs.params;
   in.grasp.reach = gs.reachability();
   in.physics = cfg.physics;
+  // With a robot the camera is the simulated arm's (lib/sim arm_motion.hpp) and a stop plans
+  // the path to the pre-grasp; the controller's repulsion uses the collision map.
+  std::optional<robot::CollisionMap> arm_map;
+  if (gs.robot) {
+    in.arm_robot = &*gs.robot;
+    in.arm = cfg.arm;
+    if (o.arm_map == "cached") {
+      robot::CollisionMapParams mp;
+      mp.step_rad = cfg.arm.collision_map_step_deg * M_PI / 180.0;
+      arm_map = robot::loadOrBuildCollisionMap(*gs.robot, mp);
+    } else if (o.arm_map != "none") {
+      if (!fs::exists(o.arm_map)) throwDataError(o.arm_map, "", "collision map file not found (--arm-map)");
+      arm_map = robot::loadCollisionMap(o.arm_map);
+      robot::requireCollisionMapRobot(*arm_map, *gs.robot, o.arm_map);
+    }
+    in.arm_map = arm_map ? &*arm_map : nullptr;
+  }
   in.nbv = sim::loadNbvConfig((fs::path(configDir()) / "explore" / "nbv.yaml").string());
   // The physics' finger coefficient and the planner's cone should be the same friction.
   const double physics_deg = std::atan(in.physics.fingerContactFriction()) * 180.0 / M_PI;
@@ -177,7 +196,13 @@ void registerSim(CLI::App& app, GlobalOptions& g) {
       ->check(CLI::Range(0.1, 180.0))
       ->capture_default_str();
   sub->add_option("--robot", o->grasp.robot,
-                  "Check grasp reachability (IK) with this robot: panda | model.yaml (default: none)");
+                  "Simulate this robot (panda | model.yaml): the camera on its arm under the null-space controller "
+                  "at the control rate, grasp reachability (IK) and the path to the pre-grasp (outcome no-path); "
+                  "default: none (a kinematic camera)");
+  sub->add_option("--arm-map", o->arm_map,
+                  "With --robot: the arm controller's joint-space collision map: cached (the cached map at the "
+                  "config's arm.collision_map_step_deg [deg], built once) | none (no repulsion) | FILE")
+      ->capture_default_str();
   sub->callback([o, &g] { setAction([o, &g] { runSim(*o, g); }); });
 }
 

@@ -50,8 +50,8 @@ SimConfig loadSimConfig(const std::string& path, const SimConfig& defaults) {
   if (root && !root.IsNull() && !root.IsMap()) throwDataError(path, "", "expected a map of sections");
   for (const auto& kv : root) {
     const std::string s = kv.first.as<std::string>();
-    if (s != "loop" && s != "physics" && s != "scene" && s != "start_view" && s != "fusion")
-      throwDataError(path, s, "unknown section (expected loop, physics, scene, start_view, fusion)");
+    if (s != "loop" && s != "physics" && s != "scene" && s != "start_view" && s != "fusion" && s != "arm")
+      throwDataError(path, s, "unknown section (expected loop, physics, scene, start_view, fusion, arm)");
   }
   LoopParams& l = c.loop;
   std::string resolution;
@@ -147,7 +147,29 @@ SimConfig loadSimConfig(const std::string& path, const SimConfig& defaults) {
                {"phi_jitter_deg", set(v.phi_jitter_deg)},
                {"distance_jitter_m", set(v.distance_jitter_m)}},
               path);
+  ArmParams& a = c.arm;
+  readSection(root, "arm",
+              {{"alpha", set(a.alpha)},
+               {"beta", set(a.beta)},
+               {"d_thr_rad", set(a.d_thr_rad)},
+               {"knn_k", set(a.knn_k)},
+               {"goal_tolerance_m", set(a.goal_tolerance_m)},
+               {"start_rolls", set(a.start_rolls)},
+               {"start_ik_budget_s", set(a.start_ik_budget_s)},
+               {"start_max_retreat_m", set(a.start_max_retreat_m)},
+               {"start_max_tilt_deg", set(a.start_max_tilt_deg)},
+               {"collision_map_step_deg", set(a.collision_map_step_deg)},
+               {"path_time_budget_s", set(a.path.time_budget_s)},
+               {"path_max_iterations", set(a.path.max_iterations)},
+               {"path_check_step_rad", set(a.path.check_step_rad)},
+               {"path_clearance_m", set(a.path.clearance_m)},
+               {"path_limit_margin_rad", set(a.path.limit_margin_rad)},
+               {"path_range_rad", set(a.path.range_rad)},
+               {"path_goal_ik_attempts", set(a.path.goal_ik_attempts)},
+               {"path_goal_ik_budget_s", set(a.path.goal_ik_budget_s)}},
+              path);
   try {
+    c.arm.validate(path);
     c.loop.validate(path);
     c.physics.validate(path);
     c.scene.validate(path);

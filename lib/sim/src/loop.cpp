@@ -36,9 +36,21 @@ struct Camera {
     travelled_m += (q - p).norm();
     T.translation() = q;
   }
+  // With the arm: the camera is where its forward kinematics puts it.
+  void follow(const Transform& T_new) {
+    travelled_m += (T_new.translation() - T.translation()).norm();
+    T = T_new;
+  }
 };
 
 void addMs(std::map<std::string, double>& m, const std::string& k, double v) { m[k] += v; }
+
+// The start configuration's validity: the map's margins with the table top as the plane.
+robot::CollisionMapParams armValidity(const SimScene& scene) {
+  robot::CollisionMapParams p;
+  p.table_height_m = scene.params.table_top_z_m;
+  return p;
+}
 
 }  // namespace
 
@@ -102,6 +114,7 @@ nlohmann::json toJson(const TrialResult& r, bool wall_times) {
   j["grasp"] = r.grasp ? grasp::toJson(*r.grasp) : nlohmann::json(nullptr);
   j["opening_m"] = r.opening_m;
   j["execution"] = r.execution ? toJson(*r.execution) : nlohmann::json(nullptr);
+  if (!r.arm.is_null()) j["arm"] = r.arm;
   j["analytic"] = r.analytic ? toJson(*r.analytic) : nlohmann::json(nullptr);
   j["analytic_agrees"] =
       (r.execution && r.analytic) ? nlohmann::json(r.execution->success == r.analytic->ok()) : nlohmann::json(nullptr);
@@ -144,6 +157,26 @@ TrialResult runTrial(const SimScene& scene, const Policy& policy, const TrialInp
   Camera cam;
   cam.centre = scene.targetObject().worldBounds().center();
   cam.T = lookAt(scene.T_W_camera_start.translation(), cam.centre);
+  // With the arm: its start configuration (the view moved when unreachable), its camera.
+  const double control_dt = 1.0 / lp.control_rate_hz;
+  std::optional<ArmMotion> arm;
+  nlohmann::json arm_start;
+  double arm_start_s = 0;  // the start search: setup (the arm waits at its start), not search time
+  if (in.arm_robot) {
+    const auto a = Clock::now();
+    in.arm.validate("arm");
+    const std::optional<ArmStart> s0 = armStart(*in.arm_robot, cam.T, cam.centre, armValidity(scene), in.arm, seed);
+    if (!s0) {
+      r.outcome = "abort";
+      r.arm = {{"failure", "start_unreachable"}};
+      return r;
+    }
+    arm.emplace(*in.arm_robot, in.arm_map, in.arm.controller(control_dt, lp.linear_speed_m_s), s0->q);
+    cam.T = arm->cameraPose();
+    arm_start = {{"retreat_m", s0->retreat_m}, {"tilt_deg", s0->tilt_deg}};
+    arm_start_s = std::chrono::duration<double>(Clock::now() - a).count();
+    addMs(r.stage_total_ms, "arm_start", 1e3 * arm_start_s);
+  }
   cam.radius = (cam.T.translation() - cam.centre).norm();
   const Eigen::Vector3d rel = cam.T.translation() - cam.centre;
   const double phi0 = std::atan2(rel.y(), rel.x());
@@ -182,15 +215,22 @@ TrialResult runTrial(const SimScene& scene, const Policy& policy, const TrialInp
     noise.max_sigma_m = 0;
   }
   RenderedView view;
-  const double frame_dt = 1.0 / lp.sensor_rate_hz, control_dt = 1.0 / lp.control_rate_hz;
+  const double frame_dt = 1.0 / lp.sensor_rate_hz;
   double clock = 0;  // camera time [s]
   int frame = 0;
   auto advance = [&](double until) {
+    const auto a = Clock::now();
     while (clock + 1e-12 < until) {
       const double dt = std::min(control_dt, until - clock);
-      if (policy.motion != Motion::InitialView) cam.step(goal, lp.linear_speed_m_s, dt);
+      if (policy.motion != Motion::InitialView && arm) {
+        arm->step(goal, cam.centre, cam.radius, dt);
+        cam.follow(arm->cameraPose());
+      } else if (policy.motion != Motion::InitialView) {
+        cam.step(goal, lp.linear_speed_m_s, dt);
+      }
       clock += dt;
     }
+    addMs(r.stage_total_ms, "control", msSince(a));
   };
   for (int step = 0;; ++step) {
     const auto step0 = Clock::now();
@@ -259,17 +299,34 @@ TrialResult runTrial(const SimScene& scene, const Policy& policy, const TrialInp
         cam.radius = (goal - cam.centre).norm();
       }
       r.policy_step_ms.back() = msSince(step0);
-    } else if ((cam.T.translation() - goal).norm() < 1e-3) {
+    } else if ((cam.T.translation() - goal).norm() < (arm ? in.arm.goal_tolerance_m : 1e-3)) {
       // The circular scan's next candidate once the current one is reached.
       goal = candidate(++goal_index);
     }
   }
   r.st_sim_s = clock;
   r.distance_m = cam.travelled_m;
-  r.st_wall_s = std::chrono::duration<double>(Clock::now() - wall0).count();
+  r.st_wall_s = std::chrono::duration<double>(Clock::now() - wall0).count() - arm_start_s;
+  if (arm) {
+    r.arm = toJson(*arm);
+    r.arm["start_moved"] = arm_start;
+  }
   if (!r.grasp) {
     r.outcome = "abort";
     return r;
+  }
+  if (arm) {
+    // The path from the stop configuration to the pre-grasp (none: "no-path").
+    const auto a = Clock::now();
+    const std::unique_ptr<ArmSceneChecker> checker = sceneChecker(*in.arm_robot, scene, in.arm.path);
+    const JointPath path = planPreGraspPath(*in.arm_robot, *checker, *in.grasp.gripper, r.grasp->T_W_tcp,
+                                            in.physics.pre_grasp_distance_m, arm->q(), in.arm.path, seed);
+    addMs(r.stage_total_ms, "path", msSince(a));
+    r.arm["path"] = toJson(path);
+    if (!path.found) {
+      r.outcome = "no-path";
+      return r;
+    }
   }
   const auto e0 = Clock::now();
   GraspContext ctx = in.grasp;

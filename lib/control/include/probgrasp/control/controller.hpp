@@ -74,6 +74,13 @@ class Controller {
   /// One control cycle at q: eq 89 or eq 90.
   StepInfo step(const Eigen::VectorXd& q);
   const ControllerParams& params() const { return p_; }
+  /// Moves the goal between cycles (the loop's policy re-plans the next view): the camera
+  /// position goal, the point kept at the image centre and the view-sphere radius.
+  void setTargets(const Eigen::Vector3d& goal_position, const Eigen::Vector3d& scan_target, double view_radius_m) {
+    p_.goal_position = goal_position;
+    p_.scan_target = scan_target;
+    p_.view_radius_m = view_radius_m;
+  }
   size_t knnQueries() const { return queries_; }
   size_t knnCacheHits() const { return cache_ ? cache_->hits() : 0; }
 

@@ -1,10 +1,11 @@
 #pragma once
 // configs/sim/<setup>.yaml: sections `loop` (LoopParams), `physics` (PhysicsParams),
-// `scene` (SceneParams), `start_view` (StartView); the `fusion` section is read by the
+// `scene` (SceneParams), `start_view` (StartView), `arm` (ArmParams); the `fusion` section is read by the
 // fusion config reader (fusion::applyFusionConfig) and ignored here. Every key names its
 // unit; unknown keys are errors.
 #include <string>
 
+#include "probgrasp/sim/arm_motion.hpp"
 #include "probgrasp/sim/execution.hpp"
 #include "probgrasp/sim/loop.hpp"
 #include "probgrasp/sim/scene.hpp"
@@ -16,6 +17,7 @@ struct SimConfig {
   PhysicsParams physics;
   SceneParams scene;
   StartView start;
+  ArmParams arm;  ///< section `arm`: the simulated arm and its path planner (with a robot)
 };
 
 /// Reads `path` over `defaults`. Throws DataError naming the file and key.

@@ -8,11 +8,16 @@
 // look-at (eq 81-82); after `max_views` policy steps it aborts. A stop executes the grasp
 // in Bullet (execution.hpp) and checks it analytically.
 //
-// Simplification (documented in README): the camera moves kinematically towards the
-// chosen view at the control rate (eq 81 with proj_S, eq 82 as an instantaneous look-at
-// that neglects omega_z); the arm's joints, the repulsive null-space controller and the
-// path to the pre-grasp (OMPL) are not simulated yet, so the outcome "no-path" never
-// occurs, and the next-best-view planner runs without a robot (every view reachable).
+// With a robot (TrialInputs::arm_robot) the camera is the arm's: its joints are integrated
+// at the control rate under lib/control's controller (arm_motion.hpp: eq 81-83 towards the
+// chosen view with look-at, eq 89's repulsion from the collision map, joint position,
+// velocity and acceleration limits), and a stop plans the joint-space path from the stop
+// configuration to the pre-grasp (path_planner.hpp: straight line or RRT-Connect against
+// the scene's ground truth); none within the budget gives the outcome "no-path".
+// Without a robot the camera moves kinematically towards the chosen view at the control
+// rate (eq 81 with proj_S, eq 82 as an instantaneous look-at that neglects omega_z) and
+// "no-path" never occurs. The next-best-view planner runs without a robot either way
+// (every view reachable).
 #include <cstdint>
 #include <memory>
 #include <optional>
@@ -28,6 +33,7 @@
 #include "probgrasp/grasp/planner.hpp"
 #include "probgrasp/sensor/depth_noise.hpp"
 #include "probgrasp/sensor/noise_model.hpp"
+#include "probgrasp/sim/arm_motion.hpp"
 #include "probgrasp/sim/execution.hpp"
 #include "probgrasp/sim/scene.hpp"
 
@@ -112,6 +118,11 @@ struct TrialInputs {
   GraspContext grasp;
   PhysicsParams physics;
   explore::PlannerParams nbv;  ///< the next-best-view policies' planner
+  /// The simulated arm (null: the kinematic camera); its collision map may be null (no
+  /// repulsion).
+  const robot::RobotModel* arm_robot = nullptr;
+  const robot::CollisionMap* arm_map = nullptr;
+  ArmParams arm;
 };
 
 /// One trial's result; `toJson(r, false)` has only deterministic fields.
@@ -135,6 +146,8 @@ struct TrialResult {
   std::map<std::string, double> stage_total_ms;
   std::vector<double> policy_step_ms;
   double execution_wall_s = 0;
+  /// With the arm: start configuration, limit counters, the path to the pre-grasp.
+  nlohmann::json arm;
   std::vector<DepthFrame> frames;  ///< every fused frame when recording
   /// T_W_C of every sensor frame and at every policy step's evaluation (Fig 36's path and
   /// frusta, trial_figure.hpp); not in the JSON line.
