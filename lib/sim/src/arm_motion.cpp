@@ -54,7 +54,7 @@ Eigen::VectorXd limitToPositions(const Eigen::VectorXd& qdot, const Eigen::Vecto
 
 ArmMotion::ArmMotion(const robot::RobotModel& m, const robot::CollisionMap* map, const control::ControllerParams& p,
                      const Eigen::VectorXd& q0)
-    : m_(m), controller_(m, map, p), q0_(q0), q_(q0), qd_(Eigen::VectorXd::Zero(m.dof())) {
+    : m_(m), controller_(m, map, p), has_map_(map && map->size() > 0), q0_(q0), q_(q0), qd_(Eigen::VectorXd::Zero(m.dof())) {
   m.checkConfiguration(q0, "q0");
   cam_ = p.camera_frame >= 0 ? p.camera_frame : m.frameId("camera");
   lower_ = m.lower();
@@ -84,7 +84,7 @@ void ArmMotion::step(const Eigen::Vector3d& goal, const Eigen::Vector3d& target,
   q_ = next.cwiseMax(lower_).cwiseMin(upper_);
   if (q_ != next) ++stats_.position_held;
   stats_.min_limit_distance_rad = std::min(stats_.min_limit_distance_rad, robot::jointLimitDistance(m_, q_));
-  stats_.min_map_distance_rad = std::min(stats_.min_map_distance_rad, info.nearest_rad);
+  if (has_map_) stats_.min_map_distance_rad = std::min(stats_.min_map_distance_rad, info.nearest_rad);
   T_W_C_ = robot::framePose(m_, q_, cam_);
 }
 
@@ -98,7 +98,7 @@ nlohmann::json toJson(const ArmMotion& a) {
           {"position_bound_steps", s.position_bound},
           {"position_held_steps", s.position_held},
           {"min_limit_distance_rad", s.min_limit_distance_rad},
-          {"min_map_distance_rad", s.min_map_distance_rad}};
+          {"min_map_distance_rad", a.hasMap() ? nlohmann::json(s.min_map_distance_rad) : nlohmann::json(nullptr)}};
 }
 
 std::optional<Eigen::VectorXd> cameraConfiguration(const robot::RobotModel& m, const Transform& T_W_C,

@@ -57,7 +57,7 @@ struct ArmLimitStats {
   long position_bound = 0;                  ///< steps where limitToPositions clipped a joint
   long position_held = 0;                   ///< steps where a joint reached its limit and was held there
   double min_limit_distance_rad = 1e9;      ///< smallest distance of a joint to its limit
-  double min_map_distance_rad = 1e9;        ///< smallest distance to the map's invalid set
+  double min_map_distance_rad = 1e9;        ///< smallest distance to the map's surface cells (with a map)
 };
 
 class ArmMotion {
@@ -74,10 +74,12 @@ class ArmMotion {
   const Eigen::VectorXd& qdot() const { return qd_; }
   const ArmLimitStats& stats() const { return stats_; }
   const robot::RobotModel& model() const { return m_; }
+  bool hasMap() const { return has_map_; }
 
  private:
   const robot::RobotModel& m_;
   control::Controller controller_;
+  bool has_map_;
   int cam_;
   Eigen::VectorXd q0_, q_, qd_, lower_, upper_, vmax_, amax_;
   Transform T_W_C_;
