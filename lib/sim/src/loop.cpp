@@ -3,6 +3,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <ctime>
 
 #include "probgrasp/core/error.hpp"
 #include "probgrasp/core/look_at.hpp"
@@ -14,6 +15,13 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 double msSince(Clock::time_point a) { return std::chrono::duration<double, std::milli>(Clock::now() - a).count(); }
+// The process's CPU time [s]: with --threads 1 the trial's cost on one core, whatever else
+// loads the machine (wall time then overstates it).
+double processCpuSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
 
 // The camera on the view sphere around `centre`: eq 81 (constant linear speed towards the
 // goal, projected onto the sphere when the step would cross its radius) and eq 82 as a
@@ -122,9 +130,12 @@ nlohmann::json toJson(const TrialResult& r, bool wall_times) {
     nlohmann::json w;
     w["st_wall_s"] = r.st_wall_s;
     w["sim_s_per_wall_s"] = r.st_wall_s > 0 ? r.st_sim_s / r.st_wall_s : 0.0;
+    w["st_cpu_s"] = r.st_cpu_s;
+    w["sim_s_per_cpu_s"] = r.st_cpu_s > 0 ? r.st_sim_s / r.st_cpu_s : 0.0;
     w["execution_wall_s"] = r.execution_wall_s;
     w["stage_total_ms"] = r.stage_total_ms;
     w["policy_step_ms"] = r.policy_step_ms;
+    w["policy_step_cpu_ms"] = r.policy_step_cpu_ms;
     j["wall"] = w;
   }
   return j;
@@ -138,6 +149,7 @@ TrialResult runTrial(const SimScene& scene, const Policy& policy, const TrialInp
   if (!in.noise_model || !in.grasp.gripper || !in.grasp.lut)
     throwUsageError("inputs", "noise model, gripper and LUT are required");
   const auto wall0 = Clock::now();
+  const double cpu0 = processCpuSeconds();
   TrialResult r;
 
   fusion::FusionParams fp = in.fusion;
@@ -161,9 +173,10 @@ TrialResult runTrial(const SimScene& scene, const Policy& policy, const TrialInp
   const double control_dt = 1.0 / lp.control_rate_hz;
   std::optional<ArmMotion> arm;
   nlohmann::json arm_start;
-  double arm_start_s = 0;  // the start search: setup (the arm waits at its start), not search time
+  double arm_start_s = 0, arm_start_cpu_s = 0;  // the start search: setup (the arm waits), not search time
   if (in.arm_robot) {
     const auto a = Clock::now();
+    const double c = processCpuSeconds();
     in.arm.validate("arm");
     const std::optional<ArmStart> s0 = armStart(*in.arm_robot, cam.T, cam.centre, armValidity(scene), in.arm, seed);
     if (!s0) {
@@ -175,6 +188,7 @@ TrialResult runTrial(const SimScene& scene, const Policy& policy, const TrialInp
     cam.T = arm->cameraPose();
     arm_start = {{"retreat_m", s0->retreat_m}, {"tilt_deg", s0->tilt_deg}};
     arm_start_s = std::chrono::duration<double>(Clock::now() - a).count();
+    arm_start_cpu_s = processCpuSeconds() - c;
     addMs(r.stage_total_ms, "arm_start", 1e3 * arm_start_s);
   }
   cam.radius = (cam.T.translation() - cam.centre).norm();
@@ -234,6 +248,7 @@ TrialResult runTrial(const SimScene& scene, const Policy& policy, const TrialInp
   };
   for (int step = 0;; ++step) {
     const auto step0 = Clock::now();
+    const double step_cpu0 = processCpuSeconds();
     const double tick = (step + 1) / lp.policy_rate_hz;
     // Sensor frames of this policy period, fused as they arrive.
     while (frame * frame_dt < tick - 1e-9) {
@@ -273,6 +288,7 @@ TrialResult runTrial(const SimScene& scene, const Policy& policy, const TrialInp
                    {"first_removal", g.first_removal}};
     const bool available = !g.grasps.empty() && g.grasps.front().feasible;
     r.policy_step_ms.push_back(msSince(step0));
+    r.policy_step_cpu_ms.push_back(1e3 * (processCpuSeconds() - step_cpu0));
     const bool may_stop = r.views >= policy.forced_views;
     if (available && may_stop) {
       r.grasp = g.grasps.front();
@@ -299,6 +315,7 @@ TrialResult runTrial(const SimScene& scene, const Policy& policy, const TrialInp
         cam.radius = (goal - cam.centre).norm();
       }
       r.policy_step_ms.back() = msSince(step0);
+      r.policy_step_cpu_ms.back() = 1e3 * (processCpuSeconds() - step_cpu0);
     } else if ((cam.T.translation() - goal).norm() < (arm ? in.arm.goal_tolerance_m : 1e-3)) {
       // The circular scan's next candidate once the current one is reached.
       goal = candidate(++goal_index);
@@ -307,6 +324,7 @@ TrialResult runTrial(const SimScene& scene, const Policy& policy, const TrialInp
   r.st_sim_s = clock;
   r.distance_m = cam.travelled_m;
   r.st_wall_s = std::chrono::duration<double>(Clock::now() - wall0).count() - arm_start_s;
+  r.st_cpu_s = processCpuSeconds() - cpu0 - arm_start_cpu_s;
   if (arm) {
     r.arm = toJson(*arm);
     r.arm["start_moved"] = arm_start;

@@ -130,6 +130,7 @@ struct TrialResult {
   std::string outcome;  ///< success | failure | abort | no-path
   double st_sim_s = 0;  ///< search time, simulated: bbox received -> grasp chosen
   double st_wall_s = 0;
+  double st_cpu_s = 0;  ///< the process's CPU time over the same span (one core with --threads 1)
   double distance_m = 0;  ///< camera (end-effector) path length before the stop
   int views = 0;          ///< policy steps taken
   int frames_fused = 0;
@@ -141,10 +142,12 @@ struct TrialResult {
   double opening_m = 0;
   std::optional<ExecutionResult> execution;
   std::optional<AnalyticCheck> analytic;
-  /// Wall-clock per stage [ms]: totals of render, noise, integrate, plan, execute, and the
-  /// policy steps (fuse + evaluate) as samples.
+  /// Wall-clock per stage [ms]: totals of render, noise, integrate, control (camera or arm
+  /// motion), plan, nbv, and with the arm arm_start and path; the policy steps (frames,
+  /// motion, evaluation, next view) as samples.
   std::map<std::string, double> stage_total_ms;
   std::vector<double> policy_step_ms;
+  std::vector<double> policy_step_cpu_ms;  ///< the same steps in process CPU time
   double execution_wall_s = 0;
   /// With the arm: start configuration, limit counters, the path to the pre-grasp.
   nlohmann::json arm;
