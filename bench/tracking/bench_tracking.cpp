@@ -105,7 +105,8 @@ BENCHMARK_CAPTURE(BM_TrackHandheld, noisefree_walk_1p0mps_seed1, kNoiseFree + "&
 BENCHMARK_CAPTURE(BM_TrackHandheld, d435_walk_0p5mps_seed2, "synth:bin?" + kPath + "&speed_mps=0.5&seed=2")
     ->Unit(benchmark::kMillisecond)
     ->Iterations(1);
-BENCHMARK_CAPTURE(BM_TrackHandheld, noisefree_walk_0p5mps_seed2, kNoiseFree + "&" + kPath + "&speed_mps=0.5&seed=2&gt=1")
+BENCHMARK_CAPTURE(BM_TrackHandheld, noisefree_walk_0p5mps_seed2,
+                  kNoiseFree + "&" + kPath + "&speed_mps=0.5&seed=2&gt=1")
     ->Unit(benchmark::kMillisecond)
     ->Iterations(1);
 BENCHMARK_CAPTURE(BM_TrackHandheld, d435_walk_1p0mps_seed2, "synth:bin?" + kPath + "&speed_mps=1&seed=2")

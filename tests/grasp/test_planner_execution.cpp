@@ -15,8 +15,8 @@
 
 using namespace probgrasp;
 using namespace probgrasp::grasp;
-using grasp_test::lowestCorner;
 using grasp_test::FusedScene;
+using grasp_test::lowestCorner;
 
 namespace {
 

@@ -156,8 +156,8 @@ TEST(PlannerLazy, SkippedCandidateThatFailsAPlaneIsListed) {
   GraspParams all;
   all.max_grasps = 400;
   all.max_pairs_resolved = 400;
-  all.pairs.p_threshold = 0.0;  // every pair (the noise-free fusion's P_fc is below 0.85)
-  all.execution.nms_distance_m = 0;  // every candidate listed
+  all.pairs.p_threshold = 0.0;        // every pair (the noise-free fusion's P_fc is below 0.85)
+  all.execution.nms_distance_m = 0;   // every candidate listed
   all.execution.check_wrist = false;  // the plane then decides by the hands alone
   const PlanRun every = plan(fusedNarrowBox(), all, true);
   GraspParams nms = all;

@@ -79,8 +79,7 @@ TEST(PathPlanner, FreeMotionTakesTheStraightLine) {
   const ArmSceneChecker checker(m, {}, Transform::Identity(), Eigen::Vector3d::Zero(), 0.01, 0.02);
   PathParams p;
   const JointPath path = planJointPath(
-      m, [&](const Eigen::VectorXd& q) { return checker.valid(q); }, readyWithJoint1(-0.5), readyWithJoint1(0.5), p,
-      1);
+      m, [&](const Eigen::VectorXd& q) { return checker.valid(q); }, readyWithJoint1(-0.5), readyWithJoint1(0.5), p, 1);
   ASSERT_TRUE(path.found);
   EXPECT_EQ(path.method, "straight");
   ASSERT_EQ(path.waypoints.size(), 2u);
@@ -99,8 +98,8 @@ TEST(PathPlanner, RrtConnectGoesAroundAnObstacleAndEveryStateIsFree) {
   ASSERT_TRUE(independentlyFree(b, boxes));
   ASSERT_FALSE(independentlyFree(readyWithJoint1(0.0), boxes));  // the straight line is blocked
   PathParams p;
-  const JointPath path =
-      planJointPath(m, [&](const Eigen::VectorXd& q) { return checker.valid(q); }, a, b, p, 11);
+  const JointPath path = planJointPath(
+      m, [&](const Eigen::VectorXd& q) { return checker.valid(q); }, a, b, p, 11);
   ASSERT_TRUE(path.found) << path.failure;
   EXPECT_EQ(path.method, "rrt_connect");
   ASSERT_GE(path.waypoints.size(), 3u);
@@ -165,10 +164,9 @@ TEST(PathPlanner, EnclosedGoalGivesNoPath) {
 // the flange pose of the execution's pre-grasp; a pre-grasp inside the table has none.
 TEST(PathPlanner, PreGraspGoalIsTheExecutionsPreGrasp) {
   const robot::RobotModel& m = panda();
-  const grasp::GripperModel g =
-      grasp::loadGripperByName("panda_hand", std::string(PROBGRASP_SOURCE_DIR) + "/configs");
-  const ArmSceneChecker checker(m, {}, Transform(Eigen::Translation3d(0.5, 0, -0.025)),
-                                Eigen::Vector3d(0.8, 0.8, 0.05), 0.01, 0.02);
+  const grasp::GripperModel g = grasp::loadGripperByName("panda_hand", std::string(PROBGRASP_SOURCE_DIR) + "/configs");
+  const ArmSceneChecker checker(m, {}, Transform(Eigen::Translation3d(0.5, 0, -0.025)), Eigen::Vector3d(0.8, 0.8, 0.05),
+                                0.01, 0.02);
   // Top-down grasp at (0.5, 0, 0.1): approach +z_tcp pointing down.
   Transform T_W_tcp = Transform::Identity();
   T_W_tcp.linear() = Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()).toRotationMatrix();

@@ -9,11 +9,21 @@ namespace probgrasp::fusion {
 nlohmann::json TrackedFrame::toJson() const {
   const Eigen::Quaterniond q(T_W_C.linear());
   const Eigen::Vector3d t = T_W_C.translation();
-  return {{"frame", frame},     {"timestamp_s", timestamp_s},         {"status", status},
-          {"tracked", tracked}, {"integrated", integrated},           {"samples", samples},
-          {"inliers", inliers}, {"inlier_fraction", inlier_fraction}, {"rms_initial_m", rms_initial_m},
-          {"rms_m", rms_m},     {"iterations", iterations},           {"time_ms", time_ms},
-          {"cpu_ms", cpu_ms},   {"cast_cpu_ms", cast_cpu_ms},         {"t_m", {t.x(), t.y(), t.z()}},
+  return {{"frame", frame},
+          {"timestamp_s", timestamp_s},
+          {"status", status},
+          {"tracked", tracked},
+          {"integrated", integrated},
+          {"samples", samples},
+          {"inliers", inliers},
+          {"inlier_fraction", inlier_fraction},
+          {"rms_initial_m", rms_initial_m},
+          {"rms_m", rms_m},
+          {"iterations", iterations},
+          {"time_ms", time_ms},
+          {"cpu_ms", cpu_ms},
+          {"cast_cpu_ms", cast_cpu_ms},
+          {"t_m", {t.x(), t.y(), t.z()}},
           {"q_xyzw", {q.x(), q.y(), q.z(), q.w()}}};
 }
 

@@ -110,11 +110,11 @@ PoseValueGrid::TileSums PoseValueGrid::summed(const std::vector<std::uint8_t>& m
   for (size_t z = 1; z <= static_cast<size_t>(tiles_.z()); ++z)
     for (size_t y = 1; y <= ty; ++y)
       for (size_t x = 1; x <= tx; ++x)
-        sat[x + sx * (y + sy * z)] =
-            marks[(x - 1) + tx * ((y - 1) + ty * (z - 1))] + sat[(x - 1) + sx * (y + sy * z)] +
-            sat[x + sx * ((y - 1) + sy * z)] + sat[x + sx * (y + sy * (z - 1))] -
-            sat[(x - 1) + sx * ((y - 1) + sy * z)] - sat[(x - 1) + sx * (y + sy * (z - 1))] -
-            sat[x + sx * ((y - 1) + sy * (z - 1))] + sat[(x - 1) + sx * ((y - 1) + sy * (z - 1))];
+        sat[x + sx * (y + sy * z)] = marks[(x - 1) + tx * ((y - 1) + ty * (z - 1))] + sat[(x - 1) + sx * (y + sy * z)] +
+                                     sat[x + sx * ((y - 1) + sy * z)] + sat[x + sx * (y + sy * (z - 1))] -
+                                     sat[(x - 1) + sx * ((y - 1) + sy * z)] - sat[(x - 1) + sx * (y + sy * (z - 1))] -
+                                     sat[x + sx * ((y - 1) + sy * (z - 1))] +
+                                     sat[(x - 1) + sx * ((y - 1) + sy * (z - 1))];
   return sat;
 }
 

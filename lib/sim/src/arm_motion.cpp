@@ -54,7 +54,12 @@ Eigen::VectorXd limitToPositions(const Eigen::VectorXd& qdot, const Eigen::Vecto
 
 ArmMotion::ArmMotion(const robot::RobotModel& m, const robot::CollisionMap* map, const control::ControllerParams& p,
                      const Eigen::VectorXd& q0)
-    : m_(m), controller_(m, map, p), has_map_(map && map->size() > 0), q0_(q0), q_(q0), qd_(Eigen::VectorXd::Zero(m.dof())) {
+    : m_(m),
+      controller_(m, map, p),
+      has_map_(map && map->size() > 0),
+      q0_(q0),
+      q_(q0),
+      qd_(Eigen::VectorXd::Zero(m.dof())) {
   m.checkConfiguration(q0, "q0");
   cam_ = p.camera_frame >= 0 ? p.camera_frame : m.frameId("camera");
   lower_ = m.lower();
@@ -65,8 +70,7 @@ ArmMotion::ArmMotion(const robot::RobotModel& m, const robot::CollisionMap* map,
 }
 
 void ArmMotion::step(const Eigen::Vector3d& goal, const Eigen::Vector3d& target, double view_radius_m, double dt) {
-  if (!(dt > 0) || dt > controller_.params().dt_s + 1e-12)
-    throwUsageError("dt", "must be in (0, the control period]");
+  if (!(dt > 0) || dt > controller_.params().dt_s + 1e-12) throwUsageError("dt", "must be in (0, the control period]");
   controller_.setTargets(goal, target, view_radius_m);
   const control::StepInfo info = controller_.step(q_);  // eq 83 + eq 89
   // The position bound first (a per-joint clip of the command), then the velocity and
@@ -148,7 +152,8 @@ std::optional<ArmStart> armStart(const robot::RobotModel& m, const Transform& T_
     return std::hypot(a.retreat / 0.05, a.tilt_deg / 10.0) < std::hypot(b.retreat / 0.05, b.tilt_deg / 10.0);
   });
   for (const Candidate& c : cands) {
-    const Eigen::Vector3d dir = Eigen::AngleAxisd(-c.tilt_deg * M_PI / 180.0, axis) * (rel / r0);  // +tilt: larger polar angle
+    const Eigen::Vector3d dir =
+        Eigen::AngleAxisd(-c.tilt_deg * M_PI / 180.0, axis) * (rel / r0);  // +tilt: larger polar angle
     const Eigen::Vector3d eye = centre + (r0 + c.retreat) * dir;
     const Transform T = c.retreat == 0 && c.tilt_deg == 0 ? T_W_C_requested : lookAt(eye, centre);
     const auto q = cameraConfiguration(m, T, validity, seed, p.start_rolls, p.start_ik_budget_s);

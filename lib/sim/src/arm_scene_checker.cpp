@@ -103,7 +103,8 @@ bool ArmSceneChecker::valid(const Eigen::VectorXd& q) const {
     Transform T = Transform::Identity();
     T.translation() = 0.5 * (p0 + p1);
     const Eigen::Vector3d d = p1 - p0;
-    if (d.norm() > 1e-9) T.linear() = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), d).toRotationMatrix();
+    if (d.norm() > 1e-9)
+      T.linear() = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), d).toRotationMatrix();
     fcl::CollisionObjectd capsule(c.geometry, T);
     capsule.computeAABB();
     for (const Impl::Obstacle& o : s.obstacles) {
@@ -116,8 +117,7 @@ bool ArmSceneChecker::valid(const Eigen::VectorXd& q) const {
   return true;
 }
 
-std::unique_ptr<ArmSceneChecker> sceneChecker(const robot::RobotModel& m, const SimScene& scene,
-                                              const PathParams& p) {
+std::unique_ptr<ArmSceneChecker> sceneChecker(const robot::RobotModel& m, const SimScene& scene, const PathParams& p) {
   std::vector<MeshObstacle> obstacles;
   for (const SimObject& o : scene.objects) obstacles.push_back({o.mesh, o.T_W_O});
   return std::make_unique<ArmSceneChecker>(m, obstacles, scene.tablePose(), scene.tableSize(), p.clearance_m,

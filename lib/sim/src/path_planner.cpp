@@ -148,9 +148,8 @@ JointPath planJointPath(const robot::RobotModel& m, const ValidityFn& valid, con
 }
 
 JointPath planPreGraspPath(const robot::RobotModel& m, const ArmSceneChecker& checker,
-                           const grasp::GripperModel& gripper, const Transform& T_W_tcp,
-                           double pre_grasp_distance_m, const Eigen::VectorXd& q_stop, const PathParams& p,
-                           std::uint64_t seed) {
+                           const grasp::GripperModel& gripper, const Transform& T_W_tcp, double pre_grasp_distance_m,
+                           const Eigen::VectorXd& q_stop, const PathParams& p, std::uint64_t seed) {
   p.validate("arm");
   Transform T_pre = T_W_tcp;
   T_pre.pretranslate(-pre_grasp_distance_m * T_W_tcp.linear().col(2));  // as execution.cpp's handAt

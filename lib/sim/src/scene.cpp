@@ -283,5 +283,4 @@ std::vector<int> visiblePixels(const SimScene& s, const Transform& T_W_C) {
   return count;
 }
 
-
 }  // namespace probgrasp::sim

@@ -101,8 +101,7 @@ void bindGrasps(py::module_& m) {
         py::arg("angle_step_deg") = 10.0, py::arg("open_to_width") = false, py::arg("opening_margin_m") = 0.01,
         py::arg("pose_min_weight") = py::none(), py::arg("robot") = "", py::arg("robot_base") = py::none(),
         py::arg("collision_map") = "", py::arg("map_min_distance_rad") = 0.0, py::arg("ik_budget_s") = 0.005,
-        py::arg("fc_lut") = "", py::arg("seed") = 1, py::arg("support_plane") = "auto",
-        py::arg("full_result") = false,
+        py::arg("fc_lut") = "", py::arg("seed") = 1, py::arg("support_plane") = "auto", py::arg("full_result") = false,
         "Plans parallel-jaw grasps on the volume for the object in bbox (x0,y0,z0,x1,y1,z1 [m]) as `probgrasp "
         "grasp`, the keywords being its flags (--top, --p-threshold, --robot ...). Returns the list of grasp dicts "
         "(the CLI JSON's `grasps`), or with full_result=True the whole result (grasps, stats, parameters). "

@@ -24,12 +24,12 @@ namespace probgrasp::sim {
 /// The simulated arm of the loop (configs/sim `arm` section); units in the names. Used when
 /// the trial has a robot (TrialInputs::arm_robot, `probgrasp sim --robot`).
 struct ArmParams {
-  double alpha = 0.1;        ///< repulsive weight (eq 89)
-  double beta = 10.0;        ///< null-space weight (eq 89)
-  double d_thr_rad = 0.3;    ///< activation threshold of eq 88 [rad]
-  int knn_k = 500;           ///< map neighbours per query (eq 87)
+  double alpha = 0.1;               ///< repulsive weight (eq 89)
+  double beta = 10.0;               ///< null-space weight (eq 89)
+  double d_thr_rad = 0.3;           ///< activation threshold of eq 88 [rad]
+  int knn_k = 500;                  ///< map neighbours per query (eq 87)
   double goal_tolerance_m = 0.005;  ///< a view counts as reached within this distance
-  int start_rolls = 8;       ///< rolls about the optical axis tried for the start IK
+  int start_rolls = 8;              ///< rolls about the optical axis tried for the start IK
   double start_ik_budget_s = 0.01;  ///< per roll (thread CPU time)
   /// When the arm cannot put the camera on the scene's start view (the Panda cannot hold a
   /// camera 0.45 m from the target on the robot's side at 50 deg: joint limits), the start
@@ -38,7 +38,7 @@ struct ArmParams {
   double start_max_retreat_m = 0.2;
   double start_max_tilt_deg = 20.0;
   double collision_map_step_deg = 7.5;  ///< the CLI's cached map (thesis 4.5.1)
-  PathParams path;           ///< path_* keys
+  PathParams path;                      ///< path_* keys
   /// The controller at control period dt_s (eq 81-89; linear speed of Table 9).
   control::ControllerParams controller(double dt_s, double linear_speed_m_s) const;
   void validate(const std::string& source) const;

@@ -134,7 +134,7 @@ struct TrialResult {
   std::string outcome;  ///< success | failure | abort | no-path
   double st_sim_s = 0;  ///< search time, simulated: bbox received -> grasp chosen
   double st_wall_s = 0;
-  double st_cpu_s = 0;  ///< the process's CPU time over the same span (one core with --threads 1)
+  double st_cpu_s = 0;    ///< the process's CPU time over the same span (one core with --threads 1)
   double distance_m = 0;  ///< camera (end-effector) path length before the stop
   int views = 0;          ///< policy steps taken
   int frames_fused = 0;

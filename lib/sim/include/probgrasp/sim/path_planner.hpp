@@ -29,12 +29,12 @@ struct PathParams {
   /// RRT-Connect iterations at most: the budget that keeps a seeded run deterministic
   /// (the wall-clock budget only ends runs that a slow machine would not finish).
   int max_iterations = 20000;
-  double check_step_rad = 0.01;     ///< joint-space distance between checked states on a motion
-  double clearance_m = 0.01;        ///< capsules keep this distance to the table and objects
-  double limit_margin_rad = 0.02;   ///< joint-limit margin of a valid configuration
-  double range_rad = 0.0;           ///< RRT-Connect's extension length (0: OMPL's default)
-  int goal_ik_attempts = 16;        ///< IK seeds tried for a valid pre-grasp configuration
-  double goal_ik_budget_s = 0.02;   ///< per IK attempt (thread CPU time)
+  double check_step_rad = 0.01;    ///< joint-space distance between checked states on a motion
+  double clearance_m = 0.01;       ///< capsules keep this distance to the table and objects
+  double limit_margin_rad = 0.02;  ///< joint-limit margin of a valid configuration
+  double range_rad = 0.0;          ///< RRT-Connect's extension length (0: OMPL's default)
+  int goal_ik_attempts = 16;       ///< IK seeds tried for a valid pre-grasp configuration
+  double goal_ik_budget_s = 0.02;  ///< per IK attempt (thread CPU time)
   void validate(const std::string& source) const;
 };
 
@@ -63,8 +63,7 @@ class ArmSceneChecker {
 };
 
 /// The checker of a simulated scene: its objects and table.
-std::unique_ptr<ArmSceneChecker> sceneChecker(const robot::RobotModel& m, const SimScene& scene,
-                                              const PathParams& p);
+std::unique_ptr<ArmSceneChecker> sceneChecker(const robot::RobotModel& m, const SimScene& scene, const PathParams& p);
 
 using ValidityFn = std::function<bool(const Eigen::VectorXd&)>;
 
@@ -74,8 +73,8 @@ bool motionValid(const ValidityFn& valid, const Eigen::VectorXd& a, const Eigen:
 
 struct JointPath {
   bool found = false;
-  std::string method;   ///< "straight" | "rrt_connect" | "" (none)
-  std::string failure;  ///< "" | "start_invalid" | "goal_ik" | "goal_invalid" | "budget"
+  std::string method;                      ///< "straight" | "rrt_connect" | "" (none)
+  std::string failure;                     ///< "" | "start_invalid" | "goal_ik" | "goal_invalid" | "budget"
   std::vector<Eigen::VectorXd> waypoints;  ///< start ... goal (every motion between checked)
   double length_rad = 0;                   ///< sum of the Euclidean joint-space segment lengths
   int iterations = 0;                      ///< RRT-Connect iterations used
@@ -92,8 +91,7 @@ JointPath planJointPath(const robot::RobotModel& m, const ValidityFn& valid, con
 /// `checker` (seeded by the stop configuration, then by `goal_ik_attempts` random
 /// restarts), and the path from `q_stop` to it. failure "goal_ik" when no valid solution.
 JointPath planPreGraspPath(const robot::RobotModel& m, const ArmSceneChecker& checker,
-                           const grasp::GripperModel& gripper, const Transform& T_W_tcp,
-                           double pre_grasp_distance_m, const Eigen::VectorXd& q_stop, const PathParams& p,
-                           std::uint64_t seed);
+                           const grasp::GripperModel& gripper, const Transform& T_W_tcp, double pre_grasp_distance_m,
+                           const Eigen::VectorXd& q_stop, const PathParams& p, std::uint64_t seed);
 
 }  // namespace probgrasp::sim
