@@ -3,20 +3,13 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <ctime>
 
+#include "probgrasp/core/cpu_time.hpp"
 #include "probgrasp/core/error.hpp"
 #include "probgrasp/robot/kinematics.hpp"
 #include "probgrasp/robot/self_collision.hpp"
 
 namespace probgrasp::control {
-namespace {
-double threadCpuSeconds() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
-}  // namespace
 
 std::string lawName(Law l) { return l == Law::kProposed ? "proposed" : "potential_field"; }
 

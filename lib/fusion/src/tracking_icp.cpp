@@ -5,13 +5,13 @@
 // frame G) at each level's resolution; the estimate is T0 X, X a rigid motion in G.
 #include <chrono>
 #include <cmath>
-#include <ctime>
 #include <limits>
 
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
 #include "icp_terms.hpp"
+#include "probgrasp/core/cpu_time.hpp"
 #include "probgrasp/core/error.hpp"
 #include "probgrasp/fusion/raycast.hpp"
 #include "probgrasp/fusion/tracking.hpp"
@@ -91,11 +91,7 @@ CastWindow castWindow(const std::vector<std::vector<detail::IcpSample>>& samples
 }
 
 /// CPU time of the calling thread [ms] (the per-frame cost on one core, whatever the load).
-double threadCpuMs() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
-}
+double threadCpuMs() { return 1e3 * threadCpuSeconds(); }
 
 Transform orthonormalised(const Transform& t) {
   Transform out = t;

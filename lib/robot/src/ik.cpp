@@ -3,10 +3,10 @@
 #include <array>
 #include <chrono>
 #include <cmath>
-#include <ctime>
 
 #include <nlopt.hpp>
 
+#include "probgrasp/core/cpu_time.hpp"
 #include "probgrasp/core/error.hpp"
 #include "probgrasp/core/random.hpp"
 #include "probgrasp/robot/kinematics.hpp"
@@ -28,11 +28,7 @@ class BudgetClock {
   double wallElapsed() const { return std::chrono::duration<double>(Clock::now() - wall0_).count(); }
 
  private:
-  static double cpuNow() {
-    timespec ts{};
-    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-    return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-  }
+  static double cpuNow() { return threadCpuSeconds(); }
   bool cpu_;
   Clock::time_point wall0_;
   double cpu0_;

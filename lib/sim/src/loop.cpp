@@ -3,8 +3,8 @@
 
 #include <chrono>
 #include <cmath>
-#include <ctime>
 
+#include "probgrasp/core/cpu_time.hpp"
 #include "probgrasp/core/error.hpp"
 #include "probgrasp/core/look_at.hpp"
 #include "probgrasp/geometry/renderer.hpp"
@@ -15,13 +15,6 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 double msSince(Clock::time_point a) { return std::chrono::duration<double, std::milli>(Clock::now() - a).count(); }
-// The process's CPU time [s]: with --threads 1 the trial's cost on one core, whatever else
-// loads the machine (wall time then overstates it).
-double processCpuSeconds() {
-  timespec ts{};
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
 
 // The camera on the view sphere around `centre`: eq 81 (constant linear speed towards the
 // goal, projected onto the sphere when the step would cross its radius) and eq 82 as a
